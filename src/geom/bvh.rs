@@ -1,0 +1,1 @@
+//! Bounding-volume hierarchy over a mesh's triangles (obvhs).
