@@ -3,9 +3,14 @@
 
 pub mod atomic;
 pub mod error;
+pub mod image;
 pub mod landmarks;
+pub mod mesh;
+pub mod obj;
 pub mod obj_write;
+pub mod ply;
 pub mod rig;
 
 pub use atomic::write_atomic;
 pub use error::{FileError, Location};
+pub use mesh::{load_mesh, load_mesh_with_limit, LoadedMesh, TextureSource, DEFAULT_MAX_TRIANGLES};
