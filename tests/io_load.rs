@@ -152,3 +152,116 @@ fn over_the_triangle_limit_is_refused() {
     assert!(e.to_string().contains("le.ply"), "{e}");
     assert!(e.message.contains("limit of 1"), "{e}");
 }
+
+/// The binary part of a glTF square: 4 positions, 4 UVs (glTF v down), 6 u16 indices, then `extra`.
+fn gltf_bin(extra: &[u8]) -> Vec<u8> {
+    let mut b = Vec::new();
+    for [x, y] in SQUARE {
+        for c in [x as f32, y as f32, 0.0] {
+            b.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    for [x, y] in SQUARE {
+        for c in [x as f32, 1.0 - y as f32] {
+            b.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    for i in [0u16, 1, 2, 0, 2, 3] {
+        b.extend_from_slice(&i.to_le_bytes());
+    }
+    b.extend_from_slice(extra);
+    b
+}
+
+/// glTF JSON for the square under a parent node translated by (10, 0, 0) and a child scaled by 2.
+fn gltf_json(buffer: &str, bin_len: usize, image: &str) -> String {
+    format!(
+        r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0]}}],
+  "nodes": [{{"translation": [10, 0, 0], "children": [1]}}, {{"scale": [2, 2, 2], "mesh": 0}}],
+  "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0, "TEXCOORD_0": 1}}, "indices": 2, "material": 0}}]}}],
+  "materials": [{{"pbrMetallicRoughness": {{"baseColorTexture": {{"index": 0}}}}}}],
+  "textures": [{{"source": 0}}], "images": [{image}],
+  "buffers": [{{{buffer} "byteLength": {bin_len}}}],
+  "bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": 48}}, {{"buffer": 0, "byteOffset": 48, "byteLength": 32}},
+                  {{"buffer": 0, "byteOffset": 80, "byteLength": 12}}, {{"buffer": 0, "byteOffset": 92, "byteLength": 4}}],
+  "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [0,0,0], "max": [1,1,0]}},
+                {{"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"}},
+                {{"bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR"}}]}}"#
+    )
+}
+
+/// A GLB container around `json` and `bin`.
+fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
+    let mut json = json.as_bytes().to_vec();
+    while !json.len().is_multiple_of(4) {
+        json.push(b' ');
+    }
+    let mut bin = bin.to_vec();
+    while !bin.len().is_multiple_of(4) {
+        bin.push(0);
+    }
+    let total = 12 + 8 + json.len() + 8 + bin.len();
+    let mut out = Vec::new();
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(json.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&json);
+    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"BIN\0");
+    out.extend_from_slice(&bin);
+    out
+}
+
+fn check_gltf_square(m: &facefit::io::LoadedMesh) {
+    assert_eq!(m.units.as_deref(), Some("m"));
+    assert_eq!(m.mesh.triangles, vec![[0, 1, 2], [0, 2, 3]]);
+    // World = translate(10, 0, 0) * scale(2).
+    assert_eq!(m.mesh.positions[2], Vec3::new(12.0, 2.0, 0.0));
+    // Back in the OBJ convention (v up).
+    assert_eq!(m.mesh.uvs.as_ref().unwrap()[3], Vec2::new(0.0, 1.0));
+    assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+}
+
+#[test]
+fn gltf_with_a_bin_file_and_a_texture_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let bin = gltf_bin(&[]);
+    write(dir.path(), "square data.bin", &bin);
+    write(dir.path(), "albedo.png", b"\x89PNG");
+    let json = gltf_json(
+        r#""uri": "square%20data.bin","#,
+        bin.len(),
+        r#"{"uri": "albedo.png"}"#,
+    );
+    let p = write(dir.path(), "square.gltf", json.as_bytes());
+    let m = load_mesh(&p).unwrap();
+    check_gltf_square(&m);
+    assert_eq!(
+        m.texture,
+        Some(TextureSource::File(dir.path().join("albedo.png")))
+    );
+}
+
+#[test]
+fn glb_with_an_embedded_texture() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = b"\x89PNG";
+    let bin = gltf_bin(png);
+    let json = gltf_json(
+        "",
+        bin.len(),
+        r#"{"bufferView": 3, "mimeType": "image/png"}"#,
+    );
+    let p = write(dir.path(), "square.glb", &glb(&json, &bin));
+    let m = load_mesh(&p).unwrap();
+    check_gltf_square(&m);
+    assert_eq!(
+        m.texture,
+        Some(TextureSource::Embedded {
+            bytes: png.to_vec(),
+            mime: "image/png".into()
+        })
+    );
+}

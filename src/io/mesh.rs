@@ -57,10 +57,7 @@ pub fn load_mesh_with_limit(path: &Path, max_triangles: usize) -> Result<LoadedM
     match ext.as_str() {
         "obj" => super::obj::load_obj(path, max_triangles),
         "ply" => super::ply::load_ply(path, max_triangles),
-        "gltf" | "glb" => Err(FileError::new(
-            path,
-            format!(".{ext} loading lands in the next commit"),
-        )),
+        "gltf" | "glb" => super::gltf::load_gltf(path, max_triangles),
         "" => Err(FileError::new(
             path,
             "no file extension; expected .obj, .ply, .gltf or .glb",

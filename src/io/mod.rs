@@ -3,6 +3,7 @@
 
 pub mod atomic;
 pub mod error;
+pub mod gltf;
 pub mod image;
 pub mod landmarks;
 pub mod mesh;
