@@ -1,16 +1,13 @@
 //! Loading the formats facefit reads, from fixtures the tests write themselves, plus the real
 //! Lee Perry-Smith head scan when `../shared/data` is present.
 
-use std::path::{Path, PathBuf};
+mod io_common;
+
+use std::path::Path;
 
 use facefit::io::{load_mesh, load_mesh_with_limit, TextureSource};
 use glam::{Vec2, Vec3};
-
-fn write(dir: &Path, name: &str, bytes: &[u8]) -> PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, bytes).unwrap();
-    p
-}
+use io_common::*;
 
 #[test]
 fn real_head_scan_obj_loads_with_seams_mapped_back() {
@@ -72,18 +69,6 @@ fn obj_with_a_mediapipe_style_seam_and_a_texture() {
     );
 }
 
-/// A square of two triangles as PLY with the given format line and body writer.
-fn ply_square(format: &str, body: impl Fn(&mut Vec<u8>)) -> Vec<u8> {
-    let mut bytes = format!(
-        "ply\n{format}\ncomment made by a test\nelement vertex 4\nproperty double x\nproperty double y\n\
-         property double z\nproperty float texture_u\nproperty float texture_v\nproperty short quality\n\
-         element face 2\nproperty list uchar uint vertex_index\nproperty list int float extra\nend_header\n"
-    )
-    .into_bytes();
-    body(&mut bytes);
-    bytes
-}
-
 fn check_square(path: &Path) {
     let m = load_mesh(path).unwrap();
     assert_eq!(m.mesh.positions[2], Vec3::new(1.0, 1.0, 0.0));
@@ -92,53 +77,10 @@ fn check_square(path: &Path) {
     assert!(m.warnings.is_empty(), "{:?}", m.warnings);
 }
 
-const SQUARE: [[f64; 2]; 4] = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
-
-fn binary_square(big: bool) -> Vec<u8> {
-    let fmt = if big {
-        "format binary_big_endian 1.0"
-    } else {
-        "format binary_little_endian 1.0"
-    };
-    ply_square(fmt, |b| {
-        macro_rules! put {
-            ($x:expr) => {
-                if big {
-                    b.extend_from_slice(&$x.to_be_bytes())
-                } else {
-                    b.extend_from_slice(&$x.to_le_bytes())
-                }
-            };
-        }
-        for [x, y] in SQUARE {
-            put!(x);
-            put!(y);
-            put!(0.0f64);
-            put!(x as f32);
-            put!(y as f32);
-            put!(-7i16);
-        }
-        for tri in [[0u32, 1, 2], [0, 2, 3]] {
-            b.push(3);
-            for i in tri {
-                put!(i);
-            }
-            put!(2i32);
-            put!(0.5f32);
-            put!(0.25f32);
-        }
-    })
-}
-
 #[test]
 fn ply_ascii_and_both_binary_encodings_agree() {
     let dir = tempfile::tempdir().unwrap();
-    let ascii = ply_square("format ascii 1.0", |b| {
-        for [x, y] in SQUARE {
-            b.extend_from_slice(format!("{x} {y} 0 {x} {y} -7\n").as_bytes());
-        }
-        b.extend_from_slice(b"3 0 1 2 2 0.5 0.25\n3 0 2 3 0\n");
-    });
+    let ascii = ascii_square();
     check_square(&write(dir.path(), "ascii.ply", &ascii));
     check_square(&write(dir.path(), "le.ply", &binary_square(false)));
     check_square(&write(dir.path(), "be.ply", &binary_square(true)));
@@ -151,67 +93,6 @@ fn over_the_triangle_limit_is_refused() {
     let e = load_mesh_with_limit(&p, 1).unwrap_err();
     assert!(e.to_string().contains("le.ply"), "{e}");
     assert!(e.message.contains("limit of 1"), "{e}");
-}
-
-/// The binary part of a glTF square: 4 positions, 4 UVs (glTF v down), 6 u16 indices, then `extra`.
-fn gltf_bin(extra: &[u8]) -> Vec<u8> {
-    let mut b = Vec::new();
-    for [x, y] in SQUARE {
-        for c in [x as f32, y as f32, 0.0] {
-            b.extend_from_slice(&c.to_le_bytes());
-        }
-    }
-    for [x, y] in SQUARE {
-        for c in [x as f32, 1.0 - y as f32] {
-            b.extend_from_slice(&c.to_le_bytes());
-        }
-    }
-    for i in [0u16, 1, 2, 0, 2, 3] {
-        b.extend_from_slice(&i.to_le_bytes());
-    }
-    b.extend_from_slice(extra);
-    b
-}
-
-/// glTF JSON for the square under a parent node translated by (10, 0, 0) and a child scaled by 2.
-fn gltf_json(buffer: &str, bin_len: usize, image: &str) -> String {
-    format!(
-        r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0]}}],
-  "nodes": [{{"translation": [10, 0, 0], "children": [1]}}, {{"scale": [2, 2, 2], "mesh": 0}}],
-  "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0, "TEXCOORD_0": 1}}, "indices": 2, "material": 0}}]}}],
-  "materials": [{{"pbrMetallicRoughness": {{"baseColorTexture": {{"index": 0}}}}}}],
-  "textures": [{{"source": 0}}], "images": [{image}],
-  "buffers": [{{{buffer} "byteLength": {bin_len}}}],
-  "bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": 48}}, {{"buffer": 0, "byteOffset": 48, "byteLength": 32}},
-                  {{"buffer": 0, "byteOffset": 80, "byteLength": 12}}, {{"buffer": 0, "byteOffset": 92, "byteLength": 4}}],
-  "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [0,0,0], "max": [1,1,0]}},
-                {{"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"}},
-                {{"bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR"}}]}}"#
-    )
-}
-
-/// A GLB container around `json` and `bin`.
-fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
-    let mut json = json.as_bytes().to_vec();
-    while !json.len().is_multiple_of(4) {
-        json.push(b' ');
-    }
-    let mut bin = bin.to_vec();
-    while !bin.len().is_multiple_of(4) {
-        bin.push(0);
-    }
-    let total = 12 + 8 + json.len() + 8 + bin.len();
-    let mut out = Vec::new();
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(json.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&json);
-    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"BIN\0");
-    out.extend_from_slice(&bin);
-    out
 }
 
 fn check_gltf_square(m: &facefit::io::LoadedMesh) {

@@ -177,15 +177,15 @@ fn parse_header(path: &Path, bytes: &[u8]) -> Result<Header, FileError> {
         pos = (end + 1).min(bytes.len());
         line_no += 1;
         let at = |message: String| FileError::at_line(path, line_no, message);
-        let line = std::str::from_utf8(raw)
-            .map_err(|_| at("the header is not text; is this a PLY file?".into()))?
-            .trim_end_matches('\r');
         if line_no == 1 {
-            if line.trim() != "ply" {
+            if raw.trim_ascii() != b"ply" {
                 return Err(at("not a PLY file: the first line must be \"ply\"".into()));
             }
             continue;
         }
+        let line = std::str::from_utf8(raw)
+            .map_err(|_| at("the header is not text; is this a PLY file?".into()))?
+            .trim_end_matches('\r');
         let mut words = line.split_ascii_whitespace();
         let keyword = words.next().unwrap_or("");
         match keyword {
@@ -333,6 +333,14 @@ enum Reader<'a> {
 }
 
 impl Reader<'_> {
+    /// The location of the next value (for ASCII, the line its first token is on).
+    fn row_start(&mut self) -> Location {
+        if let Reader::Ascii(r) = self {
+            r.skip_space();
+        }
+        self.location()
+    }
+
     fn location(&self) -> Location {
         match self {
             Reader::Ascii(r) => Location::Line(r.line),
@@ -364,7 +372,7 @@ struct AsciiReader<'a> {
 }
 
 impl AsciiReader<'_> {
-    fn value(&mut self, ty: Scalar) -> Result<f64, BodyError> {
+    fn skip_space(&mut self) {
         while let Some(&b) = self.bytes.get(self.pos) {
             if b == b'\n' {
                 self.line += 1;
@@ -373,6 +381,10 @@ impl AsciiReader<'_> {
             }
             self.pos += 1;
         }
+    }
+
+    fn value(&mut self, ty: Scalar) -> Result<f64, BodyError> {
+        self.skip_space();
         let start = self.pos;
         while self
             .bytes
@@ -514,7 +526,7 @@ fn read_property(p: &Property, r: &mut Reader<'_>, list: &mut Vec<f64>) -> Resul
         list.push(r.value(p.item)?);
         return Ok(());
     };
-    let at = r.location();
+    let at = r.row_start();
     let n = r.value(count_type)?;
     let least = match r {
         Reader::Ascii(_) => 2,
@@ -578,7 +590,7 @@ fn read_vertices(
         body.colors = Some(Vec::with_capacity(element.count));
     }
     for _ in 0..element.count {
-        let start = r.location();
+        let start = r.row_start();
         let mut p = [0f64; 3];
         let mut uv = [0f64; 2];
         let mut c = [0f64; 3];
@@ -644,7 +656,7 @@ fn read_faces(
     let mut face: Vec<u32> = Vec::new();
     let mut face_uvs: Vec<Vec2> = Vec::new();
     for row in 0..element.count {
-        let start = r.location();
+        let start = r.row_start();
         face.clear();
         face_uvs.clear();
         for (prop, role) in element.properties.iter().zip(&roles) {
