@@ -157,6 +157,8 @@ fn corpus() -> Vec<Case> {
             b[at..at + 4].copy_from_slice(&0xffff_fff0u32.to_le_bytes());
         }), None, "chunk 1 length"),
         case("truncated_json_chunk.glb", glb_with_json(br#"{"asset": {"version": "2.0"}, "meshes": [{"#), byte(20), "invalid JSON chunk"),
+        // gltf-json 1.4 panics on this in its own validation (found by the mutation test below).
+        case("bad_position_accessor.gltf", gltf_json("", 92, r#"{"uri": "a.png"}"#).replace(r#""POSITION": 0"#, r#""POSITION": 7"#), None, "refers to accessor 7"),
         case("no_mesh.gltf", r#"{"asset": {"version": "2.0"}}"#, None, "no triangle meshes"),
         case("missing_buffer.gltf", gltf_json(r#""uri": "gone.bin","#, 92, r#"{"uri": "albedo.png"}"#), None, "gone.bin"),
         case("short_buffer.gltf", gltf_json(r#""uri": "data:application/octet-stream;base64,AAAA","#, 92, r#"{"uri": "a.png"}"#), None, "declares 92 bytes but holds only 3"),
@@ -346,6 +348,16 @@ fn a_texture_that_is_not_an_image_is_a_clear_error() {
     assert!(e.message.contains("cannot read"), "{e}");
 }
 
+#[test]
+fn the_mutation_seeds_are_valid() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, bytes) in valid_files() {
+        let path = write(dir.path(), name, &bytes);
+        let m = load_mesh(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(m.mesh.triangles.len(), 2, "{name}");
+    }
+}
+
 /// Valid fixtures of every format, for the mutation property test.
 fn valid_files() -> Vec<(&'static str, Vec<u8>)> {
     let bin = gltf_bin(&[]);
@@ -366,8 +378,11 @@ fn valid_files() -> Vec<(&'static str, Vec<u8>)> {
         (
             "m.gltf",
             gltf_json(
-                r#""uri": "data:application/octet-stream;base64,AAAA","#,
-                3,
+                &format!(
+                    r#""uri": "data:application/octet-stream;base64,{}","#,
+                    base64(&bin)
+                ),
+                bin.len(),
                 r#"{"uri": "a.png"}"#,
             )
             .into_bytes(),

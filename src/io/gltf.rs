@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use ::gltf::accessor::{DataType, Dimensions};
 use ::gltf::image::Source as ImageSource;
 use ::gltf::mesh::Mode;
-use ::gltf::{buffer, Accessor, Document, Gltf, Node};
+use ::gltf::{buffer, Accessor, Document, Node};
 use glam::{Mat4, Vec2, Vec3};
 
 use crate::geom::TriMesh;
@@ -32,8 +32,11 @@ pub fn load_gltf(path: &Path, max_triangles: usize) -> Result<LoadedMesh, FileEr
     if bytes.is_empty() {
         return Err(FileError::new(path, "the file is empty"));
     }
-    if bytes.starts_with(b"glTF") {
-        check_glb(path, &bytes)?;
+    let glb = bytes.starts_with(b"glTF");
+    let (json, blob) = if glb {
+        let chunks = check_glb(path, &bytes)?;
+        let blob = chunks.bin.and_then(|r| bytes.get(r)).map(<[u8]>::to_vec);
+        (bytes.get(chunks.json).unwrap_or(&[]), blob)
     } else if path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("glb"))
@@ -43,9 +46,13 @@ pub fn load_gltf(path: &Path, max_triangles: usize) -> Result<LoadedMesh, FileEr
             0,
             "not a GLB file: it does not start with the magic \"glTF\"",
         ));
-    }
-    let gltf = Gltf::from_slice(&bytes).map_err(|e| parse_error(path, &bytes, e))?;
-    let Gltf { document, blob } = gltf;
+    } else {
+        (&bytes[..], None)
+    };
+    let root: ::gltf::json::Root =
+        serde_json::from_slice(json).map_err(|e| json_error(path, glb, e))?;
+    check_attribute_indices(path, &root)?;
+    let document = Document::from_json(root).map_err(|e| validation_error(path, e))?;
     let dir = path.parent().unwrap_or(Path::new(""));
     let buffers = load_buffers(path, dir, &document, blob)?;
     let mut warnings = Vec::new();
@@ -137,7 +144,13 @@ fn root_nodes(document: &Document) -> Vec<(Node<'_>, Mat4)> {
 }
 
 /// Checks the GLB header and chunk headers, so a bad length is an error at its byte offset.
-fn check_glb(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
+/// Where a GLB's chunks are.
+struct GlbChunks {
+    json: std::ops::Range<usize>,
+    bin: Option<std::ops::Range<usize>>,
+}
+
+fn check_glb(path: &Path, bytes: &[u8]) -> Result<GlbChunks, FileError> {
     let at = |offset: usize, message: String| FileError::at_byte(path, offset as u64, message);
     let u32_at = |offset: usize| -> Option<u32> {
         let b = bytes.get(offset..offset + 4)?;
@@ -169,6 +182,7 @@ fn check_glb(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
     }
     let mut offset = 12;
     let mut chunk = 0;
+    let mut ranges = Vec::new();
     while offset < length {
         let (Some(chunk_len), Some(ty)) = (u32_at(offset), u32_at(offset + 4)) else {
             return Err(at(
@@ -194,36 +208,65 @@ fn check_glb(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
                 ),
             ));
         };
+        ranges.push(data..end);
         // Chunks start on 4-byte boundaries.
         offset = end.div_ceil(4) * 4;
         chunk += 1;
     }
-    if chunk == 0 {
+    let mut ranges = ranges.into_iter();
+    let Some(json) = ranges.next() else {
         return Err(at(12, "the GLB has no JSON chunk".into()));
+    };
+    Ok(GlbChunks {
+        json,
+        bin: ranges.next(),
+    })
+}
+
+/// A JSON syntax error: `line N` of a `.gltf`, or the JSON chunk's offset in a `.glb`.
+fn json_error(path: &Path, glb: bool, e: serde_json::Error) -> FileError {
+    if glb {
+        FileError::at_byte(
+            path,
+            20,
+            format!(
+                "invalid JSON chunk (line {} column {} of the JSON): {e}",
+                e.line(),
+                e.column()
+            ),
+        )
+    } else if e.line() > 0 {
+        FileError::at_line(path, e.line(), format!("invalid glTF JSON: {e}"))
+    } else {
+        FileError::new(path, format!("invalid glTF JSON: {e}"))
+    }
+}
+
+/// gltf-json 1.4's validation indexes `accessors` with the POSITION attribute before checking that
+/// index, and panics on a bad one; check every attribute's accessor index first.
+fn check_attribute_indices(path: &Path, root: &::gltf::json::Root) -> Result<(), FileError> {
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            for index in primitive.attributes.values() {
+                if index.value() >= root.accessors.len() {
+                    return Err(FileError::new(
+                        path,
+                        format!(
+                            "invalid glTF: meshes[{m}].primitives[{p}] refers to accessor {}, but there are {}",
+                            index.value(),
+                            root.accessors.len()
+                        ),
+                    ));
+                }
+            }
+        }
     }
     Ok(())
 }
 
-/// Turns the `gltf` crate's error into ours, with the JSON line where it has one.
-fn parse_error(path: &Path, bytes: &[u8], e: ::gltf::Error) -> FileError {
+/// The `gltf` crate's validation errors (the first three) as one line.
+fn validation_error(path: &Path, e: ::gltf::Error) -> FileError {
     match e {
-        ::gltf::Error::Deserialize(json) => {
-            if bytes.starts_with(b"glTF") {
-                FileError::at_byte(
-                    path,
-                    20,
-                    format!(
-                        "invalid JSON chunk (line {} column {} of the JSON): {json}",
-                        json.line(),
-                        json.column()
-                    ),
-                )
-            } else if json.line() > 0 {
-                FileError::at_line(path, json.line(), format!("invalid glTF JSON: {json}"))
-            } else {
-                FileError::new(path, format!("invalid glTF JSON: {json}"))
-            }
-        }
         ::gltf::Error::Validation(errors) => {
             let list: Vec<String> = errors
                 .iter()
