@@ -325,6 +325,38 @@ fn missing_mtl_or_texture_is_a_warning_and_the_mesh_loads() {
 }
 
 #[test]
+fn odd_image_entries_that_panic_the_gltf_crate_load_with_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    // A buffer-view image without a MIME type, and an image with neither URI nor buffer view: both
+    // make `gltf::Image::source` panic (found by the mutation test).
+    let bin = gltf_bin(b"\x89PNG");
+    let p = write(
+        dir.path(),
+        "no_mime.glb",
+        &glb(&gltf_json("", bin.len(), r#"{"bufferView": 3}"#), &bin),
+    );
+    let m = load_mesh(&p).unwrap();
+    assert!(matches!(
+        m.texture,
+        Some(facefit::io::TextureSource::Embedded { .. })
+    ));
+    let p = write(
+        dir.path(),
+        "no_source.glb",
+        &glb(&gltf_json("", bin.len(), "{}"), &bin),
+    );
+    let m = load_mesh(&p).unwrap();
+    assert!(m.texture.is_none());
+    assert!(
+        m.warnings
+            .iter()
+            .any(|w| w.contains("neither a URI nor a buffer view")),
+        "{:?}",
+        m.warnings
+    );
+}
+
+#[test]
 fn a_texture_that_is_not_an_image_is_a_clear_error() {
     let dir = tempfile::tempdir().unwrap();
     for (name, bytes) in [

@@ -12,7 +12,6 @@
 use std::path::{Path, PathBuf};
 
 use ::gltf::accessor::{DataType, Dimensions};
-use ::gltf::image::Source as ImageSource;
 use ::gltf::mesh::Mode;
 use ::gltf::{buffer, Accessor, Document, Node};
 use glam::{Mat4, Vec2, Vec3};
@@ -105,7 +104,7 @@ pub fn load_gltf(path: &Path, max_triangles: usize) -> Result<LoadedMesh, FileEr
     }
     let texture = out
         .texture_image
-        .and_then(|image| texture_source(path, dir, &document, &buffers, image, &mut warnings));
+        .and_then(|image| texture_source(dir, &document, &buffers, image, &mut warnings));
     let any_uv = out.uvs.iter().any(Option::is_some);
     if any_uv && out.uvs.iter().any(Option::is_none) {
         warnings.push("some primitives have no TEXCOORD_0; their vertices get UV (0, 0)".into());
@@ -644,67 +643,58 @@ fn read_primitive(
 }
 
 /// The base-colour texture's pixels: a file beside the glTF, or bytes embedded in a buffer / data URI.
+///
+/// Read from the JSON rather than through `gltf::Image::source`, which panics on an image with a buffer
+/// view but no MIME type, or with neither a URI nor a buffer view (both pass its validation).
 fn texture_source(
-    path: &Path,
     dir: &Path,
     document: &Document,
     buffers: &[Vec<u8>],
     image: usize,
     warnings: &mut Vec<String>,
 ) -> Option<TextureSource> {
-    let image = document.images().nth(image)?;
-    match image.source() {
-        ImageSource::View { view, mime_type } => {
-            let bytes = buffers
-                .get(view.buffer().index())
-                .and_then(|b| b.get(view.offset()..view.offset().checked_add(view.length())?));
-            match bytes {
-                Some(bytes) => Some(TextureSource::Embedded {
-                    bytes: bytes.to_vec(),
-                    mime: mime_type.to_string(),
-                }),
-                None => {
-                    warnings.push(format!(
-                        "image {}: its buffer view is outside the buffer; no texture",
-                        image.index()
-                    ));
-                    None
-                }
-            }
+    let json = document.as_json();
+    let image_json = json.images.get(image)?;
+    let mime_type = image_json.mime_type.as_ref().map(|m| m.0.clone());
+    let mut fail = |why: &str| {
+        warnings.push(format!("image {image}: {why}; loading without a texture"));
+        None
+    };
+    if let Some(view) = &image_json.buffer_view {
+        let Some(view) = json.buffer_views.get(view.value()) else {
+            return fail("its buffer view does not exist");
+        };
+        let start = view.byte_offset.map_or(0, |o| o.0 as usize);
+        let bytes = buffers
+            .get(view.buffer.value())
+            .and_then(|b| b.get(start..start.checked_add(view.byte_length.0 as usize)?));
+        let Some(bytes) = bytes else {
+            return fail("its buffer view is outside the buffer");
+        };
+        return Some(TextureSource::Embedded {
+            bytes: bytes.to_vec(),
+            mime: mime_type.unwrap_or_else(|| "application/octet-stream".into()),
+        });
+    }
+    let Some(uri) = &image_json.uri else {
+        return fail("it has neither a URI nor a buffer view");
+    };
+    if let Some(rest) = uri.strip_prefix("data:") {
+        return match decode_data_uri(rest) {
+            Some((bytes, mime)) => Some(TextureSource::Embedded {
+                bytes,
+                mime: mime_type.unwrap_or(mime),
+            }),
+            None => fail("malformed data URI"),
+        };
+    }
+    match resolve_uri(dir, uri) {
+        Some(file) if file.is_file() => Some(TextureSource::File(file)),
+        Some(file) => {
+            warnings.push(format!("texture file missing: {}", file.display()));
+            None
         }
-        ImageSource::Uri { uri, mime_type } => {
-            if let Some(rest) = uri.strip_prefix("data:") {
-                match decode_data_uri(rest) {
-                    Some((bytes, mime)) => Some(TextureSource::Embedded {
-                        bytes,
-                        mime: mime_type.map(str::to_string).unwrap_or(mime),
-                    }),
-                    None => {
-                        warnings.push(format!(
-                            "image {}: malformed data URI; no texture",
-                            image.index()
-                        ));
-                        None
-                    }
-                }
-            } else {
-                match resolve_uri(dir, uri) {
-                    Some(file) if file.is_file() => Some(TextureSource::File(file)),
-                    Some(file) => {
-                        warnings.push(format!("texture file missing: {}", file.display()));
-                        None
-                    }
-                    None => {
-                        warnings.push(format!(
-                            "{}: image {} has an unsupported URI {uri:?}; no texture",
-                            path.display(),
-                            image.index()
-                        ));
-                        None
-                    }
-                }
-            }
-        }
+        None => fail(&format!("unsupported URI {uri:?}")),
     }
 }
 
