@@ -146,3 +146,45 @@ fn glb_with_an_embedded_texture() {
         })
     );
 }
+
+#[test]
+fn a_seam_split_mesh_survives_write_obj_and_load() {
+    use facefit::geom::TriMesh;
+    use facefit::io::obj_write::{write_obj, ObjMaterial, ObjPart};
+    let mut mesh = TriMesh::new(
+        vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::X],
+        vec![[0, 1, 2], [3, 2, 0]],
+    );
+    mesh.uvs = Some(vec![Vec2::ZERO, Vec2::X, Vec2::Y, Vec2::ONE]);
+    mesh.source_vertex = Some(vec![0, 1, 2, 1]);
+    mesh.normals = Some(vec![Vec3::Z; 4]);
+    let dir = tempfile::tempdir().unwrap();
+    let texture = write(dir.path(), "albedo.png", b"\x89PNG");
+    let out = dir.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    let path = out.join("skin.obj");
+    let material = ObjMaterial {
+        name: "skin".into(),
+        diffuse: [1.0, 1.0, 1.0],
+        texture: Some(texture),
+    };
+    write_obj(
+        &path,
+        &[ObjPart {
+            name: "skin",
+            mesh: &mesh,
+        }],
+        Some(&material),
+    )
+    .unwrap();
+    let loaded = load_mesh(&path).unwrap();
+    assert_eq!(loaded.mesh.positions, mesh.positions);
+    assert_eq!(loaded.mesh.triangles, mesh.triangles);
+    assert_eq!(loaded.mesh.uvs, mesh.uvs);
+    assert_eq!(loaded.mesh.source_vertex, mesh.source_vertex);
+    assert_eq!(
+        loaded.texture,
+        Some(TextureSource::File(out.join("albedo.png")))
+    );
+    assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
+}
