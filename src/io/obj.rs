@@ -93,8 +93,8 @@ fn scan(path: &Path, mut reader: impl BufRead, max_triangles: usize) -> Result<O
         };
         match keyword {
             "v" => {
-                let values = parse_numbers(rest, "vertex coordinate").map_err(at)?;
-                let (xyz, rgb) = match values.len() {
+                let (values, count) = parse_numbers(rest, "vertex coordinate").map_err(at)?;
+                let (xyz, rgb) = match count {
                     // `v x y z` and the rational `v x y z w` (the weight only matters for curves).
                     3 | 4 => (&values[..3], None),
                     // `v x y z r g b` (and a trailing alpha some exporters add).
@@ -114,23 +114,19 @@ fn scan(path: &Path, mut reader: impl BufRead, max_triangles: usize) -> Result<O
                 }
             }
             "vt" => {
-                let values = parse_numbers(rest, "texture coordinate").map_err(at)?;
-                if values.is_empty() || values.len() > 3 {
+                let (values, count) = parse_numbers(rest, "texture coordinate").map_err(at)?;
+                if count == 0 || count > 3 {
                     return Err(at(format!(
-                        "a texture coordinate needs 1 to 3 numbers, found {}",
-                        values.len()
+                        "a texture coordinate needs 1 to 3 numbers, found {count}"
                     )));
                 }
-                let v = values.get(1).copied().unwrap_or(0.0);
-                text.texcoords.push(Vec2::new(values[0], v));
+                // A missing v is 0 (the array is zero-filled).
+                text.texcoords.push(Vec2::new(values[0], values[1]));
             }
             "vn" => {
-                let values = parse_numbers(rest, "normal component").map_err(at)?;
-                if values.len() != 3 {
-                    return Err(at(format!(
-                        "a normal needs 3 numbers, found {}",
-                        values.len()
-                    )));
+                let (_, count) = parse_numbers(rest, "normal component").map_err(at)?;
+                if count != 3 {
+                    return Err(at(format!("a normal needs 3 numbers, found {count}")));
                 }
                 text.normal_count += 1;
             }
@@ -183,15 +179,27 @@ fn scan(path: &Path, mut reader: impl BufRead, max_triangles: usize) -> Result<O
     Ok(text)
 }
 
-/// Parses whitespace-separated finite numbers.
-fn parse_numbers(rest: &str, what: &str) -> Result<Vec<f32>, String> {
-    rest.split_ascii_whitespace()
-        .map(|token| match token.parse::<f32>() {
-            Ok(x) if x.is_finite() => Ok(x),
-            Ok(_) => Err(format!("{what} {token:?} is not a finite number")),
-            Err(_) => Err(format!("{what} {token:?} is not a number")),
-        })
-        .collect()
+/// At most this many numbers are read from a `v`/`vt`/`vn` line (`v x y z r g b a`); more is an error.
+const MAX_NUMBERS: usize = 7;
+
+/// Parses whitespace-separated finite numbers into a fixed array (no allocation per line: an OBJ scan
+/// has millions of these lines). Returns the array and how many numbers there were.
+fn parse_numbers(rest: &str, what: &str) -> Result<([f32; MAX_NUMBERS], usize), String> {
+    let mut values = [0f32; MAX_NUMBERS];
+    let mut n = 0;
+    for token in rest.split_ascii_whitespace() {
+        let x = match token.parse::<f32>() {
+            Ok(x) if x.is_finite() => x,
+            Ok(_) => return Err(format!("{what} {token:?} is not a finite number")),
+            Err(_) => return Err(format!("{what} {token:?} is not a number")),
+        };
+        if n == MAX_NUMBERS {
+            return Err(format!("more than {MAX_NUMBERS} numbers on one line"));
+        }
+        values[n] = x;
+        n += 1;
+    }
+    Ok((values, n))
 }
 
 /// Parses one face corner `v`, `v/vt`, `v//vn` or `v/vt/vn` into 0-based indices, checking ranges
