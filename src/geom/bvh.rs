@@ -1,1 +1,627 @@
-//! Bounding-volume hierarchy over a mesh's triangles (obvhs).
+//! Bounding-volume hierarchy over a mesh's triangles: closest ray hit, all hits along a ray and the closest
+//! point on the surface. The one wrapper over obvhs in facefit.
+//!
+//! obvhs builds the tree (PLOC, one core); the queries walk `Bvh2::nodes` themselves. The closest-point
+//! query has no counterpart in obvhs, and the ray walk is ours too because obvhs' slab test replaces tiny
+//! direction components by `±1/ε`, which culls boxes a nearly axis-parallel ray really passes through.
+
+use glam::{DVec3, Vec3, Vec3A};
+use obvhs::{aabb::Aabb, bvh2::builder::build_bvh2, bvh2::Bvh2, BvhBuildParams};
+
+use super::TriMesh;
+
+/// Where a ray meets a triangle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RayHit {
+    /// Index of the triangle in the mesh the BVH was built from.
+    pub triangle: u32,
+    /// Barycentric weights of the hit point, in the triangle's corner order.
+    pub bary: [f32; 3],
+    /// Ray parameter: the hit is at `origin + t * dir`, so `t` is in units of `|dir|` (a distance only when
+    /// `dir` is unit length).
+    pub t: f32,
+    /// The hit point on the triangle.
+    pub point: Vec3,
+    /// True when the ray meets the triangle's counter-clockwise (outward) side: `dir · (b-a)×(c-a) < 0`.
+    pub front_facing: bool,
+}
+
+/// The point of a mesh surface nearest to a query point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClosestPoint {
+    /// Index of the triangle in the mesh the BVH was built from.
+    pub triangle: u32,
+    /// Barycentric weights of `point`, in the triangle's corner order (each in [0, 1], summing to 1).
+    pub bary: [f32; 3],
+    /// The nearest point on the surface.
+    pub point: Vec3,
+    /// Euclidean distance from the query point to `point`.
+    pub distance: f32,
+}
+
+/// A BVH over the triangles of a mesh. Owns a copy of the positions and triangles, so the mesh may change
+/// afterwards (rebuild to see the change).
+///
+/// Triangles that cannot be hit are left out of the tree and never reported: those with a repeated or
+/// out-of-range index, a non-finite corner, or (near) zero area by the same test as
+/// [`TriMesh::validate`](super::TriMesh::validate).
+#[derive(Clone)]
+pub struct MeshBvh {
+    positions: Vec<Vec3>,
+    triangles: Vec<[u32; 3]>,
+    bvh: Bvh2,
+    /// Corners of the triangle in each BVH primitive slot (leaf order), so a leaf reads contiguous memory.
+    prim_corners: Vec<[Vec3A; 3]>,
+    /// Original triangle index of each BVH primitive slot.
+    prim_triangle: Vec<u32>,
+}
+
+impl std::fmt::Debug for MeshBvh {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MeshBvh")
+            .field("triangles", &self.triangles.len())
+            .field("queryable_triangles", &self.prim_triangle.len())
+            .field("nodes", &self.bvh.nodes.len())
+            .finish()
+    }
+}
+
+/// Longest stack a walk needs before it falls back to growing (the tree depth bounds it).
+const INLINE_STACK: usize = 64;
+
+impl MeshBvh {
+    /// Builds the tree over `triangles` (indices into `positions`). Never panics: unusable triangles are
+    /// skipped (see the type's documentation).
+    pub fn build(positions: &[Vec3], triangles: &[[u32; 3]]) -> Self {
+        let diagonal = finite_bounds(positions)
+            .map(|(lo, hi)| (hi - lo).length())
+            .unwrap_or(0.0);
+        // The degenerate test of `TriMesh::validate`, so "queries skip them" means the same triangles.
+        let area_eps = (diagonal.max(f32::MIN_POSITIVE) * 1e-7).powi(2);
+        // Boxes are padded a little so that a ray through a triangle's extreme vertex is not culled by
+        // rounding in the slab test.
+        let pad = Vec3A::splat(diagonal * 1e-6 + f32::MIN_POSITIVE);
+
+        let mut kept_corners = Vec::with_capacity(triangles.len());
+        let mut kept_triangle = Vec::with_capacity(triangles.len());
+        let mut aabbs = Vec::with_capacity(triangles.len());
+        for (t, tri) in triangles.iter().enumerate() {
+            let Some(corners) = usable_corners(positions, *tri, area_eps) else {
+                continue;
+            };
+            let [a, b, c] = corners;
+            aabbs.push(Aabb::new(a.min(b).min(c) - pad, a.max(b).max(c) + pad));
+            kept_corners.push(corners);
+            kept_triangle.push(t as u32);
+        }
+
+        let (bvh, prim_corners, prim_triangle) = if aabbs.is_empty() {
+            (Bvh2::default(), Vec::new(), Vec::new())
+        } else {
+            let bvh = build_bvh2(
+                &aabbs,
+                BvhBuildParams::fast_build(),
+                &mut std::time::Duration::default(),
+            );
+            // Lay the triangle data out in leaf order so that a leaf's primitives sit side by side.
+            let prim_corners = bvh
+                .primitive_indices
+                .iter()
+                .map(|&i| kept_corners[i as usize])
+                .collect();
+            let prim_triangle = bvh
+                .primitive_indices
+                .iter()
+                .map(|&i| kept_triangle[i as usize])
+                .collect();
+            (bvh, prim_corners, prim_triangle)
+        };
+        Self {
+            positions: positions.to_vec(),
+            triangles: triangles.to_vec(),
+            bvh,
+            prim_corners,
+            prim_triangle,
+        }
+    }
+
+    /// Builds the tree over a mesh's triangles.
+    pub fn from_mesh(mesh: &TriMesh) -> Self {
+        Self::build(&mesh.positions, &mesh.triangles)
+    }
+
+    /// Number of triangles of the mesh the tree was built from (including skipped ones, so that triangle
+    /// indices in results are indices into the original list).
+    pub fn triangle_count(&self) -> usize {
+        self.triangles.len()
+    }
+
+    /// The positions the tree was built from.
+    pub fn positions(&self) -> &[Vec3] {
+        &self.positions
+    }
+
+    /// The triangles the tree was built from.
+    pub fn triangles(&self) -> &[[u32; 3]] {
+        &self.triangles
+    }
+
+    /// The nearest hit of the ray `origin + t * dir` with `t` in `[0, t_max]` (`t` in units of `|dir|`;
+    /// pass `f32::INFINITY` for an unbounded ray). `None` on a miss, a zero or non-finite `dir`, or a
+    /// non-finite origin. Ties in `t` go to the lower triangle index, so results are deterministic.
+    pub fn ray_hit(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<RayHit> {
+        let ray = RayQuery::new(origin, dir, t_max)?;
+        let mut best: Option<(f64, usize, [f64; 3])> = None;
+        // Shrinks as hits are found; shared between the walk (pruning) and the visitor (updating).
+        let limit = std::cell::Cell::new(ray.t_max);
+        self.walk_ray(
+            &ray,
+            || limit.get(),
+            |slot, corners| {
+                if let Some((t, bary)) = ray.intersect(corners) {
+                    let better = match best {
+                        None => true,
+                        Some((bt, bslot, _)) => {
+                            t < bt
+                                || (t == bt && self.prim_triangle[slot] < self.prim_triangle[bslot])
+                        }
+                    };
+                    if better {
+                        best = Some((t, slot, bary));
+                        limit.set(t);
+                    }
+                }
+            },
+        );
+        best.map(|(t, slot, bary)| self.make_hit(&ray, slot, t, bary))
+    }
+
+    /// Every hit of the ray `origin + t * dir` with `t` in `[0, t_max]`, sorted by `t` (then by triangle).
+    /// A ray through an edge or vertex shared by several triangles may report each of them.
+    pub fn ray_hits(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Vec<RayHit> {
+        let Some(ray) = RayQuery::new(origin, dir, t_max) else {
+            return Vec::new();
+        };
+        let mut hits = Vec::new();
+        self.walk_ray(
+            &ray,
+            || ray.t_max,
+            |slot, corners| {
+                if let Some((t, bary)) = ray.intersect(corners) {
+                    hits.push(self.make_hit(&ray, slot, t, bary));
+                }
+            },
+        );
+        hits.sort_by(|a, b| a.t.total_cmp(&b.t).then(a.triangle.cmp(&b.triangle)));
+        hits
+    }
+
+    /// The nearest point of the surface to `p`; `None` when the tree is empty or `p` is not finite.
+    pub fn closest_point(&self, p: Vec3) -> Option<ClosestPoint> {
+        self.closest_point_within(p, f32::INFINITY)
+    }
+
+    /// The nearest point of the surface to `p` if it lies within `max_distance` (inclusive); `None`
+    /// otherwise. A small `max_distance` prunes most of the tree, so this is the fast way to ask "is
+    /// there surface near here". Ties in distance go to the lower triangle index.
+    pub fn closest_point_within(&self, p: Vec3, max_distance: f32) -> Option<ClosestPoint> {
+        if self.bvh.nodes.is_empty()
+            || !p.is_finite()
+            || max_distance.is_nan()
+            || max_distance < 0.0
+        {
+            return None;
+        }
+        let q = Vec3A::from(p);
+        let mut best_d2 = if max_distance.is_finite() {
+            // Inclusive bound; squaring may round below the true square, so step one ulp up.
+            (max_distance * max_distance).next_up()
+        } else {
+            f32::INFINITY
+        };
+        let mut best: Option<(usize, Vec3A, [f32; 3])> = None;
+
+        let nodes = &self.bvh.nodes;
+        let mut inline = [(0u32, 0.0f32); INLINE_STACK];
+        let mut overflow: Vec<(u32, f32)> = Vec::new();
+        let mut len = 0usize;
+        inline[0] = (0, box_distance2(nodes[0].aabb(), q));
+        len += 1;
+        while len > 0 || !overflow.is_empty() {
+            let (index, d2) = if let Some(e) = overflow.pop() {
+                e
+            } else {
+                len -= 1;
+                inline[len]
+            };
+            if d2 > best_d2 {
+                continue;
+            }
+            let node = &nodes[index as usize];
+            if node.is_leaf() {
+                let start = node.first_index as usize;
+                for slot in start..start + node.prim_count as usize {
+                    let (point, bary) = closest_on_triangle(q, &self.prim_corners[slot]);
+                    let d2 = (point - q).length_squared();
+                    let better = d2 < best_d2
+                        || (d2 == best_d2
+                            && best.is_none_or(|(s, _, _)| {
+                                self.prim_triangle[slot] < self.prim_triangle[s]
+                            }));
+                    if better {
+                        best_d2 = d2;
+                        best = Some((slot, point, bary));
+                    }
+                }
+                continue;
+            }
+            let left = node.first_index;
+            let right = left + 1;
+            let dl = box_distance2(nodes[left as usize].aabb(), q);
+            let dr = box_distance2(nodes[right as usize].aabb(), q);
+            // Push the farther child first so the nearer one is visited next and tightens the bound.
+            let (near, far) = if dl <= dr {
+                ((left, dl), (right, dr))
+            } else {
+                ((right, dr), (left, dl))
+            };
+            for entry in [far, near] {
+                if entry.1 <= best_d2 {
+                    if len < INLINE_STACK && overflow.is_empty() {
+                        inline[len] = entry;
+                        len += 1;
+                    } else {
+                        overflow.push(entry);
+                    }
+                }
+            }
+        }
+
+        best.map(|(slot, point, bary)| ClosestPoint {
+            triangle: self.prim_triangle[slot],
+            bary,
+            point: point.into(),
+            distance: (point - q).length(),
+        })
+    }
+
+    /// Depth-first walk of the boxes the ray passes through within `[0, limit()]`, nearer child first,
+    /// calling `visit` for each primitive of each leaf reached. `limit` is re-read so that a closest-hit
+    /// search prunes as it finds hits.
+    fn walk_ray(
+        &self,
+        ray: &RayQuery,
+        limit: impl Fn() -> f64,
+        mut visit: impl FnMut(usize, &[Vec3A; 3]),
+    ) {
+        let nodes = &self.bvh.nodes;
+        if nodes.is_empty() {
+            return;
+        }
+        let Some(t0) = ray.box_entry(nodes[0].aabb(), limit()) else {
+            return;
+        };
+        let mut stack: Vec<(u32, f64)> = Vec::with_capacity(INLINE_STACK);
+        stack.push((0, t0));
+        while let Some((index, t_entry)) = stack.pop() {
+            if t_entry > limit() {
+                continue;
+            }
+            let node = &nodes[index as usize];
+            if node.is_leaf() {
+                let start = node.first_index as usize;
+                for slot in start..start + node.prim_count as usize {
+                    visit(slot, &self.prim_corners[slot]);
+                }
+                continue;
+            }
+            let left = node.first_index;
+            let right = left + 1;
+            let tl = ray.box_entry(nodes[left as usize].aabb(), limit());
+            let tr = ray.box_entry(nodes[right as usize].aabb(), limit());
+            match (tl, tr) {
+                (Some(tl), Some(tr)) => {
+                    if tl <= tr {
+                        stack.push((right, tr));
+                        stack.push((left, tl));
+                    } else {
+                        stack.push((left, tl));
+                        stack.push((right, tr));
+                    }
+                }
+                (Some(tl), None) => stack.push((left, tl)),
+                (None, Some(tr)) => stack.push((right, tr)),
+                (None, None) => {}
+            }
+        }
+    }
+
+    fn make_hit(&self, ray: &RayQuery, slot: usize, t: f64, bary: [f64; 3]) -> RayHit {
+        let [a, b, c] = self.prim_corners[slot];
+        let normal = DVec3::from(Vec3::from(b - a)).cross(DVec3::from(Vec3::from(c - a)));
+        RayHit {
+            triangle: self.prim_triangle[slot],
+            bary: [bary[0] as f32, bary[1] as f32, bary[2] as f32],
+            t: t as f32,
+            point: (ray.origin + ray.dir * t).as_vec3(),
+            front_facing: ray.dir.dot(normal) < 0.0,
+        }
+    }
+}
+
+/// A validated ray in f64, the precision the triangle test runs in (so rays through shared edges do not
+/// slip between the two triangles).
+struct RayQuery {
+    origin: DVec3,
+    dir: DVec3,
+    t_max: f64,
+}
+
+impl RayQuery {
+    fn new(origin: Vec3, dir: Vec3, t_max: f32) -> Option<Self> {
+        if !origin.is_finite() || !dir.is_finite() || dir == Vec3::ZERO || t_max.is_nan() {
+            return None;
+        }
+        if t_max < 0.0 {
+            return None;
+        }
+        Some(Self {
+            origin: origin.as_dvec3(),
+            dir: dir.as_dvec3(),
+            t_max: t_max as f64,
+        })
+    }
+
+    /// Entry parameter of the ray into `aabb` clipped to `[0, limit]`, `None` when it misses. Axes along
+    /// which the ray does not move are tested by containment, never by dividing by a tiny number.
+    fn box_entry(&self, aabb: &Aabb, limit: f64) -> Option<f64> {
+        let (mut lo, mut hi) = (0.0f64, limit);
+        let min = aabb.min.as_dvec3();
+        let max = aabb.max.as_dvec3();
+        for axis in 0..3 {
+            let (o, d) = (self.origin[axis], self.dir[axis]);
+            if d == 0.0 {
+                if o < min[axis] || o > max[axis] {
+                    return None;
+                }
+                continue;
+            }
+            let inv = 1.0 / d;
+            let t1 = (min[axis] - o) * inv;
+            let t2 = (max[axis] - o) * inv;
+            lo = lo.max(t1.min(t2));
+            hi = hi.min(t1.max(t2));
+            if lo > hi {
+                return None;
+            }
+        }
+        Some(lo)
+    }
+
+    /// Möller–Trumbore in f64, edges and vertices inclusive; `(t, bary)` for `t` in `[0, t_max]`.
+    fn intersect(&self, corners: &[Vec3A; 3]) -> Option<(f64, [f64; 3])> {
+        let a = Vec3::from(corners[0]).as_dvec3();
+        let b = Vec3::from(corners[1]).as_dvec3();
+        let c = Vec3::from(corners[2]).as_dvec3();
+        let e1 = b - a;
+        let e2 = c - a;
+        let pvec = self.dir.cross(e2);
+        let det = e1.dot(pvec);
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let inv_det = 1.0 / det;
+        let tvec = self.origin - a;
+        let u = tvec.dot(pvec) * inv_det;
+        if !(0.0..=1.0).contains(&u) {
+            return None;
+        }
+        let qvec = tvec.cross(e1);
+        let v = self.dir.dot(qvec) * inv_det;
+        if v < 0.0 || u + v > 1.0 {
+            return None;
+        }
+        let t = e2.dot(qvec) * inv_det;
+        if !(0.0..=self.t_max).contains(&t) {
+            return None;
+        }
+        Some((t, [1.0 - u - v, u, v]))
+    }
+}
+
+/// The corners of a triangle the queries can use, or `None` for one to skip.
+fn usable_corners(positions: &[Vec3], tri: [u32; 3], area_eps: f32) -> Option<[Vec3A; 3]> {
+    let [i, j, k] = tri;
+    if i == j || j == k || i == k {
+        return None;
+    }
+    let a = *positions.get(i as usize)?;
+    let b = *positions.get(j as usize)?;
+    let c = *positions.get(k as usize)?;
+    if !(a.is_finite() && b.is_finite() && c.is_finite()) {
+        return None;
+    }
+    if (b - a).cross(c - a).length_squared() <= area_eps {
+        return None;
+    }
+    Some([a.into(), b.into(), c.into()])
+}
+
+/// Bounds of the finite positions, as `TriMesh::bounds` would give for a valid mesh.
+fn finite_bounds(positions: &[Vec3]) -> Option<(Vec3, Vec3)> {
+    positions
+        .iter()
+        .filter(|p| p.is_finite())
+        .fold(None, |acc, &p| match acc {
+            None => Some((p, p)),
+            Some((lo, hi)) => Some((lo.min(p), hi.max(p))),
+        })
+}
+
+/// Squared distance from `q` to the box (zero inside).
+#[inline(always)]
+fn box_distance2(aabb: &Aabb, q: Vec3A) -> f32 {
+    let d = (aabb.min - q).max(q - aabb.max).max(Vec3A::ZERO);
+    d.length_squared()
+}
+
+/// The point of triangle `(a, b, c)` nearest to `p` and its barycentric weights (Ericson, Real-Time
+/// Collision Detection, 5.1.5: Voronoi regions of the vertices, then edges, then the face).
+#[inline(always)]
+fn closest_on_triangle(p: Vec3A, corners: &[Vec3A; 3]) -> (Vec3A, [f32; 3]) {
+    let [a, b, c] = *corners;
+    let ab = b - a;
+    let ac = c - a;
+    let ap = p - a;
+    let d1 = ab.dot(ap);
+    let d2 = ac.dot(ap);
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return (a, [1.0, 0.0, 0.0]);
+    }
+    let bp = p - b;
+    let d3 = ab.dot(bp);
+    let d4 = ac.dot(bp);
+    if d3 >= 0.0 && d4 <= d3 {
+        return (b, [0.0, 1.0, 0.0]);
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return (a + ab * v, [1.0 - v, v, 0.0]);
+    }
+    let cp = p - c;
+    let d5 = ab.dot(cp);
+    let d6 = ac.dot(cp);
+    if d6 >= 0.0 && d5 <= d6 {
+        return (c, [0.0, 0.0, 1.0]);
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return (a + ac * w, [1.0 - w, 0.0, w]);
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return (b + (c - b) * w, [0.0, 1.0 - w, w]);
+    }
+    let denom = 1.0 / (va + vb + vc);
+    let v = vb * denom;
+    let w = vc * denom;
+    (a + ab * v + ac * w, [1.0 - v - w, v, w])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::bary;
+
+    /// The unit square in z = 0 as two counter-clockwise triangles (normal +z), and a degenerate one.
+    fn square() -> (Vec<Vec3>, Vec<[u32; 3]>) {
+        (
+            vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y],
+            vec![[0, 1, 2], [0, 2, 3], [0, 0, 1]],
+        )
+    }
+
+    #[test]
+    fn a_ray_down_the_z_axis_hits_the_square_from_the_front() {
+        let (p, t) = square();
+        let bvh = MeshBvh::build(&p, &t);
+        assert_eq!(bvh.triangle_count(), 3);
+        let hit = bvh
+            .ray_hit(Vec3::new(0.75, 0.25, 2.0), Vec3::new(0.0, 0.0, -2.0), 10.0)
+            .unwrap();
+        assert_eq!(hit.triangle, 0);
+        // dir has length 2, so the plane 2 units away is at t = 1.
+        assert!((hit.t - 1.0).abs() < 1e-6);
+        assert!(hit.front_facing);
+        assert!((hit.point - Vec3::new(0.75, 0.25, 0.0)).length() < 1e-6);
+        let recon = bary::interpolate3(hit.bary, p[0], p[1], p[2]);
+        assert!((recon - hit.point).length() < 1e-6);
+        // From below the ray sees the back; beyond t_max it sees nothing.
+        let back = bvh
+            .ray_hit(Vec3::new(0.25, 0.75, -1.0), Vec3::Z, 5.0)
+            .unwrap();
+        assert_eq!(back.triangle, 1);
+        assert!(!back.front_facing);
+        assert!(bvh
+            .ray_hit(Vec3::new(0.25, 0.75, -1.0), Vec3::Z, 0.5)
+            .is_none());
+        // t_max is inclusive.
+        assert!(bvh
+            .ray_hit(Vec3::new(0.25, 0.75, -1.0), Vec3::Z, 1.0)
+            .is_some());
+    }
+
+    #[test]
+    fn all_hits_through_a_stack_of_squares_come_sorted() {
+        let (p, t) = square();
+        let mut positions = Vec::new();
+        let mut triangles = Vec::new();
+        for layer in [2.0f32, 0.0, 1.0] {
+            let base = positions.len() as u32;
+            positions.extend(p.iter().map(|v| *v + Vec3::Z * layer));
+            triangles.extend(t[..2].iter().map(|tri| tri.map(|i| i + base)));
+        }
+        let bvh = MeshBvh::build(&positions, &triangles);
+        let hits = bvh.ray_hits(Vec3::new(0.3, 0.6, 5.0), -Vec3::Z, f32::INFINITY);
+        let ts: Vec<f32> = hits.iter().map(|h| h.t).collect();
+        assert_eq!(ts.len(), 3);
+        for (got, want) in ts.iter().zip([3.0, 4.0, 5.0]) {
+            assert!((got - want).abs() < 1e-5, "{ts:?}");
+        }
+        assert!(bvh
+            .ray_hits(Vec3::new(3.0, 0.6, 5.0), -Vec3::Z, 10.0)
+            .is_empty());
+    }
+
+    #[test]
+    fn closest_point_lands_on_faces_edges_and_corners() {
+        let (p, t) = square();
+        let bvh = MeshBvh::build(&p, &t);
+        let above = bvh.closest_point(Vec3::new(0.2, 0.7, 3.0)).unwrap();
+        assert_eq!(above.triangle, 1);
+        assert!((above.distance - 3.0).abs() < 1e-6);
+        assert!((above.point - Vec3::new(0.2, 0.7, 0.0)).length() < 1e-6);
+        let beside = bvh.closest_point(Vec3::new(2.0, 0.5, 0.0)).unwrap();
+        assert!((beside.point - Vec3::new(1.0, 0.5, 0.0)).length() < 1e-6);
+        let corner = bvh.closest_point(Vec3::new(-1.0, -1.0, 1.0)).unwrap();
+        assert!(corner.point.length() < 1e-6);
+        assert!((corner.distance - 3f32.sqrt()).abs() < 1e-6);
+        assert!(bvh
+            .closest_point_within(Vec3::new(0.5, 0.5, 3.0), 2.9)
+            .is_none());
+        assert!(bvh
+            .closest_point_within(Vec3::new(0.5, 0.5, 3.0), 3.0)
+            .is_some());
+    }
+
+    #[test]
+    fn empty_degenerate_and_non_finite_input_give_none_not_a_panic() {
+        let empty = MeshBvh::build(&[], &[]);
+        assert!(empty.closest_point(Vec3::ZERO).is_none());
+        assert!(empty.ray_hit(Vec3::ZERO, Vec3::Z, 1.0).is_none());
+        let bad = MeshBvh::build(
+            &[Vec3::ZERO, Vec3::X, Vec3::new(f32::NAN, 0.0, 0.0)],
+            &[[0, 1, 2], [0, 1, 9], [0, 1, 1]],
+        );
+        assert!(bad.closest_point(Vec3::ZERO).is_none());
+        let (p, t) = square();
+        let bvh = MeshBvh::build(&p, &t);
+        assert!(bvh.closest_point(Vec3::splat(f32::NAN)).is_none());
+        assert!(bvh.ray_hit(Vec3::Z, Vec3::ZERO, 1.0).is_none());
+        assert!(bvh
+            .ray_hit(Vec3::Z, Vec3::splat(f32::INFINITY), 1.0)
+            .is_none());
+    }
+
+    #[test]
+    fn a_nearly_axis_parallel_ray_is_not_culled() {
+        // obvhs' own slab test turns a component below f32::EPSILON into ±1/ε, which would cull this box.
+        let (p, t) = square();
+        let bvh = MeshBvh::build(&p, &t);
+        let dir = Vec3::new(1e-9, 0.0, -1.0);
+        assert!(bvh.ray_hit(Vec3::new(0.5, 0.5, 1.0), dir, 2.0).is_some());
+    }
+}

@@ -6,6 +6,8 @@ pub mod bvh;
 pub mod chart2d;
 pub mod cylinder;
 pub mod mesh;
+pub mod quality;
+pub mod subdivide;
 
 pub use bary::SurfacePoint;
 pub use mesh::TriMesh;
