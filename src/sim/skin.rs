@@ -1,0 +1,861 @@
+//! `Skin`: the mass–spring skin of paper §2 (after Zhang et al. 2003) and its two solvers.
+//!
+//! **What is simulated.** Point masses at the skin vertices (lumped from the triangle areas), and
+//! an energy made of
+//! - *edge springs* on every mesh edge with the biphasic law of [`Biphasic`] (the paper's nonlinear
+//!   stress–strain springs);
+//! - *cross (bending) springs* between the two vertices opposite each interior edge, which resist
+//!   folding about that edge, so the thin sheet neither collapses nor buckles into creases;
+//! - *tissue springs* from every vertex to its skull anchor (the closest skull point, found at
+//!   setup): stiff along the anchor direction (the fat and muscle layer resists compression and
+//!   lifting) and soft across it (skin slides over the skull). Their stiffness is per unit strain of
+//!   the tissue thickness, so thin tissue (forehead) holds harder than thick tissue (cheeks);
+//! - *pulls*: the muscle forces, each a force of constant magnitude toward a point (the muscle's
+//!   attachment or the sphincter's epicentre), which is the gradient of `magnitude · distance` and
+//!   therefore conservative.
+//!
+//! Jaw and eyelids move the tissue springs' anchors rigidly ([`Skin::set_tissue_pose`]), so the
+//! skin that rests on the mandible follows it by its weights and the rest of the sheet is dragged
+//! along elastically.
+//!
+//! **Units.** Internally every position is divided by the model's inter-ocular distance (IOD) about
+//! the eye midpoint ([`SimFrame`]): a model in metres and the same model in millimetres run the
+//! identical computation. Tension is per unit strain, muscle force per unit of the edge stiffness, so
+//! no parameter has a length in it (DESIGN §2).
+//!
+//! **Integrators.**
+//! - [`Skin::step`] (playback) integrates `m x'' + γ m x' + ∇E(x) = 0` with *semi-implicit
+//!   (symplectic) Euler* in substeps: `v ← (v + h f(x)/m) / (1 + h γ)`, `x ← x + h v`. Symplectic
+//!   Euler does not add energy to a linear system as long as `h ω_max < 2`, and the damping term is
+//!   taken implicitly so it never limits the step. `ω_max` is bounded at setup by Gershgorin's
+//!   theorem with every spring in its *stiff* phase, so the bound holds for any strain the
+//!   biphasic law reaches; substeps are 0.8 of that limit. Each substep is one pass over the
+//!   springs, which is what makes a 60 Hz frame cheap.
+//! - [`Skin::solve_equilibrium`] minimises `E` directly with Newton's method: each iteration solves
+//!   `H d = f` by block-Jacobi-preconditioned conjugate gradients on the spring Hessians projected
+//!   to positive semi-definite (compressed springs drop their geometric term), then backtracks on
+//!   `E` (Armijo). Every iterate lowers the energy, so the solver cannot blow up whatever the
+//!   muscle forces, and it converges quadratically near the rest state the dynamics would reach.
+
+use glam::{DAffine3, DMat3, DVec3, Vec3};
+
+use super::anchor::closest_skull_points;
+use super::error::SimError;
+use super::law::Biphasic;
+use crate::geom::TriMesh;
+
+/// The map from the model's coordinates to the unit-free simulation coordinates:
+/// `x_sim = (x_model − origin) / length`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimFrame {
+    /// The model point at the simulation origin (the eye midpoint).
+    pub origin: DVec3,
+    /// The model length that is 1 in the simulation (the IOD).
+    pub length: f64,
+}
+
+impl SimFrame {
+    /// Model coordinates → simulation coordinates.
+    #[inline]
+    pub fn to_sim(&self, p: Vec3) -> DVec3 {
+        (p.as_dvec3() - self.origin) / self.length
+    }
+
+    /// Simulation coordinates → model coordinates.
+    #[inline]
+    pub fn to_model(&self, p: DVec3) -> Vec3 {
+        (self.origin + p * self.length).as_vec3()
+    }
+}
+
+/// The skin's elastic and dynamic parameters, all unit-free (see the module doc).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SkinParams {
+    /// The edge springs' law; its `stiffness` is the unit every other force is measured in.
+    pub edge: Biphasic,
+    /// Cross (bending) springs' stiffness per unit strain, linear.
+    pub bending_stiffness: f64,
+    /// Tissue springs: stiffness along the anchor direction per unit strain of the tissue thickness.
+    pub tissue_normal_stiffness: f64,
+    /// Tissue springs: stiffness across the anchor direction (sliding over the skull), same units.
+    pub tissue_tangent_stiffness: f64,
+    /// Tissue thickness is clamped to this range, in IODs, so bone-thin spots do not become rigid
+    /// and cartilage (nose) or lips far from bone are still held.
+    pub tissue_thickness_range: (f64, f64),
+    /// Mass of a vertex with the mean lumped area.
+    pub vertex_mass: f64,
+    /// Mass-proportional damping rate γ, per second.
+    pub damping_per_s: f64,
+    /// Substeps are this fraction of the stability limit `2 / ω_max`.
+    pub step_safety: f64,
+    /// `solve_equilibrium` stops when no vertex moves more than this (IODs) in a Newton iteration.
+    pub equilibrium_tolerance: f64,
+    /// Newton iterations at most.
+    pub max_newton_iterations: usize,
+    /// Conjugate-gradient iterations at most per Newton iteration.
+    pub max_cg_iterations: usize,
+}
+
+impl Default for SkinParams {
+    fn default() -> Self {
+        Self {
+            edge: Biphasic {
+                stiffness: 1.0,
+                threshold: 0.15,
+                stiff_ratio: 4.0,
+            },
+            bending_stiffness: 0.15,
+            tissue_normal_stiffness: 0.6,
+            tissue_tangent_stiffness: 0.06,
+            tissue_thickness_range: (0.05, 0.4),
+            vertex_mass: 1.0e-3,
+            damping_per_s: 40.0,
+            step_safety: 0.8,
+            equilibrium_tolerance: 1.0e-6,
+            max_newton_iterations: 40,
+            max_cg_iterations: 300,
+        }
+    }
+}
+
+/// One spring between two skin vertices.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Spring {
+    i: u32,
+    j: u32,
+    rest: f64,
+    /// False for a cross spring (linear law).
+    edge: bool,
+}
+
+/// A muscle force on one vertex: constant `magnitude` toward `toward`, optionally only its part
+/// within the plane whose normal is `plane_normal` (sphincters draw within the face's plane).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pull {
+    /// Skin vertex.
+    pub vertex: u32,
+    /// The point pulled toward, in simulation coordinates.
+    pub toward: DVec3,
+    /// Force magnitude, in units of the edge stiffness.
+    pub magnitude: f64,
+    /// Unit normal of the plane the pull acts within, if any.
+    pub plane_normal: Option<DVec3>,
+}
+
+/// The mass–spring skin. See the module documentation for the model and the integrators.
+#[derive(Clone, Debug)]
+pub struct Skin {
+    frame: SimFrame,
+    params: SkinParams,
+    triangles: Vec<[u32; 3]>,
+    rest: Vec<DVec3>,
+    x: Vec<DVec3>,
+    v: Vec<DVec3>,
+    mass: Vec<f64>,
+    /// Lumped area over the mean lumped area (mean 1): muscle force density → force.
+    area_weight: Vec<f64>,
+    springs: Vec<Spring>,
+    /// Tissue anchor direction at rest (unit), per vertex.
+    tissue_normal_rest: Vec<DVec3>,
+    /// Normal and tangential tissue stiffness (force per displacement), per vertex.
+    tissue_k: Vec<(f64, f64)>,
+    /// Current tissue targets (rest positions moved by the jaw and eyelid pose) and directions.
+    target: Vec<DVec3>,
+    tissue_normal: Vec<DVec3>,
+    pulls: Vec<Pull>,
+    substep_s: f64,
+}
+
+/// What `Skin::solve_equilibrium` did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EquilibriumReport {
+    /// Newton iterations used.
+    pub iterations: usize,
+    /// Conjugate-gradient iterations over all Newton iterations.
+    pub cg_iterations: usize,
+    /// Largest vertex move of the last iteration, in model units.
+    pub last_step: f32,
+    /// Largest remaining force on a vertex, in units of the edge stiffness.
+    pub residual_force: f64,
+    /// True when `last_step` fell under the tolerance.
+    pub converged: bool,
+}
+
+impl Skin {
+    /// Sets up the skin on `skin`'s rest shape, anchored to `skull`, in `frame`.
+    pub fn new(
+        skin: &TriMesh,
+        skull: &TriMesh,
+        frame: SimFrame,
+        params: SkinParams,
+    ) -> Result<Self, SimError> {
+        skin.validate()
+            .map_err(|e| SimError::BadSkin(e.to_string()))?;
+        if skull.positions.is_empty() || skull.triangles.is_empty() {
+            return Err(SimError::EmptySkull);
+        }
+        if !(frame.length.is_finite() && frame.length > 0.0) {
+            return Err(SimError::BadSkin(format!(
+                "the model's scale (IOD) is {}, it must be positive",
+                frame.length
+            )));
+        }
+        let n = skin.positions.len();
+        let rest: Vec<DVec3> = skin.positions.iter().map(|&p| frame.to_sim(p)).collect();
+
+        // Lumped masses: a third of each adjacent triangle's area.
+        let mut area = vec![0.0f64; n];
+        for &[a, b, c] in &skin.triangles {
+            let (pa, pb, pc) = (rest[a as usize], rest[b as usize], rest[c as usize]);
+            let third = (pb - pa).cross(pc - pa).length() / 6.0;
+            for k in [a, b, c] {
+                area[k as usize] += third;
+            }
+        }
+        let used: Vec<f64> = area.iter().copied().filter(|a| *a > 0.0).collect();
+        let mean_area = if used.is_empty() {
+            1.0
+        } else {
+            used.iter().sum::<f64>() / used.len() as f64
+        };
+        // A vertex no triangle uses still gets a mass, so it is simply held by its tissue spring.
+        let area_weight: Vec<f64> = area
+            .iter()
+            .map(|&a| if a > 0.0 { a / mean_area } else { 1.0 })
+            .collect();
+        let mass: Vec<f64> = area_weight.iter().map(|w| w * params.vertex_mass).collect();
+
+        let mut springs: Vec<Spring> = skin
+            .edges()
+            .into_iter()
+            .filter(|(a, b)| a != b)
+            .map(|(i, j)| Spring {
+                i,
+                j,
+                rest: (rest[i as usize] - rest[j as usize]).length(),
+                edge: true,
+            })
+            .collect();
+        springs.extend(
+            cross_springs(&skin.triangles)
+                .into_iter()
+                .map(|(i, j)| Spring {
+                    i,
+                    j,
+                    rest: (rest[i as usize] - rest[j as usize]).length(),
+                    edge: false,
+                }),
+        );
+        springs.retain(|s| s.rest > 1e-12);
+
+        let skull_sim = TriMesh::new(
+            skull
+                .positions
+                .iter()
+                .map(|&p| frame.to_sim(p).as_vec3())
+                .collect(),
+            skull.triangles.clone(),
+        );
+        let anchors = closest_skull_points(&rest, &skull_sim);
+        let normals = {
+            let mut m = TriMesh::new(
+                rest.iter().map(|p| p.as_vec3()).collect(),
+                skin.triangles.clone(),
+            );
+            m.normals = None;
+            m.compute_vertex_normals()
+        };
+        let (t_min, t_max) = params.tissue_thickness_range;
+        let mut tissue_normal_rest = Vec::with_capacity(n);
+        let mut tissue_k = Vec::with_capacity(n);
+        for k in 0..n {
+            let offset = rest[k] - anchors[k];
+            let thickness = offset.length();
+            let skin_normal = normals[k].as_dvec3();
+            // The anchor direction, unless the skull point is (nearly) the vertex itself or lies
+            // outside the skin: then the skin's own inward normal says where the skull is.
+            let dir = if thickness > 1e-6 && offset.dot(skin_normal) > 0.0 {
+                offset / thickness
+            } else if skin_normal.length_squared() > 0.5 {
+                skin_normal
+            } else {
+                DVec3::Z
+            };
+            let h = thickness.clamp(t_min, t_max);
+            tissue_normal_rest.push(dir);
+            tissue_k.push((
+                params.tissue_normal_stiffness * area_weight[k] / h,
+                params.tissue_tangent_stiffness * area_weight[k] / h,
+            ));
+        }
+
+        let mut skin_state = Self {
+            frame,
+            params,
+            triangles: skin.triangles.clone(),
+            x: rest.clone(),
+            v: vec![DVec3::ZERO; n],
+            target: rest.clone(),
+            tissue_normal: tissue_normal_rest.clone(),
+            rest,
+            mass,
+            area_weight,
+            springs,
+            tissue_normal_rest,
+            tissue_k,
+            pulls: Vec::new(),
+            substep_s: 0.0,
+        };
+        skin_state.substep_s = skin_state.stability_limit_s() * params.step_safety;
+        Ok(skin_state)
+    }
+
+    /// The frame between model and simulation coordinates.
+    pub fn frame(&self) -> SimFrame {
+        self.frame
+    }
+
+    /// The parameters in use.
+    pub fn params(&self) -> &SkinParams {
+        &self.params
+    }
+
+    /// Number of skin vertices.
+    pub fn vertex_count(&self) -> usize {
+        self.x.len()
+    }
+
+    /// Number of springs (edge plus cross).
+    pub fn spring_count(&self) -> usize {
+        self.springs.len()
+    }
+
+    /// The substep `step` uses, in seconds (the stability limit times `step_safety`).
+    pub fn substep_s(&self) -> f64 {
+        self.substep_s
+    }
+
+    /// Lumped vertex area over the mean (mean 1); muscles scale their force density by it.
+    pub fn area_weight(&self, vertex: usize) -> f64 {
+        self.area_weight.get(vertex).copied().unwrap_or(0.0)
+    }
+
+    /// Rest position of `vertex` in simulation coordinates.
+    pub fn rest_sim(&self) -> &[DVec3] {
+        &self.rest
+    }
+
+    /// Current positions in simulation coordinates.
+    pub fn positions_sim(&self) -> &[DVec3] {
+        &self.x
+    }
+
+    /// Current positions in model coordinates.
+    pub fn positions(&self) -> Vec<Vec3> {
+        self.x.iter().map(|&p| self.frame.to_model(p)).collect()
+    }
+
+    /// Kinetic energy over mass (a measure of how far from rest the dynamics is).
+    pub fn mean_speed(&self) -> f64 {
+        let n = self.v.len().max(1) as f64;
+        self.v.iter().map(|v| v.length()).sum::<f64>() / n
+    }
+
+    /// Upper bound of `2 / ω_max` in seconds: explicit steps beyond it are unstable. Gershgorin
+    /// bound on `M⁻¹K` with every spring in its stiff phase.
+    pub fn stability_limit_s(&self) -> f64 {
+        let mut row = vec![0.0f64; self.x.len()];
+        for s in &self.springs {
+            let k = if s.edge {
+                self.params.edge.max_slope()
+            } else {
+                self.params.bending_stiffness
+            } / s.rest;
+            row[s.i as usize] += 2.0 * k;
+            row[s.j as usize] += 2.0 * k;
+        }
+        let mut lambda: f64 = 0.0;
+        for (i, r) in row.iter().enumerate() {
+            let (kn, kt) = self.tissue_k[i];
+            lambda = lambda.max((r + kn.max(kt)) / self.mass[i]);
+        }
+        if lambda > 0.0 {
+            2.0 / lambda.sqrt()
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// Moves the tissue anchors: vertex `i`'s anchor and rest target follow `pose[i]` (model
+    /// coordinates, e.g. the jaw's rotation scaled by the vertex's jaw weight). An empty slice is the
+    /// rest pose. Positions and velocities are not touched: the dynamics catches up.
+    pub fn set_tissue_pose(&mut self, pose: &[DAffine3]) {
+        if pose.len() != self.rest.len() {
+            self.target.clone_from(&self.rest);
+            self.tissue_normal.clone_from(&self.tissue_normal_rest);
+            return;
+        }
+        let frame = self.frame;
+        for (k, m) in pose.iter().enumerate() {
+            let p_model = frame.origin + self.rest[k] * frame.length;
+            self.target[k] = (m.transform_point3(p_model) - frame.origin) / frame.length;
+            self.tissue_normal[k] = m
+                .transform_vector3(self.tissue_normal_rest[k])
+                .normalize_or(self.tissue_normal_rest[k]);
+        }
+    }
+
+    /// Replaces the muscle forces.
+    pub fn set_pulls(&mut self, pulls: Vec<Pull>) {
+        let n = self.x.len() as u32;
+        self.pulls = pulls
+            .into_iter()
+            .filter(|p| p.vertex < n && p.magnitude.is_finite() && p.magnitude > 0.0)
+            .collect();
+    }
+
+    /// Puts the skin back at rest (positions and velocities; pose and pulls are kept).
+    pub fn reset(&mut self) {
+        self.x.clone_from(&self.rest);
+        self.v.iter_mut().for_each(|v| *v = DVec3::ZERO);
+    }
+
+    /// Sets positions (model coordinates) and zeroes velocities; a wrong length is ignored.
+    pub fn set_positions(&mut self, positions: &[Vec3]) {
+        if positions.len() == self.x.len() {
+            for (x, p) in self.x.iter_mut().zip(positions) {
+                *x = self.frame.to_sim(*p);
+            }
+            self.v.iter_mut().for_each(|v| *v = DVec3::ZERO);
+        }
+    }
+
+    /// Advances the dynamics by `dt` seconds in substeps no longer than `substep_s`.
+    pub fn step(&mut self, dt: f64) {
+        if !(dt.is_finite() && dt > 0.0) {
+            return;
+        }
+        let substeps = (dt / self.substep_s).ceil().max(1.0) as usize;
+        let h = dt / substeps as f64;
+        let mut f = vec![DVec3::ZERO; self.x.len()];
+        let damp = 1.0 / (1.0 + h * self.params.damping_per_s);
+        for _ in 0..substeps {
+            f.iter_mut().for_each(|f| *f = DVec3::ZERO);
+            self.accumulate_forces(&self.x, &mut f);
+            for k in 0..self.x.len() {
+                let v = (self.v[k] + f[k] * (h / self.mass[k])) * damp;
+                self.v[k] = v;
+                self.x[k] += v * h;
+            }
+        }
+    }
+
+    /// Minimises the energy from the current positions (Newton + PCG, see the module doc) and
+    /// leaves the skin at rest there.
+    pub fn solve_equilibrium(&mut self) -> EquilibriumReport {
+        let n = self.x.len();
+        let mut f = vec![DVec3::ZERO; n];
+        let mut d = vec![DVec3::ZERO; n];
+        let mut trial = vec![DVec3::ZERO; n];
+        let mut hessian = Hessian::new(n, self.springs.len());
+        let mut report = EquilibriumReport {
+            iterations: 0,
+            cg_iterations: 0,
+            last_step: 0.0,
+            residual_force: 0.0,
+            converged: false,
+        };
+        let mut energy = self.energy(&self.x);
+        for iteration in 0..self.params.max_newton_iterations {
+            f.iter_mut().for_each(|f| *f = DVec3::ZERO);
+            self.accumulate_forces(&self.x, &mut f);
+            report.residual_force = f.iter().map(|f| f.length()).fold(0.0, f64::max);
+            report.iterations = iteration;
+            if report.residual_force < 1e-12 {
+                report.converged = true;
+                report.last_step = 0.0;
+                break;
+            }
+            self.build_hessian(&self.x, &mut hessian);
+            report.cg_iterations += hessian.solve(&f, &mut d, self.params.max_cg_iterations);
+            // Backtracking line search on the energy (Armijo); the step is a descent direction
+            // because the projected Hessian is positive definite.
+            let slope: f64 = f.iter().zip(&d).map(|(f, d)| f.dot(*d)).sum();
+            let mut alpha = 1.0;
+            let mut accepted = false;
+            for _ in 0..30 {
+                for k in 0..n {
+                    trial[k] = self.x[k] + d[k] * alpha;
+                }
+                let e = self.energy(&trial);
+                if e.is_finite() && e <= energy - 1e-4 * alpha * slope.max(0.0) {
+                    energy = e;
+                    accepted = true;
+                    break;
+                }
+                alpha *= 0.5;
+            }
+            if !accepted {
+                // No decrease possible along d: we are at the minimum to rounding precision.
+                report.converged = true;
+                report.last_step = 0.0;
+                break;
+            }
+            std::mem::swap(&mut self.x, &mut trial);
+            let step = d.iter().map(|d| d.length()).fold(0.0, f64::max) * alpha;
+            report.last_step = (step * self.frame.length) as f32;
+            report.iterations = iteration + 1;
+            if step < self.params.equilibrium_tolerance {
+                report.converged = true;
+                break;
+            }
+        }
+        self.v.iter_mut().for_each(|v| *v = DVec3::ZERO);
+        f.iter_mut().for_each(|f| *f = DVec3::ZERO);
+        self.accumulate_forces(&self.x, &mut f);
+        report.residual_force = f.iter().map(|f| f.length()).fold(0.0, f64::max);
+        report
+    }
+
+    /// Triangles whose normal turned more than 90° from its rest normal (inverted).
+    pub fn inverted_triangles(&self) -> usize {
+        self.triangles
+            .iter()
+            .filter(|&&[a, b, c]| {
+                let n = |p: &[DVec3]| {
+                    (p[b as usize] - p[a as usize]).cross(p[c as usize] - p[a as usize])
+                };
+                n(&self.rest).dot(n(&self.x)) <= 0.0
+            })
+            .count()
+    }
+
+    #[inline]
+    fn spring_law(&self, s: &Spring) -> Biphasic {
+        if s.edge {
+            self.params.edge
+        } else {
+            Biphasic::linear(self.params.bending_stiffness)
+        }
+    }
+
+    /// Adds −∇E(x) to `f`.
+    fn accumulate_forces(&self, x: &[DVec3], f: &mut [DVec3]) {
+        let edge = self.params.edge;
+        let bend = Biphasic::linear(self.params.bending_stiffness);
+        for s in &self.springs {
+            let (i, j) = (s.i as usize, s.j as usize);
+            let d = x[j] - x[i];
+            let l = d.length();
+            if l <= 0.0 {
+                continue;
+            }
+            let law = if s.edge { edge } else { bend };
+            let tension = law.tension((l - s.rest) / s.rest);
+            let force = d * (tension / l);
+            f[i] += force;
+            f[j] -= force;
+        }
+        for k in 0..x.len() {
+            let (kn, kt) = self.tissue_k[k];
+            let n = self.tissue_normal[k];
+            let off = x[k] - self.target[k];
+            let along = n * off.dot(n);
+            f[k] -= along * kn + (off - along) * kt;
+        }
+        for p in &self.pulls {
+            let k = p.vertex as usize;
+            let dir = pull_vector(p, x[k]);
+            let len = dir.length();
+            if len > 1e-9 {
+                f[k] += dir * (p.magnitude / len);
+            }
+        }
+    }
+
+    /// The energy at `x`.
+    fn energy(&self, x: &[DVec3]) -> f64 {
+        let mut e = 0.0;
+        for s in &self.springs {
+            let l = (x[s.j as usize] - x[s.i as usize]).length();
+            e += s.rest * self.spring_law(s).energy_density((l - s.rest) / s.rest);
+        }
+        for k in 0..x.len() {
+            let (kn, kt) = self.tissue_k[k];
+            let n = self.tissue_normal[k];
+            let off = x[k] - self.target[k];
+            let a = off.dot(n);
+            e += 0.5 * (kn * a * a + kt * (off.length_squared() - a * a));
+        }
+        for p in &self.pulls {
+            e += p.magnitude * pull_vector(p, x[p.vertex as usize]).length();
+        }
+        e
+    }
+
+    /// The positive semi-definite part of ∇²E(x), as 3×3 blocks.
+    fn build_hessian(&self, x: &[DVec3], h: &mut Hessian) {
+        h.diag.iter_mut().for_each(|m| *m = DMat3::ZERO);
+        for (b, s) in h.blocks.iter_mut().zip(&self.springs) {
+            let (i, j) = (s.i as usize, s.j as usize);
+            let d = x[j] - x[i];
+            let l = d.length().max(1e-12);
+            let u = d / l;
+            let law = self.spring_law(s);
+            let strain = (l - s.rest) / s.rest;
+            let axial = law.slope(strain) / s.rest;
+            // Compressed springs lose the (negative) geometric stiffness: it would make H
+            // indefinite, and the cross springs already resist the buckling it describes.
+            let geometric = (law.tension(strain) / l).max(0.0);
+            let uu = outer(u, u);
+            let block = uu * axial + (DMat3::IDENTITY - uu) * geometric;
+            *b = (s.i, s.j, block);
+            h.diag[i] += block;
+            h.diag[j] += block;
+        }
+        for k in 0..x.len() {
+            let (kn, kt) = self.tissue_k[k];
+            let n = self.tissue_normal[k];
+            let nn = outer(n, n);
+            h.diag[k] += nn * kn + (DMat3::IDENTITY - nn) * kt;
+        }
+        for p in &self.pulls {
+            let k = p.vertex as usize;
+            let dir = pull_vector(p, x[k]);
+            let len = dir.length().max(1e-6);
+            let q = dir / len;
+            let plane = match p.plane_normal {
+                Some(n) => DMat3::IDENTITY - outer(n, n),
+                None => DMat3::IDENTITY,
+            };
+            h.diag[k] += (plane - outer(q, q)) * (p.magnitude / len);
+        }
+        h.precondition();
+    }
+}
+
+/// The vector from the vertex at `x` to the pull's point, within the pull's plane if it has one.
+#[inline]
+fn pull_vector(p: &Pull, x: DVec3) -> DVec3 {
+    let d = p.toward - x;
+    match p.plane_normal {
+        Some(n) => d - n * d.dot(n),
+        None => d,
+    }
+}
+
+#[inline]
+fn outer(a: DVec3, b: DVec3) -> DMat3 {
+    DMat3::from_cols(a * b.x, a * b.y, a * b.z)
+}
+
+/// For each interior edge, the two vertices opposite it (one per adjacent triangle).
+fn cross_springs(triangles: &[[u32; 3]]) -> Vec<(u32, u32)> {
+    let mut half: Vec<((u32, u32), u32)> = triangles
+        .iter()
+        .flat_map(|&[a, b, c]| [((a, b), c), ((b, c), a), ((c, a), b)])
+        .map(|((p, q), o)| ((p.min(q), p.max(q)), o))
+        .collect();
+    half.sort_unstable();
+    let mut out = Vec::new();
+    for pair in half.windows(2) {
+        let ((e0, o0), (e1, o1)) = (pair[0], pair[1]);
+        if e0 == e1 && o0 != o1 {
+            out.push((o0.min(o1), o0.max(o1)));
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+/// The sparse Hessian: per-spring blocks plus per-vertex diagonal blocks, and the block-Jacobi
+/// preconditioner.
+struct Hessian {
+    blocks: Vec<(u32, u32, DMat3)>,
+    diag: Vec<DMat3>,
+    diag_inv: Vec<DMat3>,
+}
+
+impl Hessian {
+    fn new(n: usize, springs: usize) -> Self {
+        Self {
+            blocks: vec![(0, 0, DMat3::ZERO); springs],
+            diag: vec![DMat3::ZERO; n],
+            diag_inv: vec![DMat3::IDENTITY; n],
+        }
+    }
+
+    fn precondition(&mut self) {
+        for (inv, m) in self.diag_inv.iter_mut().zip(&self.diag) {
+            let det = m.determinant();
+            *inv = if det.abs() > 1e-300 {
+                m.inverse()
+            } else {
+                DMat3::IDENTITY
+            };
+        }
+    }
+
+    fn apply(&self, v: &[DVec3], out: &mut [DVec3]) {
+        for (o, (m, x)) in out.iter_mut().zip(self.diag.iter().zip(v)) {
+            *o = *m * *x;
+        }
+        for &(i, j, b) in &self.blocks {
+            let (i, j) = (i as usize, j as usize);
+            out[i] -= b * v[j];
+            out[j] -= b * v[i];
+        }
+    }
+
+    /// Solves `H d = rhs` by preconditioned conjugate gradients to a relative residual of 1e-4
+    /// (inexact Newton: the line search covers the rest). Returns the iterations used.
+    fn solve(&self, rhs: &[DVec3], d: &mut [DVec3], max_iterations: usize) -> usize {
+        let n = rhs.len();
+        d.iter_mut().for_each(|d| *d = DVec3::ZERO);
+        let mut r: Vec<DVec3> = rhs.to_vec();
+        let mut z: Vec<DVec3> = r.iter().zip(&self.diag_inv).map(|(r, m)| *m * *r).collect();
+        let mut p = z.clone();
+        let mut hp = vec![DVec3::ZERO; n];
+        let dot = |a: &[DVec3], b: &[DVec3]| a.iter().zip(b).map(|(a, b)| a.dot(*b)).sum::<f64>();
+        let mut rz = dot(&r, &z);
+        let r0 = dot(&r, &r).sqrt();
+        if r0 == 0.0 {
+            return 0;
+        }
+        for it in 0..max_iterations {
+            self.apply(&p, &mut hp);
+            let php = dot(&p, &hp);
+            if php <= 0.0 || !php.is_finite() {
+                return it;
+            }
+            let alpha = rz / php;
+            for k in 0..n {
+                d[k] += p[k] * alpha;
+                r[k] -= hp[k] * alpha;
+            }
+            if dot(&r, &r).sqrt() < 1e-4 * r0 {
+                return it + 1;
+            }
+            for k in 0..n {
+                z[k] = self.diag_inv[k] * r[k];
+            }
+            let rz_new = dot(&r, &z);
+            let beta = rz_new / rz;
+            rz = rz_new;
+            for k in 0..n {
+                p[k] = z[k] + p[k] * beta;
+            }
+        }
+        max_iterations
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 9×9 vertex patch of a sphere of radius 2 IOD-ish units over a concentric "skull".
+    fn patch() -> (TriMesh, TriMesh) {
+        let grid = |radius: f32| {
+            let mut p = Vec::new();
+            for r in 0..9 {
+                for c in 0..9 {
+                    let (u, v) = (c as f32 / 8.0 - 0.5, r as f32 / 8.0 - 0.5);
+                    p.push(Vec3::new(u.sin(), v.sin(), 1.0).normalize() * radius);
+                }
+            }
+            let mut t = Vec::new();
+            for r in 0..8u32 {
+                for c in 0..8u32 {
+                    let a = r * 9 + c;
+                    t.push([a, a + 1, a + 10]);
+                    t.push([a, a + 10, a + 9]);
+                }
+            }
+            TriMesh::new(p, t)
+        };
+        (grid(2.0), grid(1.8))
+    }
+
+    fn skin() -> Skin {
+        let (s, k) = patch();
+        let frame = SimFrame {
+            origin: DVec3::ZERO,
+            length: 1.0,
+        };
+        Skin::new(&s, &k, frame, SkinParams::default()).unwrap()
+    }
+
+    #[test]
+    fn forces_are_the_negative_energy_gradient() {
+        let mut s = skin();
+        s.set_pulls(vec![Pull {
+            vertex: 40,
+            toward: DVec3::new(0.5, 0.5, 1.0),
+            magnitude: 0.3,
+            plane_normal: None,
+        }]);
+        let mut x = s.rest.clone();
+        for (k, p) in x.iter_mut().enumerate() {
+            *p += DVec3::new((k as f64 * 0.7).sin(), (k as f64 * 1.3).cos(), 0.3) * 0.02;
+        }
+        let mut f = vec![DVec3::ZERO; x.len()];
+        s.accumulate_forces(&x, &mut f);
+        for k in [0usize, 40, 41, 80] {
+            for axis in 0..3 {
+                let h = 1e-6;
+                let mut xp = x.clone();
+                let mut xm = x.clone();
+                xp[k][axis] += h;
+                xm[k][axis] -= h;
+                let numeric = -(s.energy(&xp) - s.energy(&xm)) / (2.0 * h);
+                assert!(
+                    (numeric - f[k][axis]).abs() < 1e-5 * (1.0 + numeric.abs()),
+                    "vertex {k} axis {axis}: {numeric} vs {}",
+                    f[k][axis]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn dynamics_and_statics_agree_on_the_equilibrium() {
+        let mut a = skin();
+        let pull = Pull {
+            vertex: 40,
+            toward: DVec3::new(0.0, 3.0, 0.0),
+            magnitude: 0.05,
+            plane_normal: None,
+        };
+        a.set_pulls(vec![pull]);
+        let mut b = a.clone();
+        let report = a.solve_equilibrium();
+        assert!(report.converged, "{report:?}");
+        for _ in 0..600 {
+            b.step(1.0 / 60.0);
+        }
+        let moved = (a.x[40] - a.rest[40]).length();
+        assert!(moved > 1e-3, "the pull did not move the skin");
+        let diff =
+            a.x.iter()
+                .zip(&b.x)
+                .map(|(p, q)| (*p - *q).length())
+                .fold(0.0, f64::max);
+        assert!(
+            diff < 1e-3 * moved.max(1e-3) + 1e-6,
+            "dynamics ended {diff} from the statics"
+        );
+        assert!(
+            a.x[40].y > a.rest[40].y,
+            "pulled upward, moved {:?}",
+            a.x[40] - a.rest[40]
+        );
+    }
+
+    #[test]
+    fn cross_springs_span_each_interior_edge() {
+        let tris = vec![[0, 1, 2], [0, 2, 3]];
+        assert_eq!(cross_springs(&tris), vec![(1, 3)]);
+    }
+}
