@@ -442,10 +442,9 @@ impl Skin {
         for _ in 0..substeps {
             f.iter_mut().for_each(|f| *f = DVec3::ZERO);
             self.accumulate_forces(&self.x, &mut f);
-            for k in 0..self.x.len() {
-                let v = (self.v[k] + f[k] * (h / self.mass[k])) * damp;
-                self.v[k] = v;
-                self.x[k] += v * h;
+            for (((x, v), f), m) in self.x.iter_mut().zip(&mut self.v).zip(&f).zip(&self.mass) {
+                *v = (*v + *f * (h / m)) * damp;
+                *x += *v * h;
             }
         }
     }
@@ -580,10 +579,10 @@ impl Skin {
             let l = (x[s.j as usize] - x[s.i as usize]).length();
             e += s.rest * self.spring_law(s).energy_density((l - s.rest) / s.rest);
         }
-        for k in 0..x.len() {
+        for (k, x) in x.iter().enumerate() {
             let (kn, kt) = self.tissue_k[k];
             let n = self.tissue_normal[k];
-            let off = x[k] - self.target[k];
+            let off = *x - self.target[k];
             let a = off.dot(n);
             e += 0.5 * (kn * a * a + kt * (off.length_squared() - a * a));
         }

@@ -1,0 +1,277 @@
+//! `Animator`: one control model made animatable — its skin, muscle layer, jaw and eyelids wired
+//! together and driven by expressions or raw controls, and the posed meshes it produces.
+
+use glam::Vec3;
+
+use super::error::SimError;
+use super::expression::Expression;
+use super::muscle::MuscleField;
+use super::pose::{JawPose, PoseRig};
+use super::script::Script;
+use super::skin::{EquilibriumReport, SimFrame, Skin, SkinParams};
+use crate::geom::TriMesh;
+use crate::model::FaceModel;
+
+/// Force of a strength-1 muscle at full contraction on a vertex of mean area, in units of the
+/// edge stiffness. Calibrated on the generic so that zygomaticus major at full contraction moves
+/// the mouth corner by about 0.15 IOD (≈ 10 mm), the range measured on smiling adults.
+pub const DEFAULT_MUSCLE_FORCE: f64 = 0.05;
+
+/// The controls of a face at one instant, resolved against a rig.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Controls {
+    /// Contraction in [0, 1] of each rig muscle, in the rig's order.
+    pub contractions: Vec<f32>,
+    /// Jaw opening, degrees.
+    pub jaw_deg: f32,
+    /// Eyelid closure (see `pose`).
+    pub eyelids: f32,
+}
+
+/// The parts of a posed face, in the model's coordinates.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PosedFace {
+    /// The skin, with the model's UVs and topology.
+    pub skin: TriMesh,
+    /// The eyeballs (they do not move).
+    pub eyes: TriMesh,
+    /// The upper teeth (fixed to the skull).
+    pub teeth_upper: TriMesh,
+    /// The lower teeth, on the jaw.
+    pub teeth_lower: TriMesh,
+    /// The mandible.
+    pub jaw: TriMesh,
+}
+
+/// A control model set up for animation.
+#[derive(Clone, Debug)]
+pub struct Animator {
+    model: FaceModel,
+    skin: Skin,
+    muscles: MuscleField,
+    pose: PoseRig,
+    controls: Controls,
+    iod: f32,
+}
+
+impl Animator {
+    /// Sets up `model` with the default parameters.
+    pub fn new(model: &FaceModel) -> Result<Self, SimError> {
+        Self::with_params(model, SkinParams::default(), DEFAULT_MUSCLE_FORCE)
+    }
+
+    /// Sets up `model` with explicit skin parameters and muscle force scale.
+    pub fn with_params(
+        model: &FaceModel,
+        params: SkinParams,
+        muscle_force: f64,
+    ) -> Result<Self, SimError> {
+        let eyes = &model.rig.eyes;
+        if eyes.len() < 2 {
+            return Err(SimError::MissingEyes(eyes.len()));
+        }
+        let (re, le) = (Vec3::from(eyes[0].centre), Vec3::from(eyes[1].centre));
+        let iod = re.distance(le);
+        if !(iod.is_finite() && iod > 0.0) {
+            return Err(SimError::BadSkin(format!(
+                "the eye centres are {iod} apart; the IOD sets the model's scale and must be positive"
+            )));
+        }
+        let frame = SimFrame {
+            origin: ((re + le) * 0.5).as_dvec3(),
+            length: f64::from(iod),
+        };
+        let skin = Skin::new(&model.skin, &model.skull, frame, params)?;
+        let muscles = MuscleField::new(
+            &model.rig,
+            &model.skin,
+            &skin,
+            &model.skull,
+            &model.jaw,
+            muscle_force,
+        )?;
+        let pose = PoseRig::new(&model.rig, &model.skin.positions)?;
+        let controls = Controls {
+            contractions: vec![0.0; muscles.len()],
+            jaw_deg: 0.0,
+            eyelids: 0.0,
+        };
+        Ok(Self {
+            model: model.clone(),
+            skin,
+            muscles,
+            pose,
+            controls,
+            iod,
+        })
+    }
+
+    /// The model's inter-ocular distance (its scale), model units.
+    pub fn iod(&self) -> f32 {
+        self.iod
+    }
+
+    /// The model being animated (rest pose).
+    pub fn model(&self) -> &FaceModel {
+        &self.model
+    }
+
+    /// The skin simulation.
+    pub fn skin(&self) -> &Skin {
+        &self.skin
+    }
+
+    /// The skin simulation, mutable (reset, direct positions).
+    pub fn skin_mut(&mut self) -> &mut Skin {
+        &mut self.skin
+    }
+
+    /// The muscle layer.
+    pub fn muscles(&self) -> &MuscleField {
+        &self.muscles
+    }
+
+    /// The controls in effect.
+    pub fn controls(&self) -> &Controls {
+        &self.controls
+    }
+
+    /// Index of the rig muscle called `name` (full name).
+    pub fn muscle_index(&self, name: &str) -> Option<usize> {
+        self.muscles.names().position(|n| n == name)
+    }
+
+    /// Resolves an expression's muscle keys against this rig: a key is a full muscle name or a bare
+    /// name standing for its `_left` and `_right` muscles. Unknown keys are an error.
+    pub fn controls_for(&self, expression: &Expression) -> Result<Controls, SimError> {
+        let names: Vec<&str> = self.muscles.names().collect();
+        let mut contractions = vec![0.0f32; names.len()];
+        for (key, &value) in &expression.muscles {
+            if !value.is_finite() {
+                return Err(SimError::NotFinite {
+                    what: format!("contraction of {key}"),
+                    value,
+                });
+            }
+            let mut found = false;
+            for (k, name) in names.iter().enumerate() {
+                let matches = *name == key
+                    || name
+                        .strip_prefix(key.as_str())
+                        .is_some_and(|rest| rest == "_left" || rest == "_right");
+                if matches {
+                    contractions[k] = value.clamp(0.0, 1.0);
+                    found = true;
+                }
+            }
+            if !found {
+                return Err(SimError::UnknownMuscle {
+                    name: key.clone(),
+                    known: names.join(", "),
+                });
+            }
+        }
+        for (what, value) in [
+            ("jaw_deg", expression.jaw_deg),
+            ("eyelids", expression.eyelids),
+        ] {
+            if !value.is_finite() {
+                return Err(SimError::NotFinite {
+                    what: what.to_string(),
+                    value,
+                });
+            }
+        }
+        Ok(Controls {
+            contractions,
+            jaw_deg: expression.jaw_deg,
+            eyelids: expression.eyelids,
+        })
+    }
+
+    /// Applies `expression` (see `controls_for`).
+    pub fn set_expression(&mut self, expression: &Expression) -> Result<(), SimError> {
+        let controls = self.controls_for(expression)?;
+        self.set_controls(controls);
+        Ok(())
+    }
+
+    /// Applies resolved controls: moves the tissue anchors (jaw, eyelids) and sets the muscle
+    /// forces. Contractions beyond [0, 1] and out-of-range angles are clamped.
+    pub fn set_controls(&mut self, mut controls: Controls) {
+        controls.contractions.resize(self.muscles.len(), 0.0);
+        let jaw = self.jaw_pose_for(controls.jaw_deg);
+        let tissue = self.pose.tissue_pose(&jaw, controls.eyelids);
+        self.skin.set_tissue_pose(&tissue);
+        let pulls = self
+            .muscles
+            .pulls(&controls.contractions, &jaw, self.skin.frame());
+        self.skin.set_pulls(pulls);
+        self.controls = controls;
+    }
+
+    fn jaw_pose_for(&self, jaw_deg: f32) -> JawPose {
+        self.pose.jaw(jaw_deg)
+    }
+
+    /// The largest jaw opening of this rig, degrees.
+    pub fn max_jaw_deg(&self) -> f32 {
+        self.pose.max_open_deg()
+    }
+
+    /// Advances the dynamics by `dt` seconds (playback).
+    pub fn step(&mut self, dt: f64) {
+        self.skin.step(dt);
+    }
+
+    /// Brings the skin to rest under the current controls.
+    pub fn solve_equilibrium(&mut self) -> EquilibriumReport {
+        self.skin.solve_equilibrium()
+    }
+
+    /// The skin's current positions, model coordinates.
+    pub fn skin_positions(&self) -> Vec<Vec3> {
+        self.skin.positions()
+    }
+
+    /// Every part of the face in its current pose.
+    pub fn posed(&self) -> PosedFace {
+        let mut skin = self.model.skin.clone();
+        skin.positions = self.skin.positions();
+        if skin.normals.is_some() {
+            skin.normals = Some(skin.compute_vertex_normals());
+        }
+        let jaw_from_rest = self.jaw_pose_for(self.controls.jaw_deg).transform(1.0);
+        let on_jaw = |mesh: &TriMesh| {
+            let mut m = mesh.clone();
+            m.map_positions(|p| jaw_from_rest.transform_point3(p.as_dvec3()).as_vec3());
+            m
+        };
+        PosedFace {
+            skin,
+            eyes: self.model.eyes.clone(),
+            teeth_upper: self.model.teeth_upper.clone(),
+            teeth_lower: on_jaw(&self.model.teeth_lower),
+            jaw: on_jaw(&self.model.jaw),
+        }
+    }
+
+    /// Plays `script` from the current state at its frame rate, calling `on_frame(index, time,
+    /// self)` after each frame's dynamics. Stops at the first frame whose controls do not resolve.
+    pub fn play(
+        &mut self,
+        script: &Script,
+        mut on_frame: impl FnMut(usize, f32, &Animator),
+    ) -> Result<(), SimError> {
+        let dt = 1.0 / f64::from(script.fps);
+        for frame in 0..script.frame_count() {
+            let time = frame as f32 / script.fps;
+            self.set_expression(&script.sample(time))?;
+            if frame > 0 {
+                self.step(dt);
+            }
+            on_frame(frame, time, self);
+        }
+        Ok(())
+    }
+}
