@@ -23,6 +23,15 @@ pub fn triangle_angles_deg(a: Vec3, b: Vec3, c: Vec3) -> [f32; 3] {
 /// normals are more than 90° apart. Triangles that are degenerate in either pose, or refer to a vertex
 /// missing from either set, are not counted.
 pub fn flipped_triangles(triangles: &[[u32; 3]], before: &[Vec3], after: &[Vec3]) -> usize {
+    flipped_triangle_ids(triangles, before, after).count()
+}
+
+/// The indices of the triangles `flipped_triangles` counts.
+pub fn flipped_triangle_ids<'a>(
+    triangles: &'a [[u32; 3]],
+    before: &'a [Vec3],
+    after: &'a [Vec3],
+) -> impl Iterator<Item = usize> + 'a {
     let normal = |positions: &[Vec3], [i, j, k]: [u32; 3]| -> Option<Vec3> {
         let a = *positions.get(i as usize)?;
         let b = *positions.get(j as usize)?;
@@ -31,11 +40,14 @@ pub fn flipped_triangles(triangles: &[[u32; 3]], before: &[Vec3], after: &[Vec3]
     };
     triangles
         .iter()
-        .filter(|&&tri| match (normal(before, tri), normal(after, tri)) {
-            (Some(n0), Some(n1)) => n0.as_dvec3().dot(n1.as_dvec3()) < 0.0,
-            _ => false,
-        })
-        .count()
+        .enumerate()
+        .filter(
+            move |&(_, &tri)| match (normal(before, tri), normal(after, tri)) {
+                (Some(n0), Some(n1)) => n0.as_dvec3().dot(n1.as_dvec3()) < 0.0,
+                _ => false,
+            },
+        )
+        .map(|(t, _)| t)
 }
 
 /// Topological facts about a triangle mesh.

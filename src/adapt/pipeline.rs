@@ -1,0 +1,543 @@
+//! `adapt::run`: the four steps of §3 (plus the refined mode) as one pure function that returns every
+//! stage's result, so the editor can show each one, with timings.
+
+use std::time::Instant;
+
+use glam::{Mat3, Vec2, Vec3};
+
+use super::fill::harmonic_fill;
+use super::global::{global_fit, Affine, GlobalFit};
+use super::keypoints::{check_landmarks, LandmarkError, Landmarks};
+use super::landmarks::{locate_pixels, snap_points, source_from_rig, LocateError};
+use super::local::{match_vertices, CylindricalChart};
+use super::muscles::{adapt_muscles, transform_muscles};
+use super::place::{bind_to_skin, follow_skin, place_behind_loop, Placement};
+use super::refine::{refine, RefineOptions};
+use super::report::Timings;
+use crate::geom::bvh::MeshBvh;
+use crate::geom::{SurfacePoint, TriMesh};
+use crate::io::landmarks::LANDMARK_NAMES;
+use crate::model::FaceModel;
+
+/// Which local fit to run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Method {
+    /// The paper's cylindrical projection (§3.3).
+    #[default]
+    Paper,
+    /// The paper's result refined by regularised closest-point iterations (`adapt::refine`).
+    Refined,
+}
+
+impl Method {
+    /// `paper` or `refined`, as in the CLI and `report.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Paper => "paper",
+            Method::Refined => "refined",
+        }
+    }
+}
+
+/// Options of one adaptation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AdaptOptions {
+    /// Paper or refined.
+    pub method: Method,
+    /// Cylinder axis depth behind the eye centre, × IOD (see `adapt::global`).
+    pub axis_depth_iod: f32,
+    /// Refined-mode parameters.
+    pub refine: RefineOptions,
+}
+
+impl Default for AdaptOptions {
+    fn default() -> Self {
+        Self {
+            method: Method::Paper,
+            axis_depth_iod: 1.35,
+            refine: RefineOptions::default(),
+        }
+    }
+}
+
+/// The target landmarks as the user gave them.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TargetLandmarks {
+    /// Pixels on the scan's reflectance image, in `LANDMARK_NAMES` order.
+    Pixels {
+        /// Pixel positions.
+        pixels: [Vec2; 6],
+        /// The image's size.
+        image_size: (u32, u32),
+    },
+    /// Surface points in the scan's coordinates.
+    Points3d([Vec3; 6]),
+}
+
+/// Why an adaptation could not run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AdaptError {
+    /// A target landmark could not be located on the scan.
+    #[error("target landmarks: {0}")]
+    Target(LocateError),
+    /// The target landmarks are degenerate.
+    #[error("target landmarks: {0}")]
+    TargetShape(LandmarkError),
+    /// The generic's landmarks are degenerate or missing.
+    #[error("generic model landmarks: {0}")]
+    Source(String),
+    /// The scan is unusable.
+    #[error("scan: {0}")]
+    Scan(String),
+}
+
+/// What does not depend on the landmarks: computed once per generic and scan, reused while the user drags.
+pub struct Prepared {
+    /// Skin vertex neighbours of the generic (for the fill and the refinement).
+    pub neighbours: Vec<Vec<u32>>,
+    /// Skull vertices bound to the generic skin.
+    pub skull_bindings: Vec<SurfacePoint>,
+    /// Mandible vertices bound to the generic skin.
+    pub jaw_bindings: Vec<SurfacePoint>,
+    /// The jaw pivot bound to the generic skin.
+    pub pivot_binding: SurfacePoint,
+    /// The scan's BVH (for `points3d` snapping and the refined mode); `None` when not needed.
+    pub scan_bvh: Option<MeshBvh>,
+}
+
+impl Prepared {
+    /// Builds what `run` needs. `need_scan_bvh`: for `points3d` landmarks or the refined mode.
+    pub fn new(generic: &FaceModel, scan: &TriMesh, need_scan_bvh: bool) -> Self {
+        let skin_bvh = MeshBvh::from_mesh(&generic.skin);
+        let pivot = Vec3::from_array(generic.rig.jaw.pivot);
+        Self {
+            neighbours: generic.skin.vertex_neighbours(),
+            skull_bindings: bind_to_skin(&skin_bvh, &generic.skull.positions),
+            jaw_bindings: bind_to_skin(&skin_bvh, &generic.jaw.positions),
+            pivot_binding: bind_to_skin(&skin_bvh, &[pivot])[0],
+            scan_bvh: need_scan_bvh.then(|| MeshBvh::from_mesh(scan)),
+        }
+    }
+}
+
+/// The skin after each stage, all in the scan's coordinates (for the editor's stage selector).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stages {
+    /// The generic's six landmarks on its own skin.
+    pub source_landmarks: [SurfacePoint; 6],
+    /// Their 3D positions, generic coordinates.
+    pub source_points: Landmarks,
+    /// The located target landmarks, scan coordinates.
+    pub target_points: Landmarks,
+    /// How many UV-chart candidates each pixel landmark had (1 for points3d).
+    pub target_candidates: [usize; 6],
+    /// The global adaptation.
+    pub global: GlobalFit,
+    /// `scan_from_aligned` (the inverse of Eq. 4).
+    pub scan_from_aligned: Affine,
+    /// Skin after global adaptation.
+    pub global_skin: Vec<Vec3>,
+    /// Skin after local adaptation (unmatched vertices filled).
+    pub local_skin: Vec<Vec3>,
+    /// Skin after refinement (refined mode).
+    pub refined_skin: Option<Vec<Vec3>>,
+    /// Whether the scan was found under each skin vertex (§3.3).
+    pub matched: Vec<bool>,
+}
+
+/// The result of `run`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Adapted {
+    /// The adapted control model, in the scan's coordinates and units.
+    pub model: FaceModel,
+    /// Every stage's result.
+    pub stages: Stages,
+    /// Stage timings.
+    pub timings: Timings,
+    /// What was assumed or unusual.
+    pub warnings: Vec<String>,
+}
+
+fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+/// Prepares and runs the pipeline: the convenience form of `run_prepared`.
+pub fn run(
+    generic: &FaceModel,
+    scan: &TriMesh,
+    target: &TargetLandmarks,
+    source: Option<[SurfacePoint; 6]>,
+    options: &AdaptOptions,
+) -> Result<Adapted, AdaptError> {
+    let t = Instant::now();
+    let need_bvh =
+        options.method == Method::Refined || matches!(target, TargetLandmarks::Points3d(_));
+    let prepared = Prepared::new(generic, scan, need_bvh);
+    let prepare_ms = ms(t);
+    let mut adapted = run_prepared(&prepared, generic, scan, target, source, options)?;
+    adapted.timings.prepare = prepare_ms;
+    adapted.timings.total += prepare_ms;
+    Ok(adapted)
+}
+
+/// The pipeline on prepared structures (`timings.prepare` is left 0: the caller owns that cost).
+pub fn run_prepared(
+    prepared: &Prepared,
+    generic: &FaceModel,
+    scan: &TriMesh,
+    target: &TargetLandmarks,
+    source: Option<[SurfacePoint; 6]>,
+    options: &AdaptOptions,
+) -> Result<Adapted, AdaptError> {
+    let mut timings = Timings::default();
+    let mut warnings = Vec::new();
+    if scan.triangles.is_empty() {
+        return Err(AdaptError::Scan("the scan has no triangles".into()));
+    }
+
+    // §3.1: landmark location (Eqs. 1–3).
+    let t = Instant::now();
+    let source_landmarks = match source {
+        Some(s) => s,
+        None => source_from_rig(&generic.skin, &generic.rig.landmarks).ok_or_else(|| {
+            AdaptError::Source(format!(
+                "the rig must define all six landmarks ({}) on the skin",
+                LANDMARK_NAMES.join(", ")
+            ))
+        })?,
+    };
+    let source_points: Landmarks =
+        source_landmarks.map(|sp| sp.position(&generic.skin.positions, &generic.skin.triangles));
+    let source_keys =
+        check_landmarks(&source_points).map_err(|e| AdaptError::Source(e.to_string()))?;
+    let (target_points, target_candidates) = match target {
+        TargetLandmarks::Pixels { pixels, image_size } => {
+            let located =
+                locate_pixels(scan, pixels, *image_size, Vec3::Z).map_err(AdaptError::Target)?;
+            for (name, l) in LANDMARK_NAMES.iter().zip(&located) {
+                if l.candidates > 1 {
+                    warnings.push(format!(
+                        "landmark {name}: the UV chart holds {} surface points for its pixel (overlapping charts); took the one facing the image's viewer (+z)",
+                        l.candidates
+                    ));
+                }
+            }
+            (located.map(|l| l.position), located.map(|l| l.candidates))
+        }
+        TargetLandmarks::Points3d(points) => {
+            let bvh = prepared.scan_bvh.as_ref().ok_or_else(|| {
+                AdaptError::Scan("internal: points3d landmarks need the scan's BVH".into())
+            })?;
+            let located = snap_points(bvh, points).map_err(AdaptError::Target)?;
+            (located.map(|l| l.position), [1; 6])
+        }
+    };
+    let target_keys = check_landmarks(&target_points).map_err(AdaptError::TargetShape)?;
+    timings.landmarks = ms(t);
+
+    // §3.2: global adaptation (Eqs. 4–16).
+    let t = Instant::now();
+    let fit = global_fit(&target_keys, &source_keys, options.axis_depth_iod);
+    let scan_from_aligned = fit
+        .aligned_from_scan
+        .inverse()
+        .ok_or_else(|| AdaptError::Scan("the landmarks give a singular alignment".into()))?;
+    let scan_aligned: Vec<Vec3> = scan
+        .positions
+        .iter()
+        .map(|&p| fit.aligned_from_scan.point(p))
+        .collect();
+    let global_aligned: Vec<Vec3> = generic
+        .skin
+        .positions
+        .iter()
+        .map(|&p| fit.aligned_from_generic.point(p))
+        .collect();
+    timings.global = ms(t);
+
+    // §3.3: local adaptation (Eqs. 17–20), then the fill of unmatched vertices.
+    let t = Instant::now();
+    let radius = options.axis_depth_iod * target_keys.iod();
+    let chart = CylindricalChart::build(fit.cylinder, radius, &scan_aligned, &scan.triangles);
+    let matches = match_vertices(
+        &chart,
+        &global_aligned,
+        &scan_aligned,
+        &scan.triangles,
+        scan.uvs.as_deref(),
+    );
+    let matched: Vec<bool> = matches.iter().map(Option::is_some).collect();
+    let mut displacement: Vec<Vec3> = matches
+        .iter()
+        .zip(&global_aligned)
+        .map(|(m, g)| m.map_or(Vec3::ZERO, |m| m.position - *g))
+        .collect();
+    let unmatched = harmonic_fill(&prepared.neighbours, &matched, &mut displacement);
+    let local_aligned: Vec<Vec3> = global_aligned
+        .iter()
+        .zip(&displacement)
+        .map(|(g, d)| *g + *d)
+        .collect();
+    let uvs = scan
+        .uvs
+        .as_ref()
+        .map(|_| fill_uvs(&matches, &prepared.neighbours));
+    if unmatched > 0 {
+        warnings.push(format!(
+            "{unmatched} skin vertices had no scan under them (holes or beyond the scan's border); their displacement was filled smoothly from their neighbours"
+        ));
+    }
+    timings.local = ms(t);
+
+    // Refined mode (beyond the paper).
+    let t = Instant::now();
+    let refined_aligned = match (options.method, prepared.scan_bvh.as_ref()) {
+        (Method::Refined, Some(bvh)) => Some(refine(
+            &options.refine,
+            scan,
+            bvh,
+            &scan_from_aligned,
+            &generic.skin.triangles,
+            &prepared.neighbours,
+            &global_aligned,
+            &local_aligned,
+            &generic.rig.regions,
+            &source_landmarks,
+            &target_points.map(|p| fit.aligned_from_scan.point(p)),
+        )),
+        (Method::Refined, None) => {
+            return Err(AdaptError::Scan(
+                "internal: the refined mode needs the scan's BVH".into(),
+            ))
+        }
+        (Method::Paper, _) => None,
+    };
+    timings.refine = ms(t);
+    let final_aligned = refined_aligned.as_ref().unwrap_or(&local_aligned);
+
+    // §3.4: muscle layer adaptation (Eqs. 21–30), then the parts that ride along.
+    let t = Instant::now();
+    let tris = &generic.skin.triangles;
+    let mut muscles = adapt_muscles(
+        &generic.rig.muscles,
+        &fit.aligned_from_generic,
+        tris,
+        &global_aligned,
+        final_aligned,
+    );
+    transform_muscles(&mut muscles, &scan_from_aligned);
+    let to_scan = |points: &mut Vec<Vec3>| {
+        for p in points.iter_mut() {
+            *p = scan_from_aligned.point(*p);
+        }
+    };
+    let follow = |mesh: &TriMesh, bindings: &[SurfacePoint]| {
+        let mut out = mesh.clone();
+        let mut pts: Vec<Vec3> = mesh
+            .positions
+            .iter()
+            .map(|&p| fit.aligned_from_generic.point(p))
+            .collect();
+        follow_skin(&mut pts, bindings, tris, &global_aligned, final_aligned);
+        to_scan(&mut pts);
+        out.positions = pts;
+        if out.normals.is_some() {
+            out.normals = Some(out.compute_vertex_normals());
+        }
+        out
+    };
+    let skull = follow(&generic.skull, &prepared.skull_bindings);
+    let jaw = follow(&generic.jaw, &prepared.jaw_bindings);
+    let mut pivot = vec![fit
+        .aligned_from_generic
+        .point(Vec3::from_array(generic.rig.jaw.pivot))];
+    follow_skin(
+        &mut pivot,
+        &[prepared.pivot_binding],
+        tris,
+        &global_aligned,
+        final_aligned,
+    );
+    to_scan(&mut pivot);
+
+    let rot_generic_to_aligned = rotation_part(&fit);
+    let scan_rot = scan_from_aligned.linear.as_mat3();
+    let (eyes, rig_eyes, right_eye_vertices) = place_eyes(
+        generic,
+        final_aligned,
+        rot_generic_to_aligned,
+        &scan_from_aligned,
+        &mut warnings,
+    );
+    let mouth = &generic.rig.regions.mouth_loop;
+    let mouth_centre = loop_centroid(&generic.skin.positions, mouth);
+    let teeth_placement = place_behind_loop(
+        mouth,
+        mouth_centre,
+        &generic.skin.positions,
+        final_aligned,
+        rot_generic_to_aligned,
+    );
+    let place_in_scan = |mesh: &TriMesh, placement: Option<Placement>| {
+        let mut out = mesh.clone();
+        match placement {
+            Some(p) => p.apply(&mut out),
+            None => {
+                out.positions = mesh
+                    .positions
+                    .iter()
+                    .map(|&q| fit.aligned_from_generic.point(q))
+                    .collect()
+            }
+        }
+        for q in &mut out.positions {
+            *q = scan_from_aligned.point(*q);
+        }
+        if let Some(normals) = &mut out.normals {
+            for n in normals {
+                *n = (scan_rot * *n).normalize_or_zero();
+            }
+        }
+        out
+    };
+    let teeth_upper = place_in_scan(&generic.teeth_upper, teeth_placement);
+    let teeth_lower = place_in_scan(&generic.teeth_lower, teeth_placement);
+
+    let mut skin = generic.skin.clone();
+    skin.positions = final_aligned
+        .iter()
+        .map(|&p| scan_from_aligned.point(p))
+        .collect();
+    if let Some(uvs) = uvs {
+        skin.uvs = Some(uvs);
+    }
+    if skin.normals.is_some() {
+        skin.normals = Some(skin.compute_vertex_normals());
+    }
+    let mut rig = generic.rig.clone();
+    rig.muscles = muscles;
+    rig.eyes = rig_eyes;
+    rig.jaw.pivot = pivot[0].to_array();
+    rig.jaw.axis = (scan_from_aligned.linear.as_mat3()
+        * (rot_generic_to_aligned * Vec3::from_array(generic.rig.jaw.axis)))
+    .normalize_or_zero()
+    .to_array();
+    timings.muscles = ms(t);
+    timings.total =
+        timings.landmarks + timings.global + timings.local + timings.refine + timings.muscles;
+
+    let stages = Stages {
+        source_landmarks,
+        source_points,
+        target_points,
+        target_candidates,
+        global: fit,
+        scan_from_aligned,
+        global_skin: global_aligned
+            .iter()
+            .map(|&p| scan_from_aligned.point(p))
+            .collect(),
+        local_skin: local_aligned
+            .iter()
+            .map(|&p| scan_from_aligned.point(p))
+            .collect(),
+        refined_skin: refined_aligned
+            .as_ref()
+            .map(|r| r.iter().map(|&p| scan_from_aligned.point(p)).collect()),
+        matched,
+    };
+    let model = FaceModel {
+        skin,
+        skull,
+        jaw,
+        eyes,
+        right_eye_vertices,
+        teeth_upper,
+        teeth_lower,
+        rig,
+        texture: None,
+    };
+    Ok(Adapted {
+        model,
+        stages,
+        timings,
+        warnings,
+    })
+}
+
+/// The rotation `R` of Eq. 11 (its linear part is `S R`).
+fn rotation_part(fit: &GlobalFit) -> Mat3 {
+    (glam::DMat3::from_diagonal(fit.scale.recip()) * fit.aligned_from_generic.linear).as_mat3()
+}
+
+/// Centroid of a vertex loop (the origin for an empty one).
+fn loop_centroid(positions: &[Vec3], vertices: &[u32]) -> Vec3 {
+    let n = vertices.len().max(1) as f32;
+    vertices
+        .iter()
+        .map(|&i| positions[i as usize])
+        .sum::<Vec3>()
+        / n
+}
+
+/// Eq. 20's texture coordinates for matched vertices, harmonically filled for the rest.
+fn fill_uvs(matches: &[Option<super::local::ScanMatch>], neighbours: &[Vec<u32>]) -> Vec<Vec2> {
+    let known: Vec<bool> = matches
+        .iter()
+        .map(|m| m.and_then(|m| m.uv).is_some())
+        .collect();
+    let mut uv3: Vec<Vec3> = matches
+        .iter()
+        .map(|m| m.and_then(|m| m.uv).map_or(Vec3::ZERO, |uv| uv.extend(0.0)))
+        .collect();
+    harmonic_fill(neighbours, &known, &mut uv3);
+    uv3.iter().map(|p| p.truncate()).collect()
+}
+
+/// Places both eyeballs behind the adapted eye openings; returns the eyes mesh (scan frame), the rig's
+/// eyes and the right eye's vertex count.
+fn place_eyes(
+    generic: &FaceModel,
+    skin_aligned: &[Vec3],
+    rotation: Mat3,
+    scan_from_aligned: &Affine,
+    warnings: &mut Vec<String>,
+) -> (TriMesh, Vec<crate::io::rig::EyeRig>, u32) {
+    let mut eyes = generic.eyes.clone();
+    let mut rig_eyes = generic.rig.eyes.clone();
+    let split = (generic.right_eye_vertices as usize).min(eyes.positions.len());
+    let regions = &generic.rig.regions;
+    for eye in &mut rig_eyes {
+        let (loop_vertices, range) = match eye.name.as_str() {
+            "right" => (&regions.eye_loop_right, 0..split),
+            _ => (&regions.eye_loop_left, split..eyes.positions.len()),
+        };
+        let centre = Vec3::from_array(eye.centre);
+        let Some(p) = place_behind_loop(
+            loop_vertices,
+            centre,
+            &generic.skin.positions,
+            skin_aligned,
+            rotation,
+        ) else {
+            warnings.push(format!(
+                "the {} eye opening loop is missing from the rig; the eyeball was not placed",
+                eye.name
+            ));
+            continue;
+        };
+        for q in &mut eyes.positions[range.clone()] {
+            *q = scan_from_aligned.point(p.point(*q));
+        }
+        if let Some(normals) = &mut eyes.normals {
+            let r = scan_from_aligned.linear.as_mat3() * rotation;
+            for n in &mut normals[range] {
+                *n = (r * *n).normalize_or_zero();
+            }
+        }
+        eye.centre = scan_from_aligned.point(p.point(centre)).to_array();
+        eye.radius *= p.scale;
+    }
+    (eyes, rig_eyes, split as u32)
+}

@@ -1,0 +1,201 @@
+//! `report.json` of an adapted model (DESIGN §5): timings, counts and fit quality.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+/// Per-stage wall-clock times, milliseconds. `total` = prepare + landmarks + global + local (+ refine)
+/// + muscles; file I/O and the quality metrics below are outside it.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Timings {
+    /// Acceleration structures for this scan (and the generic's skin bindings).
+    pub prepare: f64,
+    /// §3.1.
+    pub landmarks: f64,
+    /// §3.2.
+    pub global: f64,
+    /// §3.3.
+    pub local: f64,
+    /// The refined mode's iterations (0 in paper mode).
+    pub refine: f64,
+    /// §3.4, plus the skull, jaw, eyes and teeth.
+    pub muscles: f64,
+    /// The sum of the above.
+    pub total: f64,
+}
+
+/// Mean / RMS / max of a set of distances.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct DistanceStats {
+    /// Mean.
+    pub mean: f64,
+    /// Root mean square.
+    pub rms: f64,
+    /// Maximum.
+    pub max: f64,
+}
+
+impl DistanceStats {
+    /// Statistics of `values` (zeros for an empty set).
+    pub fn of(values: impl IntoIterator<Item = f64>) -> Self {
+        let (mut n, mut sum, mut sq, mut max) = (0usize, 0.0, 0.0, 0.0f64);
+        for v in values {
+            n += 1;
+            sum += v;
+            sq += v * v;
+            max = max.max(v);
+        }
+        if n == 0 {
+            return Self::default();
+        }
+        Self {
+            mean: sum / n as f64,
+            rms: (sq / n as f64).sqrt(),
+            max,
+        }
+    }
+
+    /// The same statistics divided by `iod`.
+    pub fn scaled(&self, iod: f64) -> Self {
+        Self {
+            mean: self.mean / iod,
+            rms: self.rms / iod,
+            max: self.max / iod,
+        }
+    }
+}
+
+/// The report of one adaptation (DESIGN §5 names its keys; other tools read them).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    /// `paper` or `refined`.
+    pub method: String,
+    /// Stage timings.
+    pub timings_ms: Timings,
+    /// Number of skin vertices.
+    pub skin_vertices: usize,
+    /// Skin vertices with no scan under them, filled from their neighbours.
+    pub unmatched_vertices: usize,
+    /// Triangles whose normal turned more than 90° from the global stage.
+    pub flipped_triangles: usize,
+    /// Target inter-ocular distance, scan units.
+    pub iod: f64,
+    /// The scan's unit (`"unknown"` when the file does not say).
+    pub units: String,
+    /// Millimetres per scan unit, and whether it is an estimate from the IOD.
+    pub mm_per_unit: f64,
+    /// True when `mm_per_unit` was estimated from the IOD (adult mean 63 mm).
+    pub mm_per_unit_estimated: bool,
+    /// Adapted skin vertices to the scan surface, scan units.
+    pub surface_distance: DistanceStats,
+    /// The same / IOD.
+    pub surface_distance_iod: DistanceStats,
+    /// Distance of each adapted landmark to its target, scan units.
+    pub landmark_residuals: BTreeMap<String, f64>,
+    /// The same / IOD.
+    pub landmark_residuals_iod: BTreeMap<String, f64>,
+    /// Largest distance of a muscle insertion point to the adapted skin / IOD (0 by Eq. 22).
+    pub insertion_off_skin_max_iod: f64,
+    /// Anything assumed or unusual (units estimated, overlapping UV charts, filled holes).
+    pub warnings: Vec<String>,
+}
+
+/// The adult mean inter-ocular distance (eye centre to eye centre), mm, used to estimate the unit of a
+/// scan whose file does not say (DESIGN §2). Farkas (1994) gives ex–ex ≈ 90 mm and en–en ≈ 33 mm, whose
+/// mean puts the eye centres about 61–63 mm apart.
+pub const ADULT_IOD_MM: f64 = 63.0;
+
+/// Millimetres per unit for a named unit, or `None` for an unknown one.
+pub fn mm_per_named_unit(units: &str) -> Option<f64> {
+    match units.to_ascii_lowercase().as_str() {
+        "mm" | "millimetre" | "millimeter" | "millimetres" | "millimeters" => Some(1.0),
+        "cm" | "centimetre" | "centimeter" => Some(10.0),
+        "m" | "metre" | "meter" | "metres" | "meters" => Some(1000.0),
+        "um" | "µm" | "micrometre" | "micrometer" => Some(1e-3),
+        "in" | "inch" | "inches" => Some(25.4),
+        _ => None,
+    }
+}
+
+/// `(units, mm_per_unit, estimated)` for a scan: from its unit when known, else estimated from `iod`.
+pub fn scan_units(units: Option<&str>, iod: f64) -> (String, f64, bool) {
+    match units.and_then(|u| mm_per_named_unit(u).map(|mm| (u, mm))) {
+        Some((u, mm)) => (u.to_string(), mm, false),
+        None => (
+            "unknown".to_string(),
+            ADULT_IOD_MM / iod.max(f64::MIN_POSITIVE),
+            true,
+        ),
+    }
+}
+
+/// Builds the report of an adaptation. The quality metrics need the scan's BVH (built by the caller
+/// when the pipeline did not); their cost is not in `timings_ms`.
+pub fn build_report(
+    adapted: &super::Adapted,
+    method: super::Method,
+    scan_bvh: &crate::geom::bvh::MeshBvh,
+    units: Option<&str>,
+) -> Report {
+    use crate::io::landmarks::LANDMARK_NAMES;
+    let skin = &adapted.model.skin;
+    let stages = &adapted.stages;
+    let iod = super::keypoints::KeyPoints::from_landmarks(&stages.target_points).iod() as f64;
+    let (units, mm_per_unit, estimated) = scan_units(units, iod);
+    let surface = DistanceStats::of(
+        skin.positions
+            .iter()
+            .filter_map(|&p| scan_bvh.closest_point(p).map(|c| c.distance as f64)),
+    );
+    let mut landmark_residuals = BTreeMap::new();
+    let mut landmark_residuals_iod = BTreeMap::new();
+    for (i, name) in LANDMARK_NAMES.iter().enumerate() {
+        let p = stages.source_landmarks[i].position(&skin.positions, &skin.triangles);
+        let r = p.distance(stages.target_points[i]) as f64;
+        landmark_residuals.insert(name.to_string(), r);
+        landmark_residuals_iod.insert(name.to_string(), r / iod);
+    }
+    let skin_bvh = crate::geom::bvh::MeshBvh::from_mesh(skin);
+    let insertion_off_skin_max_iod = adapted
+        .model
+        .rig
+        .muscles
+        .iter()
+        .filter_map(|m| match m {
+            crate::io::rig::Muscle::Linear(l) => Some(l.insertion),
+            crate::io::rig::Muscle::Sphincter(_) => None,
+        })
+        .filter_map(|sp| {
+            let p = sp.position(&skin.positions, &skin.triangles);
+            skin_bvh.closest_point(p).map(|c| c.distance as f64 / iod)
+        })
+        .fold(0.0, f64::max);
+    let mut warnings = adapted.warnings.clone();
+    if estimated {
+        warnings.push(format!(
+            "the scan's unit is unknown; estimated {mm_per_unit:.4} mm per unit from its IOD of {iod:.4} against the adult mean of {ADULT_IOD_MM} mm"
+        ));
+    }
+    let final_skin = stages.refined_skin.as_ref().unwrap_or(&stages.local_skin);
+    Report {
+        method: method.name().to_string(),
+        timings_ms: adapted.timings.clone(),
+        skin_vertices: skin.positions.len(),
+        unmatched_vertices: stages.matched.iter().filter(|m| !**m).count(),
+        flipped_triangles: crate::geom::quality::flipped_triangles(
+            &skin.triangles,
+            &stages.global_skin,
+            final_skin,
+        ),
+        iod,
+        units,
+        mm_per_unit,
+        mm_per_unit_estimated: estimated,
+        surface_distance_iod: surface.scaled(iod),
+        surface_distance: surface,
+        landmark_residuals,
+        landmark_residuals_iod,
+        insertion_off_skin_max_iod,
+        warnings,
+    }
+}
