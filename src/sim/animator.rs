@@ -15,7 +15,7 @@ use crate::model::FaceModel;
 /// Force of a strength-1 muscle at full contraction on a vertex of mean area, in units of the
 /// edge stiffness. Calibrated on the generic so that zygomaticus major at full contraction moves
 /// the mouth corner by about 0.15 IOD (≈ 10 mm), the range measured on smiling adults.
-pub const DEFAULT_MUSCLE_FORCE: f64 = 0.05;
+pub const DEFAULT_MUSCLE_FORCE: f64 = 0.3;
 
 /// The controls of a face at one instant, resolved against a rig.
 #[derive(Clone, Debug, PartialEq)]
@@ -203,9 +203,7 @@ impl Animator {
         let jaw = self.jaw_pose_for(controls.jaw_deg);
         let tissue = self.pose.tissue_pose(&jaw, controls.eyelids);
         self.skin.set_tissue_pose(&tissue);
-        let pulls = self
-            .muscles
-            .pulls(&controls.contractions, &jaw, self.skin.frame());
+        let pulls = self.muscles.pulls(&controls.contractions, &jaw, &self.skin);
         self.skin.set_pulls(pulls);
         self.controls = controls;
     }

@@ -6,7 +6,8 @@
 //! `c · strength · muscle_force · weight · area_weight`, in units of the edge stiffness (so the same
 //! contraction moves a face by the same fraction of its IOD whatever its size), toward
 //! - the attachment point, for a linear muscle (the attachment follows the mandible when it lies on
-//!   it, as the depressors' do);
+//!   it, as the depressors' do), within the skin's tangent plane at the vertex (the muscle drags the
+//!   skin over the skull rather than pressing it into the bone);
 //! - the epicentre, within the ellipse's plane, for a sphincter.
 //!
 //! Linear zone (Waters 1987): with `A` the attachment, `I` the insertion, `L = |I − A|`, a vertex at
@@ -162,8 +163,10 @@ impl MuscleField {
     }
 
     /// The muscle forces for `contractions` (one per muscle, clamped to [0, 1]) with the mandible
-    /// at `jaw`, in the simulation coordinates of `frame`.
-    pub fn pulls(&self, contractions: &[f32], jaw: &JawPose, frame: SimFrame) -> Vec<Pull> {
+    /// at `jaw`, on `skin` (whose tissue pose must already be set: linear muscles pull within each
+    /// vertex's tangent plane).
+    pub fn pulls(&self, contractions: &[f32], jaw: &JawPose, skin: &Skin) -> Vec<Pull> {
+        let frame = skin.frame();
         let to_model = |p: DVec3| frame.origin + p * frame.length;
         let to_sim = |p: DVec3| (p - frame.origin) / frame.length;
         let jaw_from_rest = jaw.transform(1.0);
@@ -206,7 +209,10 @@ impl MuscleField {
                     vertex,
                     toward,
                     magnitude: scale * w,
-                    plane_normal,
+                    // A linear muscle lies beneath the skin, nearly parallel to it: it drags the
+                    // skin along the skull, it does not press it into the bone (which would crumple
+                    // the sheet around the attachment).
+                    plane_normal: plane_normal.or(Some(skin.tissue_normal(vertex as usize))),
                 });
             }
         }

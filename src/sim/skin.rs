@@ -32,9 +32,10 @@
 //!   biphasic law reaches; substeps are 0.8 of that limit. Each substep is one pass over the
 //!   springs, which is what makes a 60 Hz frame cheap.
 //! - [`Skin::solve_equilibrium`] minimises `E` directly with Newton's method: each iteration solves
-//!   `H d = f` by block-Jacobi-preconditioned conjugate gradients on the spring Hessians projected
-//!   to positive semi-definite (compressed springs drop their geometric term), then backtracks on
-//!   `E` (Armijo). Every iterate lowers the energy, so the solver cannot blow up whatever the
+//!   `H d = f` by block-Jacobi-preconditioned conjugate gradients; should compressed springs
+//!   make `H` indefinite (CG meets negative curvature), a Levenberg–Marquardt shift `μ·diag(H)` is
+//!   raised until it is not, so Newton heads for a minimum, never a saddle, and is lowered again
+//!   after each step. Then it backtracks on `E` (Armijo). Every iterate lowers the energy, so the solver cannot blow up whatever the
 //!   muscle forces, and it converges quadratically near the rest state the dynamics would reach.
 
 use glam::{DAffine3, DMat3, DVec3, Vec3};
@@ -103,10 +104,12 @@ impl Default for SkinParams {
                 stiffness: 1.0,
                 threshold: 0.15,
                 stiff_ratio: 4.0,
+                compression_ratio: 0.3,
+                compression_limit: -0.25,
             },
-            bending_stiffness: 0.15,
-            tissue_normal_stiffness: 0.6,
-            tissue_tangent_stiffness: 0.06,
+            bending_stiffness: 0.3,
+            tissue_normal_stiffness: 2.0,
+            tissue_tangent_stiffness: 0.3,
             tissue_thickness_range: (0.05, 0.4),
             vertex_mass: 1.0e-3,
             damping_per_s: 40.0,
@@ -465,6 +468,7 @@ impl Skin {
             converged: false,
         };
         let mut energy = self.energy(&self.x);
+        let mut shift = 0.0f64;
         for iteration in 0..self.params.max_newton_iterations {
             f.iter_mut().for_each(|f| *f = DVec3::ZERO);
             self.accumulate_forces(&self.x, &mut f);
@@ -476,9 +480,25 @@ impl Skin {
                 break;
             }
             self.build_hessian(&self.x, &mut hessian);
-            report.cg_iterations += hessian.solve(&f, &mut d, self.params.max_cg_iterations);
-            // Backtracking line search on the energy (Armijo); the step is a descent direction
-            // because the projected Hessian is positive definite.
+            // Levenberg–Marquardt: where compressed springs make H indefinite (CG meets negative
+            // curvature) Newton would head for a saddle, a buckled sheet balanced on edge; the
+            // shift H + μ·diag(H) is raised until the system is positive definite, and lowered
+            // again after each good step so the iteration ends as plain Newton.
+            loop {
+                hessian.set_shift(shift);
+                let (used, positive) = hessian.solve(&f, &mut d, self.params.max_cg_iterations);
+                report.cg_iterations += used;
+                if positive || shift > 1e6 {
+                    break;
+                }
+                shift = (shift * 4.0).max(1e-3);
+            }
+            shift *= 0.25;
+            if shift < 1e-6 {
+                shift = 0.0;
+            }
+            // Backtracking line search on the energy (Armijo); CG from zero with a positive
+            // definite preconditioner always returns a descent direction.
             let slope: f64 = f.iter().zip(&d).map(|(f, d)| f.dot(*d)).sum();
             let mut alpha = 1.0;
             let mut accepted = false;
@@ -514,6 +534,17 @@ impl Skin {
         self.accumulate_forces(&self.x, &mut f);
         report.residual_force = f.iter().map(|f| f.length()).fold(0.0, f64::max);
         report
+    }
+
+    /// The energy stored in the current state (edge-stiffness units × IOD).
+    pub fn current_energy(&self) -> f64 {
+        self.energy(&self.x)
+    }
+
+    /// The current (posed) tissue direction at `vertex`: the unit vector from its skull anchor
+    /// outward; the skin slides across it.
+    pub fn tissue_normal(&self, vertex: usize) -> DVec3 {
+        self.tissue_normal.get(vertex).copied().unwrap_or(DVec3::Z)
     }
 
     /// Triangles whose normal turned more than 90° from its rest normal (inverted).
@@ -592,7 +623,7 @@ impl Skin {
         e
     }
 
-    /// The positive semi-definite part of ∇²E(x), as 3×3 blocks.
+    /// ∇²E(x) as 3×3 blocks.
     fn build_hessian(&self, x: &[DVec3], h: &mut Hessian) {
         h.diag.iter_mut().for_each(|m| *m = DMat3::ZERO);
         for (b, s) in h.blocks.iter_mut().zip(&self.springs) {
@@ -603,9 +634,9 @@ impl Skin {
             let law = self.spring_law(s);
             let strain = (l - s.rest) / s.rest;
             let axial = law.slope(strain) / s.rest;
-            // Compressed springs lose the (negative) geometric stiffness: it would make H
-            // indefinite, and the cross springs already resist the buckling it describes.
-            let geometric = (law.tension(strain) / l).max(0.0);
+            // Exact, including the negative geometric stiffness of compressed springs (see the
+            // Levenberg–Marquardt shift in `solve_equilibrium`).
+            let geometric = law.tension(strain) / l;
             let uu = outer(u, u);
             let block = uu * axial + (DMat3::IDENTITY - uu) * geometric;
             *b = (s.i, s.j, block);
@@ -629,7 +660,6 @@ impl Skin {
             };
             h.diag[k] += (plane - outer(q, q)) * (p.magnitude / len);
         }
-        h.precondition();
     }
 }
 
@@ -673,6 +703,8 @@ fn cross_springs(triangles: &[[u32; 3]]) -> Vec<(u32, u32)> {
 struct Hessian {
     blocks: Vec<(u32, u32, DMat3)>,
     diag: Vec<DMat3>,
+    /// Per-vertex Levenberg–Marquardt shift `μ · trace(diag) / 3`.
+    shift: Vec<f64>,
     diag_inv: Vec<DMat3>,
 }
 
@@ -681,12 +713,21 @@ impl Hessian {
         Self {
             blocks: vec![(0, 0, DMat3::ZERO); springs],
             diag: vec![DMat3::ZERO; n],
+            shift: vec![0.0; n],
             diag_inv: vec![DMat3::IDENTITY; n],
         }
     }
 
-    fn precondition(&mut self) {
-        for (inv, m) in self.diag_inv.iter_mut().zip(&self.diag) {
+    /// Sets the Levenberg–Marquardt factor μ and rebuilds the block-Jacobi preconditioner.
+    fn set_shift(&mut self, mu: f64) {
+        for ((inv, m), shift) in self
+            .diag_inv
+            .iter_mut()
+            .zip(&self.diag)
+            .zip(&mut self.shift)
+        {
+            *shift = mu * (m.x_axis.x + m.y_axis.y + m.z_axis.z).abs() / 3.0;
+            let m = *m + DMat3::from_diagonal(DVec3::splat(*shift));
             let det = m.determinant();
             *inv = if det.abs() > 1e-300 {
                 m.inverse()
@@ -697,8 +738,8 @@ impl Hessian {
     }
 
     fn apply(&self, v: &[DVec3], out: &mut [DVec3]) {
-        for (o, (m, x)) in out.iter_mut().zip(self.diag.iter().zip(v)) {
-            *o = *m * *x;
+        for (o, ((m, x), shift)) in out.iter_mut().zip(self.diag.iter().zip(v).zip(&self.shift)) {
+            *o = *m * *x + *x * *shift;
         }
         for &(i, j, b) in &self.blocks {
             let (i, j) = (i as usize, j as usize);
@@ -708,8 +749,9 @@ impl Hessian {
     }
 
     /// Solves `H d = rhs` by preconditioned conjugate gradients to a relative residual of 1e-4
-    /// (inexact Newton: the line search covers the rest). Returns the iterations used.
-    fn solve(&self, rhs: &[DVec3], d: &mut [DVec3], max_iterations: usize) -> usize {
+    /// (inexact Newton: the line search covers the rest). Returns the iterations used and false
+    /// when it met a direction of negative curvature (then `d` is what it had so far).
+    fn solve(&self, rhs: &[DVec3], d: &mut [DVec3], max_iterations: usize) -> (usize, bool) {
         let n = rhs.len();
         d.iter_mut().for_each(|d| *d = DVec3::ZERO);
         let mut r: Vec<DVec3> = rhs.to_vec();
@@ -720,13 +762,18 @@ impl Hessian {
         let mut rz = dot(&r, &z);
         let r0 = dot(&r, &r).sqrt();
         if r0 == 0.0 {
-            return 0;
+            return (0, true);
         }
         for it in 0..max_iterations {
             self.apply(&p, &mut hp);
             let php = dot(&p, &hp);
             if php <= 0.0 || !php.is_finite() {
-                return it;
+                // Negative curvature: keep what was solved so far, or the preconditioned
+                // gradient if nothing was (still a descent direction for the line search).
+                if it == 0 {
+                    d.copy_from_slice(&p);
+                }
+                return (it, false);
             }
             let alpha = rz / php;
             for k in 0..n {
@@ -734,7 +781,7 @@ impl Hessian {
                 r[k] -= hp[k] * alpha;
             }
             if dot(&r, &r).sqrt() < 1e-4 * r0 {
-                return it + 1;
+                return (it + 1, true);
             }
             for k in 0..n {
                 z[k] = self.diag_inv[k] * r[k];
@@ -746,7 +793,7 @@ impl Hessian {
                 p[k] = z[k] + p[k] * beta;
             }
         }
-        max_iterations
+        (max_iterations, true)
     }
 }
 
