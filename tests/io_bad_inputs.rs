@@ -159,6 +159,7 @@ fn corpus() -> Vec<Case> {
         case("truncated_json_chunk.glb", glb_with_json(br#"{"asset": {"version": "2.0"}, "meshes": [{"#), byte(20), "invalid JSON chunk"),
         // gltf-json 1.4 panics on this in its own validation (found by the mutation test below).
         case("bad_position_accessor.gltf", gltf_json("", 92, r#"{"uri": "a.png"}"#).replace(r#""POSITION": 0"#, r#""POSITION": 7"#), None, "refers to accessor 7"),
+        case("point_cloud.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n", None, "point cloud"),
         case("no_mesh.gltf", r#"{"asset": {"version": "2.0"}}"#, None, "no triangle meshes"),
         case("missing_buffer.gltf", gltf_json(r#""uri": "gone.bin","#, 92, r#"{"uri": "albedo.png"}"#), None, "gone.bin"),
         case("short_buffer.gltf", gltf_json(r#""uri": "data:application/octet-stream;base64,AAAA","#, 92, r#"{"uri": "a.png"}"#), None, "declares 92 bytes but holds only 3"),

@@ -6,6 +6,7 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::geom::mesh::MeshError;
 use crate::geom::TriMesh;
 
 use super::FileError;
@@ -78,9 +79,13 @@ pub(crate) fn finish(
     units: Option<String>,
     mut warnings: Vec<String>,
 ) -> Result<LoadedMesh, FileError> {
-    let stats = mesh
-        .validate()
-        .map_err(|e| FileError::new(path, e.to_string()))?;
+    let stats = mesh.validate().map_err(|e| match e {
+        MeshError::Empty => FileError::new(
+            path,
+            "has no triangles (a point cloud?); facefit needs a triangle mesh, so mesh the points first",
+        ),
+        other => FileError::new(path, other.to_string()),
+    })?;
     if stats.degenerate_triangles > 0 {
         warnings.push(format!(
             "{} degenerate triangle{} (zero area or a repeated vertex)",

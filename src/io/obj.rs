@@ -83,6 +83,12 @@ fn scan(path: &Path, mut reader: impl BufRead, max_triangles: usize) -> Result<O
         }
         let line = std::str::from_utf8(&raw)
             .map_err(|_| at("is not UTF-8 text; this is not an OBJ text file".into()))?;
+        // Windows editors start files with a byte-order mark, which would hide the first keyword.
+        let line = if line_no == 1 {
+            line.trim_start_matches('\u{feff}')
+        } else {
+            line
+        };
         let line = line.trim();
         if line.is_empty() || line.starts_with('#') {
             continue;
@@ -437,6 +443,17 @@ mod tests {
         assert_eq!(uvs[4], Vec2::new(0.6, 0.6));
         assert_eq!(mesh.positions[4], mesh.positions[1]);
         assert_eq!(uvs[1], Vec2::new(0.5, 0.0));
+    }
+
+    #[test]
+    fn a_byte_order_mark_and_crlf_line_ends_are_read() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = write(
+            dir.path(),
+            "bom.obj",
+            "\u{feff}v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 3\r\n",
+        );
+        assert_eq!(load_obj(&p, 100).unwrap().mesh.positions.len(), 3);
     }
 
     #[test]
