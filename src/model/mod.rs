@@ -2,5 +2,6 @@
 //! procedural builder of the bundled generic; loading and validating model folders (DESIGN §4).
 
 pub mod face;
+pub mod shape;
 
 pub use face::FaceModel;
