@@ -3,6 +3,7 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod model;
 pub mod progress;
 
 /// facefit: turn a dense 3D face scan into an animatable face (Zhang, Sim & Tan 2004).
@@ -23,10 +24,14 @@ pub struct Cli {
 
 /// The subcommands.
 #[derive(Debug, Subcommand)]
-pub enum Command {}
+pub enum Command {
+    /// The generic control model: `model build --out DIR`.
+    Model(model::ModelArgs),
+}
 
 /// Runs a headless subcommand.
 pub fn run(command: Command, quiet: bool) -> anyhow::Result<()> {
-    let _ = quiet;
-    match command {}
+    match command {
+        Command::Model(args) => model::run(args, quiet),
+    }
 }

@@ -1,7 +1,11 @@
 //! The control model (paper §2, Fig. 3): skin, skull, jaw, muscles, eyes, teeth and the rig; the
 //! procedural builder of the bundled generic; loading and validating model folders (DESIGN §4).
 
+pub mod build;
 pub mod face;
+pub mod folder;
 pub mod shape;
 
+pub use build::{build_generic, GenericBuild};
 pub use face::FaceModel;
+pub use folder::{load_model, save_model, ModelError};

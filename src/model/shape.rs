@@ -457,6 +457,29 @@ impl FaceShape {
         )
     }
 
+    /// Chart height where the surface turns under the jaw, at chart column `u` (the generic's mandible
+    /// lower border; gnathion lies 45° round the turn at the front).
+    pub fn jaw_line_chart(u: f32) -> f32 {
+        let g = FaceShape::new(FaceParams::generic());
+        g.jaw_line(u.abs() / CHART_RADIUS_MM)
+    }
+
+    /// The outward unit normal of the surface at chart point `c` (central differences in the chart).
+    pub fn normal(&self, c: Vec2) -> Vec3 {
+        let h = 0.05;
+        let du = self.point(c + Vec2::new(h, 0.0)) - self.point(c - Vec2::new(h, 0.0));
+        let dv = self.point(c + Vec2::new(0.0, h)) - self.point(c - Vec2::new(0.0, h));
+        du.cross(dv).normalize_or_zero()
+    }
+
+    /// The outward unit normal of the bony surface (`bone_point`) at chart point `c`.
+    pub fn normal_bone(&self, c: Vec2) -> Vec3 {
+        let h = 0.05;
+        let du = self.bone_point(c + Vec2::new(h, 0.0)) - self.bone_point(c - Vec2::new(h, 0.0));
+        let dv = self.bone_point(c + Vec2::new(0.0, h)) - self.bone_point(c - Vec2::new(0.0, h));
+        du.cross(dv).normalize_or_zero()
+    }
+
     /// Warps a chart point (u ≥ 0) to the person's angle φ and linear height Y.
     fn warp(&self, c: Vec2) -> (f32, f32) {
         let y = piecewise_linear(&self.v_knots.0, &self.v_knots.1, c.y);
@@ -474,18 +497,35 @@ impl FaceShape {
     }
 
     /// The surface at (φ ≥ 0, Y) before the z shift.
-    fn point_unshifted(&self, (phi, y_lin): (f32, f32)) -> Vec3 {
+    fn point_unshifted(&self, at: (f32, f32)) -> Vec3 {
+        self.surface(at, true)
+    }
+
+    /// The bony relief only (no nose, lips or lids; the eye openings smoothed over): what the skull's
+    /// outer surface parallels, for chart point `c`.
+    pub fn bone_point(&self, c: Vec2) -> Vec3 {
+        let (phi, y) = self.warp(Vec2::new(c.x.abs(), c.y));
+        let mut p = self.surface((phi, y), false);
+        p.z += self.z_shift;
+        if c.x < 0.0 {
+            p.x = -p.x;
+        }
+        p
+    }
+
+    /// The surface at (φ ≥ 0, Y) before the z shift; `soft` adds the soft-tissue features.
+    fn surface(&self, (phi, y_lin): (f32, f32), soft: bool) -> Vec3 {
         let jaw_y = self.jaw_line(phi);
         if y_lin >= jaw_y {
             let (x, z) = self.section(phi, y_lin);
             let fade = front_fade(phi);
-            Vec3::new(x, y_lin, z + fade * self.relief(x, y_lin, z))
+            Vec3::new(x, y_lin, z + fade * self.relief(x, y_lin, z, soft))
         } else {
             // Below the jaw line: turn under (radius R), run back along the shelf, turn down the neck.
             let t = jaw_y - y_lin;
             let (x, z) = self.section(phi, jaw_y);
             let fade = front_fade(phi);
-            let top = Vec3::new(x, jaw_y, z + fade * self.relief(x, jaw_y, z));
+            let top = Vec3::new(x, jaw_y, z + fade * self.relief(x, jaw_y, z, soft));
             let inward = {
                 // Along increasing φ the section runs from the front (+z) toward +x; turning its
                 // tangent (tx, tz) to (tz, −tx) points toward the axis.
@@ -583,10 +623,17 @@ impl FaceShape {
     }
 
     /// All features as a forward displacement over the base at frontal (x ≥ 0, Y), base depth `z`.
-    fn relief(&self, x: f32, y: f32, z: f32) -> f32 {
+    fn relief(&self, x: f32, y: f32, z: f32, soft: bool) -> f32 {
         let p = &self.params;
         let l = &self.levels;
         let mut d = self.brow_and_socket(x, y);
+        if !soft {
+            d += p.cheekbone_prominence_mm
+                * gauss((x - 0.52 * p.biocular_width_mm) / 15.0)
+                * gauss((y - (l.subnasale * 0.45)) / 13.0);
+            d += p.chin_projection_mm * gauss(x / 17.0) * gauss((y - l.pogonion) / 13.0);
+            return d;
+        }
         // Cheekbones: over the zygomatic body, below and lateral to the eye.
         d += p.cheekbone_prominence_mm
             * gauss((x - 0.52 * p.biocular_width_mm) / 15.0)
@@ -679,10 +726,10 @@ impl FaceShape {
 
     /// Weight of the eye region (lids on the eyeball) at (x, Y): 1 around the opening, 0 away from it.
     fn eye_region_weight(&self, x: f32, y: f32) -> f32 {
-        let a = (self.ex_x - self.en_x) / 2.0 + 6.0;
+        let a = (self.ex_x - self.en_x) / 2.0 + 5.0;
         let b = self.params.eye_fissure_height_mm / 2.0 + 7.0;
         let d = ((x - self.eye_x) / a).hypot(y / b);
-        1.0 - smoothstep(0.7, 2.0, d)
+        1.0 - smoothstep(0.75, 1.45, d)
     }
 
     /// The eyeball's visible front as a height field (a paraboloid of the eyeball's curvature, tilted
