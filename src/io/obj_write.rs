@@ -38,6 +38,16 @@ pub fn write_obj(
     parts: &[ObjPart<'_>],
     material: Option<&ObjMaterial>,
 ) -> Result<Vec<PathBuf>, FileError> {
+    write_obj_commented(path, &[], parts, material)
+}
+
+/// `write_obj` with extra `# ` comment lines in the OBJ's header (e.g. the units a scan is in).
+pub fn write_obj_commented(
+    path: &Path,
+    comments: &[&str],
+    parts: &[ObjPart<'_>],
+    material: Option<&ObjMaterial>,
+) -> Result<Vec<PathBuf>, FileError> {
     let mut written = Vec::new();
     let dir = path.parent().unwrap_or(Path::new("."));
     let mtl_path = path.with_extension("mtl");
@@ -78,6 +88,9 @@ pub fn write_obj(
     }
     write_atomic(path, |w| {
         writeln!(w, "# written by facefit")?;
+        for comment in comments {
+            writeln!(w, "# {comment}")?;
+        }
         if let Some(material) = material {
             let name = mtl_path.file_name().unwrap_or_default().to_string_lossy();
             writeln!(w, "mtllib {name}")?;

@@ -11,12 +11,14 @@ use crate::geom::TriMesh;
 use crate::io::landmarks::{LandmarkImage, LandmarksFile, LANDMARKS_FORMAT};
 
 use super::artefacts::{add_normal_noise, compact, HolePlan};
+use super::charts::GenericCharts;
 use super::grid::{chart_is_mirrored, chart_metric, grid_dims, jittered_grid, ChartGrid};
 use super::options::SynthOptions;
+use super::person::Person;
 use super::pose::scan_from_person;
 use super::reflectance::{rasterize, shade, FrontalCamera};
-use super::surface::{FaceSurface, GenericCharts};
 use super::truth::{Truth, TRUTH_FORMAT};
+use crate::model::shape::FaceParams;
 
 /// File name of the reflectance image beside scan.obj.
 pub const REFLECTANCE_FILE: &str = "reflectance.png";
@@ -26,9 +28,9 @@ pub const TRUTH_SURFACE_FILE: &str = "truth_surface.obj";
 /// Triangles of the coarse trial sampling that measures how much of the chart the holes remove.
 const PROBE_TRIANGLES: usize = 30_000;
 
-/// A synthetic scan without the person's parameters: everything `generate_from` computes.
+/// A synthetic scan with its ground truth; `write_scan` writes it as a folder.
 #[derive(Clone, Debug)]
-pub struct ScanParts {
+pub struct SynthScan {
     /// The scan as a scanner delivers it: posed, in its units, with artefacts, UVs into `reflectance`.
     pub scan: TriMesh,
     /// The frontal reflectance image.
@@ -41,14 +43,17 @@ pub struct ScanParts {
     pub truth_surface: TriMesh,
     /// The pose and unit change from the person's (the generic's) frame to the scan's.
     pub scan_from_person: Affine3A,
+    /// The person's face parameters.
+    pub person: FaceParams,
 }
 
-/// Samples `surface` as `options` asks; `generic` supplies the chart coordinates the truth is given at.
+/// Scans `surface` as `options` asks; `generic` supplies the chart coordinates the truth is given at.
+/// Deterministic: the same inputs give the same scan, bit for bit.
 pub fn generate_from(
-    surface: &dyn FaceSurface,
+    surface: &Person,
     generic: &GenericCharts,
     options: &SynthOptions,
-) -> ScanParts {
+) -> SynthScan {
     let (lo, hi) = surface.chart_bounds();
     let point = |c: Vec2| surface.point(c);
     let metric = chart_metric(lo, hi, &point);
@@ -56,7 +61,14 @@ pub fn generate_from(
     let extent_mm = (hi - lo) * metric;
     let seed = options.seed;
 
-    let landmark_charts: Vec<Vec2> = generic.landmarks.values().copied().collect();
+    // Random holes stay clear of the landmarks (a person must be able to click them) and of the
+    // evaluation points (so their error measures the fit, not a missing patch).
+    let keep_visible: Vec<Vec2> = generic
+        .landmarks
+        .values()
+        .chain(generic.evaluation_points.values())
+        .copied()
+        .collect();
     let mouth_y_mm = ["mouth_left", "mouth_right"]
         .iter()
         .filter_map(|n| generic.landmarks.get(*n))
@@ -65,7 +77,7 @@ pub fn generate_from(
         / 2.0;
     let plan = options
         .holes
-        .then(|| HolePlan::new(lo, hi, metric, seed, &landmark_charts, mouth_y_mm));
+        .then(|| HolePlan::new(lo, hi, metric, seed, &keep_visible, mouth_y_mm));
 
     // Holes remove a share of the chart that does not depend on density: measure it on a coarse
     // sampling and sample the real one denser by that much, so the scan still has the requested count.
@@ -165,30 +177,26 @@ pub fn generate_from(
         pixels: landmarks_px,
         points3d: BTreeMap::new(),
     };
-    ScanParts {
+    SynthScan {
         scan,
         reflectance,
         landmarks,
         truth,
         truth_surface,
         scan_from_person,
+        person: surface.shape.params.clone(),
     }
 }
 
 /// The surface at every vertex of a chart grid, in millimetres in the person's frame.
-fn sample(surface: &dyn FaceSurface, grid: ChartGrid) -> (ChartGrid, TriMesh) {
+fn sample(surface: &Person, grid: ChartGrid) -> (ChartGrid, TriMesh) {
     let positions: Vec<Vec3> = grid.chart.par_iter().map(|&c| surface.point(c)).collect();
     let mesh = TriMesh::new(positions, grid.triangles.clone());
     (grid, mesh)
 }
 
 /// Which triangles of a sampled grid the scanner keeps under `plan`.
-fn keeps(
-    surface: &dyn FaceSurface,
-    grid: &ChartGrid,
-    mesh: &TriMesh,
-    plan: &HolePlan,
-) -> Vec<bool> {
+fn keeps(surface: &Person, grid: &ChartGrid, mesh: &TriMesh, plan: &HolePlan) -> Vec<bool> {
     mesh.triangles
         .par_iter()
         .enumerate()
@@ -200,4 +208,27 @@ fn keeps(
             plan.keeps(chart, (pa + pb + pc) / 3.0, normal, surface.nostril(chart))
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::io::landmarks::LANDMARK_NAMES;
+    use crate::model::shape::FaceShape;
+
+    /// The face family's named points, with the named points also standing in for skin vertices.
+    fn charts() -> GenericCharts {
+        let named = |names: &[&str]| -> BTreeMap<String, Vec2> {
+            names
+                .iter()
+                .filter_map(|n| Some((n.to_string(), FaceShape::landmark_chart(n)?)))
+                .collect()
+        };
+        let landmarks = named(&LANDMARK_NAMES);
+        GenericCharts {
+            skin: landmarks.values().copied().collect(),
+            landmarks,
+            evaluation_points: named(&["pronasale", "pogonion", "nasion"]),
+        }
+    }
 }

@@ -4,16 +4,20 @@
 //! Imports `geom`, `io` (file formats) and `model` only.
 
 pub mod artefacts;
+pub mod charts;
 pub mod generate;
 pub mod grid;
 pub mod options;
+pub mod person;
 pub mod pose;
 pub mod reflectance;
 pub mod rng;
-pub mod surface;
 pub mod truth;
+pub mod write;
 
-pub use generate::{generate_from, ScanParts};
+pub use charts::GenericCharts;
+pub use generate::{generate_from, SynthScan};
 pub use options::{Pose, SynthOptions, Units};
-pub use surface::{FaceSurface, GenericCharts};
+pub use person::Person;
 pub use truth::Truth;
+pub use write::write_scan;
