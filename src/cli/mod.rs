@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 
 pub mod progress;
+pub mod synth;
 
 /// facefit: turn a dense 3D face scan into an animatable face (Zhang, Sim & Tan 2004).
 #[derive(Debug, Parser)]
@@ -23,10 +24,14 @@ pub struct Cli {
 
 /// The subcommands.
 #[derive(Debug, Subcommand)]
-pub enum Command {}
+pub enum Command {
+    /// A synthetic scan with ground truth (scan.obj, reflectance.png, landmarks.json, truth.json, ...).
+    Synth(synth::SynthArgs),
+}
 
 /// Runs a headless subcommand.
 pub fn run(command: Command, quiet: bool) -> anyhow::Result<()> {
-    let _ = quiet;
-    match command {}
+    match command {
+        Command::Synth(args) => synth::run(&args, quiet),
+    }
 }

@@ -8,7 +8,22 @@ use glam::Vec2;
 
 use crate::geom::bary::interpolate2;
 use crate::geom::SurfacePoint;
+use crate::io::landmarks::LANDMARK_NAMES;
+use crate::model::shape::FaceShape;
 use crate::model::FaceModel;
+
+/// The evaluation points of DESIGN §3 that the face family defines.
+pub const EVALUATION_POINT_NAMES: [&str; 9] = [
+    "pronasale",
+    "subnasale",
+    "nasion",
+    "labrale_superius",
+    "labrale_inferius",
+    "pogonion",
+    "gnathion",
+    "right_brow_mid",
+    "left_brow_mid",
+];
 
 /// Chart coordinates of the generic's skin vertices, landmarks and evaluation points.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -22,6 +37,22 @@ pub struct GenericCharts {
 }
 
 impl GenericCharts {
+    /// The face family's own definitions of the six landmarks and the evaluation points
+    /// (`FaceShape::landmark_chart`), without skin vertices.
+    pub fn of_family() -> Self {
+        let named = |names: &[&str]| -> BTreeMap<String, Vec2> {
+            names
+                .iter()
+                .filter_map(|n| Some((n.to_string(), FaceShape::landmark_chart(n)?)))
+                .collect()
+        };
+        Self {
+            skin: Vec::new(),
+            landmarks: named(&LANDMARK_NAMES),
+            evaluation_points: named(&EVALUATION_POINT_NAMES),
+        }
+    }
+
     /// The charts of a generic model whose skin vertex `i` sits at chart coordinate `skin_chart[i]`:
     /// the rig's landmarks and evaluation points are barycentric combinations of their triangle's
     /// corners' chart coordinates. Points whose triangle does not exist are left out.

@@ -12,10 +12,11 @@ use crate::io::landmarks::{LandmarkImage, LandmarksFile, LANDMARKS_FORMAT};
 
 use super::artefacts::{add_normal_noise, compact, HolePlan};
 use super::charts::GenericCharts;
-use super::grid::{chart_is_mirrored, chart_metric, grid_dims, jittered_grid, ChartGrid};
+use super::grid::{chart_is_mirrored, chart_metric, grid_dims, jittered_grid};
 use super::options::SynthOptions;
 use super::person::Person;
 use super::pose::scan_from_person;
+use super::refine::{refine_long_edges, ChartMesh};
 use super::reflectance::{rasterize, shade, FrontalCamera};
 use super::truth::{Truth, TRUTH_FORMAT};
 use crate::model::shape::FaceParams;
@@ -25,8 +26,16 @@ pub const REFLECTANCE_FILE: &str = "reflectance.png";
 /// File name of the noise-free truth surface beside truth.json.
 pub const TRUTH_SURFACE_FILE: &str = "truth_surface.obj";
 
-/// Triangles of the coarse trial sampling that measures how much of the chart the holes remove.
+/// Triangles of the coarse trial sampling that measures how much refinement adds and holes remove.
 const PROBE_TRIANGLES: usize = 30_000;
+/// Longest edge on the surface, in grid cells, before `refine_long_edges` splits it.
+const MAX_EDGE_CELLS: f32 = 1.8;
+/// Edges whose end normals turn by more than this (radians) cross a crease (eyelid folds, the canthi,
+/// the nasal ridge) and are split down to `MIN_CREASE_EDGE_CELLS`, so the truth stays within
+/// 1e-3 × IOD of the noise-free scan there too.
+const MAX_TURN_RAD: f32 = 0.35;
+/// See `MAX_TURN_RAD`: grid cells.
+const MIN_CREASE_EDGE_CELLS: f32 = 0.3;
 
 /// A synthetic scan with its ground truth; `write_scan` writes it as a folder.
 #[derive(Clone, Debug)]
@@ -45,6 +54,17 @@ pub struct SynthScan {
     pub scan_from_person: Affine3A,
     /// The person's face parameters.
     pub person: FaceParams,
+}
+
+/// A synthetic scan of the person of `options.seed` with ground truth for the generic's skin vertices.
+pub fn generate(options: &SynthOptions) -> SynthScan {
+    generate_with(&GenericCharts::of_family(), options)
+}
+
+/// A synthetic scan of the person of `options.seed` with ground truth at `generic`'s chart coordinates
+/// (build them once with `GenericCharts::of_model` to generate many scans).
+pub fn generate_with(generic: &GenericCharts, options: &SynthOptions) -> SynthScan {
+    generate_from(&Person::new(options.seed), generic, options)
 }
 
 /// Scans `surface` as `options` asks; `generic` supplies the chart coordinates the truth is given at.
@@ -79,22 +99,52 @@ pub fn generate_from(
         .holes
         .then(|| HolePlan::new(lo, hi, metric, seed, &keep_visible, mouth_y_mm));
 
-    // Holes remove a share of the chart that does not depend on density: measure it on a coarse
-    // sampling and sample the real one denser by that much, so the scan still has the requested count.
+    // Refinement adds triangles where the chart is stretched or creased and holes remove some; measure
+    // how much on two coarse samplings and sample the real one denser or sparser by that much, so the
+    // scan has the requested count.
     let target = options.target_triangles();
-    let density = match &plan {
-        Some(plan) => {
-            let dims = grid_dims(target.min(PROBE_TRIANGLES), extent_mm);
-            let probe = sample(surface, jittered_grid(lo, hi, dims, metric, seed, flip));
-            let keep = keeps(surface, &probe.0, &probe.1, plan);
-            let kept = keep.iter().filter(|k| **k).count().max(1);
-            (target as f64 * probe.1.triangles.len() as f64 / kept as f64) as usize
-        }
-        None => target,
+    let sampled = |triangles: usize| -> (ChartMesh, Vec<bool>) {
+        let dims = grid_dims(triangles, extent_mm);
+        let grid = jittered_grid(lo, hi, dims, metric, seed, flip);
+        let mut mesh = ChartMesh {
+            positions: grid.chart.par_iter().map(|&c| surface.point(c)).collect(),
+            chart: grid.chart,
+            triangles: grid.triangles,
+        };
+        // Edges up to this long occur in a well-shaped grid (the cell diagonals with jitter).
+        let cell_mm = extent_mm.x / (dims.0 - 1) as f32;
+        refine_long_edges(
+            &mut mesh,
+            MAX_EDGE_CELLS * cell_mm,
+            MIN_CREASE_EDGE_CELLS * cell_mm,
+            MAX_TURN_RAD,
+            &point,
+        );
+        let keep = match &plan {
+            Some(plan) => keeps(surface, &mesh, plan),
+            None => vec![true; mesh.triangles.len()],
+        };
+        (mesh, keep)
     };
-    let (grid, person) = sample(
-        surface,
-        jittered_grid(lo, hi, grid_dims(density, extent_mm), metric, seed, flip),
+    let density = density_for(target, &|d| {
+        let (_, keep) = sampled(d);
+        keep.iter().filter(|k| **k).count()
+    });
+    let (mut sampled_mesh, mut keep) = sampled(density);
+    // The model is an estimate: correct the density from the real count while it is off by over 2 %.
+    let mut density = density;
+    for _ in 0..3 {
+        let got = keep.iter().filter(|k| **k).count().max(1);
+        if (got as f64 / target as f64 - 1.0).abs() <= 0.02 {
+            break;
+        }
+        density = (density as f64 * target as f64 / got as f64) as usize;
+        (sampled_mesh, keep) = sampled(density);
+    }
+    let chart = &sampled_mesh.chart;
+    let person = TriMesh::new(
+        sampled_mesh.positions.clone(),
+        sampled_mesh.triangles.clone(),
     );
     let normals = person.compute_vertex_normals();
 
@@ -105,15 +155,11 @@ pub fn generate_from(
         &camera,
         &person.positions,
         &normals,
-        &grid.chart,
+        chart,
         &person.triangles,
     );
     let reflectance = shade(&raster, &|c| surface.albedo(c));
 
-    let keep = match &plan {
-        Some(plan) => keeps(surface, &grid, &person, plan),
-        None => vec![true; person.triangles.len()],
-    };
     let (scan_triangles, scan_source) = compact(person.positions.len(), &person.triangles, &keep);
     let mut measured = person.positions.clone();
     add_normal_noise(&mut measured, &normals, options.effective_noise_mm(), seed);
@@ -188,47 +234,44 @@ pub fn generate_from(
     }
 }
 
-/// The surface at every vertex of a chart grid, in millimetres in the person's frame.
-fn sample(surface: &Person, grid: ChartGrid) -> (ChartGrid, TriMesh) {
-    let positions: Vec<Vec3> = grid.chart.par_iter().map(|&c| surface.point(c)).collect();
-    let mesh = TriMesh::new(positions, grid.triangles.clone());
-    (grid, mesh)
+/// The grid density (triangles before refinement and holes) whose scan has about `target` triangles,
+/// given `count(density)`, the scan's triangle count at a density. The ratio `count(d) / d` is modelled as
+/// `α + β / √d` — refinement along creases adds a share that falls like the edge length, 1/√d — and
+/// fitted on two coarse samplings.
+fn density_for(target: usize, count: &dyn Fn(usize) -> usize) -> usize {
+    let d2 = target.min(PROBE_TRIANGLES);
+    let d1 = d2 / 2;
+    let (r1, r2) = (
+        count(d1).max(1) as f64 / d1 as f64,
+        count(d2).max(1) as f64 / d2 as f64,
+    );
+    let (s1, s2) = (1.0 / (d1 as f64).sqrt(), 1.0 / (d2 as f64).sqrt());
+    let beta = (r1 - r2) / (s1 - s2);
+    let alpha = r2 - beta * s2;
+    let t = target as f64;
+    let root = if alpha > 1e-3 {
+        let disc = beta * beta + 4.0 * alpha * t;
+        ((-beta + disc.max(0.0).sqrt()) / (2.0 * alpha)).powi(2)
+    } else {
+        t / r2
+    };
+    if root.is_finite() && root > 0.0 {
+        root as usize
+    } else {
+        (t / r2) as usize
+    }
 }
 
-/// Which triangles of a sampled grid the scanner keeps under `plan`.
-fn keeps(surface: &Person, grid: &ChartGrid, mesh: &TriMesh, plan: &HolePlan) -> Vec<bool> {
+/// Which triangles of a sampled chart the scanner keeps under `plan`.
+fn keeps(surface: &Person, mesh: &ChartMesh, plan: &HolePlan) -> Vec<bool> {
     mesh.triangles
         .par_iter()
-        .enumerate()
-        .map(|(t, &[a, b, c])| {
-            let chart =
-                (grid.chart[a as usize] + grid.chart[b as usize] + grid.chart[c as usize]) / 3.0;
-            let [pa, pb, pc] = mesh.corners(t);
+        .map(|&[a, b, c]| {
+            let (a, b, c) = (a as usize, b as usize, c as usize);
+            let chart = (mesh.chart[a] + mesh.chart[b] + mesh.chart[c]) / 3.0;
+            let (pa, pb, pc) = (mesh.positions[a], mesh.positions[b], mesh.positions[c]);
             let normal = (pb - pa).cross(pc - pa).normalize_or_zero();
             plan.keeps(chart, (pa + pb + pc) / 3.0, normal, surface.nostril(chart))
         })
         .collect()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::io::landmarks::LANDMARK_NAMES;
-    use crate::model::shape::FaceShape;
-
-    /// The face family's named points, with the named points also standing in for skin vertices.
-    fn charts() -> GenericCharts {
-        let named = |names: &[&str]| -> BTreeMap<String, Vec2> {
-            names
-                .iter()
-                .filter_map(|n| Some((n.to_string(), FaceShape::landmark_chart(n)?)))
-                .collect()
-        };
-        let landmarks = named(&LANDMARK_NAMES);
-        GenericCharts {
-            skin: landmarks.values().copied().collect(),
-            landmarks,
-            evaluation_points: named(&["pronasale", "pogonion", "nasion"]),
-        }
-    }
 }

@@ -59,16 +59,20 @@ pub fn chart_is_mirrored(lo: Vec2, hi: Vec2, point: &(impl Fn(Vec2) -> Vec3 + ?S
 }
 
 /// Grid size `(columns, rows)` in vertices whose `2 (columns − 1)(rows − 1)` triangles come closest to
-/// `triangles`, with cells about square on a surface whose chart is `extent_mm` millimetres wide and high.
+/// `triangles`, with cells about square on a surface whose chart is `extent_mm` millimetres wide and high,
+/// and an odd number of columns (one on the chart's middle line).
 pub fn grid_dims(triangles: usize, extent_mm: Vec2) -> (usize, usize) {
     let cells = (triangles as f64 / 2.0).max(1.0);
     let aspect = (extent_mm.x as f64 / extent_mm.y as f64).clamp(1e-3, 1e3);
-    let cx = (cells * aspect).sqrt().round().max(1.0);
+    // An even number of cells across puts a column of vertices on the chart's middle line, the face's
+    // midline, where the profile (nasion, nose tip, lips, chin) would otherwise be cut by chords.
+    let cx = ((cells * aspect).sqrt() / 2.0).round().max(1.0) * 2.0;
     let cy = (cells / cx).round().max(1.0);
     (cx as usize + 1, cy as usize + 1)
 }
 
-/// A `columns × rows` jittered grid over `[lo, hi]` (the border stays on the rectangle), each cell split
+/// A `columns × rows` jittered grid over `[lo, hi]` (the border and, for an odd `columns`, the middle
+/// column stay on their lines), each cell split
 /// along its Delaunay diagonal measured in millimetres (`metric`, from `chart_metric`). With `flip` the
 /// triangles are wound clockwise in the chart. Deterministic in `seed`.
 pub fn jittered_grid(
@@ -85,7 +89,8 @@ pub fn jittered_grid(
     for j in 0..rows {
         for i in 0..columns {
             let index = (j * columns + i) as u64;
-            let jx = if i == 0 || i == columns - 1 {
+            let middle = columns % 2 == 1 && 2 * i == columns - 1;
+            let jx = if i == 0 || i == columns - 1 || middle {
                 0.0
             } else {
                 (2.0 * hash_unit(seed, 11, index) as f32 - 1.0) * JITTER
@@ -95,7 +100,11 @@ pub fn jittered_grid(
             } else {
                 (2.0 * hash_unit(seed, 12, index) as f32 - 1.0) * JITTER
             };
-            chart.push(lo + cell * Vec2::new(i as f32 + jx, j as f32 + jy));
+            let mut c = lo + cell * Vec2::new(i as f32 + jx, j as f32 + jy);
+            if middle {
+                c.x = (lo.x + hi.x) * 0.5;
+            }
+            chart.push(c);
         }
     }
     let mut triangles = Vec::with_capacity(2 * (columns - 1) * (rows - 1));

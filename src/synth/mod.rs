@@ -10,13 +10,14 @@ pub mod grid;
 pub mod options;
 pub mod person;
 pub mod pose;
+pub mod refine;
 pub mod reflectance;
 pub mod rng;
 pub mod truth;
 pub mod write;
 
 pub use charts::GenericCharts;
-pub use generate::{generate_from, SynthScan};
+pub use generate::{generate, generate_from, generate_with, SynthScan};
 pub use options::{Pose, SynthOptions, Units};
 pub use person::Person;
 pub use truth::Truth;

@@ -79,9 +79,6 @@ impl Truth {
         if !finite {
             return Err("a coordinate is NaN or infinite".into());
         }
-        if self.correspondence.is_empty() {
-            return Err("\"correspondence\" is empty".into());
-        }
         Ok(())
     }
 
