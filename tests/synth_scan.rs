@@ -3,6 +3,7 @@
 
 use std::collections::{BTreeMap, HashMap};
 
+use facefit::geom::bvh::MeshBvh;
 use facefit::geom::TriMesh;
 use facefit::io::landmarks::{LandmarksFile, LANDMARK_NAMES};
 use facefit::synth::reflectance::BACKGROUND;
@@ -25,93 +26,6 @@ fn truth_points(truth: &Truth) -> Vec<Vec3> {
         .chain(&truth.correspondence)
         .map(|&p| Vec3::from_array(p))
         .collect()
-}
-
-/// Closest point on triangle `(a, b, c)` to `p` (Ericson, Real-Time Collision Detection §5.1.5).
-fn closest_on_triangle(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Vec3 {
-    let (ab, ac, ap) = (b - a, c - a, p - a);
-    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
-    if d1 <= 0.0 && d2 <= 0.0 {
-        return a;
-    }
-    let bp = p - b;
-    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
-    if d3 >= 0.0 && d4 <= d3 {
-        return b;
-    }
-    let vc = d1 * d4 - d3 * d2;
-    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        return a + ab * (d1 / (d1 - d3));
-    }
-    let cp = p - c;
-    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
-    if d6 >= 0.0 && d5 <= d6 {
-        return c;
-    }
-    let vb = d5 * d2 - d1 * d6;
-    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        return a + ac * (d2 / (d2 - d6));
-    }
-    let va = d3 * d6 - d5 * d4;
-    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
-    }
-    let denom = 1.0 / (va + vb + vc);
-    a + ab * (vb * denom) + ac * (vc * denom)
-}
-
-/// Brute force made affordable: triangles bucketed by a uniform grid of cells larger than any triangle,
-/// so the closest triangle to a point near the surface is among the 27 cells around it.
-struct Buckets<'a> {
-    mesh: &'a TriMesh,
-    cell: f32,
-    cells: HashMap<[i32; 3], Vec<usize>>,
-}
-
-impl<'a> Buckets<'a> {
-    fn new(mesh: &'a TriMesh) -> Self {
-        let longest = mesh
-            .edges()
-            .iter()
-            .map(|&(a, b)| mesh.positions[a as usize].distance(mesh.positions[b as usize]))
-            .fold(0.0f32, f32::max);
-        let cell = longest * 2.0;
-        let mut cells: HashMap<[i32; 3], Vec<usize>> = HashMap::new();
-        for t in 0..mesh.triangle_count() {
-            let [a, b, c] = mesh.corners(t);
-            cells
-                .entry(Self::key((a + b + c) / 3.0, cell))
-                .or_default()
-                .push(t);
-        }
-        Self { mesh, cell, cells }
-    }
-
-    fn key(p: Vec3, cell: f32) -> [i32; 3] {
-        let k = (p / cell).floor();
-        [k.x as i32, k.y as i32, k.z as i32]
-    }
-
-    /// Distance from `p` to the surface, `None` when no triangle is within a cell of it.
-    fn distance(&self, p: Vec3) -> Option<f32> {
-        let k = Self::key(p, self.cell);
-        let mut best: Option<f32> = None;
-        for dz in -1..=1 {
-            for dy in -1..=1 {
-                for dx in -1..=1 {
-                    let Some(ts) = self.cells.get(&[k[0] + dx, k[1] + dy, k[2] + dz]) else {
-                        continue;
-                    };
-                    for &t in ts {
-                        let [a, b, c] = self.mesh.corners(t);
-                        let d = closest_on_triangle(p, a, b, c).distance(p);
-                        best = Some(best.map_or(d, |b: f32| b.min(d)));
-                    }
-                }
-            }
-        }
-        best
-    }
 }
 
 /// Number of boundary loops (connected pieces of the graph of edges used by one triangle only).
@@ -235,20 +149,12 @@ fn truth_points_lie_on_the_noise_free_scan() {
     });
     let iod = scan.truth.iod().unwrap();
     assert!((50.0..80.0).contains(&iod), "IOD {iod} mm");
-    let buckets = Buckets::new(&scan.scan);
+    let bvh = MeshBvh::from_mesh(&scan.scan);
     let points = truth_points(&scan.truth);
-    for (n, p) in scan
-        .truth
-        .landmarks3d
-        .iter()
-        .chain(&scan.truth.evaluation_points)
-    {
-        eprintln!("{n}: {:?}", buckets.distance(Vec3::from_array(*p)));
-    }
     assert!(points.len() >= 6 + 9);
     let worst = points
         .iter()
-        .map(|&p| buckets.distance(p).unwrap_or(f32::INFINITY))
+        .map(|&p| bvh.closest_point(p).map_or(f32::INFINITY, |c| c.distance))
         .fold(0.0f32, f32::max);
     assert!(
         worst <= 1e-3 * iod,
@@ -263,13 +169,13 @@ fn noise_moves_the_scan_off_the_truth_surface_by_about_sigma() {
         noise_mm: 0.5,
         ..Default::default()
     });
-    let buckets = Buckets::new(&scan.truth_surface);
+    let bvh = MeshBvh::from_mesh(&scan.truth_surface);
     let d: Vec<f32> = scan
         .scan
         .positions
         .iter()
         .step_by(7)
-        .map(|&p| buckets.distance(p).unwrap())
+        .map(|&p| bvh.closest_point(p).unwrap().distance)
         .collect();
     let rms = (d.iter().map(|d| d * d).sum::<f32>() / d.len() as f32).sqrt();
     assert!(
