@@ -1,2 +1,24 @@
 //! Synthetic scans with exact ground truth (tests, demos, benchmarks): a different person from the same
 //! parametric face family as the generic, sampled densely, with scanner artefacts on request.
+//!
+//! Imports `geom`, `io` (file formats) and `model` only.
+
+pub mod artefacts;
+pub mod charts;
+pub mod generate;
+pub mod grid;
+pub mod options;
+pub mod person;
+pub mod pose;
+pub mod refine;
+pub mod reflectance;
+pub mod rng;
+pub mod truth;
+pub mod write;
+
+pub use charts::GenericCharts;
+pub use generate::{generate, generate_from, generate_with, SynthScan};
+pub use options::{Pose, SynthOptions, Units};
+pub use person::Person;
+pub use truth::Truth;
+pub use write::write_scan;
