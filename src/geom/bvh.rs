@@ -1,9 +1,11 @@
 //! Bounding-volume hierarchy over a mesh's triangles: closest ray hit, all hits along a ray and the closest
 //! point on the surface. The one wrapper over obvhs in facefit.
 //!
-//! obvhs builds the tree (PLOC, one core); the queries walk `Bvh2::nodes` themselves. The closest-point
-//! query has no counterpart in obvhs, and the ray walk is ours too because obvhs' slab test replaces tiny
-//! direction components by `±1/ε`, which culls boxes a nearly axis-parallel ray really passes through.
+//! obvhs builds the tree (PLOC, one core); we copy `Bvh2::nodes` into a layout of our own and walk it
+//! ourselves. Each of our nodes holds the boxes of both children of an obvhs node in one 64-byte cache line,
+//! laid out depth first, because the queries are bound by memory reads. The closest-point query has no
+//! counterpart in obvhs, and the ray walk is ours too because obvhs' slab test replaces tiny direction
+//! components by `±1/ε`, which culls boxes a nearly axis-parallel ray really passes through.
 
 use glam::{DVec3, Vec3, Vec3A};
 use obvhs::{aabb::Aabb, bvh2::builder::build_bvh2, bvh2::Bvh2, BvhBuildParams};
@@ -49,7 +51,8 @@ pub struct ClosestPoint {
 pub struct MeshBvh {
     positions: Vec<Vec3>,
     triangles: Vec<[u32; 3]>,
-    bvh: Bvh2,
+    /// The tree; `pairs[0]` holds the root (child 0) and an empty child 1. Empty when nothing is queryable.
+    pairs: Vec<NodePair>,
     /// Corners of the triangle in each BVH primitive slot (leaf order), so a leaf reads contiguous memory.
     prim_corners: Vec<[Vec3A; 3]>,
     /// Original triangle index of each BVH primitive slot.
@@ -61,13 +64,201 @@ impl std::fmt::Debug for MeshBvh {
         f.debug_struct("MeshBvh")
             .field("triangles", &self.triangles.len())
             .field("queryable_triangles", &self.prim_triangle.len())
-            .field("nodes", &self.bvh.nodes.len())
+            .field("node_pairs", &self.pairs.len())
             .finish()
     }
 }
 
 /// Longest stack a walk needs before it falls back to growing (the tree depth bounds it).
 const INLINE_STACK: usize = 64;
+
+/// `NodePair::index` of a child that does not exist (the root pair's second child).
+const NO_CHILD: u32 = u32::MAX;
+
+/// The two children of one tree node: their boxes, and for each either the pair holding its own children
+/// (`count == 0`) or the primitive slots `index..index + count` of a leaf.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+struct NodePair {
+    min: [[f32; 3]; 2],
+    max: [[f32; 3]; 2],
+    index: [u32; 2],
+    count: [u32; 2],
+}
+
+/// A child reached by a walk: where it points and how near it is (squared distance or ray entry).
+#[derive(Clone, Copy, Debug, Default)]
+struct Child {
+    index: u32,
+    count: u32,
+    key: f32,
+}
+
+impl NodePair {
+    #[inline(always)]
+    fn child_box(&self, i: usize) -> (Vec3A, Vec3A) {
+        (Vec3A::from(self.min[i]), Vec3A::from(self.max[i]))
+    }
+
+    #[inline(always)]
+    fn child(&self, i: usize, key: f32) -> Child {
+        Child {
+            index: self.index[i],
+            count: self.count[i],
+            key,
+        }
+    }
+}
+
+/// Subtrees with at most this many triangles become one leaf. obvhs' own SAH collapse would take 40% of
+/// the build time; collapsing by count in our layout pass is nearly free and the queries are as fast.
+const LEAF_SIZE: u32 = 4;
+
+/// The tree in our layout, with the triangle data in leaf order (so a leaf reads contiguous memory).
+struct Layout {
+    pairs: Vec<NodePair>,
+    prim_corners: Vec<[Vec3A; 3]>,
+    prim_triangle: Vec<u32>,
+}
+
+/// Copies an obvhs tree into pairs, depth first so that a walk reads memory mostly forwards, collapsing
+/// subtrees of up to `LEAF_SIZE` triangles into leaves and laying the triangles out leaf by leaf.
+/// `corners[i]` and `triangle[i]` belong to the builder's primitive `i`.
+fn layout_pairs(bvh: &Bvh2, corners: &[[Vec3A; 3]], triangle: &[u32]) -> Layout {
+    let nodes = &bvh.nodes;
+    let mut out = Layout {
+        pairs: Vec::new(),
+        prim_corners: Vec::with_capacity(corners.len()),
+        prim_triangle: Vec::with_capacity(corners.len()),
+    };
+    if nodes.is_empty() {
+        return out;
+    }
+    let children = |n: usize| -> Option<(usize, usize)> {
+        let node = &nodes[n];
+        let first = node.first_index as usize;
+        (node.prim_count == 0 && first + 1 < nodes.len()).then_some((first, first + 1))
+    };
+    // Triangles under each node, children before parents (an explicit post-order walk).
+    let mut under = vec![0u32; nodes.len()];
+    let mut walk = vec![(0usize, false)];
+    while let Some((n, expanded)) = walk.pop() {
+        match children(n) {
+            Some((l, r)) if !expanded => {
+                walk.push((n, true));
+                walk.push((l, false));
+                walk.push((r, false));
+            }
+            Some((l, r)) => under[n] = under[l].saturating_add(under[r]),
+            None => under[n] = nodes[n].prim_count,
+        }
+    }
+    // Appends every triangle of the subtree at `n` to the leaf-ordered arrays; returns (start, count).
+    let gather = |n: usize, out: &mut Layout, stack: &mut Vec<usize>| -> (u32, u32) {
+        let start = out.prim_triangle.len() as u32;
+        stack.clear();
+        stack.push(n);
+        while let Some(m) = stack.pop() {
+            if let Some((l, r)) = children(m) {
+                stack.push(r);
+                stack.push(l);
+                continue;
+            }
+            let node = &nodes[m];
+            let first = node.first_index as usize;
+            for slot in first..first + node.prim_count as usize {
+                if let Some(&p) = bvh.primitive_indices.get(slot) {
+                    if let (Some(c), Some(t)) = (corners.get(p as usize), triangle.get(p as usize))
+                    {
+                        out.prim_corners.push(*c);
+                        out.prim_triangle.push(*t);
+                    }
+                }
+            }
+        }
+        (start, out.prim_triangle.len() as u32 - start)
+    };
+    let aabb_of = |n: usize| {
+        let a = nodes[n].aabb();
+        (a.min.to_array(), a.max.to_array())
+    };
+
+    let (rmin, rmax) = aabb_of(0);
+    out.pairs.push(NodePair {
+        min: [rmin, [f32::MAX; 3]],
+        max: [rmax, [f32::MIN; 3]],
+        index: [NO_CHILD, NO_CHILD],
+        count: [0, 0],
+    });
+    let mut gather_stack = Vec::new();
+    // (pair, child slot, obvhs node) still to be filled in.
+    let mut pending = vec![(0usize, 0usize, 0usize)];
+    while let Some((pair, slot, n)) = pending.pop() {
+        match children(n) {
+            Some((l, r)) if under[n] > LEAF_SIZE => {
+                let new = out.pairs.len();
+                out.pairs[pair].index[slot] = new as u32;
+                out.pairs[pair].count[slot] = 0;
+                let ((lmin, lmax), (rmin, rmax)) = (aabb_of(l), aabb_of(r));
+                out.pairs.push(NodePair {
+                    min: [lmin, rmin],
+                    max: [lmax, rmax],
+                    index: [NO_CHILD, NO_CHILD],
+                    count: [0, 0],
+                });
+                // Right pushed first so the left subtree is laid out right after its parent.
+                pending.push((new, 1, r));
+                pending.push((new, 0, l));
+            }
+            _ => {
+                let (start, count) = gather(n, &mut out, &mut gather_stack);
+                out.pairs[pair].index[slot] = if count > 0 { start } else { NO_CHILD };
+                out.pairs[pair].count[slot] = count;
+            }
+        }
+    }
+    out
+}
+
+/// A depth-first stack that lives in the caller's frame until a very deep tree makes it spill.
+struct WalkStack {
+    inline: [Child; INLINE_STACK],
+    len: usize,
+    overflow: Vec<Child>,
+}
+
+impl WalkStack {
+    #[inline(always)]
+    fn new() -> Self {
+        Self {
+            inline: [Child::default(); INLINE_STACK],
+            len: 0,
+            overflow: Vec::new(),
+        }
+    }
+
+    #[inline(always)]
+    fn push(&mut self, c: Child) {
+        if self.len < INLINE_STACK && self.overflow.is_empty() {
+            self.inline[self.len] = c;
+            self.len += 1;
+        } else {
+            self.overflow.push(c);
+        }
+    }
+
+    #[inline(always)]
+    fn pop(&mut self) -> Option<Child> {
+        if let Some(c) = self.overflow.pop() {
+            return Some(c);
+        }
+        if self.len == 0 {
+            return None;
+        }
+        self.len -= 1;
+        Some(self.inline[self.len])
+    }
+}
 
 impl MeshBvh {
     /// Builds the tree over `triangles` (indices into `positions`). Never panics: unusable triangles are
@@ -95,31 +286,23 @@ impl MeshBvh {
             kept_triangle.push(t as u32);
         }
 
-        let (bvh, prim_corners, prim_triangle) = if aabbs.is_empty() {
-            (Bvh2::default(), Vec::new(), Vec::new())
+        let (pairs, prim_corners, prim_triangle) = if aabbs.is_empty() {
+            (Vec::new(), Vec::new(), Vec::new())
         } else {
+            // PLOC with the shortest search and no reinsertion or collapse: the fastest build obvhs
+            // offers; `layout_pairs` collapses small subtrees itself (benches/geom.rs compares).
             let bvh = build_bvh2(
                 &aabbs,
-                BvhBuildParams::fast_build(),
+                BvhBuildParams::fastest_build(),
                 &mut std::time::Duration::default(),
             );
-            // Lay the triangle data out in leaf order so that a leaf's primitives sit side by side.
-            let prim_corners = bvh
-                .primitive_indices
-                .iter()
-                .map(|&i| kept_corners[i as usize])
-                .collect();
-            let prim_triangle = bvh
-                .primitive_indices
-                .iter()
-                .map(|&i| kept_triangle[i as usize])
-                .collect();
-            (bvh, prim_corners, prim_triangle)
+            let layout = layout_pairs(&bvh, &kept_corners, &kept_triangle);
+            (layout.pairs, layout.prim_corners, layout.prim_triangle)
         };
         Self {
             positions: positions.to_vec(),
             triangles: triangles.to_vec(),
-            bvh,
+            pairs,
             prim_corners,
             prim_triangle,
         }
@@ -205,11 +388,7 @@ impl MeshBvh {
     /// otherwise. A small `max_distance` prunes most of the tree, so this is the fast way to ask "is
     /// there surface near here". Ties in distance go to the lower triangle index.
     pub fn closest_point_within(&self, p: Vec3, max_distance: f32) -> Option<ClosestPoint> {
-        if self.bvh.nodes.is_empty()
-            || !p.is_finite()
-            || max_distance.is_nan()
-            || max_distance < 0.0
-        {
+        if self.pairs.is_empty() || !p.is_finite() || max_distance.is_nan() || max_distance < 0.0 {
             return None;
         }
         let q = Vec3A::from(p);
@@ -221,26 +400,17 @@ impl MeshBvh {
         };
         let mut best: Option<(usize, Vec3A, [f32; 3])> = None;
 
-        let nodes = &self.bvh.nodes;
-        let mut inline = [(0u32, 0.0f32); INLINE_STACK];
-        let mut overflow: Vec<(u32, f32)> = Vec::new();
-        let mut len = 0usize;
-        inline[0] = (0, box_distance2(nodes[0].aabb(), q));
-        len += 1;
-        while len > 0 || !overflow.is_empty() {
-            let (index, d2) = if let Some(e) = overflow.pop() {
-                e
-            } else {
-                len -= 1;
-                inline[len]
-            };
-            if d2 > best_d2 {
+        let pairs = &self.pairs;
+        let mut stack = WalkStack::new();
+        let (lo, hi) = pairs[0].child_box(0);
+        stack.push(pairs[0].child(0, box_distance2(lo, hi, q)));
+        while let Some(child) = stack.pop() {
+            if child.key > best_d2 || child.index == NO_CHILD {
                 continue;
             }
-            let node = &nodes[index as usize];
-            if node.is_leaf() {
-                let start = node.first_index as usize;
-                for slot in start..start + node.prim_count as usize {
+            if child.count > 0 {
+                let start = child.index as usize;
+                for slot in start..start + child.count as usize {
                     let (point, bary) = closest_on_triangle(q, &self.prim_corners[slot]);
                     let d2 = (point - q).length_squared();
                     let better = d2 < best_d2
@@ -255,24 +425,21 @@ impl MeshBvh {
                 }
                 continue;
             }
-            let left = node.first_index;
-            let right = left + 1;
-            let dl = box_distance2(nodes[left as usize].aabb(), q);
-            let dr = box_distance2(nodes[right as usize].aabb(), q);
+            let Some(pair) = pairs.get(child.index as usize) else {
+                continue;
+            };
+            let (l0, l1) = pair.child_box(0);
+            let (r0, r1) = pair.child_box(1);
+            let (dl, dr) = (box_distance2(l0, l1, q), box_distance2(r0, r1, q));
             // Push the farther child first so the nearer one is visited next and tightens the bound.
             let (near, far) = if dl <= dr {
-                ((left, dl), (right, dr))
+                (pair.child(0, dl), pair.child(1, dr))
             } else {
-                ((right, dr), (left, dl))
+                (pair.child(1, dr), pair.child(0, dl))
             };
-            for entry in [far, near] {
-                if entry.1 <= best_d2 {
-                    if len < INLINE_STACK && overflow.is_empty() {
-                        inline[len] = entry;
-                        len += 1;
-                    } else {
-                        overflow.push(entry);
-                    }
+            for c in [far, near] {
+                if c.key <= best_d2 {
+                    stack.push(c);
                 }
             }
         }
@@ -294,43 +461,44 @@ impl MeshBvh {
         limit: impl Fn() -> f64,
         mut visit: impl FnMut(usize, &[Vec3A; 3]),
     ) {
-        let nodes = &self.bvh.nodes;
-        if nodes.is_empty() {
-            return;
-        }
-        let Some(t0) = ray.box_entry(nodes[0].aabb(), limit()) else {
+        let pairs = &self.pairs;
+        let Some(root) = pairs.first() else {
             return;
         };
-        let mut stack: Vec<(u32, f64)> = Vec::with_capacity(INLINE_STACK);
-        stack.push((0, t0));
-        while let Some((index, t_entry)) = stack.pop() {
-            if t_entry > limit() {
+        let (lo, hi) = root.child_box(0);
+        let Some(t0) = ray.box_entry(lo, hi, limit()) else {
+            return;
+        };
+        let mut stack = WalkStack::new();
+        stack.push(root.child(0, t0 as f32));
+        while let Some(child) = stack.pop() {
+            // Entry parameters are kept in f32 rounded down, so pruning against the limit stays
+            // conservative.
+            if (child.key as f64) > limit() || child.index == NO_CHILD {
                 continue;
             }
-            let node = &nodes[index as usize];
-            if node.is_leaf() {
-                let start = node.first_index as usize;
-                for slot in start..start + node.prim_count as usize {
+            if child.count > 0 {
+                let start = child.index as usize;
+                for slot in start..start + child.count as usize {
                     visit(slot, &self.prim_corners[slot]);
                 }
                 continue;
             }
-            let left = node.first_index;
-            let right = left + 1;
-            let tl = ray.box_entry(nodes[left as usize].aabb(), limit());
-            let tr = ray.box_entry(nodes[right as usize].aabb(), limit());
-            match (tl, tr) {
-                (Some(tl), Some(tr)) => {
-                    if tl <= tr {
-                        stack.push((right, tr));
-                        stack.push((left, tl));
-                    } else {
-                        stack.push((left, tl));
-                        stack.push((right, tr));
-                    }
+            let Some(pair) = pairs.get(child.index as usize) else {
+                continue;
+            };
+            let entry = |i: usize| {
+                let (lo, hi) = pair.child_box(i);
+                ray.box_entry(lo, hi, limit())
+                    .map(|t| pair.child(i, (t as f32).next_down().max(0.0)))
+            };
+            match (entry(0), entry(1)) {
+                (Some(l), Some(r)) => {
+                    let (near, far) = if l.key <= r.key { (l, r) } else { (r, l) };
+                    stack.push(far);
+                    stack.push(near);
                 }
-                (Some(tl), None) => stack.push((left, tl)),
-                (None, Some(tr)) => stack.push((right, tr)),
+                (Some(c), None) | (None, Some(c)) => stack.push(c),
                 (None, None) => {}
             }
         }
@@ -374,10 +542,10 @@ impl RayQuery {
 
     /// Entry parameter of the ray into `aabb` clipped to `[0, limit]`, `None` when it misses. Axes along
     /// which the ray does not move are tested by containment, never by dividing by a tiny number.
-    fn box_entry(&self, aabb: &Aabb, limit: f64) -> Option<f64> {
+    fn box_entry(&self, min: Vec3A, max: Vec3A, limit: f64) -> Option<f64> {
         let (mut lo, mut hi) = (0.0f64, limit);
-        let min = aabb.min.as_dvec3();
-        let max = aabb.max.as_dvec3();
+        let min = min.as_dvec3();
+        let max = max.as_dvec3();
         for axis in 0..3 {
             let (o, d) = (self.origin[axis], self.dir[axis]);
             if d == 0.0 {
@@ -460,8 +628,8 @@ fn finite_bounds(positions: &[Vec3]) -> Option<(Vec3, Vec3)> {
 
 /// Squared distance from `q` to the box (zero inside).
 #[inline(always)]
-fn box_distance2(aabb: &Aabb, q: Vec3A) -> f32 {
-    let d = (aabb.min - q).max(q - aabb.max).max(Vec3A::ZERO);
+fn box_distance2(min: Vec3A, max: Vec3A, q: Vec3A) -> f32 {
+    let d = (min - q).max(q - max).max(Vec3A::ZERO);
     d.length_squared()
 }
 

@@ -23,12 +23,14 @@ pub struct ChartHit {
 /// A triangle kept for queries, with what the containment test needs precomputed.
 #[derive(Clone, Copy, Debug)]
 struct ChartTri {
-    corners: [DVec2; 3],
+    /// The corners as given (f32, widened to f64 for each test, which loses nothing): half the memory of
+    /// f64 corners, and a query reads several of these from random places.
+    corners: [Vec2; 3],
     /// `1 / det` where `det = (b-a)×(c-a)`; its sign is the triangle's orientation.
     inv_det: f64,
     /// For each corner, `tolerance × |opposite edge|`: the edge function of a point `tolerance` outside
     /// that edge, signed to the triangle's orientation.
-    slack: [f64; 3],
+    slack: [f32; 3],
     triangle: u32,
 }
 
@@ -85,12 +87,12 @@ impl Chart2d {
                 let det = (b - a).perp_dot(c - a);
                 let sign = det.signum();
                 ChartTri {
-                    corners,
+                    corners: corners.map(|p| p.as_vec2()),
                     inv_det: 1.0 / det,
                     slack: [
-                        tolerance * (c - b).length() * sign,
-                        tolerance * (a - c).length() * sign,
-                        tolerance * (b - a).length() * sign,
+                        (tolerance * (c - b).length() * sign) as f32,
+                        (tolerance * (a - c).length() * sign) as f32,
+                        (tolerance * (b - a).length() * sign) as f32,
                     ],
                     triangle,
                 }
@@ -205,7 +207,7 @@ impl Chart2d {
 
     /// Inclusive cell range `[x0, x1, y0, y1]` of a triangle's bounding box grown by the tolerance.
     fn cell_range(&self, t: &ChartTri) -> [usize; 4] {
-        let [a, b, c] = t.corners;
+        let [a, b, c] = t.corners.map(|p| p.as_dvec2());
         let lo = a.min(b).min(c) - DVec2::splat(self.tolerance);
         let hi = a.max(b).max(c) + DVec2::splat(self.tolerance);
         let cell = |v: f64, o: f64, inv: f64, n: usize| -> usize {
@@ -224,7 +226,8 @@ impl ChartTri {
     /// The hit if `q` is inside or within `tolerance` of the triangle.
     #[inline]
     fn contains(&self, q: DVec2) -> Option<ChartHit> {
-        let [a, b, c] = self.corners;
+        let [a, b, c] = self.corners.map(|p| p.as_dvec2());
+        let slack = self.slack.map(f64::from);
         // Edge functions: twice the signed area of the sub-triangle opposite each corner, so that
         // `e_i / det` is the barycentric weight of corner i.
         let e0 = (c - b).perp_dot(q - b);
@@ -238,7 +241,7 @@ impl ChartTri {
                 e > -slack
             }
         };
-        if outside(e0, self.slack[0]) || outside(e1, self.slack[1]) || outside(e2, self.slack[2]) {
+        if outside(e0, slack[0]) || outside(e1, slack[1]) || outside(e2, slack[2]) {
             return None;
         }
         let w = [
