@@ -123,13 +123,21 @@ struct Layout {
 
 /// Copies an obvhs tree into pairs, depth first so that a walk reads memory mostly forwards, collapsing
 /// subtrees of up to `LEAF_SIZE` triangles into leaves and laying the triangles out leaf by leaf.
-/// `corners[i]` and `triangle[i]` belong to the builder's primitive `i`.
-fn layout_pairs(bvh: &Bvh2, corners: &[[Vec3A; 3]], triangle: &[u32]) -> Layout {
+/// The builder's primitive `i` is triangle `kept[i]` of `triangles` over `positions`.
+fn layout_pairs(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[u32]) -> Layout {
+    let corners_of = |t: u32| -> Option<[Vec3A; 3]> {
+        let tri = triangles.get(t as usize)?;
+        let mut out = [Vec3A::ZERO; 3];
+        for (o, &i) in out.iter_mut().zip(tri) {
+            *o = Vec3A::from(*positions.get(i as usize)?);
+        }
+        Some(out)
+    };
     let nodes = &bvh.nodes;
     let mut out = Layout {
         pairs: Vec::new(),
-        prim_corners: Vec::with_capacity(corners.len()),
-        prim_triangle: Vec::with_capacity(corners.len()),
+        prim_corners: Vec::with_capacity(kept.len()),
+        prim_triangle: Vec::with_capacity(kept.len()),
     };
     if nodes.is_empty() {
         return out;
@@ -168,10 +176,10 @@ fn layout_pairs(bvh: &Bvh2, corners: &[[Vec3A; 3]], triangle: &[u32]) -> Layout 
             let first = node.first_index as usize;
             for slot in first..first + node.prim_count as usize {
                 if let Some(&p) = bvh.primitive_indices.get(slot) {
-                    if let (Some(c), Some(t)) = (corners.get(p as usize), triangle.get(p as usize))
-                    {
-                        out.prim_corners.push(*c);
-                        out.prim_triangle.push(*t);
+                    let t = kept.get(p as usize).copied();
+                    if let Some((t, c)) = t.and_then(|t| Some((t, corners_of(t)?))) {
+                        out.prim_corners.push(c);
+                        out.prim_triangle.push(t);
                     }
                 }
             }
@@ -273,7 +281,6 @@ impl MeshBvh {
         // rounding in the slab test.
         let pad = Vec3A::splat(diagonal * 1e-6 + f32::MIN_POSITIVE);
 
-        let mut kept_corners = Vec::with_capacity(triangles.len());
         let mut kept_triangle = Vec::with_capacity(triangles.len());
         let mut aabbs = Vec::with_capacity(triangles.len());
         for (t, tri) in triangles.iter().enumerate() {
@@ -282,7 +289,6 @@ impl MeshBvh {
             };
             let [a, b, c] = corners;
             aabbs.push(Aabb::new(a.min(b).min(c) - pad, a.max(b).max(c) + pad));
-            kept_corners.push(corners);
             kept_triangle.push(t as u32);
         }
 
@@ -296,7 +302,7 @@ impl MeshBvh {
                 BvhBuildParams::fastest_build(),
                 &mut std::time::Duration::default(),
             );
-            let layout = layout_pairs(&bvh, &kept_corners, &kept_triangle);
+            let layout = layout_pairs(&bvh, positions, triangles, &kept_triangle);
             (layout.pairs, layout.prim_corners, layout.prim_triangle)
         };
         Self {
