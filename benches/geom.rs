@@ -167,14 +167,20 @@ fn main() {
 
     let bvh = MeshBvh::build(&positions, &triangles);
     let mut rng = Rng(12345);
-    // Points within ±5 mm of the surface, the case of fitting a generic model to a scan.
-    let near: Vec<Vec3> = (0..10_000)
-        .map(|i| {
-            let p = positions[(rng.next_f32() * positions.len() as f32) as usize % positions.len()];
-            let off = 1.0 + (rng.next_f32() - 0.5) * 0.1;
-            p * off + Vec3::splat(i as f32 * 1e-4)
-        })
-        .collect();
+    // Points within ±5 mm (±1 mm) of the surface, the case of fitting a generic model to a scan, in
+    // random order over the whole surface (the cache rarely helps). Triangles are about 2 mm across, so a
+    // point 5 mm off has to look at every triangle within 5 mm.
+    let mut near_surface = |half_offset_mm: f32| -> Vec<Vec3> {
+        (0..10_000)
+            .map(|_| {
+                let i = (rng.next_f32() * positions.len() as f32) as usize % positions.len();
+                let p = positions[i];
+                p + p.normalize() * (rng.next_f32() - 0.5) * 2.0 * half_offset_mm
+            })
+            .collect()
+    };
+    let near = near_surface(5.0);
+    let near_1mm = near_surface(1.0);
     // Points anywhere in a box twice the sphere's size, inside and out.
     let anywhere: Vec<Vec3> = (0..10_000)
         .map(|_| {
@@ -192,6 +198,16 @@ fn main() {
         t,
         Some(10.0),
     );
+    let t = median(21, || {
+        for &p in &near_1mm {
+            black_box(bvh.closest_point(black_box(p)));
+        }
+    });
+    report(
+        "10k closest_point, within 1 mm, random order",
+        t,
+        Some(10.0),
+    );
     // The same kind of points in the order of the mesh's vertices, as when fitting a generic model's
     // vertices one after another: neighbouring queries reuse the cache.
     let coherent: Vec<Vec3> = positions
@@ -205,11 +221,7 @@ fn main() {
             black_box(bvh.closest_point(black_box(p)));
         }
     });
-    report(
-        "10k closest_point, same, in mesh vertex order",
-        t,
-        Some(10.0),
-    );
+    report("10k closest_point, within 5 mm, mesh order", t, Some(10.0));
     let t = median(21, || {
         for &p in &anywhere {
             black_box(bvh.closest_point(black_box(p)));
