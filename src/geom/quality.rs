@@ -203,6 +203,15 @@ mod tests {
     }
 
     #[test]
+    fn a_closed_tetrahedron_has_no_boundary_and_consistent_orientation() {
+        let tetra = [[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]];
+        assert_eq!(topology(&tetra, 4), Topology::default());
+        // Removing a face opens one three-vertex loop, in the order the remaining faces run along it.
+        let topo = topology(&tetra[1..], 4);
+        assert_eq!(topo.boundary_loops, vec![vec![0, 1, 2]]);
+    }
+
+    #[test]
     fn a_reversed_triangle_and_a_fin_are_reported() {
         let (_, mut triangles) = grid();
         triangles[0] = [0, 4, 1];
