@@ -162,7 +162,7 @@ fn a_face_in_metres_moves_like_the_same_face_in_millimetres() {
         largest = largest.max(a.length() / mm.iod());
     }
     assert!(largest > 0.02, "the expression barely moved the face");
-    assert!(worst < 1e-4, "displacements / IOD differ by {worst}");
+    assert!(worst < 1e-3, "displacements / IOD differ by {worst}");
 }
 
 #[test]

@@ -14,8 +14,10 @@ use facefit::io::rig::{
 use facefit::model::FaceModel;
 use glam::Vec3;
 
-/// Grid size of the sheet (vertices per side, odd so there is a midline column).
+/// Grid size of the test sheet (vertices per side, odd so there is a midline column).
 pub const N: usize = 41;
+/// Grid size of the benchmark sheet: 53² = 2,809 vertices, the paper's 2,848 skin vertices.
+pub const BENCH_N: usize = 53;
 const SKIN_RADIUS: f32 = 110.0;
 const SKULL_RADIUS: f32 = 100.0;
 const CENTRE: Vec3 = Vec3::new(0.0, 0.0, -10.0);
@@ -27,33 +29,33 @@ fn on_sphere(x: f32, y: f32, radius: f32) -> Vec3 {
 }
 
 /// Face-plane coordinates (mm) of grid vertex (row, col): x ∈ [−64, 64], y ∈ [−76, 76].
-fn plane(row: usize, col: usize) -> (f32, f32) {
-    let u = col as f32 / (N - 1) as f32 * 2.0 - 1.0;
-    let v = row as f32 / (N - 1) as f32 * 2.0 - 1.0;
+fn plane(n: usize, row: usize, col: usize) -> (f32, f32) {
+    let u = col as f32 / (n - 1) as f32 * 2.0 - 1.0;
+    let v = row as f32 / (n - 1) as f32 * 2.0 - 1.0;
     (64.0 * u, 76.0 * v)
 }
 
-fn index(row: usize, col: usize) -> u32 {
-    (row * N + col) as u32
+fn index(n: usize, row: usize, col: usize) -> u32 {
+    (row * n + col) as u32
 }
 
-fn sheet(radius: f32) -> TriMesh {
-    let mut positions = Vec::with_capacity(N * N);
-    for row in 0..N {
-        for col in 0..N {
-            let (x, y) = plane(row, col);
+fn sheet(n: usize, radius: f32) -> TriMesh {
+    let mut positions = Vec::with_capacity(n * n);
+    for row in 0..n {
+        for col in 0..n {
+            let (x, y) = plane(n, row, col);
             positions.push(on_sphere(x, y, radius));
         }
     }
     let mut triangles = Vec::new();
-    let mid = (N - 1) / 2;
-    for row in 0..N - 1 {
-        for col in 0..N - 1 {
+    let mid = (n - 1) / 2;
+    for row in 0..n - 1 {
+        for col in 0..n - 1 {
             let (a, b, c, d) = (
-                index(row, col),
-                index(row, col + 1),
-                index(row + 1, col + 1),
-                index(row + 1, col),
+                index(n, row, col),
+                index(n, row, col + 1),
+                index(n, row + 1, col + 1),
+                index(n, row + 1, col),
             );
             // Diagonals mirrored about the midline so the mesh is symmetric; CCW seen from +z.
             if col < mid {
@@ -69,12 +71,12 @@ fn sheet(radius: f32) -> TriMesh {
 }
 
 /// The grid vertex nearest to face-plane point (x, y).
-fn nearest_vertex(x: f32, y: f32) -> u32 {
+fn nearest_vertex(n: usize, x: f32, y: f32) -> u32 {
     // Rounded symmetrically about the midline column, so (x, y) and (−x, y) are mirror vertices.
-    let half = ((N - 1) / 2) as f32;
+    let half = ((n - 1) / 2) as f32;
     let col = (half + (x / 64.0 * half).abs().round().copysign(x)) as usize;
-    let row = (((y / 76.0) + 1.0) * 0.5 * (N - 1) as f32).round() as usize;
-    index(row.min(N - 1), col.min(N - 1))
+    let row = (((y / 76.0) + 1.0) * 0.5 * (n - 1) as f32).round() as usize;
+    index(n, row.min(n - 1), col.min(n - 1))
 }
 
 /// A surface point exactly at a vertex: a triangle holding it, with all weight on that corner.
@@ -94,6 +96,7 @@ fn at_vertex(mesh: &TriMesh, v: u32) -> SurfacePoint {
 }
 
 fn linear(
+    n: usize,
     skin: &TriMesh,
     name: &str,
     mirror: &str,
@@ -105,8 +108,8 @@ fn linear(
         region: "cheek".to_string(),
         mirror: Some(mirror.to_string()),
         attachment: on_sphere(attachment.0, attachment.1, SKULL_RADIUS).to_array(),
-        attachment_skin: at_vertex(skin, nearest_vertex(attachment.0, attachment.1)),
-        insertion: at_vertex(skin, nearest_vertex(insertion.0, insertion.1)),
+        attachment_skin: at_vertex(skin, nearest_vertex(n, attachment.0, attachment.1)),
+        insertion: at_vertex(skin, nearest_vertex(n, insertion.0, insertion.1)),
         influence_angle_deg: 35.0,
         falloff_start: 0.8,
         falloff_end: 1.4,
@@ -114,30 +117,35 @@ fn linear(
     })
 }
 
-fn weights_around(skin: &TriMesh, x: f32, y: f32, radius: f32) -> Vec<WeightedVertex> {
+fn weights_around(n: usize, x: f32, y: f32, radius: f32) -> Vec<WeightedVertex> {
     let mut out = Vec::new();
-    for row in 0..N {
-        for col in 0..N {
-            let (px, py) = plane(row, col);
+    for row in 0..n {
+        for col in 0..n {
+            let (px, py) = plane(n, row, col);
             let d = ((px - x).powi(2) + (py - y).powi(2)).sqrt();
             if d < radius {
                 out.push(WeightedVertex {
-                    vertex: index(row, col),
+                    vertex: index(n, row, col),
                     weight: (1.0 - d / radius).clamp(0.0, 1.0),
                 });
             }
         }
     }
-    let _ = skin;
     out
 }
 
 /// The fixture face in millimetres.
 pub fn face() -> FaceModel {
-    let skin = sheet(SKIN_RADIUS);
-    let skull = sheet(SKULL_RADIUS);
+    face_n(N)
+}
+
+/// The fixture face on an `n`×`n` grid (`n` odd).
+pub fn face_n(n: usize) -> FaceModel {
+    let skin = sheet(n, SKIN_RADIUS);
+    let skull = sheet(n, SKULL_RADIUS);
     let muscles = vec![
         linear(
+            n,
             &skin,
             "zygomaticus_major_left",
             "zygomaticus_major_right",
@@ -145,6 +153,7 @@ pub fn face() -> FaceModel {
             (24.0, -40.0),
         ),
         linear(
+            n,
             &skin,
             "zygomaticus_major_right",
             "zygomaticus_major_left",
@@ -152,6 +161,7 @@ pub fn face() -> FaceModel {
             (-24.0, -40.0),
         ),
         linear(
+            n,
             &skin,
             "frontalis_inner_left",
             "frontalis_inner_right",
@@ -159,6 +169,7 @@ pub fn face() -> FaceModel {
             (14.0, 24.0),
         ),
         linear(
+            n,
             &skin,
             "frontalis_inner_right",
             "frontalis_inner_left",
@@ -174,8 +185,8 @@ pub fn face() -> FaceModel {
             semi_axis_b: 14.0,
             axis_point_a: on_sphere(28.0, -40.0, SKULL_RADIUS).to_array(),
             axis_point_b: on_sphere(0.0, -26.0, SKULL_RADIUS).to_array(),
-            axis_point_a_skin: at_vertex(&skin, nearest_vertex(28.0, -40.0)),
-            axis_point_b_skin: at_vertex(&skin, nearest_vertex(0.0, -26.0)),
+            axis_point_a_skin: at_vertex(&skin, nearest_vertex(n, 28.0, -40.0)),
+            axis_point_b_skin: at_vertex(&skin, nearest_vertex(n, 0.0, -26.0)),
             strength: 1.0,
         }),
     ];
@@ -185,13 +196,13 @@ pub fn face() -> FaceModel {
         radius: 12.0,
     };
     let mut jaw_weights = Vec::new();
-    for row in 0..N {
-        for col in 0..N {
-            let (_, y) = plane(row, col);
+    for row in 0..n {
+        for col in 0..n {
+            let (_, y) = plane(n, row, col);
             let w = ((-45.0 - y) / 20.0).clamp(0.0, 1.0);
             if w > 0.0 {
                 jaw_weights.push(WeightedVertex {
-                    vertex: index(row, col),
+                    vertex: index(n, row, col),
                     weight: w,
                 });
             }
@@ -199,14 +210,14 @@ pub fn face() -> FaceModel {
     }
     let regions = Regions {
         jaw: jaw_weights,
-        upper_eyelid_right: weights_around(&skin, -31.5, 8.0, 9.0),
-        lower_eyelid_right: weights_around(&skin, -31.5, -8.0, 9.0),
-        upper_eyelid_left: weights_around(&skin, 31.5, 8.0, 9.0),
-        lower_eyelid_left: weights_around(&skin, 31.5, -8.0, 9.0),
+        upper_eyelid_right: weights_around(n, -31.5, 8.0, 9.0),
+        lower_eyelid_right: weights_around(n, -31.5, -8.0, 9.0),
+        upper_eyelid_left: weights_around(n, 31.5, 8.0, 9.0),
+        lower_eyelid_left: weights_around(n, 31.5, -8.0, 9.0),
         ..Default::default()
     };
-    let mirror_pairs = (0..N)
-        .flat_map(|row| (0..N).map(move |col| [index(row, col), index(row, N - 1 - col)]))
+    let mirror_pairs = (0..n)
+        .flat_map(|row| (0..n).map(move |col| [index(n, row, col), index(n, row, n - 1 - col)]))
         .collect();
     let tri = |y: f32| {
         TriMesh::new(
@@ -289,5 +300,5 @@ pub fn scaled_face(scale: f32) -> FaceModel {
 
 /// Rest positions of the fixture's skin vertex nearest to face-plane point (x, y) in mm.
 pub fn vertex_at(x: f32, y: f32) -> usize {
-    nearest_vertex(x, y) as usize
+    nearest_vertex(N, x, y) as usize
 }
