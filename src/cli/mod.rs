@@ -3,6 +3,7 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod animate;
 pub mod model;
 pub mod progress;
 
@@ -27,11 +28,14 @@ pub struct Cli {
 pub enum Command {
     /// The generic control model: `model build --out DIR`.
     Model(model::ModelArgs),
+    /// An expression, simulated to equilibrium, written as OBJ.
+    Animate(animate::AnimateArgs),
 }
 
 /// Runs a headless subcommand.
 pub fn run(command: Command, quiet: bool) -> anyhow::Result<()> {
     match command {
         Command::Model(args) => model::run(args, quiet),
+        Command::Animate(args) => animate::run(&args, quiet),
     }
 }

@@ -95,7 +95,13 @@ pub struct SkinParams {
     pub max_newton_iterations: usize,
     /// Conjugate-gradient iterations at most per Newton iteration.
     pub max_cg_iterations: usize,
+    /// Stiffness of the anti-inversion barrier of each triangle (see `AREA_FLOOR`).
+    pub area_barrier_stiffness: f64,
 }
+
+/// A triangle whose area, measured along its rest normal, falls below this fraction of its rest
+/// area is pushed back by a quadratic barrier: the sheet may crumple but not turn inside out.
+pub const AREA_FLOOR: f64 = 0.25;
 
 impl Default for SkinParams {
     fn default() -> Self {
@@ -114,9 +120,10 @@ impl Default for SkinParams {
             vertex_mass: 1.0e-3,
             damping_per_s: 40.0,
             step_safety: 0.8,
-            equilibrium_tolerance: 1.0e-6,
-            max_newton_iterations: 40,
+            equilibrium_tolerance: 1.0e-5,
+            max_newton_iterations: 200,
             max_cg_iterations: 300,
+            area_barrier_stiffness: 20.0,
         }
     }
 }
@@ -166,6 +173,8 @@ pub struct Skin {
     target: Vec<DVec3>,
     tissue_normal: Vec<DVec3>,
     pulls: Vec<Pull>,
+    /// Rest unit normal and rest area per triangle (for the anti-inversion barrier).
+    triangle_rest: Vec<(DVec3, f64)>,
     substep_s: f64,
 }
 
@@ -292,6 +301,16 @@ impl Skin {
             ));
         }
 
+        let triangle_rest = skin
+            .triangles
+            .iter()
+            .map(|&[a, b, c]| {
+                let n = (rest[b as usize] - rest[a as usize])
+                    .cross(rest[c as usize] - rest[a as usize]);
+                let area = 0.5 * n.length();
+                (n.normalize_or_zero(), area)
+            })
+            .collect();
         let mut skin_state = Self {
             frame,
             params,
@@ -307,6 +326,7 @@ impl Skin {
             tissue_normal_rest,
             tissue_k,
             pulls: Vec::new(),
+            triangle_rest,
             substep_s: 0.0,
         };
         skin_state.substep_s = skin_state.stability_limit_s() * params.step_safety;
@@ -376,6 +396,23 @@ impl Skin {
             } / s.rest;
             row[s.i as usize] += 2.0 * k;
             row[s.j as usize] += 2.0 * k;
+        }
+        for (t, &(_, area)) in self.triangles.iter().zip(&self.triangle_rest) {
+            if area <= 0.0 {
+                continue;
+            }
+            let p = |k: u32| self.rest[k as usize];
+            for (corner, (a, b)) in [
+                (t[0], (t[1], t[2])),
+                (t[1], (t[2], t[0])),
+                (t[2], (t[0], t[1])),
+            ] {
+                let g2 = 0.25 * (p(b) - p(a)).length_squared();
+                row[corner as usize] += 2.0 * self.params.area_barrier_stiffness * area.sqrt()
+                    / (area * area)
+                    * g2
+                    * 3.0;
+            }
         }
         let mut lambda: f64 = 0.0;
         for (i, r) in row.iter().enumerate() {
@@ -601,6 +638,40 @@ impl Skin {
                 f[k] += dir * (p.magnitude / len);
             }
         }
+        for (t, &(n0, area)) in self.triangles.iter().zip(&self.triangle_rest) {
+            if let Some((coef, g)) = self.barrier(t, n0, area, x) {
+                for (k, g) in t.iter().zip(g) {
+                    f[*k as usize] += g * coef;
+                }
+            }
+        }
+    }
+
+    /// The anti-inversion barrier of one triangle, when active: `E = k √A₀ δ²` with
+    /// `δ = AREA_FLOOR − a/A₀` and `a` the area along the rest normal. Returns `−dE/da` and
+    /// `da/dx` for the three corners.
+    #[inline]
+    fn barrier(
+        &self,
+        t: &[u32; 3],
+        n0: DVec3,
+        area: f64,
+        x: &[DVec3],
+    ) -> Option<(f64, [DVec3; 3])> {
+        if area <= 0.0 {
+            return None;
+        }
+        let (a, b, c) = (x[t[0] as usize], x[t[1] as usize], x[t[2] as usize]);
+        let signed = 0.5 * n0.dot((b - a).cross(c - a));
+        let delta = AREA_FLOOR - signed / area;
+        if delta <= 0.0 {
+            return None;
+        }
+        let gb = 0.5 * (c - a).cross(n0);
+        let gc = 0.5 * n0.cross(b - a);
+        let ga = -(gb + gc);
+        let coef = 2.0 * self.params.area_barrier_stiffness * area.sqrt() * delta / area;
+        Some((coef, [ga, gb, gc]))
     }
 
     /// The energy at `x`.
@@ -619,6 +690,13 @@ impl Skin {
         }
         for p in &self.pulls {
             e += p.magnitude * pull_vector(p, x[p.vertex as usize]).length();
+        }
+        for (t, &(n0, area)) in self.triangles.iter().zip(&self.triangle_rest) {
+            if let Some((coef, _)) = self.barrier(t, n0, area, x) {
+                // coef = 2 k √A₀ δ / A₀, so k √A₀ δ² = coef · δ · A₀ / 2.
+                let delta = coef * area / (2.0 * self.params.area_barrier_stiffness * area.sqrt());
+                e += self.params.area_barrier_stiffness * area.sqrt() * delta * delta;
+            }
         }
         e
     }
@@ -659,6 +737,20 @@ impl Skin {
                 None => DMat3::IDENTITY,
             };
             h.diag[k] += (plane - outer(q, q)) * (p.magnitude / len);
+        }
+        // The barrier's Gauss–Newton curvature `c g gᵀ` over the triangle's three corners.
+        h.cross.clear();
+        for (t, &(n0, area)) in self.triangles.iter().zip(&self.triangle_rest) {
+            if let Some((_, g)) = self.barrier(t, n0, area, x) {
+                let curvature =
+                    2.0 * self.params.area_barrier_stiffness * area.sqrt() / (area * area);
+                for a in 0..3 {
+                    h.diag[t[a] as usize] += outer(g[a], g[a]) * curvature;
+                    for b in a + 1..3 {
+                        h.cross.push((t[a], t[b], outer(g[a], g[b]) * curvature));
+                    }
+                }
+            }
         }
     }
 }
@@ -702,6 +794,8 @@ fn cross_springs(triangles: &[[u32; 3]]) -> Vec<(u32, u32)> {
 /// preconditioner.
 struct Hessian {
     blocks: Vec<(u32, u32, DMat3)>,
+    /// General off-diagonal blocks `(i, j, M)`: row i gets `M v_j`, row j gets `Mᵀ v_i`.
+    cross: Vec<(u32, u32, DMat3)>,
     diag: Vec<DMat3>,
     /// Per-vertex Levenberg–Marquardt shift `μ · trace(diag) / 3`.
     shift: Vec<f64>,
@@ -712,6 +806,7 @@ impl Hessian {
     fn new(n: usize, springs: usize) -> Self {
         Self {
             blocks: vec![(0, 0, DMat3::ZERO); springs],
+            cross: Vec::new(),
             diag: vec![DMat3::ZERO; n],
             shift: vec![0.0; n],
             diag_inv: vec![DMat3::IDENTITY; n],
@@ -745,6 +840,11 @@ impl Hessian {
             let (i, j) = (i as usize, j as usize);
             out[i] -= b * v[j];
             out[j] -= b * v[i];
+        }
+        for &(i, j, m) in &self.cross {
+            let (i, j) = (i as usize, j as usize);
+            out[i] += m * v[j];
+            out[j] += m.transpose() * v[i];
         }
     }
 
