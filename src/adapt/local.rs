@@ -2,9 +2,14 @@
 //! generic vertex is located in the projected scan (Eq. 18) and moved onto the scan triangle it falls in
 //! (Eq. 19), taking that point's texture coordinates (Eq. 20).
 //!
-//! Where the radial ray crosses several scan layers (the nose over the cheek, an ear), the outermost
-//! (farthest from the axis) wins, as the inflation picture of §3.3 implies. Vertices with no scan under
-//! them are *unmatched*; `fill` gives them a smooth displacement from their matched neighbours.
+//! Where the radial ray crosses several scan layers, `LayerRule` picks one. The inflation picture of §3.3
+//! suggests the outermost, but that sends every vertex the cylinder's rays reach only through another
+//! part of the face (the nose base under the tip, the skin under the chin behind the chin) onto the
+//! occluder: the generic fitted to its own subdivision moves such vertices by 23 mm. So the default is
+//! the layer nearest to the vertex's globally adapted position along the ray, which is the outermost
+//! wherever nothing occludes the face, and the exact answer for the generic's own surface; `Outermost`
+//! stays available. Vertices with no scan under them are *unmatched*; `fill` gives them a smooth
+//! displacement from their matched neighbours.
 
 use glam::{Vec2, Vec3};
 
@@ -12,6 +17,16 @@ use crate::geom::bary::{interpolate2, interpolate3};
 use crate::geom::chart2d::Chart2d;
 use crate::geom::cylinder::Cylinder;
 use crate::geom::SurfacePoint;
+
+/// Which scan layer a generic vertex takes when its radial ray crosses several.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum LayerRule {
+    /// The layer whose radius is nearest to the vertex's own after the global step (module docs).
+    #[default]
+    Nearest,
+    /// The layer farthest from the axis.
+    Outermost,
+}
 
 /// Where one generic vertex landed on the scan.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -93,12 +108,18 @@ pub fn match_vertices(
     scan_aligned: &[Vec3],
     scan_triangles: &[[u32; 3]],
     scan_uvs: Option<&[Vec2]>,
+    rule: LayerRule,
 ) -> Vec<Option<ScanMatch>> {
     let axis = chart.cylinder.axis_point;
+    let radius_of = |p: Vec3| {
+        let d = p - axis;
+        (d.x * d.x + d.z * d.z).sqrt()
+    };
     generic_aligned
         .iter()
         .map(|&p| {
             let q = chart.project(p);
+            let own = radius_of(p);
             let mut best: Option<(f32, ScanMatch)> = None;
             chart.locator.for_each_hit(q, |hit| {
                 let t = chart.triangle_ids[hit.triangle as usize];
@@ -110,15 +131,18 @@ pub fn match_vertices(
                     scan_aligned[b as usize],
                     scan_aligned[c as usize],
                 );
-                let d = position - axis;
-                let radial = d.x * d.x + d.z * d.z;
-                if best.is_none_or(|(r, _)| radial > r) {
+                // A score to maximise: the radius itself, or closeness to the vertex's own radius.
+                let score = match rule {
+                    LayerRule::Outermost => radius_of(position),
+                    LayerRule::Nearest => -(radius_of(position) - own).abs(),
+                };
+                if best.is_none_or(|(r, _)| score > r) {
                     // Eq. 20.
                     let uv = scan_uvs.map(|uvs| {
                         interpolate2(hit.bary, uvs[a as usize], uvs[b as usize], uvs[c as usize])
                     });
                     best = Some((
-                        radial,
+                        score,
                         ScanMatch {
                             surface: SurfacePoint {
                                 triangle: t,

@@ -9,7 +9,7 @@ use super::fill::harmonic_fill;
 use super::global::{global_fit, Affine, GlobalFit};
 use super::keypoints::{check_landmarks, LandmarkError, Landmarks};
 use super::landmarks::{locate_pixels, snap_points, source_from_rig, LocateError};
-use super::local::{match_vertices, CylindricalChart};
+use super::local::{match_vertices, CylindricalChart, LayerRule};
 use super::muscles::{adapt_muscles, transform_muscles};
 use super::place::{bind_to_skin, follow_skin, place_behind_loop, Placement};
 use super::refine::{refine, RefineOptions};
@@ -46,6 +46,8 @@ pub struct AdaptOptions {
     pub method: Method,
     /// Cylinder axis depth behind the eye centre, × IOD (see `adapt::global`).
     pub axis_depth_iod: f32,
+    /// Which scan layer a vertex takes where the radial ray crosses several (see `adapt::local`).
+    pub layer_rule: LayerRule,
     /// Refined-mode parameters.
     pub refine: RefineOptions,
 }
@@ -55,6 +57,7 @@ impl Default for AdaptOptions {
         Self {
             method: Method::Paper,
             axis_depth_iod: 1.35,
+            layer_rule: LayerRule::default(),
             refine: RefineOptions::default(),
         }
     }
@@ -266,6 +269,7 @@ pub fn run_prepared(
         &scan_aligned,
         &scan.triangles,
         scan.uvs.as_deref(),
+        options.layer_rule,
     );
     let matched: Vec<bool> = matches.iter().map(Option::is_some).collect();
     let mut displacement: Vec<Vec3> = matches

@@ -80,7 +80,7 @@ pub fn peak_rss_mib() -> f64 {
 pub fn run(args: &BenchArgs, quiet: bool) -> anyhow::Result<()> {
     let generic = crate::model::folder::load_model(&args.generic)
         .with_context(|| format!("cannot load the generic model {}", args.generic.display()))?;
-    let charts = crate::synth::GenericCharts::of_family();
+    let charts = crate::synth::GenericCharts::of_bundled_generic();
     let dir = tempfile_dir()?;
     let repeats = args.repeats.max(1);
     let bar = super::progress::bar(

@@ -53,6 +53,13 @@ impl GenericCharts {
         }
     }
 
+    /// The charts of the bundled generic (`model::build::build_generic`, the same model as
+    /// `assets/generic/`): truth correspondences for every one of its skin vertices.
+    pub fn of_bundled_generic() -> Self {
+        let build = crate::model::build::build_generic();
+        Self::of_model(&build.model, &build.skin_chart)
+    }
+
     /// The charts of a generic model whose skin vertex `i` sits at chart coordinate `skin_chart[i]`:
     /// the rig's landmarks and evaluation points are barycentric combinations of their triangle's
     /// corners' chart coordinates. Points whose triangle does not exist are left out.

@@ -58,7 +58,7 @@ pub struct SynthScan {
 
 /// A synthetic scan of the person of `options.seed` with ground truth for the generic's skin vertices.
 pub fn generate(options: &SynthOptions) -> SynthScan {
-    generate_with(&GenericCharts::of_family(), options)
+    generate_with(&GenericCharts::of_bundled_generic(), options)
 }
 
 /// A synthetic scan of the person of `options.seed` with ground truth at `generic`'s chart coordinates
