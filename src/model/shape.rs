@@ -578,33 +578,7 @@ impl FaceShape {
 
     /// Base cross-section point (x, z) at angle φ ≥ 0 and height Y.
     fn section(&self, phi: f32, y: f32) -> (f32, f32) {
-        let w = half_width(&self.params, y);
-        let a = self.params.head_depth_mm;
-        let d = a + self.profile(y);
-        let (s, c) = phi.sin_cos();
-        let e = 2.0 / SECTION_EXPONENT;
-        (w * s.abs().powf(e), -a + d * c.signum() * c.abs().powf(e))
-    }
-
-    /// The midline profile of the smooth head before features (z at φ = 0): the lower face leans back
-    /// slightly below the glabella, the forehead slopes back above it and curves over toward the crown.
-    /// Built from its slope, which eases from one inclination to the other, so the profile is C1.
-    fn profile(&self, y: f32) -> f32 {
-        let glabella = self.levels.nasion + 6.0;
-        let lower = 0.06;
-        let upper = self.params.forehead_slope_deg.to_radians().tan();
-        // dz/dy = lower − (lower + upper)·smoothstep((y − y0)/L) − max(0, y − glabella)/R.
-        let (y0, l) = (glabella - 10.0, 30.0);
-        let t = (y - y0) / l;
-        let eased = if t <= 0.0 {
-            0.0
-        } else if t <= 1.0 {
-            t * t * t - 0.5 * t * t * t * t
-        } else {
-            t - 0.5
-        };
-        let h = (y - glabella).max(0.0);
-        lower * (y - glabella) - (lower + upper) * l * eased - h * h / (2.0 * 110.0)
+        section_point(&self.params, &self.levels, phi, y)
     }
 
     /// The brow ridge, glabella and the broad orbital depression: the part of the relief the eyes
@@ -678,7 +652,7 @@ impl FaceShape {
             tip * (1.0 - q * q).max(0.0).sqrt()
         };
         let top_fade = smoothstep(-0.3, 0.02, s);
-        let half_width = 7.0 + 6.5 * s.clamp(0.0, 1.0).powf(1.5);
+        let half_width = 7.0 + 9.0 * s.clamp(0.0, 1.0).powf(1.5);
         let dorsum = h * top_fade * bell(x / half_width);
         // Alae: rounded wings beside the tip, above subnasale.
         let ala_x = 0.5 * p.nose_width_mm - 5.5;
@@ -838,9 +812,55 @@ fn half_width(p: &FaceParams, y: f32) -> f32 {
 
 /// The angle φ ≥ 0 at which the base section at height Y reaches frontal x.
 fn phi_of_x(p: &FaceParams, x: f32, y: f32) -> f32 {
+    let levels = Levels::of(p);
+    let (mut lo, mut hi) = (0.0f32, std::f32::consts::FRAC_PI_2);
+    if x <= 0.0 {
+        return 0.0;
+    }
+    // x grows monotonically with φ on the convex section: bisect.
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if section_point(p, &levels, mid, y).0 < x {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Base cross-section point (x, z) at polar angle φ ≥ 0 about the head's axis and height Y: the
+/// superellipse |x/W|^n + |(z + A)/D|^n = 1 (W the half-width, D the front depth from the axis at
+/// z = −A), parametrised by the polar angle so the chart is regular at the midline.
+fn section_point(p: &FaceParams, levels: &Levels, phi: f32, y: f32) -> (f32, f32) {
     let w = half_width(p, y);
-    let s = (x / w).clamp(0.0, 1.0).powf(SECTION_EXPONENT / 2.0);
-    s.asin()
+    let a = p.head_depth_mm;
+    let d = a + profile_of(p, levels, y);
+    let (s, c) = phi.sin_cos();
+    let n = SECTION_EXPONENT;
+    let r = ((s.abs() / w).powf(n) + (c.abs() / d).powf(n)).powf(-1.0 / n);
+    (r * s.abs(), -a + r * c)
+}
+
+/// The midline profile of the smooth head before features (z at φ = 0): the lower face leans back
+/// slightly below the glabella, the forehead slopes back above it and curves over toward the crown.
+/// Built from its slope, which eases from one inclination to the other, so the profile is C1.
+fn profile_of(p: &FaceParams, levels: &Levels, y: f32) -> f32 {
+    let glabella = levels.nasion + 6.0;
+    let lower = 0.06;
+    let upper = p.forehead_slope_deg.to_radians().tan();
+    // dz/dy = lower − (lower + upper)·smoothstep((y − y0)/L) − max(0, y − glabella)/R.
+    let (y0, l) = (glabella - 10.0, 30.0);
+    let t = (y - y0) / l;
+    let eased = if t <= 0.0 {
+        0.0
+    } else if t <= 1.0 {
+        t * t * t - 0.5 * t * t * t * t
+    } else {
+        t - 0.5
+    };
+    let h = (y - glabella).max(0.0);
+    lower * (y - glabella) - (lower + upper) * l * eased - h * h / (2.0 * 110.0)
 }
 
 /// Features fade out toward the ears.

@@ -16,6 +16,9 @@ use crate::model::shape::{FaceShape, CHART_RADIUS_MM};
 const EYE_RINGS: usize = 4;
 /// Concentric loops between the mouth block's rectangle and the slit (the slit included).
 const MOUTH_RINGS: usize = 5;
+/// Relaxation passes and step fraction (see `relax`).
+const RELAX_ITERATIONS: usize = 12;
+const RELAX_RATE: f32 = 0.5;
 /// Half the mouth slit's opening at the midline, mm (the lips part by this much each side of stomion).
 const SLIT_HALF_GAP_MM: f32 = 0.5;
 
@@ -80,14 +83,14 @@ pub fn layout() -> SkinLayout {
     let u_eye_hi = FaceShape::generic_chart_of(52.0, 0.0).x;
     let u_mouth_hi = FaceShape::generic_chart_of(34.0, stomion).x;
     let mut cols = vec![0.0];
-    cols.extend(subdivide(0.0, u_eye_lo, 4.0));
+    cols.extend(subdivide(0.0, u_eye_lo, 4.3));
     let i_eye_lo = cols.len() - 1;
     cols.extend(subdivide(u_eye_lo, u_mouth_hi, 3.4));
     let i_mouth_hi = cols.len() - 1;
     cols.extend(subdivide(u_mouth_hi, u_eye_hi, 3.4));
     let i_eye_hi = cols.len() - 1;
     let side_mid = u_eye_hi + 0.45 * (u_max - u_eye_hi);
-    cols.extend(subdivide(u_eye_hi, side_mid, 5.5));
+    cols.extend(subdivide(u_eye_hi, side_mid, 6.2));
     cols.extend(subdivide(side_mid, u_max - 8.0, 6.5));
     cols.extend(subdivide(u_max - 8.0, u_max, 4.0));
 
@@ -104,14 +107,18 @@ pub fn layout() -> SkinLayout {
     let j_stomion = rows.len() - 1;
     rows.extend(subdivide(stomion, v_mouth_hi, 3.0));
     let j_mouth_hi = rows.len() - 1;
-    rows.extend(subdivide(v_mouth_hi, v_eye_lo, 3.6));
+    let subnasale = levels("subnasale");
+    let pronasale = levels("pronasale");
+    rows.extend(subdivide(v_mouth_hi, subnasale, 3.3));
+    rows.extend(subdivide(subnasale, pronasale, 2.6));
+    rows.extend(subdivide(pronasale, v_eye_lo, 4.7));
     let j_eye_lo = rows.len() - 1;
     rows.extend(subdivide(v_eye_lo, 0.0, 3.2));
     let j_eye_mid = rows.len() - 1;
     rows.extend(subdivide(0.0, v_eye_hi, 3.2));
     let j_eye_hi = rows.len() - 1;
-    rows.extend(subdivide(v_eye_hi, 32.0, 3.8));
-    rows.extend(subdivide(32.0, hi.y, 8.5));
+    rows.extend(subdivide(v_eye_hi, 32.0, 4.6));
+    rows.extend(subdivide(32.0, hi.y, 6.5));
     // Rows below the split, from the mesh's lower border up to `v_split`.
     let n_bottom = 6usize;
     let nb = n_bottom;
@@ -192,9 +199,15 @@ pub fn layout() -> SkinLayout {
     }
     // rect[0] is the medial corner row; rect[lower_count] the lateral one.
     let margin = eye_margin_points(&half.chart, &rect, lower_count, en, ex);
-    let eye_loops = fill_rings(&mut half, &rect, &margin, EYE_RINGS, true, |h, v, k| {
-        h.eye_ring[v as usize] = Some(k as u8)
-    });
+    let eye_loops = fill_rings(
+        &mut half,
+        &rect,
+        &margin,
+        EYE_RINGS,
+        1.25,
+        true,
+        |h, v, k| h.eye_ring[v as usize] = Some(k as u8),
+    );
     let eye_loop_left = eye_loops.last().cloned().unwrap_or_default();
 
     // The mouth block's half rectangle, counter-clockwise round the mouth: from the midline at the
@@ -211,12 +224,99 @@ pub fn layout() -> SkinLayout {
         path.push(grid[i][j_mouth_hi]);
     }
     let slit = slit_points(&half.chart, &path, corner_at, ch, stomion);
-    let mouth_paths = fill_rings(&mut half, &path, &slit, MOUTH_RINGS, false, |h, v, k| {
-        h.mouth_ring[v as usize] = Some(k as u8)
-    });
+    let mouth_paths = fill_rings(
+        &mut half,
+        &path,
+        &slit,
+        MOUTH_RINGS,
+        1.0,
+        false,
+        |h, v, k| h.mouth_ring[v as usize] = Some(k as u8),
+    );
     let slit_half = mouth_paths.last().cloned().unwrap_or_default();
 
+    relax(&mut half);
     mirror_and_triangulate(half, &eye_loop_left, &slit_half, corner_at)
+}
+
+/// Tangential relaxation in the chart: each free vertex moves toward the 3D centroid of its quad
+/// neighbours, the step mapped back to the chart through the surface's Jacobian, so cells that the
+/// nose's slopes or the head's curvature stretch in 3D even out while every vertex stays on the
+/// surface. Border, ring and midline vertices stay.
+fn relax(half: &mut Half) {
+    let shape = FaceShape::new(crate::model::shape::FaceParams::generic());
+    let n = half.chart.len();
+    let mut neighbours: Vec<Vec<u32>> = vec![Vec::new(); n];
+    let mut edge_uses: std::collections::BTreeMap<(u32, u32), u32> =
+        std::collections::BTreeMap::new();
+    for q in &half.quads {
+        for k in 0..4 {
+            let (a, b) = (q[k], q[(k + 1) % 4]);
+            if !neighbours[a as usize].contains(&b) {
+                neighbours[a as usize].push(b);
+                neighbours[b as usize].push(a);
+            }
+            *edge_uses.entry((a.min(b), a.max(b))).or_insert(0) += 1;
+        }
+    }
+    let mut fixed = vec![false; n];
+    // The rings keep their concentric shape and the midline its anatomical levels.
+    for i in 0..n {
+        fixed[i] =
+            half.eye_ring[i].is_some() || half.mouth_ring[i].is_some() || half.chart[i].x == 0.0;
+    }
+    for (&(a, b), &uses) in &edge_uses {
+        let on_midline = half.chart[a as usize].x == 0.0 && half.chart[b as usize].x == 0.0;
+        if uses == 1 && !on_midline {
+            fixed[a as usize] = true;
+            fixed[b as usize] = true;
+        }
+    }
+    for _ in 0..RELAX_ITERATIONS {
+        let positions: Vec<Vec3> = half.chart.iter().map(|&c| shape.point(c)).collect();
+        let mut next = half.chart.clone();
+        for i in 0..n {
+            if fixed[i] || neighbours[i].is_empty() {
+                continue;
+            }
+            let c = half.chart[i];
+            let centroid = neighbours[i]
+                .iter()
+                .map(|&j| positions[j as usize])
+                .sum::<Vec3>()
+                / neighbours[i].len() as f32;
+            let d = centroid - positions[i];
+            let h = 0.05;
+            let ju = (shape.point(c + Vec2::new(h, 0.0)) - shape.point(c - Vec2::new(h, 0.0)))
+                / (2.0 * h);
+            let jv = (shape.point(c + Vec2::new(0.0, h)) - shape.point(c - Vec2::new(0.0, h)))
+                / (2.0 * h);
+            let midline = c.x == 0.0;
+            let step = if midline {
+                Vec2::new(0.0, d.dot(jv) / jv.length_squared().max(1e-6))
+            } else {
+                let (a, b, cc) = (ju.dot(ju), ju.dot(jv), jv.dot(jv));
+                let det = a * cc - b * b;
+                if det.abs() < 1e-8 {
+                    continue;
+                }
+                let (ru, rv) = (ju.dot(d), jv.dot(d));
+                Vec2::new((cc * ru - b * rv) / det, (a * rv - b * ru) / det)
+            };
+            // Never more than a third of the way to the nearest neighbour, so no cell folds.
+            let nearest = neighbours[i]
+                .iter()
+                .map(|&j| half.chart[j as usize].distance(c))
+                .fold(f32::INFINITY, f32::min);
+            let step = (step * RELAX_RATE).clamp_length_max(nearest / 3.0);
+            let mut moved = c + step;
+            if !midline {
+                moved.x = moved.x.max(0.05);
+            }
+            next[i] = moved;
+        }
+        half.chart = next;
+    }
 }
 
 /// The lid margin sampled to match the rectangle: `rect[0..=lower_count]` pairs with the lower lid
@@ -305,13 +405,15 @@ fn slit_points(chart: &[Vec2], path: &[u32], corner: usize, ch: Vec2, stomion: f
 }
 
 /// Adds the loops between `outer` (existing vertices) and `inner` (new points, one per outer vertex),
-/// `rings` of them with the innermost on `inner`, and the quads between consecutive loops. `closed`
+/// `rings` of them with the innermost on `inner` (spaced by `grading`: above 1 they crowd toward
+/// `inner`), and the quads between consecutive loops. `closed`
 /// loops wrap around. Returns the loops from outer to inner (the outer one first).
 fn fill_rings(
     half: &mut Half,
     outer: &[u32],
     inner: &[Vec2],
     rings: usize,
+    grading: f32,
     closed: bool,
     mut tag: impl FnMut(&mut Half, u32, usize),
 ) -> Vec<Vec<u32>> {
@@ -319,7 +421,7 @@ fn fill_rings(
     let mut loops = vec![outer.to_vec()];
     for k in 1..=rings {
         // Rings crowd toward the opening, as the orbicularis rings of animation topology do.
-        let s = 1.0 - (1.0 - k as f32 / rings as f32).powf(1.25);
+        let s = 1.0 - (1.0 - k as f32 / rings as f32).powf(grading);
         let ring: Vec<u32> = start
             .iter()
             .zip(inner)
@@ -427,47 +529,5 @@ fn mirror_and_triangulate(
         mouth_loop,
         eye_ring,
         mouth_ring,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn stats() {
-        let l = layout();
-        let g = FaceShape::new(crate::model::shape::FaceParams::generic());
-        let pos: Vec<Vec3> = l.chart.iter().map(|&c| g.point(c)).collect();
-        let mut min_a: f32 = 180.0;
-        let mut max_a: f32 = 0.0;
-        let mut bad = 0;
-        for t in &l.triangles {
-            for k in 0..3 {
-                let a = pos[t[k] as usize];
-                let b = pos[t[(k + 1) % 3] as usize];
-                let c = pos[t[(k + 2) % 3] as usize];
-                let ang = (b - a).angle_between(c - a).to_degrees();
-                min_a = min_a.min(ang);
-                max_a = max_a.max(ang);
-                if !(15.0..=150.0).contains(&ang) {
-                    bad += 1;
-                    let cc =
-                        (l.chart[t[0] as usize] + l.chart[t[1] as usize] + l.chart[t[2] as usize])
-                            / 3.0;
-                    if cc.x >= 0.0 {
-                        println!(
-                            "bad {cc} {ang} ring {:?} {:?}",
-                            l.eye_ring[t[0] as usize], l.mouth_ring[t[0] as usize]
-                        );
-                    }
-                }
-            }
-        }
-        println!(
-            "verts {} tris {} min {min_a} max {max_a} bad {bad}",
-            l.chart.len(),
-            l.triangles.len()
-        );
     }
 }

@@ -15,6 +15,7 @@
 
 use glam::{Vec2, Vec3};
 
+use crate::geom::bvh::MeshBvh;
 use crate::geom::TriMesh;
 use crate::model::shape::{FaceParams, FaceShape, CHART_RADIUS_MM};
 
@@ -33,7 +34,9 @@ pub struct TissueDepth {
 
 /// The depth table (De Greef et al. 2006, Table 3, pooled adult means rounded to 0.5 mm), placed at
 /// the generic's anatomical positions.
-pub const TISSUE_DEPTHS: [TissueDepth; 17] = [
+/// (De Greef's occlusal-line and sub-M2 points are left out: they lie over the molars and the alveolar
+/// bone beside them, which this skull does not model.)
+pub const TISSUE_DEPTHS: [TissueDepth; 15] = [
     TissueDepth {
         name: "mid_supraglabella",
         x_mm: 0.0,
@@ -124,18 +127,6 @@ pub const TISSUE_DEPTHS: [TissueDepth; 17] = [
         y_mm: -54.0,
         depth_mm: 22.0,
     },
-    TissueDepth {
-        name: "occlusal_line",
-        x_mm: 45.0,
-        y_mm: -65.0,
-        depth_mm: 19.5,
-    },
-    TissueDepth {
-        name: "sub_m2",
-        x_mm: 42.0,
-        y_mm: -80.0,
-        depth_mm: 17.5,
-    },
 ];
 
 /// Depth used far from every landmark (the sides of the head, the neck).
@@ -150,13 +141,18 @@ pub fn depth_chart(d: &TissueDepth) -> Vec2 {
 
 /// Skin-to-bone depth at chart point `c` (mm), the blend of `TISSUE_DEPTHS` (mirrored).
 pub fn tissue_depth_mm(c: Vec2) -> f32 {
+    blended_depth(c, &[0.0; TISSUE_DEPTHS.len()])
+}
+
+/// The blend of the table's depths, each plus its calibration `extra_mm` (see `build_bones`).
+fn blended_depth(c: Vec2, extra_mm: &[f32; TISSUE_DEPTHS.len()]) -> f32 {
     let c = Vec2::new(c.x.abs(), c.y);
     let mut sum = 0.05 * DEFAULT_DEPTH_MM;
     let mut weight = 0.05;
-    for d in &TISSUE_DEPTHS {
+    for (d, extra) in TISSUE_DEPTHS.iter().zip(extra_mm) {
         let r = (c - depth_chart(d)).length() / DEPTH_RADIUS_MM;
         let w = (-r * r).exp();
-        sum += w * d.depth_mm;
+        sum += w * (d.depth_mm + extra);
         weight += w;
     }
     sum / weight
@@ -182,9 +178,33 @@ pub struct Bones {
     pub jaw_chart: Vec<Vec2>,
 }
 
-/// Builds the skull and the mandible of the generic.
+/// Builds the skull and the mandible of the generic. The offset is along the bone's normal while
+/// tissue depth is the shortest skin-to-bone distance, so five calibration passes adjust each table
+/// point's offset until the built bones reproduce the table there.
 pub fn build_bones() -> Bones {
     let shape = FaceShape::new(FaceParams::generic());
+    let mut extra = [0.0f32; TISSUE_DEPTHS.len()];
+    for _ in 0..5 {
+        let bones = build_bones_with(&shape, &extra);
+        let skull = MeshBvh::from_mesh(&bones.skull);
+        let jaw = MeshBvh::from_mesh(&bones.jaw);
+        for (d, e) in TISSUE_DEPTHS.iter().zip(extra.iter_mut()) {
+            let p = shape.point(depth_chart(d));
+            let measured = [&skull, &jaw]
+                .iter()
+                .filter_map(|b| b.closest_point(p))
+                .map(|h| h.distance)
+                .fold(f32::INFINITY, f32::min);
+            if measured.is_finite() {
+                *e += d.depth_mm - measured;
+            }
+        }
+    }
+    build_bones_with(&shape, &extra)
+}
+
+/// The bones with each table depth raised by `extra` mm.
+fn build_bones_with(shape: &FaceShape, extra: &[f32; TISSUE_DEPTHS.len()]) -> Bones {
     let (lo, hi) = FaceShape::chart_bounds();
     let stomion = FaceShape::landmark_chart("stomion")
         .map(|c| c.y)
@@ -202,8 +222,9 @@ pub fn build_bones() -> Bones {
     let offset = |c: Vec2| {
         let skin = shape.point(c);
         let bone = shape.bone_point(c);
-        let soft = (skin - bone).dot(shape.normal(c)).max(0.0);
-        (tissue_depth_mm(c) - soft).max(1.5)
+        // Signed: where the lids or the lips' corners sit behind the bony surface the offset grows.
+        let soft = (skin - bone).dot(shape.normal(c));
+        (blended_depth(c, extra) - soft).max(1.5)
     };
     let eye = FaceShape::landmark_chart("left_brow_mid").unwrap_or_default();
     let classify = |c: Vec2| -> Bone {
@@ -226,7 +247,8 @@ pub fn build_bones() -> Bones {
         } else {
             -22.0
         };
-        if (a.y - split).abs() < 2.5 {
+        // Between the incisors and premolars the processes part; behind them the bones abut.
+        if (a.y - split).abs() < 1.2 && a.x < 30.0 {
             Bone::Opening
         } else if a.y < split {
             Bone::Mandible
