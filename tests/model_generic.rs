@@ -323,3 +323,21 @@ fn a_different_topology_or_a_broken_rig_is_a_clear_error() {
         "{err}"
     );
 }
+
+#[test]
+fn facefit_model_build_reproduces_the_bundled_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("generic");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_facefit"))
+        .args(["model", "build", "--quiet", "--out"])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    for entry in std::fs::read_dir(assets()).unwrap() {
+        let name = entry.unwrap().file_name();
+        let built = std::fs::read(out.join(&name)).unwrap_or_default();
+        let bundled = std::fs::read(assets().join(&name)).unwrap();
+        assert!(built == bundled, "{name:?} differs from assets/generic");
+    }
+}
