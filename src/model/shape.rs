@@ -969,11 +969,18 @@ mod tests {
 
     #[test]
     fn the_surface_is_mirror_symmetric_and_finite_over_the_chart() {
-        let shape = FaceShape::new(FaceParams::person(3));
+        for seed in 1..=8 {
+            let shape = FaceShape::new(FaceParams::person(seed));
+            check_symmetric_and_finite(&shape);
+        }
+        check_symmetric_and_finite(&FaceShape::new(FaceParams::generic()));
+    }
+
+    fn check_symmetric_and_finite(shape: &FaceShape) {
         let (lo, hi) = FaceShape::chart_bounds();
-        for i in 0..=60 {
-            for j in 0..=60 {
-                let c = lo + (hi - lo) * Vec2::new(i as f32 / 60.0, j as f32 / 60.0);
+        for i in 0..=40 {
+            for j in 0..=40 {
+                let c = lo + (hi - lo) * Vec2::new(i as f32 / 40.0, j as f32 / 40.0);
                 let p = shape.point(c);
                 let q = shape.point(Vec2::new(-c.x, c.y));
                 assert!(p.is_finite());
