@@ -38,3 +38,46 @@ fn local_adaptation_onto_a_subdivided_copy_of_the_generic_moves_no_vertex() {
     assert!(worst <= 1e-4, "a vertex moved {worst} mm");
     assert!(out.stages.matched.iter().all(|m| *m));
 }
+
+fn synth_scan(seed: u64, pose: facefit::synth::Pose) -> facefit::synth::SynthScan {
+    facefit::synth::generate(&facefit::synth::SynthOptions {
+        seed,
+        triangles: 40_000,
+        noise_mm: 0.05,
+        holes: true,
+        pose,
+        ..Default::default()
+    })
+}
+
+fn pixel_target(scan: &facefit::synth::SynthScan) -> TargetLandmarks {
+    let image = scan.landmarks.image.as_ref().unwrap();
+    TargetLandmarks::Pixels {
+        pixels: LANDMARK_NAMES.map(|n| glam::Vec2::from_array(scan.landmarks.pixels[n])),
+        image_size: (image.width, image.height),
+    }
+}
+
+#[test]
+fn both_modes_fit_a_posed_noisy_scan_with_holes_without_nan_and_refined_is_closer() {
+    let g = generic();
+    let scan = synth_scan(3, facefit::synth::Pose::Random);
+    let bvh = facefit::geom::bvh::MeshBvh::from_mesh(&scan.scan);
+    let mut rms = Vec::new();
+    for method in [adapt::Method::Paper, adapt::Method::Refined] {
+        let options = AdaptOptions {
+            method,
+            ..Default::default()
+        };
+        let out = adapt::run(&g, &scan.scan, &pixel_target(&scan), None, &options).unwrap();
+        assert!(out.model.skin.positions.iter().all(|p| p.is_finite()), "{method:?}: NaN");
+        let report = adapt::report::build_report(&out, method, &bvh, None);
+        assert!(report.unmatched_vertices > 0, "holes and the border leave vertices unmatched");
+        assert!(report.insertion_off_skin_max_iod < 0.002);
+        rms.push(report.surface_distance_iod.rms);
+        if method == adapt::Method::Refined {
+            assert_eq!(report.flipped_triangles, 0);
+        }
+    }
+    assert!(rms[1] < rms[0], "refined {} vs paper {}", rms[1], rms[0]);
+}
