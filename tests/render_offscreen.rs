@@ -278,7 +278,7 @@ fn update_positions_moves_the_mesh_without_a_new_upload() {
     let scene = scene_of(mesh.clone(), MeshStyle::default());
     let target = OffscreenTarget::new(&ctx.device, (128, 128), ctx.msaa_samples()).unwrap();
     let mut renderer = SceneRenderer::new(&ctx.device, target.sample_count());
-    let mut frame = |renderer: &mut SceneRenderer| {
+    let frame = |renderer: &mut SceneRenderer| {
         let mut encoder = ctx.device.create_command_encoder(&Default::default());
         renderer
             .draw(

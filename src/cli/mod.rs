@@ -4,6 +4,8 @@
 use clap::{Parser, Subcommand};
 
 pub mod progress;
+#[cfg(feature = "gui")]
+pub mod render;
 
 /// facefit: turn a dense 3D face scan into an animatable face (Zhang, Sim & Tan 2004).
 #[derive(Debug, Parser)]
@@ -23,10 +25,17 @@ pub struct Cli {
 
 /// The subcommands.
 #[derive(Debug, Subcommand)]
-pub enum Command {}
+pub enum Command {
+    /// Offscreen render of a scan (front: orthographic; three-quarter, side: perspective) to a PNG.
+    #[cfg(feature = "gui")]
+    Render(render::RenderArgs),
+}
 
 /// Runs a headless subcommand.
 pub fn run(command: Command, quiet: bool) -> anyhow::Result<()> {
     let _ = quiet;
-    match command {}
+    match command {
+        #[cfg(feature = "gui")]
+        Command::Render(args) => render::run(&args),
+    }
 }

@@ -129,23 +129,28 @@ impl Camera {
         let centre = (lo + hi) * 0.5;
         let radius = ((hi - lo) * 0.5).length().max(1e-6);
         let view_rotation_inv = self.world_rotation_from_view().inverse();
-        let mut half = Vec3::ZERO;
+        let tan_half = (self.fov_rad * 0.5).tan();
+        let mut half = Vec2::ZERO;
+        // Perspective: the distance at which every corner is inside the (square) field of view;
+        // a corner nearer the eye by z (view space, +z toward the eye) needs d ≥ |x| / tan + z.
+        let mut perspective_distance: f32 = 0.0;
         for i in 0..8 {
             let corner = Vec3::new(
                 if i & 1 == 0 { lo.x } else { hi.x },
                 if i & 2 == 0 { lo.y } else { hi.y },
                 if i & 4 == 0 { lo.z } else { hi.z },
             );
-            half = half.max((view_rotation_inv * (corner - centre)).abs());
+            let v = view_rotation_inv * (corner - centre);
+            let extent = v.x.abs().max(v.y.abs()) * FRAME_MARGIN;
+            half = half.max(Vec2::new(v.x.abs(), v.y.abs()));
+            perspective_distance = perspective_distance.max(extent / tan_half + v.z);
         }
         let half_extent = half.x.max(half.y).max(1e-6) * FRAME_MARGIN;
-        let tan_half = (self.fov_rad * 0.5).tan();
         self.target = centre;
         self.scene_radius = radius;
         self.distance = match self.projection {
             Projection::Orthographic => half_extent / tan_half,
-            // The face of the box nearest the eye is the widest in the image: fit that one.
-            Projection::Perspective => half_extent / tan_half + half.z,
+            Projection::Perspective => perspective_distance.max(radius * 1e-3),
         };
     }
 

@@ -22,23 +22,33 @@ impl GpuContext {
     /// Picks any adapter (a real GPU first, else a software one such as lavapipe) and opens a device
     /// with the adapter's own texture-size limits, so large renders are possible where it allows.
     pub fn headless() -> Result<Self, RenderError> {
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        // Vulkan / Metal / DX12 first; OpenGL only where none of those has an adapter (probing GL
+        // first would print EGL's complaints about a missing display on headless machines).
+        // `WGPU_BACKEND` overrides both.
+        let backend_sets = match wgpu::Backends::from_env() {
+            Some(backends) => vec![backends],
+            None => vec![wgpu::Backends::PRIMARY, wgpu::Backends::SECONDARY],
+        };
         let mut failures = Vec::new();
         let mut found = None;
-        for force_fallback_adapter in [false, true] {
-            let options = wgpu::RequestAdapterOptions {
-                power_preference: wgpu::PowerPreference::HighPerformance,
-                force_fallback_adapter,
-                compatible_surface: None,
-                apply_limit_buckets: false,
-            };
-            match pollster::block_on(instance.request_adapter(&options)) {
-                Ok(adapter) => {
-                    found = Some(adapter);
-                    break;
+        'search: for backends in backend_sets {
+            let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+            descriptor.backends = backends;
+            let instance = wgpu::Instance::new(descriptor);
+            for force_fallback_adapter in [false, true] {
+                let options = wgpu::RequestAdapterOptions {
+                    power_preference: wgpu::PowerPreference::HighPerformance,
+                    force_fallback_adapter,
+                    compatible_surface: None,
+                    apply_limit_buckets: false,
+                };
+                match pollster::block_on(instance.request_adapter(&options)) {
+                    Ok(adapter) => {
+                        found = Some(adapter);
+                        break 'search;
+                    }
+                    Err(e) => failures.push(format!("{backends:?}: {e}")),
                 }
-                Err(e) => failures.push(e.to_string()),
             }
         }
         let adapter = found.ok_or_else(|| RenderError::NoAdapter(failures.join("; ")))?;

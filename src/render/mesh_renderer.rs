@@ -231,12 +231,29 @@ impl MeshPipelines {
     }
 }
 
-/// Uploads `image` as an sRGB texture (through `queue` when given; a 1×1 blank needs none).
+/// Uploads `image` as an sRGB texture (through `queue` when given; a 1×1 blank needs none). An image
+/// larger than the device allows is downscaled to fit, keeping its aspect ratio, rather than refused.
 fn create_texture(
     device: &wgpu::Device,
     image: &image::RgbaImage,
     queue: Option<&wgpu::Queue>,
 ) -> wgpu::TextureView {
+    let max = device.limits().max_texture_dimension_2d.max(1);
+    let fitted;
+    let image = if image.width() > max || image.height() > max {
+        let scale = f64::from(max) / f64::from(image.width().max(image.height()));
+        let w = ((f64::from(image.width()) * scale) as u32).clamp(1, max);
+        let h = ((f64::from(image.height()) * scale) as u32).clamp(1, max);
+        log::warn!(
+            "texture of {}x{} exceeds the GPU's {max} px limit; downscaled to {w}x{h}",
+            image.width(),
+            image.height()
+        );
+        fitted = image::imageops::resize(image, w, h, image::imageops::FilterType::Triangle);
+        &fitted
+    } else {
+        image
+    };
     let size = wgpu::Extent3d {
         width: image.width().max(1),
         height: image.height().max(1),
@@ -378,6 +395,8 @@ impl GpuMesh {
         let texture_view = scene_mesh
             .texture
             .as_ref()
+            // An empty image has no texel to sample: the blank texture stands in.
+            .filter(|image| image.width() > 0 && image.height() > 0)
             .map(|image| create_texture(device, image, Some(queue)));
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("facefit mesh group"),

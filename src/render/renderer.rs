@@ -33,10 +33,10 @@ struct FrameUniform {
 /// in front, the classic portrait key.
 const KEY_LIGHT_IN_VIEW: Vec3 = Vec3::new(-0.45, 0.55, 0.70);
 /// Direction toward the fill light in view space: from the right, lower, softer.
-const FILL_LIGHT_IN_VIEW: Vec3 = Vec3::new(0.65, 0.05, 0.75);
-const KEY_INTENSITY: f32 = 0.80;
-const FILL_INTENSITY: f32 = 0.30;
-const AMBIENT_INTENSITY: f32 = 0.22;
+const FILL_LIGHT_IN_VIEW: Vec3 = Vec3::new(0.85, -0.10, 0.50);
+const KEY_INTENSITY: f32 = 0.90;
+const FILL_INTENSITY: f32 = 0.25;
+const AMBIENT_INTENSITY: f32 = 0.16;
 
 /// Overlay lift toward the eye as a share of the camera distance: enough to win the depth test
 /// against the surface an overlay lies on, far too little to be seen.
