@@ -346,3 +346,87 @@ fn vertex_colours_and_translucency_show() {
     let p = image.get_pixel(32, 32);
     assert!(p[0] > 100 && p[2] > 100, "red over blue blends: {p:?}");
 }
+
+#[test]
+fn overlays_hide_behind_surfaces_unless_drawn_on_top() {
+    let Some(ctx) = gpu("overlays_hide_behind_surfaces_unless_drawn_on_top") else {
+        return;
+    };
+    let mesh = sphere(Vec3::ZERO, 10.0, 32, 48);
+    let camera = Camera::preset(
+        ViewPreset::Front,
+        (Vec3::splat(-12.0), Vec3::splat(12.0)),
+        Projection::Orthographic,
+    );
+    let size = (160, 160);
+    let behind_hidden = Vec3::new(-4.0, -4.0, -11.0);
+    let behind_shown = Vec3::new(4.0, -4.0, -11.0);
+    let line_y = 5.0;
+    let mut scene = scene_of(mesh, MeshStyle::default());
+    scene.points.push(PointSet {
+        positions: vec![behind_hidden],
+        color: [1.0, 0.0, 0.0, 1.0],
+        size_px: 9.0,
+        depth: Depth::Occluded,
+    });
+    scene.points.push(PointSet {
+        positions: vec![behind_shown],
+        color: [0.0, 1.0, 0.0, 1.0],
+        size_px: 9.0,
+        depth: Depth::OnTop,
+    });
+    scene.lines.push(facefit::render::LineSet {
+        segments: vec![[
+            Vec3::new(-11.0, line_y, -11.0),
+            Vec3::new(11.0, line_y, -11.0),
+        ]],
+        color: [1.0, 1.0, 0.0, 1.0],
+        width_px: 4.0,
+        depth: Depth::OnTop,
+    });
+    let image = render_to_image(&ctx, &scene, &camera, size).unwrap();
+    save_for_inspection(&image, "overlays.png");
+    let at = |p: Vec3| {
+        let px = camera.project(p, size).unwrap();
+        *image.get_pixel(px.x as u32, px.y as u32)
+    };
+    let hidden = at(behind_hidden);
+    assert!(
+        hidden[0].abs_diff(hidden[1]) < 40,
+        "the occluded red marker must not show through the sphere: {hidden:?}"
+    );
+    let shown = at(behind_shown);
+    assert!(shown[1] > 200 && shown[0] < 60, "on-top marker: {shown:?}");
+    let line = at(Vec3::new(0.0, line_y, -11.0));
+    assert!(
+        line[0] > 200 && line[1] > 200 && line[2] < 60,
+        "on-top line: {line:?}"
+    );
+    // The line is about 4 px thick: 4 px above it is sphere, not line.
+    let px = camera.project(Vec3::new(0.0, line_y, -11.0), size).unwrap();
+    let off = image.get_pixel(px.x as u32, px.y as u32 - 5);
+    assert!(off[2] > 100, "4 px line is not much wider: {off:?}");
+}
+
+#[test]
+fn wireframe_overlay_draws_the_edges_over_the_surface() {
+    let Some(ctx) = gpu("wireframe_overlay_draws_the_edges_over_the_surface") else {
+        return;
+    };
+    let mesh = sphere(Vec3::ZERO, 10.0, 12, 16);
+    let camera = Camera::three_quarter(mesh.bounds().unwrap());
+    let plain = scene_of(mesh.clone(), MeshStyle::default());
+    let wired = scene_of(
+        mesh,
+        MeshStyle {
+            wireframe: Some([0.0, 0.0, 0.0, 1.0]),
+            ..Default::default()
+        },
+    );
+    let dark = |image: &RgbaImage| image.pixels().filter(|p| p[0] < 40).count();
+    let a = render_to_image(&ctx, &plain, &camera, (128, 128)).unwrap();
+    let b = render_to_image(&ctx, &wired, &camera, (128, 128)).unwrap();
+    save_for_inspection(&b, "wireframe.png");
+    assert_eq!(dark(&a), 0);
+    assert!(dark(&b) > 300, "only {} wire pixels", dark(&b));
+}
