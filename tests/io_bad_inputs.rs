@@ -159,6 +159,7 @@ fn corpus() -> Vec<Case> {
         case("truncated_json_chunk.glb", glb_with_json(br#"{"asset": {"version": "2.0"}, "meshes": [{"#), byte(20), "invalid JSON chunk"),
         // gltf-json 1.4 panics on this in its own validation (found by the mutation test below).
         case("bad_position_accessor.gltf", gltf_json("", 92, r#"{"uri": "a.png"}"#).replace(r#""POSITION": 0"#, r#""POSITION": 7"#), None, "refers to accessor 7"),
+        case("point_cloud.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n", None, "point cloud"),
         case("no_mesh.gltf", r#"{"asset": {"version": "2.0"}}"#, None, "no triangle meshes"),
         case("missing_buffer.gltf", gltf_json(r#""uri": "gone.bin","#, 92, r#"{"uri": "albedo.png"}"#), None, "gone.bin"),
         case("short_buffer.gltf", gltf_json(r#""uri": "data:application/octet-stream;base64,AAAA","#, 92, r#"{"uri": "a.png"}"#), None, "declares 92 bytes but holds only 3"),
@@ -319,6 +320,38 @@ fn missing_mtl_or_texture_is_a_warning_and_the_mesh_loads() {
     assert!(m.texture.is_none());
     assert!(
         m.warnings.iter().any(|w| w.contains("gone.png")),
+        "{:?}",
+        m.warnings
+    );
+}
+
+#[test]
+fn odd_image_entries_that_panic_the_gltf_crate_load_with_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    // A buffer-view image without a MIME type, and an image with neither URI nor buffer view: both
+    // make `gltf::Image::source` panic (found by the mutation test).
+    let bin = gltf_bin(b"\x89PNG");
+    let p = write(
+        dir.path(),
+        "no_mime.glb",
+        &glb(&gltf_json("", bin.len(), r#"{"bufferView": 3}"#), &bin),
+    );
+    let m = load_mesh(&p).unwrap();
+    assert!(matches!(
+        m.texture,
+        Some(facefit::io::TextureSource::Embedded { .. })
+    ));
+    let p = write(
+        dir.path(),
+        "no_source.glb",
+        &glb(&gltf_json("", bin.len(), "{}"), &bin),
+    );
+    let m = load_mesh(&p).unwrap();
+    assert!(m.texture.is_none());
+    assert!(
+        m.warnings
+            .iter()
+            .any(|w| w.contains("neither a URI nor a buffer view")),
         "{:?}",
         m.warnings
     );

@@ -3,6 +3,7 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod model;
 pub mod progress;
 #[cfg(feature = "gui")]
 pub mod render;
@@ -26,15 +27,17 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Offscreen render of a scan (front: orthographic; three-quarter, side: perspective) to a PNG.
+    /// The generic control model: `model build --out DIR`.
+    Model(model::ModelArgs),
+    /// Offscreen render of a model or a scan (front: orthographic; three-quarter, side: perspective).
     #[cfg(feature = "gui")]
     Render(render::RenderArgs),
 }
 
 /// Runs a headless subcommand.
 pub fn run(command: Command, quiet: bool) -> anyhow::Result<()> {
-    let _ = quiet;
     match command {
+        Command::Model(args) => model::run(args, quiet),
         #[cfg(feature = "gui")]
         Command::Render(args) => render::run(&args),
     }

@@ -16,12 +16,17 @@ use crate::render::{
 
 /// Arguments of `facefit render`.
 #[derive(Debug, clap::Args)]
+#[command(group(clap::ArgGroup::new("input").required(true).args(["model", "scan"])))]
 pub struct RenderArgs {
+    /// A control model folder (skin, eyes, teeth, rig.json, albedo): the skin is textured with its
+    /// albedo, the eyes drawn in their colours, the teeth in enamel.
+    #[arg(long, value_name = "DIR")]
+    pub model: Option<PathBuf>,
     /// A scan mesh (OBJ, PLY, glTF/GLB), textured when it names a texture or `--texture` is given.
     #[arg(long, value_name = "F")]
-    pub scan: PathBuf,
+    pub scan: Option<PathBuf>,
     /// The scan's texture image, replacing any the mesh file names.
-    #[arg(long, value_name = "IMG")]
+    #[arg(long, value_name = "IMG", requires = "scan")]
     pub texture: Option<PathBuf>,
     /// Which view: front (orthographic), three-quarter or side (perspective).
     #[arg(long, value_enum)]
@@ -104,7 +109,24 @@ fn scan_scene(args: &RenderArgs, scan: &std::path::Path) -> anyhow::Result<Scene
 
 /// Runs `facefit render`.
 pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
-    let scene = scan_scene(args, &args.scan)?;
+    let scene = match (&args.model, &args.scan) {
+        (Some(dir), _) => {
+            let model = crate::model::folder::load_model(dir)?;
+            // A model folder always names its albedo; a missing or unreadable one is worth a warning,
+            // not a failure: the clay-shaded model still shows its form.
+            let albedo = match model.texture.as_deref().map(crate::io::image::load_image) {
+                Some(Ok(image)) => Some(Arc::new(image)),
+                Some(Err(e)) => {
+                    log::warn!("{e}; rendering the skin shaded");
+                    None
+                }
+                None => None,
+            };
+            crate::render::model_scene::model_scene(&model, albedo)
+        }
+        (None, Some(scan)) => scan_scene(args, scan)?,
+        (None, None) => anyhow::bail!("give --model DIR or --scan F"),
+    };
     let bounds = scene
         .bounds()
         .context("the scene is empty: nothing to frame")?;
