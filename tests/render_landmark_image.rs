@@ -183,3 +183,50 @@ fn landmark_image_is_frontal_orthographic_textured_and_invertible() {
         "skin spans {left}..{right}"
     );
 }
+
+#[test]
+fn generic_landmark_image_shows_the_six_landmarks_and_maps_them_back() {
+    let Some(ctx) =
+        gpu_available_or_skip("generic_landmark_image_shows_the_six_landmarks_and_maps_them_back")
+            .expect("FACEFIT_REQUIRE_GPU is set but no GPU adapter exists")
+    else {
+        return;
+    };
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/generic");
+    let model = facefit::model::folder::load_model(&dir).unwrap();
+    let albedo = facefit::io::image::load_image(model.texture.as_ref().unwrap()).unwrap();
+    let size = (640, 640);
+    let (image, camera) =
+        render_landmark_image(&ctx, &model, Some(Arc::new(albedo)), size).unwrap();
+    if let Some(dir) = std::env::var_os("FACEFIT_TEST_IMAGES") {
+        let _ = image.save(std::path::Path::new(&dir).join("generic-landmark-image.png"));
+    }
+    let background = *image.get_pixel(0, 0);
+    assert_eq!(model.rig.landmarks.len(), 6);
+    let mut xs = Vec::new();
+    for (name, point) in &model.rig.landmarks {
+        let p = point.position(&model.skin.positions, &model.skin.triangles);
+        let px = camera.project(p, size).unwrap();
+        assert!(
+            px.x > 0.0 && px.y > 0.0 && px.x < size.0 as f32 && px.y < size.1 as f32,
+            "{name} at {px} is outside the image"
+        );
+        let under = image.get_pixel(px.x as u32, px.y as u32);
+        assert_ne!(*under, background, "{name}: the skin is drawn under it");
+        let (origin, dir) = camera.ray_through_pixel(px, size);
+        let t = (p - origin).dot(dir);
+        assert!((origin + dir * t - p).length() < 1e-3, "{name}: ray misses");
+        xs.push((name.clone(), px.x));
+    }
+    // The subject's right eye corners appear left of the left eye's (DESIGN §2).
+    let x = |n: &str| {
+        xs.iter()
+            .find(|(name, _)| name == n)
+            .map(|(_, x)| *x)
+            .unwrap()
+    };
+    assert!(x("right_eye_outer") < x("right_eye_inner"));
+    assert!(x("right_eye_inner") < x("left_eye_inner"));
+    assert!(x("left_eye_inner") < x("left_eye_outer"));
+    assert!(x("mouth_right") < x("mouth_left"));
+}

@@ -130,7 +130,8 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let bounds = scene
         .bounds()
         .context("the scene is empty: nothing to frame")?;
-    let camera = args.view.camera(bounds);
+    let mut camera = args.view.camera(bounds);
+    camera.frame_points(&scene.framing_points());
     let ctx = GpuContext::headless()?;
     log::info!("rendering on {}", ctx.adapter_description());
     let image = render_to_image(&ctx, &scene, &camera, args.size)?;

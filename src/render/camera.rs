@@ -119,8 +119,9 @@ impl Camera {
     }
 
     /// Keeps the orientation and moves the camera so the box `bounds = (min, max)` fills the view
-    /// (its shorter side) with a small margin: the box's corners, seen along the current direction,
-    /// fit the field of view. Empty or non-finite boxes leave the camera unchanged.
+    /// (its shorter side) with a small margin, its centre in the image centre: the box's corners,
+    /// seen along the current direction, fit the field of view. Empty or non-finite boxes leave the
+    /// camera unchanged.
     pub fn frame(&mut self, bounds: (Vec3, Vec3)) {
         let (lo, hi) = bounds;
         if !lo.is_finite() || !hi.is_finite() || lo.cmpgt(hi).any() {
@@ -146,12 +147,89 @@ impl Camera {
             perspective_distance = perspective_distance.max(extent / tan_half + v.z);
         }
         let half_extent = half.x.max(half.y).max(1e-6) * FRAME_MARGIN;
+        // The box's centre stays in the image centre: what is inside the box is unknown.
         self.target = centre;
         self.scene_radius = radius;
         self.distance = match self.projection {
             Projection::Orthographic => half_extent / tan_half,
             Projection::Perspective => perspective_distance.max(radius * 1e-3),
         };
+    }
+
+    /// Keeps the orientation and moves the camera so that all `points` are in view, as large as a
+    /// small margin allows, and centred: the tightest symmetric fit of the field of view (shorter
+    /// image side). Framing a mesh's vertices centres what is drawn, where framing its bounding box
+    /// centres the box. Non-finite points are ignored; with none left the camera is unchanged.
+    pub fn frame_points(&mut self, points: &[Vec3]) {
+        let finite = || points.iter().copied().filter(|p| p.is_finite());
+        let Some((lo, hi)) = finite()
+            .map(|p| (p, p))
+            .reduce(|(a, b), (p, q)| (a.min(p), b.max(q)))
+        else {
+            return;
+        };
+        let rotation = self.world_rotation_from_view();
+        let view_from_world_rotation = rotation.inverse();
+        // View-space coordinates relative to the box centre (x right, y up, z toward the eye).
+        let reference = (lo + hi) * 0.5;
+        let tan_half = (self.fov_rad * 0.5).tan() / FRAME_MARGIN;
+        let in_view: Vec<Vec3> = finite()
+            .map(|p| view_from_world_rotation * (p - reference))
+            .collect();
+        let mut view_lo = Vec3::splat(f32::MAX);
+        let mut view_hi = Vec3::splat(f32::MIN);
+        // For the perspective fit: max of z ± x / tan and z ± y / tan over the points.
+        let mut plus = Vec2::splat(f32::MIN);
+        let mut minus = Vec2::splat(f32::MIN);
+        for &v in &in_view {
+            view_lo = view_lo.min(v);
+            view_hi = view_hi.max(v);
+            plus = plus.max(Vec2::new(v.z + v.x / tan_half, v.z + v.y / tan_half));
+            minus = minus.max(Vec2::new(v.z - v.x / tan_half, v.z - v.y / tan_half));
+        }
+        let depth_centre = 0.5 * (view_lo.z + view_hi.z);
+        let radius = ((hi - lo) * 0.5).length().max(1e-6);
+        let eye_in_view = match self.projection {
+            Projection::Orthographic => {
+                let half = 0.5 * (view_hi - view_lo);
+                let half_extent = half.x.max(half.y).max(radius * 1e-3);
+                let centre = 0.5 * (view_lo + view_hi);
+                Vec3::new(centre.x, centre.y, depth_centre + half_extent / tan_half)
+            }
+            Projection::Perspective => {
+                // A point (x, z) is inside the frustum of an eye at (ex, ez) when
+                // ez ≥ z + |x − ex| / tan; per axis the lowest such eye balances both sides:
+                // ex = (max(z + x/tan) − max(z − x/tan)) · tan / 2, ez = their mean.
+                let eye_z = (0.5 * (plus + minus))
+                    .max_element()
+                    .max(view_hi.z + radius * 1e-3);
+                // The eye is as far as the tighter axis needs; the other axis is re-balanced at
+                // that distance so the content stays centred in both directions.
+                let balanced = |axis: usize| {
+                    let extremes = |e: f32| {
+                        in_view.iter().fold((f32::MIN, f32::MIN), |(r, l), v| {
+                            let depth = (eye_z - v.z).max(1e-9);
+                            (r.max((v[axis] - e) / depth), l.max((e - v[axis]) / depth))
+                        })
+                    };
+                    let (mut lo, mut hi) = (view_lo[axis], view_hi[axis]);
+                    for _ in 0..40 {
+                        let mid = 0.5 * (lo + hi);
+                        let (right, left) = extremes(mid);
+                        if right > left {
+                            lo = mid;
+                        } else {
+                            hi = mid;
+                        }
+                    }
+                    0.5 * (lo + hi)
+                };
+                Vec3::new(balanced(0), balanced(1), eye_z)
+            }
+        };
+        self.distance = (eye_in_view.z - depth_centre).max(radius * 1e-3);
+        self.target = reference + rotation * Vec3::new(eye_in_view.x, eye_in_view.y, depth_centre);
+        self.scene_radius = radius;
     }
 
     /// Rotation taking view-space directions (camera looks down -Z, Y up) to world space.
@@ -394,6 +472,46 @@ mod tests {
             assert!(max.x <= 640.0 && max.y <= 480.0, "{camera:?}: {max}");
             let fill = ((max.y - min.y) / 480.0).max((max.x - min.x) / 640.0);
             assert!(fill > 0.6, "{camera:?} fills only {fill}");
+        }
+    }
+
+    #[test]
+    fn framed_points_are_centred_and_fill_the_view() {
+        // An off-centre cloud: a shell like a face scan, open at the back.
+        let points: Vec<Vec3> = (0..400)
+            .map(|i| {
+                let a = i as f32 * 0.7;
+                let b = (i % 20) as f32 / 20.0 - 0.5;
+                Vec3::new(60.0 * a.sin(), 100.0 * b, 30.0 + 40.0 * a.cos().abs())
+            })
+            .collect();
+        for preset in [
+            ViewPreset::Front,
+            ViewPreset::ThreeQuarter,
+            ViewPreset::Side,
+        ] {
+            for projection in [Projection::Perspective, Projection::Orthographic] {
+                let mut camera = Camera::preset(preset, (Vec3::ZERO, Vec3::ONE), projection);
+                camera.frame_points(&points);
+                let view = (400, 400);
+                let px: Vec<Vec2> = points
+                    .iter()
+                    .map(|&p| camera.project(p, view).unwrap())
+                    .collect();
+                let lo = px.iter().copied().reduce(Vec2::min).unwrap();
+                let hi = px.iter().copied().reduce(Vec2::max).unwrap();
+                let centre = (lo + hi) * 0.5;
+                assert!(
+                    lo.min_element() >= 0.0 && hi.max_element() <= 400.0,
+                    "{preset:?} {projection:?}"
+                );
+                assert!(
+                    (centre - Vec2::splat(200.0)).abs().max_element() < 2.0,
+                    "{preset:?} {projection:?}: centre {centre}"
+                );
+                let fill = (hi - lo).max_element() / 400.0;
+                assert!(fill > 0.85, "{preset:?} {projection:?}: fill {fill}");
+            }
         }
     }
 

@@ -21,7 +21,8 @@ pub fn render_landmark_image(
         name: super::model_scene::SKIN.into(),
         source: crate::geom::mesh::MeshError::Empty,
     })?;
-    let camera = Camera::preset(ViewPreset::Front, bounds, Projection::Orthographic);
+    let mut camera = Camera::preset(ViewPreset::Front, bounds, Projection::Orthographic);
+    camera.frame_points(&model.skin.positions);
     let scene = model_scene(model, albedo);
     let image = render_to_image(ctx, &scene, &camera, size)?;
     Ok((image, camera))

@@ -172,6 +172,24 @@ impl Scene {
     }
 }
 
+impl Scene {
+    /// Every position that is drawn (visible meshes' vertices and overlay points), for
+    /// `Camera::frame_points`, which centres what is drawn rather than its bounding box.
+    pub fn framing_points(&self) -> Vec<Vec3> {
+        let meshes = self
+            .meshes
+            .iter()
+            .filter(|m| m.style.surface != Surface::Hidden || m.style.wireframe.is_some())
+            .flat_map(|m| m.mesh.positions.iter().copied());
+        let lines = self
+            .lines
+            .iter()
+            .flat_map(|l| l.segments.iter().flatten().copied());
+        let points = self.points.iter().flat_map(|p| p.positions.iter().copied());
+        meshes.chain(lines).chain(points).collect()
+    }
+}
+
 /// sRGB-encoded channel to linear light (the GPU blends and lights in linear).
 pub fn srgb_to_linear(c: f32) -> f32 {
     if c <= 0.04045 {
