@@ -2,7 +2,17 @@
 //! offscreen target with read-back, and the paper's landmark image (§3.1, Fig. 4a).
 //!
 //! Shaped like rerun's `re_renderer`: one file per primitive or phase. May import `geom`, `model`
-//! (and later `adapt`, `sim`); never egui. The editor composites `OffscreenTarget::color_view`.
+//! (and later `adapt`, `sim`); never egui.
+//!
+//! One-shot (CLI, tests): `render_to_image(&GpuContext::headless()?, &scene, &camera, (w, h))`.
+//!
+//! Every frame (the editor): keep a `SceneRenderer` and an `OffscreenTarget` made on eframe's
+//! `wgpu::Device` (sample count from `context::msaa_samples(&adapter)`); in the paint callback's
+//! `prepare`, `target.resize(device, size)`, `renderer.update_positions(queue, name, &positions)` for
+//! moving meshes, then `renderer.draw(device, queue, encoder, &target, &scene, &camera)`; show
+//! `target.color_view()` through `egui_wgpu::Renderer::register_native_texture` (re-register when
+//! `resize` returns true). Build the `Scene` each frame from `Arc`s kept in the app state: an
+//! unchanged `Arc` is not uploaded again. Clicks map back with `Camera::ray_through_pixel`.
 
 pub mod camera;
 pub mod context;
