@@ -430,3 +430,24 @@ fn wireframe_overlay_draws_the_edges_over_the_surface() {
     assert_eq!(dark(&a), 0);
     assert!(dark(&b) > 300, "only {} wire pixels", dark(&b));
 }
+
+#[test]
+fn bad_meshes_and_sizes_are_errors_not_panics() {
+    let Some(ctx) = gpu("bad_meshes_and_sizes_are_errors_not_panics") else {
+        return;
+    };
+    let mut broken = textured_quad();
+    broken.triangles.push([0, 1, 99]);
+    let scene = scene_of(broken, MeshStyle::default());
+    let camera = Camera::front((Vec3::splat(-1.0), Vec3::splat(1.0)));
+    let err = render_to_image(&ctx, &scene, &camera, (32, 32)).unwrap_err();
+    assert!(
+        err.to_string().contains("mesh `mesh`") && err.to_string().contains("99"),
+        "{err}"
+    );
+    let fine = scene_of(textured_quad(), MeshStyle::default());
+    let err = render_to_image(&ctx, &fine, &camera, (0, 32)).unwrap_err();
+    assert!(err.to_string().contains("0x32"), "{err}");
+    let err = render_to_image(&ctx, &fine, &camera, (1 << 20, 4)).unwrap_err();
+    assert!(err.to_string().contains("1 to"), "{err}");
+}

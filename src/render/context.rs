@@ -60,6 +60,11 @@ impl GpuContext {
         };
         let (device, queue) = pollster::block_on(adapter.request_device(&descriptor))
             .map_err(|e| RenderError::RequestDevice(e.to_string()))?;
+        // wgpu's default handler panics on an error no scope caught; log it instead. Offscreen
+        // renders catch their errors in scopes (`render_to_image`) and return them.
+        device.on_uncaptured_error(std::sync::Arc::new(|error: wgpu::Error| {
+            log::error!("GPU error: {error}");
+        }));
         Ok(Self {
             adapter,
             device,

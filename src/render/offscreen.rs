@@ -227,7 +227,8 @@ pub fn render_to_image(
     camera: &Camera,
     size: (u32, u32),
 ) -> Result<image::RgbaImage, RenderError> {
-    let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let out_of_memory = ctx.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let validation = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
     let target = OffscreenTarget::new(&ctx.device, size, ctx.msaa_samples())?;
     let mut renderer = SceneRenderer::new(&ctx.device, target.sample_count());
     let mut encoder = ctx
@@ -244,8 +245,11 @@ pub fn render_to_image(
         camera,
     )?;
     ctx.queue.submit([encoder.finish()]);
-    if let Some(error) = pollster::block_on(scope.pop()) {
-        return Err(RenderError::Gpu(error.to_string()));
+    // Scopes pop innermost first.
+    for scope in [validation, out_of_memory] {
+        if let Some(error) = pollster::block_on(scope.pop()) {
+            return Err(RenderError::Gpu(error.to_string()));
+        }
     }
     target.read_rgba(&ctx.device, &ctx.queue)
 }
