@@ -88,7 +88,12 @@ fn main() {
         }],
         ..Default::default()
     };
-    let target = match OffscreenTarget::new(&ctx.device, (1280, 800), ctx.msaa_samples()) {
+    // FACEFIT_BENCH_MSAA=1 measures without multisampling (what a software adapter may want).
+    let samples = std::env::var("FACEFIT_BENCH_MSAA")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| ctx.msaa_samples());
+    let target = match OffscreenTarget::new(&ctx.device, (1280, 800), samples) {
         Ok(t) => t,
         Err(e) => {
             eprintln!("{e}");

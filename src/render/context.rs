@@ -87,6 +87,9 @@ impl GpuContext {
 
 /// The largest MSAA sample count up to 4 that `super::offscreen::COLOR_FORMAT` and
 /// `super::offscreen::DEPTH_FORMAT` both support on `adapter` (1 when neither 4 nor 2 is).
+///
+/// On a software adapter (`is_software`) 4× costs about three times a 1× frame (lavapipe, 120k
+/// triangles at 1280×800: benches/render.rs); an interactive viewport may prefer 1 there.
 pub fn msaa_samples(adapter: &wgpu::Adapter) -> u32 {
     let colour = adapter.get_texture_format_features(super::offscreen::COLOR_FORMAT);
     let depth = adapter.get_texture_format_features(super::offscreen::DEPTH_FORMAT);
@@ -108,4 +111,9 @@ pub fn gpu_available_or_skip(test_name: &str) -> Result<Option<GpuContext>, Rend
         }
         Err(e) => Err(e),
     }
+}
+
+/// Whether `adapter` rasterises on the CPU (lavapipe, llvmpipe, WARP), where fill rate is scarce.
+pub fn is_software(adapter: &wgpu::Adapter) -> bool {
+    adapter.get_info().device_type == wgpu::DeviceType::Cpu
 }
