@@ -9,6 +9,8 @@ pub mod eval;
 pub mod animate;
 pub mod model;
 pub mod progress;
+#[cfg(feature = "gui")]
+pub mod render;
 pub mod synth;
 
 /// facefit: turn a dense 3D face scan into an animatable face (Zhang, Sim & Tan 2004).
@@ -34,6 +36,9 @@ pub enum Command {
     Synth(synth::SynthArgs),
     /// The generic control model: `model build --out DIR`.
     Model(model::ModelArgs),
+    /// Offscreen render of a model or a scan (front: orthographic; three-quarter, side: perspective).
+    #[cfg(feature = "gui")]
+    Render(render::RenderArgs),
     /// The adaptation pipeline, headless: writes the adapted model folder with report.json.
     Adapt(adapt::AdaptArgs),
     /// Accuracy of an adapted model against a synthetic scan's truth.json (JSON on stdout).
@@ -49,6 +54,8 @@ pub fn run(command: Command, quiet: bool) -> anyhow::Result<()> {
     match command {
         Command::Synth(args) => synth::run(&args, quiet),
         Command::Model(args) => model::run(args, quiet),
+        #[cfg(feature = "gui")]
+        Command::Render(args) => render::run(&args),
         Command::Adapt(args) => adapt::run(&args, quiet),
         Command::Eval(args) => eval::run(&args),
         Command::Bench(args) => bench::run(&args, quiet),

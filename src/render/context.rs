@@ -22,23 +22,33 @@ impl GpuContext {
     /// Picks any adapter (a real GPU first, else a software one such as lavapipe) and opens a device
     /// with the adapter's own texture-size limits, so large renders are possible where it allows.
     pub fn headless() -> Result<Self, RenderError> {
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        // Vulkan / Metal / DX12 first; OpenGL only where none of those has an adapter (probing GL
+        // first would print EGL's complaints about a missing display on headless machines).
+        // `WGPU_BACKEND` overrides both.
+        let backend_sets = match wgpu::Backends::from_env() {
+            Some(backends) => vec![backends],
+            None => vec![wgpu::Backends::PRIMARY, wgpu::Backends::SECONDARY],
+        };
         let mut failures = Vec::new();
         let mut found = None;
-        for force_fallback_adapter in [false, true] {
-            let options = wgpu::RequestAdapterOptions {
-                power_preference: wgpu::PowerPreference::HighPerformance,
-                force_fallback_adapter,
-                compatible_surface: None,
-                apply_limit_buckets: false,
-            };
-            match pollster::block_on(instance.request_adapter(&options)) {
-                Ok(adapter) => {
-                    found = Some(adapter);
-                    break;
+        'search: for backends in backend_sets {
+            let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+            descriptor.backends = backends;
+            let instance = wgpu::Instance::new(descriptor);
+            for force_fallback_adapter in [false, true] {
+                let options = wgpu::RequestAdapterOptions {
+                    power_preference: wgpu::PowerPreference::HighPerformance,
+                    force_fallback_adapter,
+                    compatible_surface: None,
+                    apply_limit_buckets: false,
+                };
+                match pollster::block_on(instance.request_adapter(&options)) {
+                    Ok(adapter) => {
+                        found = Some(adapter);
+                        break 'search;
+                    }
+                    Err(e) => failures.push(format!("{backends:?}: {e}")),
                 }
-                Err(e) => failures.push(e.to_string()),
             }
         }
         let adapter = found.ok_or_else(|| RenderError::NoAdapter(failures.join("; ")))?;
@@ -50,6 +60,11 @@ impl GpuContext {
         };
         let (device, queue) = pollster::block_on(adapter.request_device(&descriptor))
             .map_err(|e| RenderError::RequestDevice(e.to_string()))?;
+        // wgpu's default handler panics on an error no scope caught; log it instead. Offscreen
+        // renders catch their errors in scopes (`render_to_image`) and return them.
+        device.on_uncaptured_error(std::sync::Arc::new(|error: wgpu::Error| {
+            log::error!("GPU error: {error}");
+        }));
         Ok(Self {
             adapter,
             device,
@@ -72,6 +87,9 @@ impl GpuContext {
 
 /// The largest MSAA sample count up to 4 that `super::offscreen::COLOR_FORMAT` and
 /// `super::offscreen::DEPTH_FORMAT` both support on `adapter` (1 when neither 4 nor 2 is).
+///
+/// On a software adapter (`is_software`) 4× costs about three times a 1× frame (lavapipe, 120k
+/// triangles at 1280×800: benches/render.rs); an interactive viewport may prefer 1 there.
 pub fn msaa_samples(adapter: &wgpu::Adapter) -> u32 {
     let colour = adapter.get_texture_format_features(super::offscreen::COLOR_FORMAT);
     let depth = adapter.get_texture_format_features(super::offscreen::DEPTH_FORMAT);
@@ -93,4 +111,9 @@ pub fn gpu_available_or_skip(test_name: &str) -> Result<Option<GpuContext>, Rend
         }
         Err(e) => Err(e),
     }
+}
+
+/// Whether `adapter` rasterises on the CPU (lavapipe, llvmpipe, WARP), where fill rate is scarce.
+pub fn is_software(adapter: &wgpu::Adapter) -> bool {
+    adapter.get_info().device_type == wgpu::DeviceType::Cpu
 }
