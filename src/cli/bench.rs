@@ -6,7 +6,7 @@ use std::time::Instant;
 use anyhow::Context as _;
 use serde::Serialize;
 
-use crate::adapt::{AdaptOptions, Method, Prepared, TargetLandmarks};
+use crate::adapt::{AdaptOptions, Method, Prepared};
 use crate::synth::{Pose, SynthOptions, Units};
 
 /// Arguments of `facefit bench`.
@@ -132,7 +132,7 @@ pub fn run(args: &BenchArgs, quiet: bool) -> anyhow::Result<()> {
                         s.muscles.push(tm.muscles);
                         s.paper_total.push(prepare + tm.total);
                         let mut animator = crate::sim::animator::Animator::new(&adapted.model)?;
-                        let happy = crate::sim::expression::Expression::by_name("happiness")
+                        let happy = crate::sim::expression::by_name("happiness")
                             .context("the happiness expression is missing")?;
                         animator.set_expression(&happy)?;
                         let t = Instant::now();

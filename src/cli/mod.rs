@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 pub mod adapt;
 pub mod bench;
 pub mod eval;
+pub mod export;
 pub mod model;
 pub mod progress;
 pub mod synth;
@@ -39,6 +40,8 @@ pub enum Command {
     Eval(eval::EvalArgs),
     /// Per-stage timings on synthetic scans of several sizes.
     Bench(bench::BenchArgs),
+    /// The model as binary glTF 2.0 with baked morph targets, or as the model folder format.
+    Export(export::ExportArgs),
 }
 
 /// Runs a headless subcommand.
@@ -49,5 +52,6 @@ pub fn run(command: Command, quiet: bool) -> anyhow::Result<()> {
         Command::Adapt(args) => adapt::run(&args, quiet),
         Command::Eval(args) => eval::run(&args),
         Command::Bench(args) => bench::run(&args, quiet),
+        Command::Export(args) => export::run(&args, quiet),
     }
 }

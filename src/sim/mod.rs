@@ -12,6 +12,7 @@
 //! result is deterministic.
 
 pub mod anchor;
+pub mod bake;
 pub mod animator;
 pub mod compare;
 pub mod error;
