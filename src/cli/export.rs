@@ -83,8 +83,8 @@ pub fn run(args: &ExportArgs, quiet: bool) -> anyhow::Result<()> {
                 .texture
                 .as_ref()
                 .context("the model has no texture to write as albedo.png")?;
-            let albedo = image::DynamicImage::ImageRgba8(crate::io::image::load_image(texture)?)
-                .to_rgb8();
+            let albedo =
+                image::DynamicImage::ImageRgba8(crate::io::image::load_image(texture)?).to_rgb8();
             let written = crate::model::save_model(&args.out, &model, &albedo)
                 .with_context(|| format!("cannot write the model to {}", args.out.display()))?;
             if !quiet {
@@ -301,7 +301,8 @@ pub fn glb_document(
     let mut jaw = GltfNode::named("jaw");
     jaw.translation = pivot;
     jaw.children = vec![5];
-    jaw.extras.insert("hinge_axis".into(), json!(axis.to_array()));
+    jaw.extras
+        .insert("hinge_axis".into(), json!(axis.to_array()));
     jaw.extras
         .insert("max_open_deg".into(), json!(max_open_deg));
     let mut teeth_lower = mesh_node("teeth_lower", 3);
@@ -365,7 +366,14 @@ fn animation(
             }
             let jaw = controls.jaw_deg.clamp(0.0, max_open_deg);
             for (name, value) in [
-                (JAW_OPEN, if max_open_deg > 0.0 { jaw / max_open_deg } else { 0.0 }),
+                (
+                    JAW_OPEN,
+                    if max_open_deg > 0.0 {
+                        jaw / max_open_deg
+                    } else {
+                        0.0
+                    },
+                ),
                 (EYELIDS_CLOSED, controls.eyelids),
             ] {
                 if let Some(i) = names.iter().position(|n| *n == name) {

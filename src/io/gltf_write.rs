@@ -182,8 +182,7 @@ fn invalid(message: impl Into<String>) -> GltfWriteError {
 /// Writes `document` to `path` as GLB, atomically.
 pub fn write_glb(path: &Path, document: &GltfDocument) -> Result<(), FileError> {
     let bytes = glb_bytes(document).map_err(|e| FileError::new(path, e.to_string()))?;
-    write_atomic_bytes(path, &bytes)
-        .map_err(|e| FileError::new(path, format!("cannot write: {e}")))
+    write_atomic_bytes(path, &bytes).map_err(|e| FileError::new(path, format!("cannot write: {e}")))
 }
 
 /// The GLB bytes of `document`, after checking every index and length in it.
@@ -209,7 +208,8 @@ pub fn glb_bytes(document: &GltfDocument) -> Result<Vec<u8>, GltfWriteError> {
         .map(|a| animation_json(&mut bin, a))
         .collect();
     let mut root = Map::new();
-    let mut asset = json!({"version": "2.0", "generator": concat!("facefit ", env!("CARGO_PKG_VERSION"))});
+    let mut asset =
+        json!({"version": "2.0", "generator": concat!("facefit ", env!("CARGO_PKG_VERSION"))});
     if !document.asset_extras.is_empty() {
         asset["extras"] = Value::Object(document.asset_extras.clone());
     }
@@ -394,8 +394,8 @@ fn check_mesh(m: &GltfMesh, d: &GltfDocument) -> Result<(), GltfWriteError> {
         return Err(invalid(format!("mesh `{}`: a UV is not finite", m.name)));
     }
     for t in &m.targets {
-        let lengths_ok = t.position_deltas.len() == n
-            && t.normal_deltas.as_ref().is_none_or(|d| d.len() == n);
+        let lengths_ok =
+            t.position_deltas.len() == n && t.normal_deltas.as_ref().is_none_or(|d| d.len() == n);
         if !lengths_ok {
             return Err(invalid(format!(
                 "mesh `{}` morph target `{}` has {} deltas for {n} vertices",
@@ -413,7 +413,11 @@ fn check_mesh(m: &GltfMesh, d: &GltfDocument) -> Result<(), GltfWriteError> {
             )));
         }
     }
-    let with_normals = m.targets.iter().filter(|t| t.normal_deltas.is_some()).count();
+    let with_normals = m
+        .targets
+        .iter()
+        .filter(|t| t.normal_deltas.is_some())
+        .count();
     if with_normals != 0 && with_normals != m.targets.len() {
         return Err(invalid(format!(
             "mesh `{}`: either every morph target has normal deltas or none has",
@@ -497,7 +501,8 @@ impl Bin {
         while self.data.len() % 4 != 0 {
             self.data.push(0);
         }
-        let mut view = json!({"buffer": 0, "byteOffset": self.data.len(), "byteLength": bytes.len()});
+        let mut view =
+            json!({"buffer": 0, "byteOffset": self.data.len(), "byteLength": bytes.len()});
         if let Some(t) = target {
             view["target"] = json!(t);
         }
@@ -552,7 +557,8 @@ impl Bin {
             .flat_map(|i| i.to_le_bytes())
             .collect();
         let view = self.view(&bytes, Some(ELEMENT_ARRAY_BUFFER));
-        self.accessors.push(json!({"bufferView": view, "componentType": UNSIGNED_INT,
+        self.accessors
+            .push(json!({"bufferView": view, "componentType": UNSIGNED_INT,
                                    "count": triangles.len() * 3, "type": "SCALAR"}));
         self.accessors.len() - 1
     }
@@ -671,10 +677,7 @@ mod tests {
     use super::*;
 
     fn triangle_doc() -> GltfDocument {
-        let mut mesh = TriMesh::new(
-            vec![Vec3::ZERO, Vec3::X, Vec3::Y],
-            vec![[0, 1, 2]],
-        );
+        let mut mesh = TriMesh::new(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![[0, 1, 2]]);
         mesh.uvs = Some(vec![Vec2::ZERO, Vec2::X, Vec2::Y]);
         mesh.normals = Some(vec![Vec3::Z * 2.0, Vec3::Z, Vec3::ZERO]);
         let mut node = GltfNode::named("tri");
@@ -714,7 +717,10 @@ mod tests {
         let bin_len = u32::from_le_bytes(glb[bin_at..bin_at + 4].try_into().unwrap()) as usize;
         assert_eq!(bin_at + 8 + bin_len, glb.len());
         let json = json_of(&glb);
-        assert_eq!(json["buffers"][0]["byteLength"].as_u64().unwrap() as usize, bin_len);
+        assert_eq!(
+            json["buffers"][0]["byteLength"].as_u64().unwrap() as usize,
+            bin_len
+        );
     }
 
     #[test]

@@ -12,8 +12,8 @@
 //! result is deterministic.
 
 pub mod anchor;
-pub mod bake;
 pub mod animator;
+pub mod bake;
 pub mod compare;
 pub mod error;
 pub mod expression;
