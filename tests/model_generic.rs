@@ -272,8 +272,7 @@ fn a_different_topology_or_a_broken_rig_is_a_clear_error() {
     let text = std::fs::read_to_string(&path).unwrap();
     let last_face = text
         .lines()
-        .filter(|l| l.starts_with("f "))
-        .last()
+        .rfind(|l| l.starts_with("f "))
         .unwrap()
         .to_string();
     std::fs::write(&path, text.replace(&format!("{last_face}\n"), "")).unwrap();

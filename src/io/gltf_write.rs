@@ -262,10 +262,10 @@ fn put_array(root: &mut Map<String, Value>, key: &str, items: Vec<Value>) {
 /// The GLB container (spec §4.4): 12-byte header, JSON chunk padded with spaces, BIN chunk padded
 /// with zeros, both to 4 bytes.
 fn assemble(mut json_text: Vec<u8>, mut bin: Vec<u8>) -> Result<Vec<u8>, GltfWriteError> {
-    while json_text.len() % 4 != 0 {
+    while !json_text.len().is_multiple_of(4) {
         json_text.push(b' ');
     }
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let total = 12 + 8 + json_text.len() + if bin.is_empty() { 0 } else { 8 + bin.len() };
@@ -498,7 +498,7 @@ struct Bin {
 impl Bin {
     /// Appends `bytes` as a new buffer view (4-byte aligned); returns its index.
     fn view(&mut self, bytes: &[u8], target: Option<u32>) -> usize {
-        while self.data.len() % 4 != 0 {
+        while !self.data.len().is_multiple_of(4) {
             self.data.push(0);
         }
         let mut view =
