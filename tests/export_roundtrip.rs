@@ -295,3 +295,89 @@ fn a_glb_export_into_a_folder_says_to_name_a_file() {
     .unwrap_err();
     assert!(format!("{e:#}").contains("is a folder"), "{e:#}");
 }
+
+/// A scalar float accessor's values.
+fn floats(json: &Value, bin: &[u8], accessor: usize) -> Vec<f32> {
+    let a = &json["accessors"][accessor];
+    let view = &json["bufferViews"][a["bufferView"].as_u64().unwrap() as usize];
+    let start = view["byteOffset"].as_u64().unwrap_or(0) as usize;
+    let width = if a["type"] == "VEC4" { 4 } else { 1 };
+    (0..a["count"].as_u64().unwrap() as usize * width)
+        .map(|k| f32::from_le_bytes(bin[start + 4 * k..start + 4 * k + 4].try_into().unwrap()))
+        .collect()
+}
+
+#[test]
+fn an_animation_script_becomes_a_clip_of_target_weights_and_jaw_turns() {
+    let dir = tempfile::tempdir().unwrap();
+    let script = dir.path().join("clip.json");
+    std::fs::write(
+        &script,
+        r#"{ "format": "facefit-animation/1", "fps": 30, "keyframes": [
+             { "time": 0.0, "expression": "neutral" }, { "time": 0.5, "expression": "happiness" },
+             { "time": 1.5, "expression": "surprise" } ] }"#,
+    )
+    .unwrap();
+    let glb = dir.path().join("clip.glb");
+    let args = |targets| ExportArgs {
+        model: generic_dir(),
+        out: glb.clone(),
+        morph_targets: targets,
+        format: FormatArg::Glb,
+        animation: Some(script.clone()),
+    };
+    run(&args(TargetsArg::Expressions), true).unwrap();
+    let (json, bin) = glb_parts(&std::fs::read(&glb).unwrap());
+    let clip = &json["animations"][0];
+    assert_eq!(clip["name"], "clip");
+    let sampler = |c: usize| {
+        let s = &clip["samplers"][clip["channels"][c]["sampler"].as_u64().unwrap() as usize];
+        assert_eq!(s["interpolation"], "LINEAR");
+        (
+            floats(&json, &bin, s["input"].as_u64().unwrap() as usize),
+            floats(&json, &bin, s["output"].as_u64().unwrap() as usize),
+        )
+    };
+    assert_eq!(clip["channels"][0]["target"]["path"], "weights");
+    let (times, weights) = sampler(0);
+    assert_eq!(times, [0.0, 0.5, 1.5]);
+    // 7 targets: happiness is target 0, surprise target 2.
+    let key = |k: usize| &weights[7 * k..7 * k + 7];
+    assert_eq!(key(0), [0.0; 7]);
+    assert_eq!(key(1), [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert_eq!(key(2), [0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0]);
+    // The jaw turns by surprise's opening about the hinge axis at the last key.
+    assert_eq!(clip["channels"][1]["target"]["path"], "rotation");
+    let (_, q) = sampler(1);
+    let last = Quat::from_slice(&q[8..12]);
+    let surprise = facefit::sim::expression::by_name("surprise").unwrap();
+    assert!((last.angle_between(Quat::IDENTITY).to_degrees() - surprise.jaw_deg).abs() < 1e-3);
+
+    // Raw muscle controls cannot be replayed through expression targets: said before baking.
+    std::fs::write(
+        &script,
+        r#"{ "format": "facefit-animation/1", "fps": 30, "keyframes": [
+             { "time": 0.0, "muscles": { "zygomaticus_major_left": 0.7 } } ] }"#,
+    )
+    .unwrap();
+    let e = run(&args(TargetsArg::Expressions), true).unwrap_err();
+    assert!(
+        format!("{e:#}").contains("--morph-targets muscles"),
+        "{e:#}"
+    );
+    run(&args(TargetsArg::Muscles), true).unwrap();
+    let (json, bin) = glb_parts(&std::fs::read(&glb).unwrap());
+    let clip = &json["animations"][0];
+    let s = &clip["samplers"][0];
+    let weights = floats(&json, &bin, s["output"].as_u64().unwrap() as usize);
+    let names = json["meshes"][0]["extras"]["targetNames"]
+        .as_array()
+        .unwrap();
+    let k = names
+        .iter()
+        .position(|n| n == "zygomaticus_major_left")
+        .unwrap();
+    assert_eq!(weights.len(), names.len());
+    assert!((weights[k] - 0.7).abs() < 1e-6);
+    assert_eq!(weights.iter().filter(|w| **w != 0.0).count(), 1);
+}

@@ -30,6 +30,7 @@ use crate::io::gltf_write::{
 use crate::model::FaceModel;
 use crate::sim::bake::{bake, Baked, ShapeSet, EYELIDS_CLOSED, JAW_OPEN};
 use crate::sim::expression::{by_name, EXPRESSION_NAMES};
+use crate::sim::script::Keyframe;
 use crate::sim::{Animator, Script};
 
 /// Arguments of `facefit export`.
@@ -113,6 +114,9 @@ pub fn run(args: &ExportArgs, quiet: bool) -> anyhow::Result<()> {
                 TargetsArg::Expressions => ShapeSet::Expressions,
                 TargetsArg::Muscles => ShapeSet::Muscles,
             };
+            if let Some((_, script)) = &script {
+                check_script(&model, set, script)?;
+            }
             let bar = crate::cli::progress::bar(1, "baking", quiet);
             let baked = bake(&model, set)?;
             bar.finish_and_clear();
@@ -337,6 +341,36 @@ pub fn glb_document(
     })
 }
 
+/// The built-in expression a keyframe is, or an error saying to export muscle targets: expression
+/// targets can only replay keyframes that are built-in expressions (a blend of two of them is then
+/// exactly a linear blend of their targets).
+fn builtin_expression(key: &Keyframe) -> anyhow::Result<&'static str> {
+    EXPRESSION_NAMES
+        .iter()
+        .copied()
+        .find(|n| by_name(n).as_ref() == Some(&key.expression))
+        .with_context(|| {
+            format!(
+                "the animation's keyframe at {} s is not one of the built-in expressions; export \
+                 with --morph-targets muscles to play raw muscle controls",
+                key.time
+            )
+        })
+}
+
+/// Checks that every keyframe of `script` resolves on `model`'s rig and can be expressed through
+/// the targets of `set`, before the minutes of baking.
+fn check_script(model: &FaceModel, set: ShapeSet, script: &Script) -> anyhow::Result<()> {
+    let animator = Animator::new(model)?;
+    for key in &script.keyframes {
+        animator.controls_for(&key.expression)?;
+        if set == ShapeSet::Expressions {
+            builtin_expression(key)?;
+        }
+    }
+    Ok(())
+}
+
 /// Index of the `skin` and `jaw` nodes in `glb_document`'s tree.
 const SKIN_NODE: usize = 1;
 const JAW_NODE: usize = 4;
@@ -381,19 +415,8 @@ fn animation(
                 }
             }
         } else {
-            // Expression targets can only replay keyframes that are built-in expressions: a
-            // blend of two of them is then exactly a linear blend of their targets.
-            let name = EXPRESSION_NAMES
-                .iter()
-                .find(|n| by_name(n).as_ref() == Some(&key.expression))
-                .with_context(|| {
-                    format!(
-                        "the keyframe at {} s is not one of the built-in expressions; export with \
-                         --morph-targets muscles to play raw muscle controls",
-                        key.time
-                    )
-                })?;
-            if let Some(i) = names.iter().position(|n| n == name) {
+            let name = builtin_expression(key)?;
+            if let Some(i) = names.iter().position(|n| *n == name) {
                 w[i] = 1.0;
             }
         }
