@@ -28,7 +28,7 @@ use crate::io::gltf_write::{
     GltfMesh, GltfNode, MorphTarget,
 };
 use crate::model::FaceModel;
-use crate::sim::bake::{bake, Baked, ShapeSet, EYELIDS_CLOSED, JAW_OPEN};
+use crate::sim::bake::{bake_with_progress, Baked, ShapeSet, EYELIDS_CLOSED, JAW_OPEN};
 use crate::sim::expression::{by_name, EXPRESSION_NAMES};
 use crate::sim::script::Keyframe;
 use crate::sim::{Animator, Script};
@@ -117,8 +117,11 @@ pub fn run(args: &ExportArgs, quiet: bool) -> anyhow::Result<()> {
             if let Some((_, script)) = &script {
                 check_script(&model, set, script)?;
             }
-            let bar = crate::cli::progress::bar(1, "baking", quiet);
-            let baked = bake(&model, set)?;
+            let bar = crate::cli::progress::bar(0, "baking", quiet);
+            let baked = bake_with_progress(&model, set, &|total| {
+                bar.set_length(total as u64);
+                bar.inc(1);
+            })?;
             bar.finish_and_clear();
             for s in baked.shapes.iter().filter(|s| !s.report.converged) {
                 log::warn!(

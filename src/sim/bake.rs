@@ -102,8 +102,19 @@ pub fn shape_controls(
 
 /// Bakes `set` on `model`, solving the shapes in parallel.
 pub fn bake(model: &FaceModel, set: ShapeSet) -> Result<Baked, SimError> {
+    bake_with_progress(model, set, &|_| {})
+}
+
+/// `bake`, calling `on_shape(total)` as each of the `total` shapes is done (from any thread), so a
+/// caller can show progress.
+pub fn bake_with_progress(
+    model: &FaceModel,
+    set: ShapeSet,
+    on_shape: &(dyn Fn(usize) + Sync),
+) -> Result<Baked, SimError> {
     let animator = Animator::new(model)?;
     let controls = shape_controls(&animator, set)?;
+    let total = controls.len();
     let solve = |controls: Controls| -> (Vec<Vec3>, EquilibriumReport) {
         let mut a = animator.clone();
         a.skin_mut().reset();
@@ -123,6 +134,7 @@ pub fn bake(model: &FaceModel, set: ShapeSet) -> Result<Baked, SimError> {
                 .into_par_iter()
                 .map(|(name, c)| {
                     let (skin, report) = solve(c.clone());
+                    on_shape(total);
                     BakedShape {
                         name,
                         controls: c,
