@@ -7,6 +7,7 @@ pub mod adapt;
 pub mod bench;
 pub mod eval;
 pub mod animate;
+pub mod export;
 pub mod model;
 pub mod progress;
 #[cfg(feature = "gui")]
@@ -47,6 +48,8 @@ pub enum Command {
     Bench(bench::BenchArgs),
     /// An expression, simulated to equilibrium, written as OBJ.
     Animate(animate::AnimateArgs),
+    /// The model as binary glTF 2.0 with baked morph targets, or as the model folder format.
+    Export(export::ExportArgs),
 }
 
 /// Runs a headless subcommand.
@@ -60,5 +63,6 @@ pub fn run(command: Command, quiet: bool) -> anyhow::Result<()> {
         Command::Eval(args) => eval::run(&args),
         Command::Bench(args) => bench::run(&args, quiet),
         Command::Animate(args) => animate::run(&args, quiet),
+        Command::Export(args) => export::run(&args, quiet),
     }
 }

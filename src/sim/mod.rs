@@ -13,6 +13,7 @@
 
 pub mod anchor;
 pub mod animator;
+pub mod bake;
 pub mod compare;
 pub mod error;
 pub mod expression;
