@@ -15,9 +15,8 @@ fn generic() -> FaceModel {
 }
 
 fn rig_landmarks(model: &FaceModel) -> [Vec3; 6] {
-    LANDMARK_NAMES.map(|n| {
-        model.rig.landmarks[n].position(&model.skin.positions, &model.skin.triangles)
-    })
+    LANDMARK_NAMES
+        .map(|n| model.rig.landmarks[n].position(&model.skin.positions, &model.skin.triangles))
 }
 
 #[test]
@@ -70,9 +69,15 @@ fn both_modes_fit_a_posed_noisy_scan_with_holes_without_nan_and_refined_is_close
             ..Default::default()
         };
         let out = adapt::run(&g, &scan.scan, &pixel_target(&scan), None, &options).unwrap();
-        assert!(out.model.skin.positions.iter().all(|p| p.is_finite()), "{method:?}: NaN");
+        assert!(
+            out.model.skin.positions.iter().all(|p| p.is_finite()),
+            "{method:?}: NaN"
+        );
         let report = adapt::report::build_report(&out, method, &bvh, None);
-        assert!(report.unmatched_vertices > 0, "holes and the border leave vertices unmatched");
+        assert!(
+            report.unmatched_vertices > 0,
+            "holes and the border leave vertices unmatched"
+        );
         assert!(report.insertion_off_skin_max_iod < 0.002);
         rms.push(report.surface_distance_iod.rms);
         if method == adapt::Method::Refined {

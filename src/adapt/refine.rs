@@ -28,6 +28,9 @@ use crate::geom::quality::flipped_triangle_ids;
 use crate::geom::{SurfacePoint, TriMesh};
 use crate::io::rig::Regions;
 
+/// The largest factor fold-over repair raises a vertex's structure weight by.
+const MAX_STIFFENING: f32 = 1e4;
+
 /// Parameters of the refined mode.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RefineOptions {
@@ -98,7 +101,9 @@ pub fn refine(
         landmarks,
         delta: laplacian(neighbours, global),
     };
-    let mut x = local.to_vec();
+    // Where the cylindrical projection folded the skin, start from a harmonic fill of the displacement
+    // instead: closest points of a folded vertex lie on the fold and would keep it.
+    let mut x = unfold_start(triangles, neighbours, global, local);
     let mut lambda_i = vec![1.0f32; n];
     let mut weights = vec![0.0f32; n];
     let mut closest = vec![Vec3::ZERO; n];
@@ -138,12 +143,22 @@ pub fn refine(
         if flipped.is_empty() {
             break;
         }
+        // Each vertex of a flipped triangle and its ring stiffen once per round, boundedly: repeated
+        // multiplication per adjacent flip overflowed to infinity on scans with many folds.
+        let mut stiffen = vec![1.0f32; n];
         for t in flipped {
             for &v in &triangles[t] {
-                lambda_i[v as usize] *= 8.0;
+                stiffen[v as usize] = 8.0;
                 for &w in &neighbours[v as usize] {
-                    lambda_i[w as usize] *= 2.0;
+                    stiffen[w as usize] = stiffen[w as usize].max(2.0);
                 }
+            }
+        }
+        for (i, (l, s)) in lambda_i.iter_mut().zip(&stiffen).enumerate() {
+            *l = (*l * s).min(MAX_STIFFENING);
+            // A folded vertex's closest point lies on the fold: let structure alone place it.
+            if *s > 1.0 {
+                weights[i] = 0.0;
             }
         }
         x = system.solve(
@@ -200,6 +215,32 @@ fn correspondences(
         weights[i] = 1.0;
         closest[i] = aligned_from_scan.point(hit.point);
     }
+}
+
+/// `local`, except that the vertices of triangles that flipped from `global` (and their ring) take a
+/// harmonic fill of the displacement from the rest.
+fn unfold_start(
+    triangles: &[[u32; 3]],
+    neighbours: &[Vec<u32>],
+    global: &[Vec3],
+    local: &[Vec3],
+) -> Vec<Vec3> {
+    let mut known = vec![true; local.len()];
+    for t in flipped_triangle_ids(triangles, global, local) {
+        for &v in &triangles[t] {
+            known[v as usize] = false;
+            for &w in &neighbours[v as usize] {
+                known[w as usize] = false;
+            }
+        }
+    }
+    let mut displacement: Vec<Vec3> = local.iter().zip(global).map(|(l, g)| *l - *g).collect();
+    super::fill::harmonic_fill(neighbours, &known, &mut displacement);
+    global
+        .iter()
+        .zip(&displacement)
+        .map(|(g, d)| *g + *d)
+        .collect()
 }
 
 /// `(L x)_i = x_i − mean of its neighbours`.
@@ -304,7 +345,7 @@ impl System<'_> {
             .zip(&ax0)
             .map(|(r, a)| [r[0] - a[0], r[1] - a[1], r[2] - a[2]])
             .collect();
-        let dx = conjugate_gradient(apply, &residual, 1e-6, 400);
+        let dx = conjugate_gradient(apply, &residual, 1e-7, 1500);
         x0_64
             .iter()
             .zip(&dx)

@@ -135,7 +135,9 @@ impl TriMesh {
             .bounds()
             .map(|(lo, hi)| (hi - lo).length())
             .unwrap_or(1.0);
-        let area_eps = (scale * 1e-7).powi(2);
+        // |(b - a) × (c - a)| is twice an area: compare it with an area scaled to the mesh, so the
+        // test means the same in millimetres and in metres.
+        let area_eps = (scale * scale * 1e-12).powi(2);
         for (triangle, tri) in self.triangles.iter().enumerate() {
             for &index in tri {
                 if index as usize >= n {
