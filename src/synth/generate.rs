@@ -26,16 +26,21 @@ pub const REFLECTANCE_FILE: &str = "reflectance.png";
 /// File name of the noise-free truth surface beside truth.json.
 pub const TRUTH_SURFACE_FILE: &str = "truth_surface.obj";
 
-/// Triangles of the coarse trial sampling that measures how much refinement adds and holes remove.
-const PROBE_TRIANGLES: usize = 30_000;
-/// Longest edge on the surface, in grid cells, before `refine_long_edges` splits it.
+/// How much refinement typically multiplies the face family's base grid: the first guess of the
+/// density correction (the corrections below make it exact).
+const TYPICAL_GROWTH: f32 = 1.6;
+/// At most this many corrections of the base grid's density toward the requested count.
+const DENSITY_STEPS: usize = 4;
+/// Longest edge on the surface, in base-grid cells, before `refine_long_edges` splits it.
 const MAX_EDGE_CELLS: f32 = 1.8;
-/// Edges whose end normals turn by more than this (radians) cross a crease (eyelid folds, the canthi,
-/// the nasal ridge) and are split down to `MIN_CREASE_EDGE_CELLS`, so the truth stays within
-/// 1e-3 × IOD of the noise-free scan there too.
-const MAX_TURN_RAD: f32 = 0.35;
-/// See `MAX_TURN_RAD`: grid cells.
-const MIN_CREASE_EDGE_CELLS: f32 = 0.3;
+/// Edges whose chord strays from the surface by more than this times the squared base-grid cell side
+/// (mm) are split, down to `MIN_CREASE_EDGE_CELLS`: creases (eyelid folds, the canthi, the nasal
+/// ridge, the lips) and tight curves. A chord's error grows with the square of its length, so the same
+/// regions are refined at every density; at the default density (cells of about 1 mm) the limit is
+/// 0.01 mm, which keeps the truth within 1e-3 × IOD of the noise-free scan.
+const MAX_CHORD_ERROR_PER_MM: f32 = 0.01;
+/// See `MAX_CHORD_ERROR_PER_MM`: base-grid cells.
+const MIN_CREASE_EDGE_CELLS: f32 = 0.1;
 
 /// A synthetic scan with its ground truth; `write_scan` writes it as a folder.
 #[derive(Clone, Debug)]
@@ -99,9 +104,10 @@ pub fn generate_from(
         .holes
         .then(|| HolePlan::new(lo, hi, metric, seed, &keep_visible, mouth_y_mm));
 
-    // Refinement adds triangles where the chart is stretched or creased and holes remove some; measure
-    // how much on two coarse samplings and sample the real one denser or sparser by that much, so the
-    // scan has the requested count.
+    // Refinement limits are in base-grid cells and scale-free (a chord's error grows with the square of
+    // its length, so the chord limit does too): the share refinement adds, and the share holes remove,
+    // hardly change with density, and a few proportional corrections of the base grid's density bring
+    // the scan within 2 % of the requested count.
     let target = options.target_triangles();
     let sampled = |triangles: usize| -> (ChartMesh, Vec<bool>) {
         let dims = grid_dims(triangles, extent_mm);
@@ -111,13 +117,12 @@ pub fn generate_from(
             chart: grid.chart,
             triangles: grid.triangles,
         };
-        // Edges up to this long occur in a well-shaped grid (the cell diagonals with jitter).
         let cell_mm = extent_mm.x / (dims.0 - 1) as f32;
         refine_long_edges(
             &mut mesh,
             MAX_EDGE_CELLS * cell_mm,
             MIN_CREASE_EDGE_CELLS * cell_mm,
-            MAX_TURN_RAD,
+            MAX_CHORD_ERROR_PER_MM * cell_mm * cell_mm,
             &point,
         );
         let keep = match &plan {
@@ -126,20 +131,21 @@ pub fn generate_from(
         };
         (mesh, keep)
     };
-    let density = density_for(target, &|d| {
-        let (_, keep) = sampled(d);
-        keep.iter().filter(|k| **k).count()
-    });
+    let count = |keep: &[bool]| keep.iter().filter(|k| **k).count().max(1);
+    let mut density = (target as f32 / TYPICAL_GROWTH) as usize;
     let (mut sampled_mesh, mut keep) = sampled(density);
-    // The model is an estimate: correct the density from the real count while it is off by over 2 %.
-    let mut density = density;
-    for _ in 0..3 {
-        let got = keep.iter().filter(|k| **k).count().max(1);
+    let mut got = count(&keep);
+    for _ in 0..DENSITY_STEPS {
         if (got as f64 / target as f64 - 1.0).abs() <= 0.02 {
             break;
         }
-        density = (density as f64 * target as f64 / got as f64) as usize;
-        (sampled_mesh, keep) = sampled(density);
+        density = ((density as f64 * target as f64 / got as f64) as usize).max(2);
+        let (next_mesh, next_keep) = sampled(density);
+        let next_got = count(&next_keep);
+        // Keep the closer of the two, should a step overshoot.
+        if next_got.abs_diff(target) <= got.abs_diff(target) {
+            (sampled_mesh, keep, got) = (next_mesh, next_keep, next_got);
+        }
     }
     let chart = &sampled_mesh.chart;
     let person = TriMesh::new(
@@ -234,43 +240,15 @@ pub fn generate_from(
     }
 }
 
-/// The grid density (triangles before refinement and holes) whose scan has about `target` triangles,
-/// given `count(density)`, the scan's triangle count at a density. The ratio `count(d) / d` is modelled as
-/// `α + β / √d` — refinement along creases adds a share that falls like the edge length, 1/√d — and
-/// fitted on two coarse samplings.
-fn density_for(target: usize, count: &dyn Fn(usize) -> usize) -> usize {
-    let d2 = target.min(PROBE_TRIANGLES);
-    let d1 = d2 / 2;
-    let (r1, r2) = (
-        count(d1).max(1) as f64 / d1 as f64,
-        count(d2).max(1) as f64 / d2 as f64,
-    );
-    let (s1, s2) = (1.0 / (d1 as f64).sqrt(), 1.0 / (d2 as f64).sqrt());
-    let beta = (r1 - r2) / (s1 - s2);
-    let alpha = r2 - beta * s2;
-    let t = target as f64;
-    let root = if alpha > 1e-3 {
-        let disc = beta * beta + 4.0 * alpha * t;
-        ((-beta + disc.max(0.0).sqrt()) / (2.0 * alpha)).powi(2)
-    } else {
-        t / r2
-    };
-    if root.is_finite() && root > 0.0 {
-        root as usize
-    } else {
-        (t / r2) as usize
-    }
-}
-
 /// Which triangles of a sampled chart the scanner keeps under `plan`.
 fn keeps(surface: &Person, mesh: &ChartMesh, plan: &HolePlan) -> Vec<bool> {
     mesh.triangles
         .par_iter()
         .map(|&[a, b, c]| {
             let (a, b, c) = (a as usize, b as usize, c as usize);
-            let chart = (mesh.chart[a] + mesh.chart[b] + mesh.chart[c]) / 3.0;
             let (pa, pb, pc) = (mesh.positions[a], mesh.positions[b], mesh.positions[c]);
             let normal = (pb - pa).cross(pc - pa).normalize_or_zero();
+            let chart = (mesh.chart[a] + mesh.chart[b] + mesh.chart[c]) / 3.0;
             plan.keeps(chart, (pa + pb + pc) / 3.0, normal, surface.nostril(chart))
         })
         .collect()

@@ -5,7 +5,7 @@
 //! triangle with one, two or three split edges becomes two, three or four), pass after pass, until none
 //! is left; the split points are evaluated on the surface, so every vertex stays exact.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
@@ -24,56 +24,94 @@ pub struct ChartMesh {
     pub triangles: Vec<[u32; 3]>,
 }
 
-/// Splits every edge longer than `max_edge` (surface units), or longer than `min_edge` whose end normals
-/// turn by more than `max_turn` radians (a crease: its chord strays L·θ/8 from the surface), until none is
-/// left (or `MAX_PASSES` passes are done). New vertices are appended in a deterministic order.
+/// Splits every edge longer than `max_edge` (surface units), and every edge longer than `min_edge` whose
+/// chord strays more than `max_chord_error` from the surface, until none is left (or `MAX_PASSES` passes
+/// are done). New vertices are appended in a deterministic order.
+///
+/// The chord's error is estimated from the angle θ between the vertex normals at its ends: an arc of
+/// length L turning by θ lies L·θ/8 from its chord (the sagitta L²/8R with R = L/θ).
 pub fn refine_long_edges(
     mesh: &mut ChartMesh,
     max_edge: f32,
     min_edge: f32,
-    max_turn: f32,
+    max_chord_error: f32,
     point: &(impl Fn(Vec2) -> Vec3 + Sync),
 ) {
-    let limit_sq = max_edge * max_edge;
+    let key = |a: u32, b: u32| (a.min(b), a.max(b));
     for _ in 0..MAX_PASSES {
         let normals = crate::geom::TriMesh::new(mesh.positions.clone(), mesh.triangles.clone())
             .compute_vertex_normals();
-        let mut midpoint: HashMap<(u32, u32), u32> = HashMap::new();
-        let mut new_chart = Vec::new();
-        let first_new = mesh.chart.len() as u32;
+        let length =
+            |a: u32, b: u32| mesh.positions[a as usize].distance(mesh.positions[b as usize]);
+        let mut marked: HashSet<(u32, u32)> = HashSet::new();
         for tri in &mesh.triangles {
             for k in 0..3 {
                 let (a, b) = (tri[k], tri[(k + 1) % 3]);
-                let key = (a.min(b), a.max(b));
-                if midpoint.contains_key(&key) {
-                    continue;
-                }
-                let d = mesh.positions[a as usize] - mesh.positions[b as usize];
                 let turn = normals[a as usize]
                     .dot(normals[b as usize])
                     .clamp(-1.0, 1.0)
                     .acos();
-                let length = d.length();
-                if length * length > limit_sq || (turn > max_turn && length > min_edge) {
-                    midpoint.insert(key, first_new + new_chart.len() as u32);
-                    new_chart.push((mesh.chart[a as usize] + mesh.chart[b as usize]) * 0.5);
+                let l = length(a, b);
+                if l > max_edge || (l > min_edge && l * turn / 8.0 > max_chord_error) {
+                    marked.insert(key(a, b));
                 }
             }
         }
-        if new_chart.is_empty() {
+        if marked.is_empty() {
             return;
+        }
+        // Closure: a triangle that is split at all is split through its longest edge (longest-edge
+        // bisection, Rivara 1984), so repeated refinement along a crease never makes slivers.
+        loop {
+            let mut changed = false;
+            for tri in &mesh.triangles {
+                let edges = [(tri[0], tri[1]), (tri[1], tri[2]), (tri[2], tri[0])];
+                if !edges.iter().any(|&(a, b)| marked.contains(&key(a, b))) {
+                    continue;
+                }
+                let (a, b) = longest_edge(*tri, &length);
+                changed |= marked.insert(key(a, b));
+            }
+            if !changed {
+                break;
+            }
+        }
+        // Midpoints numbered in triangle order, so the result does not depend on hashing.
+        let first_new = mesh.chart.len() as u32;
+        let mut midpoint: HashMap<(u32, u32), u32> = HashMap::with_capacity(marked.len());
+        let mut new_chart = Vec::with_capacity(marked.len());
+        for tri in &mesh.triangles {
+            for k in 0..3 {
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                if marked.contains(&key(a, b)) && !midpoint.contains_key(&key(a, b)) {
+                    midpoint.insert(key(a, b), first_new + new_chart.len() as u32);
+                    new_chart.push((mesh.chart[a as usize] + mesh.chart[b as usize]) * 0.5);
+                }
+            }
         }
         let new_positions: Vec<Vec3> = new_chart.par_iter().map(|&c| point(c)).collect();
         mesh.chart.extend(new_chart);
         mesh.positions.extend(new_positions);
         let positions = &mesh.positions;
-        let mid = |a: u32, b: u32| midpoint.get(&(a.min(b), a.max(b))).copied();
+        let mid = |a: u32, b: u32| midpoint.get(&key(a, b)).copied();
         let mut out = Vec::with_capacity(mesh.triangles.len() * 2);
         for &tri in &mesh.triangles {
             split(tri, &mid, positions, &mut out);
         }
         mesh.triangles = out;
     }
+}
+
+/// The longest edge of a triangle, as it appears in the triangle's winding.
+fn longest_edge(tri: [u32; 3], length: &impl Fn(u32, u32) -> f32) -> (u32, u32) {
+    let edges = [(tri[0], tri[1]), (tri[1], tri[2]), (tri[2], tri[0])];
+    let mut best = edges[0];
+    for &e in &edges[1..] {
+        if length(e.0, e.1) > length(best.0, best.1) {
+            best = e;
+        }
+    }
+    best
 }
 
 /// The red–green pattern for one triangle, given which of its edges have a midpoint.
@@ -112,9 +150,10 @@ fn split(
         }
         (Some(ab), Some(bc), None) => {
             out.push([ab, b, bc]);
-            // The quad a, ab, bc, c: cut along its shorter diagonal.
+            // The quad a, ab, bc, c: cut from the longer split edge's midpoint to the opposite corner,
+            // which is the longest-edge bisection followed by the other split.
             let p = |v: u32| positions[v as usize];
-            if p(a).distance_squared(p(bc)) <= p(ab).distance_squared(p(c)) {
+            if p(b).distance_squared(p(c)) >= p(a).distance_squared(p(b)) {
                 out.push([a, ab, bc]);
                 out.push([a, bc, c]);
             } else {
@@ -166,7 +205,7 @@ mod tests {
             positions,
             triangles,
         };
-        refine_long_edges(&mut mesh, 0.15, 0.0, std::f32::consts::PI, &stretched);
+        refine_long_edges(&mut mesh, 0.15, 0.0, f32::INFINITY, &stretched);
         let area = |t: &[u32; 3]| {
             let [a, b, c] = t.map(|v| mesh.chart[v as usize]);
             (b - a).perp_dot(c - a)
