@@ -457,6 +457,29 @@ impl FaceShape {
         )
     }
 
+    /// Chart height where the surface turns under the jaw, at chart column `u` (the generic's mandible
+    /// lower border; gnathion lies 45° round the turn at the front).
+    pub fn jaw_line_chart(u: f32) -> f32 {
+        let g = FaceShape::new(FaceParams::generic());
+        g.jaw_line(u.abs() / CHART_RADIUS_MM)
+    }
+
+    /// The outward unit normal of the surface at chart point `c` (central differences in the chart).
+    pub fn normal(&self, c: Vec2) -> Vec3 {
+        let h = 0.05;
+        let du = self.point(c + Vec2::new(h, 0.0)) - self.point(c - Vec2::new(h, 0.0));
+        let dv = self.point(c + Vec2::new(0.0, h)) - self.point(c - Vec2::new(0.0, h));
+        du.cross(dv).normalize_or_zero()
+    }
+
+    /// The outward unit normal of the bony surface (`bone_point`) at chart point `c`.
+    pub fn normal_bone(&self, c: Vec2) -> Vec3 {
+        let h = 0.05;
+        let du = self.bone_point(c + Vec2::new(h, 0.0)) - self.bone_point(c - Vec2::new(h, 0.0));
+        let dv = self.bone_point(c + Vec2::new(0.0, h)) - self.bone_point(c - Vec2::new(0.0, h));
+        du.cross(dv).normalize_or_zero()
+    }
+
     /// Warps a chart point (u ≥ 0) to the person's angle φ and linear height Y.
     fn warp(&self, c: Vec2) -> (f32, f32) {
         let y = piecewise_linear(&self.v_knots.0, &self.v_knots.1, c.y);
@@ -474,18 +497,35 @@ impl FaceShape {
     }
 
     /// The surface at (φ ≥ 0, Y) before the z shift.
-    fn point_unshifted(&self, (phi, y_lin): (f32, f32)) -> Vec3 {
+    fn point_unshifted(&self, at: (f32, f32)) -> Vec3 {
+        self.surface(at, true)
+    }
+
+    /// The bony relief only (no nose, lips or lids; the eye openings smoothed over): what the skull's
+    /// outer surface parallels, for chart point `c`.
+    pub fn bone_point(&self, c: Vec2) -> Vec3 {
+        let (phi, y) = self.warp(Vec2::new(c.x.abs(), c.y));
+        let mut p = self.surface((phi, y), false);
+        p.z += self.z_shift;
+        if c.x < 0.0 {
+            p.x = -p.x;
+        }
+        p
+    }
+
+    /// The surface at (φ ≥ 0, Y) before the z shift; `soft` adds the soft-tissue features.
+    fn surface(&self, (phi, y_lin): (f32, f32), soft: bool) -> Vec3 {
         let jaw_y = self.jaw_line(phi);
         if y_lin >= jaw_y {
             let (x, z) = self.section(phi, y_lin);
             let fade = front_fade(phi);
-            Vec3::new(x, y_lin, z + fade * self.relief(x, y_lin, z))
+            Vec3::new(x, y_lin, z + fade * self.relief(x, y_lin, z, soft))
         } else {
             // Below the jaw line: turn under (radius R), run back along the shelf, turn down the neck.
             let t = jaw_y - y_lin;
             let (x, z) = self.section(phi, jaw_y);
             let fade = front_fade(phi);
-            let top = Vec3::new(x, jaw_y, z + fade * self.relief(x, jaw_y, z));
+            let top = Vec3::new(x, jaw_y, z + fade * self.relief(x, jaw_y, z, soft));
             let inward = {
                 // Along increasing φ the section runs from the front (+z) toward +x; turning its
                 // tangent (tx, tz) to (tz, −tx) points toward the axis.
@@ -538,33 +578,7 @@ impl FaceShape {
 
     /// Base cross-section point (x, z) at angle φ ≥ 0 and height Y.
     fn section(&self, phi: f32, y: f32) -> (f32, f32) {
-        let w = half_width(&self.params, y);
-        let a = self.params.head_depth_mm;
-        let d = a + self.profile(y);
-        let (s, c) = phi.sin_cos();
-        let e = 2.0 / SECTION_EXPONENT;
-        (w * s.abs().powf(e), -a + d * c.signum() * c.abs().powf(e))
-    }
-
-    /// The midline profile of the smooth head before features (z at φ = 0): the lower face leans back
-    /// slightly below the glabella, the forehead slopes back above it and curves over toward the crown.
-    /// Built from its slope, which eases from one inclination to the other, so the profile is C1.
-    fn profile(&self, y: f32) -> f32 {
-        let glabella = self.levels.nasion + 6.0;
-        let lower = 0.06;
-        let upper = self.params.forehead_slope_deg.to_radians().tan();
-        // dz/dy = lower − (lower + upper)·smoothstep((y − y0)/L) − max(0, y − glabella)/R.
-        let (y0, l) = (glabella - 10.0, 30.0);
-        let t = (y - y0) / l;
-        let eased = if t <= 0.0 {
-            0.0
-        } else if t <= 1.0 {
-            t * t * t - 0.5 * t * t * t * t
-        } else {
-            t - 0.5
-        };
-        let h = (y - glabella).max(0.0);
-        lower * (y - glabella) - (lower + upper) * l * eased - h * h / (2.0 * 110.0)
+        section_point(&self.params, &self.levels, phi, y)
     }
 
     /// The brow ridge, glabella and the broad orbital depression: the part of the relief the eyes
@@ -583,10 +597,17 @@ impl FaceShape {
     }
 
     /// All features as a forward displacement over the base at frontal (x ≥ 0, Y), base depth `z`.
-    fn relief(&self, x: f32, y: f32, z: f32) -> f32 {
+    fn relief(&self, x: f32, y: f32, z: f32, soft: bool) -> f32 {
         let p = &self.params;
         let l = &self.levels;
         let mut d = self.brow_and_socket(x, y);
+        if !soft {
+            d += p.cheekbone_prominence_mm
+                * gauss((x - 0.52 * p.biocular_width_mm) / 15.0)
+                * gauss((y - (l.subnasale * 0.45)) / 13.0);
+            d += p.chin_projection_mm * gauss(x / 17.0) * gauss((y - l.pogonion) / 13.0);
+            return d;
+        }
         // Cheekbones: over the zygomatic body, below and lateral to the eye.
         d += p.cheekbone_prominence_mm
             * gauss((x - 0.52 * p.biocular_width_mm) / 15.0)
@@ -631,7 +652,7 @@ impl FaceShape {
             tip * (1.0 - q * q).max(0.0).sqrt()
         };
         let top_fade = smoothstep(-0.3, 0.02, s);
-        let half_width = 7.0 + 6.5 * s.clamp(0.0, 1.0).powf(1.5);
+        let half_width = 7.0 + 9.0 * s.clamp(0.0, 1.0).powf(1.5);
         let dorsum = h * top_fade * bell(x / half_width);
         // Alae: rounded wings beside the tip, above subnasale.
         let ala_x = 0.5 * p.nose_width_mm - 5.5;
@@ -679,10 +700,10 @@ impl FaceShape {
 
     /// Weight of the eye region (lids on the eyeball) at (x, Y): 1 around the opening, 0 away from it.
     fn eye_region_weight(&self, x: f32, y: f32) -> f32 {
-        let a = (self.ex_x - self.en_x) / 2.0 + 6.0;
+        let a = (self.ex_x - self.en_x) / 2.0 + 5.0;
         let b = self.params.eye_fissure_height_mm / 2.0 + 7.0;
         let d = ((x - self.eye_x) / a).hypot(y / b);
-        1.0 - smoothstep(0.7, 2.0, d)
+        1.0 - smoothstep(0.75, 1.45, d)
     }
 
     /// The eyeball's visible front as a height field (a paraboloid of the eyeball's curvature, tilted
@@ -791,9 +812,55 @@ fn half_width(p: &FaceParams, y: f32) -> f32 {
 
 /// The angle φ ≥ 0 at which the base section at height Y reaches frontal x.
 fn phi_of_x(p: &FaceParams, x: f32, y: f32) -> f32 {
+    let levels = Levels::of(p);
+    let (mut lo, mut hi) = (0.0f32, std::f32::consts::FRAC_PI_2);
+    if x <= 0.0 {
+        return 0.0;
+    }
+    // x grows monotonically with φ on the convex section: bisect.
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if section_point(p, &levels, mid, y).0 < x {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Base cross-section point (x, z) at polar angle φ ≥ 0 about the head's axis and height Y: the
+/// superellipse |x/W|^n + |(z + A)/D|^n = 1 (W the half-width, D the front depth from the axis at
+/// z = −A), parametrised by the polar angle so the chart is regular at the midline.
+fn section_point(p: &FaceParams, levels: &Levels, phi: f32, y: f32) -> (f32, f32) {
     let w = half_width(p, y);
-    let s = (x / w).clamp(0.0, 1.0).powf(SECTION_EXPONENT / 2.0);
-    s.asin()
+    let a = p.head_depth_mm;
+    let d = a + profile_of(p, levels, y);
+    let (s, c) = phi.sin_cos();
+    let n = SECTION_EXPONENT;
+    let r = ((s.abs() / w).powf(n) + (c.abs() / d).powf(n)).powf(-1.0 / n);
+    (r * s.abs(), -a + r * c)
+}
+
+/// The midline profile of the smooth head before features (z at φ = 0): the lower face leans back
+/// slightly below the glabella, the forehead slopes back above it and curves over toward the crown.
+/// Built from its slope, which eases from one inclination to the other, so the profile is C1.
+fn profile_of(p: &FaceParams, levels: &Levels, y: f32) -> f32 {
+    let glabella = levels.nasion + 6.0;
+    let lower = 0.06;
+    let upper = p.forehead_slope_deg.to_radians().tan();
+    // dz/dy = lower − (lower + upper)·smoothstep((y − y0)/L) − max(0, y − glabella)/R.
+    let (y0, l) = (glabella - 10.0, 30.0);
+    let t = (y - y0) / l;
+    let eased = if t <= 0.0 {
+        0.0
+    } else if t <= 1.0 {
+        t * t * t - 0.5 * t * t * t * t
+    } else {
+        t - 0.5
+    };
+    let h = (y - glabella).max(0.0);
+    lower * (y - glabella) - (lower + upper) * l * eased - h * h / (2.0 * 110.0)
 }
 
 /// Features fade out toward the ears.
@@ -902,11 +969,18 @@ mod tests {
 
     #[test]
     fn the_surface_is_mirror_symmetric_and_finite_over_the_chart() {
-        let shape = FaceShape::new(FaceParams::person(3));
+        for seed in 1..=8 {
+            let shape = FaceShape::new(FaceParams::person(seed));
+            check_symmetric_and_finite(&shape);
+        }
+        check_symmetric_and_finite(&FaceShape::new(FaceParams::generic()));
+    }
+
+    fn check_symmetric_and_finite(shape: &FaceShape) {
         let (lo, hi) = FaceShape::chart_bounds();
-        for i in 0..=60 {
-            for j in 0..=60 {
-                let c = lo + (hi - lo) * Vec2::new(i as f32 / 60.0, j as f32 / 60.0);
+        for i in 0..=40 {
+            for j in 0..=40 {
+                let c = lo + (hi - lo) * Vec2::new(i as f32 / 40.0, j as f32 / 40.0);
                 let p = shape.point(c);
                 let q = shape.point(Vec2::new(-c.x, c.y));
                 assert!(p.is_finite());
