@@ -40,7 +40,7 @@ const MAX_EDGE_CELLS: f32 = 1.8;
 /// 0.01 mm, which keeps the truth within 1e-3 × IOD of the noise-free scan.
 const MAX_CHORD_ERROR_PER_MM: f32 = 0.01;
 /// See `MAX_CHORD_ERROR_PER_MM`: base-grid cells.
-const MIN_CREASE_EDGE_CELLS: f32 = 0.1;
+const MIN_CREASE_EDGE_CELLS: f32 = 0.05;
 
 /// A synthetic scan with its ground truth; `write_scan` writes it as a folder.
 #[derive(Clone, Debug)]
