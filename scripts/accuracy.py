@@ -16,7 +16,7 @@ import sys
 import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-FACEFIT = os.path.join(ROOT, "target", "release", "facefit")
+FACEFIT = os.environ.get("FACEFIT", os.path.join(ROOT, "target", "release", "facefit"))
 
 
 def run(*args):
