@@ -26,8 +26,8 @@ fn main() -> std::process::ExitCode {
 
 #[cfg(feature = "gui")]
 fn run_editor(smoke_test: Option<std::path::PathBuf>) -> anyhow::Result<()> {
-    let _ = smoke_test;
-    anyhow::bail!("the editor is not built yet")
+    let session = facefit::app::Session::default();
+    facefit::app::run(session, facefit::app::EditorOptions { smoke_test })
 }
 
 #[cfg(not(feature = "gui"))]

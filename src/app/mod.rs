@@ -1,1 +1,21 @@
-//! The eframe/egui editor.
+//! The eframe/egui editor (issue 6): the Pipeline panel, the Landmarks view with guided picking on the
+//! generic's rendered landmark image and the scan's reflectance image, the 3D view and the status bar.
+//!
+//! `Editor` holds the state and draws a whole frame into a `Ui`; `run` opens it in a window; the
+//! `egui_kittest` tests drive the same `Editor`.
+
+pub mod editor;
+pub mod image_pane;
+pub mod landmarks_view;
+pub mod menu;
+pub mod pipeline_panel;
+pub mod runner;
+pub mod session;
+pub mod state;
+pub mod status_bar;
+pub mod viewport;
+pub mod window;
+
+pub use editor::{Editor, Tab};
+pub use session::{Locator, PaneSource, Pipeline, PipelineOutput, Session};
+pub use window::{run, EditorOptions};

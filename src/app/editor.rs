@@ -1,0 +1,380 @@
+//! The editor: owns the state and lays out the menu bar, the Pipeline panel, the central tabs
+//! (3D view | Landmarks) and the status bar. `Editor::ui` is the whole frame, shared by the eframe
+//! window and the `egui_kittest` tests.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use egui::TextureHandle;
+use glam::Vec2;
+
+use super::image_pane::{PaneMapping, PaneView};
+use super::menu::{OpenKind, PathPrompt};
+use super::runner::Runner;
+use super::session::{PipelineOutput, Session};
+use super::state::{
+    landmark_label, Landmarks, Level, MethodChoice, Notice, Pick, ShownStage, Side, StageMark,
+};
+
+/// The central area's tabs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Tab {
+    /// The 3D viewport.
+    View3d,
+    /// The two landmark image panes.
+    Landmarks,
+}
+
+/// The editor window's state.
+pub struct Editor {
+    pub(super) session: Session,
+    pub(super) landmarks: Landmarks,
+    pub(super) views: [PaneView; 2],
+    pub(super) mappings: [Option<PaneMapping>; 2],
+    pub(super) textures: [Option<TextureHandle>; 2],
+    pub(super) tab: Tab,
+    pub(super) method: MethodChoice,
+    pub(super) live: bool,
+    pub(super) shown: ShownStage,
+    pub(super) marks: [StageMark; 4],
+    pub(super) output: Option<PipelineOutput>,
+    pub(super) notices: Vec<Notice>,
+    pub(super) frame_ms: f32,
+    pub(super) last_frame: Option<Instant>,
+    pub(super) runner: Runner,
+    pub(super) show_shortcuts: bool,
+    pub(super) prompt: Option<PathPrompt>,
+    pub(super) recent: Vec<(OpenKind, PathBuf)>,
+}
+
+impl Editor {
+    /// An editor on `session`, with the generic's six preset from the rig.
+    pub fn new(session: Session) -> Self {
+        let mut editor = Self {
+            session,
+            landmarks: Landmarks::default(),
+            views: [PaneView::default(); 2],
+            mappings: [None, None],
+            textures: [None, None],
+            tab: Tab::Landmarks,
+            method: MethodChoice::Paper,
+            live: true,
+            shown: ShownStage::Generic,
+            marks: std::array::from_fn(|_| StageMark::Pending),
+            output: None,
+            notices: Vec::new(),
+            frame_ms: 0.0,
+            last_frame: None,
+            runner: Runner::default(),
+            show_shortcuts: false,
+            prompt: None,
+            recent: Vec::new(),
+        };
+        editor.apply_generic_preset(0.0);
+        editor
+    }
+
+    /// Places the generic's six where the rig puts them.
+    fn apply_generic_preset(&mut self, time: f64) {
+        let preset = self.session.generic_preset;
+        for (index, pixel) in preset.iter().enumerate() {
+            if let Some(pixel) = pixel {
+                if let Err(message) = self.place(Side::Generic, index, *pixel, time) {
+                    self.notify(
+                        Level::Error,
+                        format!("generic preset {}: {message}", landmark_label(index)),
+                        None,
+                        time,
+                    );
+                }
+            }
+        }
+    }
+
+    /// Both sides' landmarks.
+    pub fn landmarks(&self) -> &Landmarks {
+        &self.landmarks
+    }
+
+    /// The state mark of each stage, in `Stage::ALL` order.
+    pub fn marks(&self) -> &[StageMark; 4] {
+        &self.marks
+    }
+
+    /// The last pipeline result, if any.
+    pub fn output(&self) -> Option<&PipelineOutput> {
+        self.output.as_ref()
+    }
+
+    /// The notices raised so far (newest last).
+    pub fn notices(&self) -> &[Notice] {
+        &self.notices
+    }
+
+    /// Where image pixel `pixel` of `side`'s pane was drawn in the last Landmarks frame (for tests and
+    /// scripted clicks); `None` before the pane was first shown.
+    pub fn pane_screen_pos(&self, side: Side, pixel: Vec2) -> Option<egui::Pos2> {
+        let slot = match side {
+            Side::Generic => 0,
+            Side::Scan => 1,
+        };
+        self.mappings[slot].map(|m| m.to_screen(pixel))
+    }
+
+    /// Switches the central tab.
+    pub fn set_tab(&mut self, tab: Tab) {
+        self.tab = tab;
+    }
+
+    /// Switches the adaptation method.
+    pub fn set_method(&mut self, method: MethodChoice) {
+        self.method = method;
+    }
+
+    /// True when every stage is done for the current landmarks.
+    pub fn reached_muscles(&self) -> bool {
+        matches!(self.marks[3], StageMark::Done { .. })
+    }
+
+    /// True while a background run is in flight.
+    pub fn busy(&self) -> bool {
+        self.runner.busy()
+    }
+
+    /// Adds a notice to the status bar (and beside the cursor when `at` is given).
+    pub(super) fn notify(&mut self, level: Level, text: String, at: Option<Vec2>, time: f64) {
+        match level {
+            Level::Info => log::info!("{text}"),
+            Level::Error => log::warn!("{text}"),
+        }
+        self.notices.push(Notice {
+            text,
+            level,
+            at,
+            time,
+        });
+        if self.notices.len() > 200 {
+            self.notices.remove(0);
+        }
+    }
+
+    /// Locates `pixel` on `side`'s mesh and stores it as landmark `index`.
+    pub(super) fn place(
+        &mut self,
+        side: Side,
+        index: usize,
+        pixel: Vec2,
+        _time: f64,
+    ) -> Result<(), String> {
+        let source = match side {
+            Side::Generic => self.session.generic.as_ref(),
+            Side::Scan => self.session.scan.as_ref(),
+        }
+        .ok_or_else(|| format!("no {} image is loaded", side.title()))?;
+        let point = (source.locate)(pixel)?;
+        let slot = self
+            .landmarks
+            .side_mut(side)
+            .picks
+            .get_mut(index)
+            .ok_or_else(|| format!("there is no landmark {index}"))?;
+        *slot = Some(Pick { pixel, point });
+        self.inputs_changed();
+        Ok(())
+    }
+
+    /// Removes landmark `index` on `side`.
+    pub(super) fn remove(&mut self, side: Side, index: usize) {
+        if let Some(slot) = self.landmarks.side_mut(side).picks.get_mut(index) {
+            *slot = None;
+            self.inputs_changed();
+        }
+    }
+
+    /// Marks results stale after an edit of the landmarks or the method.
+    pub(super) fn inputs_changed(&mut self) {
+        for mark in self.marks.iter_mut().skip(1) {
+            *mark = match mark {
+                StageMark::Done { ms } | StageMark::Stale { ms } => StageMark::Stale { ms: *ms },
+                _ => StageMark::Pending,
+            };
+        }
+        self.marks[0] = if self.landmarks.complete() {
+            StageMark::Done { ms: 0.0 }
+        } else {
+            StageMark::Pending
+        };
+    }
+
+    /// Runs the pipeline now: inline in paper mode, on the worker in refined mode.
+    pub fn run_pipeline(&mut self, time: f64) {
+        let Some(pipeline) = self.session.pipeline.clone() else {
+            self.notify(
+                Level::Error,
+                "no pipeline: load a scan and a generic model first".into(),
+                None,
+                time,
+            );
+            return;
+        };
+        let (Some(generic), Some(scan)) = (
+            self.landmarks.generic.points(),
+            self.landmarks.scan.points(),
+        ) else {
+            let missing = 12 - self.landmarks.generic.placed() - self.landmarks.scan.placed();
+            self.notify(
+                Level::Error,
+                format!("place all twelve landmarks first ({missing} missing)"),
+                None,
+                time,
+            );
+            return;
+        };
+        match self.method {
+            MethodChoice::Paper => {
+                let result = Runner::run_inline(pipeline.as_ref(), self.method, generic, scan);
+                self.finish(result, time);
+            }
+            MethodChoice::Refined => {
+                for mark in self.marks.iter_mut().skip(1) {
+                    *mark = StageMark::Running;
+                }
+                self.runner.start(pipeline, self.method, generic, scan);
+            }
+        }
+    }
+
+    /// Cancels a background run.
+    pub(super) fn cancel_run(&mut self, time: f64) {
+        if self.runner.busy() {
+            self.runner.cancel();
+            self.inputs_changed();
+            self.notify(Level::Info, "pipeline cancelled".into(), None, time);
+        }
+    }
+
+    /// Records a pipeline result (or its error) in the stage marks.
+    fn finish(&mut self, result: Result<PipelineOutput, String>, time: f64) {
+        match result {
+            Ok(output) => {
+                for (mark, ms) in self.marks.iter_mut().skip(1).zip(output.stage_ms) {
+                    *mark = StageMark::Done { ms };
+                }
+                if self.shown == ShownStage::Generic {
+                    self.shown = ShownStage::Muscles;
+                }
+                self.output = Some(output);
+            }
+            Err(message) => {
+                for mark in self.marks.iter_mut().skip(1) {
+                    *mark = StageMark::Failed(message.clone());
+                }
+                self.notify(
+                    Level::Error,
+                    format!("pipeline failed: {message}"),
+                    None,
+                    time,
+                );
+            }
+        }
+    }
+
+    /// Polls the worker and records its result.
+    fn poll_runner(&mut self, time: f64) {
+        if let Some(result) = self.runner.poll() {
+            self.finish(result, time);
+        }
+    }
+
+    /// The whole editor frame.
+    pub fn ui(&mut self, ui: &mut egui::Ui) {
+        let now = Instant::now();
+        if let Some(last) = self.last_frame {
+            let ms = now.duration_since(last).as_secs_f32() * 1000.0;
+            // Smoothed so the number is readable.
+            self.frame_ms = if self.frame_ms == 0.0 {
+                ms
+            } else {
+                self.frame_ms * 0.9 + ms * 0.1
+            };
+        }
+        self.last_frame = Some(now);
+        let time = ui.input(|i| i.time);
+        self.poll_runner(time);
+        if self.runner.busy() {
+            ui.ctx().request_repaint();
+        }
+        self.shortcuts(ui, time);
+
+        egui::Panel::top("menu_bar").show(ui, |ui| self.menu_ui(ui, time));
+        egui::Panel::bottom("status_bar").show(ui, |ui| self.status_bar_ui(ui));
+        egui::Panel::left("pipeline_panel")
+            .default_size(260.0)
+            .resizable(true)
+            .show(ui, |ui| self.pipeline_panel_ui(ui, time));
+        egui::CentralPanel::default().show(ui, |ui| {
+            ui.horizontal(|ui| {
+                ui.selectable_value(&mut self.tab, Tab::View3d, "3D view");
+                ui.selectable_value(&mut self.tab, Tab::Landmarks, "Landmarks");
+            });
+            ui.separator();
+            match self.tab {
+                Tab::View3d => self.viewport_ui(ui),
+                Tab::Landmarks => self.landmarks_view_ui(ui, time),
+            }
+        });
+        self.windows_ui(ui.ctx(), time);
+        self.cursor_notice_ui(ui.ctx(), time);
+    }
+
+    /// Keyboard shortcuts (listed in Help ▸ Shortcuts).
+    fn shortcuts(&mut self, ui: &egui::Ui, time: f64) {
+        use egui::{Key, Modifiers};
+        let (run, tab3d, tablm, help) = ui.input_mut(|i| {
+            (
+                i.consume_key(Modifiers::COMMAND, Key::R),
+                i.consume_key(Modifiers::NONE, Key::F1),
+                i.consume_key(Modifiers::NONE, Key::F2),
+                i.consume_key(Modifiers::NONE, Key::F12),
+            )
+        });
+        if run {
+            self.run_pipeline(time);
+        }
+        if tab3d {
+            self.tab = Tab::View3d;
+        }
+        if tablm {
+            self.tab = Tab::Landmarks;
+        }
+        if help {
+            self.show_shortcuts = !self.show_shortcuts;
+        }
+        if ui.input(|i| i.key_pressed(Key::Escape)) && self.runner.busy() {
+            self.cancel_run(time);
+        }
+    }
+
+    /// The last notice raised at a cursor position, shown there for three seconds.
+    fn cursor_notice_ui(&self, ctx: &egui::Context, time: f64) {
+        let Some(notice) = self
+            .notices
+            .iter()
+            .rev()
+            .find(|n| n.at.is_some() && time - n.time < 3.0)
+        else {
+            return;
+        };
+        let Some(at) = notice.at else { return };
+        ctx.request_repaint();
+        egui::Area::new(egui::Id::unique("cursor_notice"))
+            .fixed_pos(egui::pos2(at.x + 16.0, at.y - 28.0))
+            .order(egui::Order::Tooltip)
+            .interactable(false)
+            .show(ctx, |ui| {
+                egui::Frame::popup(ui.style()).show(ui, |ui| {
+                    ui.colored_label(ui.visuals().error_fg_color, &notice.text);
+                });
+            });
+    }
+}

@@ -1,0 +1,69 @@
+//! What the editor works on: the two landmark images with the functions that turn a clicked pixel into
+//! a surface point, and the pipeline that adapts the generic to the scan. The views only see these
+//! seams, so the same editor runs on the sample, a user's scan, or a scripted test.
+
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+use glam::{Vec2, Vec3};
+
+use super::state::MethodChoice;
+
+/// Turns an image pixel into the 3D surface point it shows, or a readable message when the pixel
+/// misses the mesh (background, a hole).
+pub type Locator = Arc<dyn Fn(Vec2) -> Result<Vec3, String> + Send + Sync>;
+
+/// One landmark pane's input: the image and how to locate a pixel on the mesh it shows.
+#[derive(Clone)]
+pub struct PaneSource {
+    /// A short name for the pane header (file name, "sample").
+    pub name: String,
+    /// The image, RGBA8.
+    pub image: Arc<egui::ColorImage>,
+    /// Pixel → surface point.
+    pub locate: Locator,
+}
+
+/// The pipeline's answer for one set of landmarks.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PipelineOutput {
+    /// Wall time of global, local and muscle adaptation, milliseconds.
+    pub stage_ms: [f64; 3],
+    /// Total wall time, milliseconds.
+    pub total_ms: f64,
+    /// Vertices of the adapted skin.
+    pub skin_vertices: usize,
+    /// The skin after each stage (global, local, muscles), positions in scan coordinates.
+    pub stage_positions: [Arc<Vec<Vec3>>; 3],
+}
+
+/// Reports progress (0..1) from the worker.
+pub type ProgressFn<'a> = &'a (dyn Fn(f32) + Sync);
+
+/// Adapts the generic to the scan from the twelve landmarks (generic's six, scan's six).
+pub trait Pipeline: Send + Sync {
+    /// Runs all stages; `cancel` set to true asks it to stop early with an error.
+    fn run(
+        &self,
+        method: MethodChoice,
+        generic: [Vec3; 6],
+        scan: [Vec3; 6],
+        progress: ProgressFn<'_>,
+        cancel: &AtomicBool,
+    ) -> Result<PipelineOutput, String>;
+}
+
+/// Everything the editor was opened on.
+#[derive(Clone, Default)]
+pub struct Session {
+    /// Left pane: the generic's landmark image.
+    pub generic: Option<PaneSource>,
+    /// Right pane: the scan's reflectance image.
+    pub scan: Option<PaneSource>,
+    /// The generic's six, preset from the rig (pixels on the generic's landmark image).
+    pub generic_preset: [Option<Vec2>; 6],
+    /// Triangles of the scan (for the status bar).
+    pub scan_triangles: usize,
+    /// The adaptation pipeline, when the generic and scan are both loaded.
+    pub pipeline: Option<Arc<dyn Pipeline>>,
+}

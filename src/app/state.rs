@@ -1,0 +1,248 @@
+//! The editor's plain state: the six landmarks on each side, the pipeline's stage marks, what the
+//! viewport shows and the notices. No egui types here, so the state can be saved, compared and undone.
+
+use glam::{Vec2, Vec3};
+
+use crate::io::landmarks::LANDMARK_NAMES;
+
+/// Which image pane a landmark belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Side {
+    /// The generic model's offscreen-rendered landmark image (§3.1, Fig. 4a).
+    Generic,
+    /// The scan's reflectance image.
+    Scan,
+}
+
+impl Side {
+    /// The pane's title.
+    pub fn title(self) -> &'static str {
+        match self {
+            Side::Generic => "Generic (rendered)",
+            Side::Scan => "Scan (reflectance)",
+        }
+    }
+}
+
+/// One placed landmark: where it was clicked and the surface point it recovered.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pick {
+    /// Pixel position on the pane's image (origin top-left, pixel centres at +0.5).
+    pub pixel: Vec2,
+    /// The recovered 3D surface point, in the mesh's own coordinates.
+    pub point: Vec3,
+}
+
+/// The six landmarks of one side, in `LANDMARK_NAMES` order; `None` where not placed yet.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LandmarkSet {
+    /// One entry per landmark name.
+    pub picks: [Option<Pick>; 6],
+}
+
+impl LandmarkSet {
+    /// How many of the six are placed.
+    pub fn placed(&self) -> usize {
+        self.picks.iter().filter(|p| p.is_some()).count()
+    }
+
+    /// The first landmark not placed yet: the one guided picking asks for next.
+    pub fn next_missing(&self) -> Option<usize> {
+        self.picks.iter().position(|p| p.is_none())
+    }
+
+    /// All six 3D points, once all six are placed.
+    pub fn points(&self) -> Option<[Vec3; 6]> {
+        let mut out = [Vec3::ZERO; 6];
+        for (slot, pick) in out.iter_mut().zip(self.picks.iter()) {
+            *slot = pick.as_ref()?.point;
+        }
+        Some(out)
+    }
+}
+
+/// The user-facing name of landmark `index` ("right eye outer").
+pub fn landmark_label(index: usize) -> String {
+    LANDMARK_NAMES
+        .get(index)
+        .map(|name| name.replace('_', " "))
+        .unwrap_or_default()
+}
+
+/// The pipeline's stages as the Pipeline panel lists them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Stage {
+    /// Landmarks on both sides (6/6 + 6/6).
+    Landmarks,
+    /// Global adaptation (§3.2).
+    Global,
+    /// Local adaptation (§3.3).
+    Local,
+    /// Muscle adaptation (§3.4).
+    Muscles,
+}
+
+impl Stage {
+    /// The stages in pipeline order.
+    pub const ALL: [Stage; 4] = [
+        Stage::Landmarks,
+        Stage::Global,
+        Stage::Local,
+        Stage::Muscles,
+    ];
+
+    /// The stage's name in the panel.
+    pub fn label(self) -> &'static str {
+        match self {
+            Stage::Landmarks => "Landmarks",
+            Stage::Global => "Global adaptation",
+            Stage::Local => "Local adaptation",
+            Stage::Muscles => "Muscle adaptation",
+        }
+    }
+}
+
+/// A stage's state mark.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StageMark {
+    /// Not run for the current inputs.
+    Pending,
+    /// Running now (on the worker in refined mode).
+    Running,
+    /// Finished for the current inputs in this many milliseconds.
+    Done {
+        /// Wall time of the stage.
+        ms: f64,
+    },
+    /// Finished, but the inputs have changed since.
+    Stale {
+        /// Wall time of the last run.
+        ms: f64,
+    },
+    /// Failed with a readable message.
+    Failed(String),
+}
+
+/// The adaptation method the pipeline runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MethodChoice {
+    /// The paper as printed (fast enough to rerun every frame while dragging).
+    Paper,
+    /// The refined method (runs on a worker thread with progress and Cancel).
+    Refined,
+}
+
+/// Which model the viewport shows: the generic, or the skin after a stage.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ShownStage {
+    /// The generic model as loaded.
+    Generic,
+    /// After global adaptation.
+    Global,
+    /// After local adaptation.
+    Local,
+    /// After muscle adaptation (the final model).
+    Muscles,
+}
+
+impl ShownStage {
+    /// All choices of the stage selector, in pipeline order.
+    pub const ALL: [ShownStage; 4] = [
+        ShownStage::Generic,
+        ShownStage::Global,
+        ShownStage::Local,
+        ShownStage::Muscles,
+    ];
+
+    /// The selector's label.
+    pub fn label(self) -> &'static str {
+        match self {
+            ShownStage::Generic => "generic",
+            ShownStage::Global => "global",
+            ShownStage::Local => "local",
+            ShownStage::Muscles => "muscles",
+        }
+    }
+}
+
+/// How serious a notice is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Level {
+    /// Something that happened.
+    Info,
+    /// Something was refused or went wrong; the editor kept its state.
+    Error,
+}
+
+/// A message in the status bar (and, with `at`, beside the cursor where it happened).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Notice {
+    /// The text, one readable line.
+    pub text: String,
+    /// Info or error.
+    pub level: Level,
+    /// Screen position the notice refers to (a refused click), if any.
+    pub at: Option<Vec2>,
+    /// Seconds (of `egui` input time) when it was raised, to fade it.
+    pub time: f64,
+}
+
+/// The editor's landmark state: both sides.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Landmarks {
+    /// The generic's six (preset from the rig, editable).
+    pub generic: LandmarkSet,
+    /// The scan's six (placed by the user).
+    pub scan: LandmarkSet,
+}
+
+impl Landmarks {
+    /// One side's set.
+    pub fn side(&self, side: Side) -> &LandmarkSet {
+        match side {
+            Side::Generic => &self.generic,
+            Side::Scan => &self.scan,
+        }
+    }
+
+    /// One side's set, mutable.
+    pub fn side_mut(&mut self, side: Side) -> &mut LandmarkSet {
+        match side {
+            Side::Generic => &mut self.generic,
+            Side::Scan => &mut self.scan,
+        }
+    }
+
+    /// True when all twelve are placed: the pipeline can run.
+    pub fn complete(&self) -> bool {
+        self.generic.placed() == 6 && self.scan.placed() == 6
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn guided_picking_asks_for_the_first_missing_landmark() {
+        let mut set = LandmarkSet::default();
+        assert_eq!(set.next_missing(), Some(0));
+        set.picks[0] = Some(Pick {
+            pixel: Vec2::ZERO,
+            point: Vec3::X,
+        });
+        set.picks[2] = Some(Pick {
+            pixel: Vec2::ZERO,
+            point: Vec3::Y,
+        });
+        assert_eq!(set.next_missing(), Some(1));
+        assert_eq!(set.placed(), 2);
+        assert!(set.points().is_none());
+    }
+
+    #[test]
+    fn labels_read_as_words() {
+        assert_eq!(landmark_label(0), "right eye outer");
+        assert_eq!(landmark_label(5), "mouth left");
+    }
+}

@@ -1,0 +1,34 @@
+//! The status bar: frame time, scan triangles, adapted vertices, last pipeline time, the newest message.
+
+use super::editor::Editor;
+use super::state::Level;
+
+impl Editor {
+    /// The bottom bar.
+    pub(super) fn status_bar_ui(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            ui.monospace(format!("frame {:5.1} ms", self.frame_ms));
+            ui.separator();
+            ui.monospace(format!("scan {} triangles", self.session.scan_triangles));
+            ui.separator();
+            match &self.output {
+                Some(out) => {
+                    ui.monospace(format!("adapted {} vertices", out.skin_vertices));
+                    ui.separator();
+                    ui.monospace(format!("pipeline {:.1} ms", out.total_ms));
+                }
+                None => {
+                    ui.monospace("not adapted yet");
+                }
+            }
+            ui.separator();
+            if let Some(notice) = self.notices.last() {
+                let color = match notice.level {
+                    Level::Info => ui.visuals().text_color(),
+                    Level::Error => ui.visuals().error_fg_color,
+                };
+                ui.colored_label(color, &notice.text);
+            }
+        });
+    }
+}
