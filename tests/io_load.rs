@@ -1,0 +1,148 @@
+//! Loading the formats facefit reads, from fixtures the tests write themselves, plus the real
+//! Lee Perry-Smith head scan when `../shared/data` is present.
+
+mod io_common;
+
+use std::path::Path;
+
+use facefit::io::{load_mesh, load_mesh_with_limit, TextureSource};
+use glam::{Vec2, Vec3};
+use io_common::*;
+
+#[test]
+fn real_head_scan_obj_loads_with_seams_mapped_back() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/lee-perry-smith/head.obj");
+    if !path.is_file() {
+        println!("skipped: {} is absent", path.display());
+        return;
+    }
+    let loaded = load_mesh(&path).unwrap();
+    let mesh = &loaded.mesh;
+    assert_eq!(mesh.triangles.len(), 17_672);
+    let source = mesh.source_vertex.as_ref().expect("the atlas has seams");
+    assert_eq!(source.len(), mesh.positions.len());
+    assert!(mesh.positions.len() > 8_838, "seams split some vertices");
+    // Every original vertex is represented, the first 8,838 in file order.
+    let mut seen = vec![false; 8_838];
+    for (i, &s) in source.iter().enumerate() {
+        assert!((s as usize) < 8_838);
+        assert_eq!(mesh.positions[i], mesh.positions[s as usize]);
+        seen[s as usize] = true;
+    }
+    assert!(seen.iter().all(|s| *s));
+    assert!(source[..8_838]
+        .iter()
+        .enumerate()
+        .all(|(i, &s)| s as usize == i));
+    let uvs = mesh.uvs.as_ref().unwrap();
+    assert!(uvs
+        .iter()
+        .all(|uv| (0.0..=1.0).contains(&uv.x) && (0.0..=1.0).contains(&uv.y)));
+    match &loaded.texture {
+        Some(TextureSource::File(p)) => assert!(p.ends_with("Map-COL.jpg"), "{}", p.display()),
+        other => panic!("texture not found: {other:?}"),
+    }
+    assert_eq!(loaded.units, None);
+    assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
+}
+
+#[test]
+fn obj_with_a_mediapipe_style_seam_and_a_texture() {
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "face.png", b"\x89PNG");
+    write(dir.path(), "face.mtl", b"newmtl m\nmap_Kd face.png\n");
+    // A strip of two quads whose middle column carries two UVs (the atlas is cut there).
+    let obj = "mtllib face.mtl\nusemtl m\n\
+        v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nv 1 1 0\nv 2 1 0\n\
+        vt 0 0\nvt 0.4 0\nvt 0 1\nvt 0.4 1\nvt 0.6 0\nvt 1 0\nvt 0.6 1\nvt 1 1\n\
+        f 1/1 2/2 5/4 4/3\nf 2/5 3/6 6/8 5/7\n";
+    let p = write(dir.path(), "face.obj", obj.as_bytes());
+    let m = load_mesh(&p).unwrap();
+    assert_eq!(m.mesh.positions.len(), 8);
+    assert_eq!(m.mesh.triangles.len(), 4);
+    assert_eq!(m.mesh.source_vertex.as_ref().unwrap()[6..], [1, 4]);
+    assert_eq!(m.mesh.uvs.as_ref().unwrap()[6], Vec2::new(0.6, 0.0));
+    assert_eq!(
+        m.texture,
+        Some(TextureSource::File(dir.path().join("face.png")))
+    );
+}
+
+fn check_square(path: &Path) {
+    let m = load_mesh(path).unwrap();
+    assert_eq!(m.mesh.positions[2], Vec3::new(1.0, 1.0, 0.0));
+    assert_eq!(m.mesh.triangles, vec![[0, 1, 2], [0, 2, 3]]);
+    assert_eq!(m.mesh.uvs.as_ref().unwrap()[3], Vec2::new(0.0, 1.0));
+    assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+}
+
+#[test]
+fn ply_ascii_and_both_binary_encodings_agree() {
+    let dir = tempfile::tempdir().unwrap();
+    let ascii = ascii_square();
+    check_square(&write(dir.path(), "ascii.ply", &ascii));
+    check_square(&write(dir.path(), "le.ply", &binary_square(false)));
+    check_square(&write(dir.path(), "be.ply", &binary_square(true)));
+}
+
+#[test]
+fn over_the_triangle_limit_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(dir.path(), "le.ply", &binary_square(false));
+    let e = load_mesh_with_limit(&p, 1).unwrap_err();
+    assert!(e.to_string().contains("le.ply"), "{e}");
+    assert!(e.message.contains("limit of 1"), "{e}");
+}
+
+fn check_gltf_square(m: &facefit::io::LoadedMesh) {
+    assert_eq!(m.units.as_deref(), Some("m"));
+    assert_eq!(m.mesh.triangles, vec![[0, 1, 2], [0, 2, 3]]);
+    // World = translate(10, 0, 0) * scale(2).
+    assert_eq!(m.mesh.positions[2], Vec3::new(12.0, 2.0, 0.0));
+    // Back in the OBJ convention (v up).
+    assert_eq!(m.mesh.uvs.as_ref().unwrap()[3], Vec2::new(0.0, 1.0));
+    assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+}
+
+#[test]
+fn gltf_with_a_bin_file_and_a_texture_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let bin = gltf_bin(&[]);
+    write(dir.path(), "square data.bin", &bin);
+    write(dir.path(), "albedo.png", b"\x89PNG");
+    let json = gltf_json(
+        r#""uri": "square%20data.bin","#,
+        bin.len(),
+        r#"{"uri": "albedo.png"}"#,
+    );
+    let p = write(dir.path(), "square.gltf", json.as_bytes());
+    let m = load_mesh(&p).unwrap();
+    check_gltf_square(&m);
+    assert_eq!(
+        m.texture,
+        Some(TextureSource::File(dir.path().join("albedo.png")))
+    );
+}
+
+#[test]
+fn glb_with_an_embedded_texture() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = b"\x89PNG";
+    let bin = gltf_bin(png);
+    let json = gltf_json(
+        "",
+        bin.len(),
+        r#"{"bufferView": 3, "mimeType": "image/png"}"#,
+    );
+    let p = write(dir.path(), "square.glb", &glb(&json, &bin));
+    let m = load_mesh(&p).unwrap();
+    check_gltf_square(&m);
+    assert_eq!(
+        m.texture,
+        Some(TextureSource::Embedded {
+            bytes: png.to_vec(),
+            mime: "image/png".into()
+        })
+    );
+}
