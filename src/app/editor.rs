@@ -327,7 +327,7 @@ impl Editor {
         self.cursor_notice_ui(ui.ctx(), time);
     }
 
-    /// Keyboard shortcuts (listed in Help ▸ Shortcuts).
+    /// Keyboard shortcuts (listed in Help > Shortcuts).
     fn shortcuts(&mut self, ui: &egui::Ui, time: f64) {
         use egui::{Key, Modifiers};
         let (run, tab3d, tablm, help) = ui.input_mut(|i| {

@@ -75,7 +75,7 @@ impl Editor {
                 header.left_center(),
                 egui::Align2::LEFT_CENTER,
                 format!(
-                    "{} — {}  ·  {placed}/6",
+                    "{} - {}   ({placed}/6)",
                     side.title(),
                     name.as_deref().unwrap_or("not loaded")
                 ),
@@ -88,7 +88,7 @@ impl Editor {
                     body.center(),
                     egui::Align2::CENTER_CENTER,
                     match side {
-                        Side::Generic => "Open a generic model folder (File ▸ Open generic folder)",
+                        Side::Generic => "Open a generic model folder (File > Open generic folder)",
                         Side::Scan => "Open a scan and its reflectance image (File menu)",
                     },
                     egui::FontId::proportional(14.0),
@@ -110,7 +110,7 @@ impl Editor {
             ));
             let events = pane_ui(
                 ui,
-                ui.id().with(("landmark_pane", slot)),
+                ui.scope_id().with(("landmark_pane", slot)),
                 body,
                 &content,
                 &mut self.views[slot],
@@ -213,7 +213,7 @@ impl Editor {
             ui.vertical(|ui| {
                 match next {
                     Some((side, index)) => {
-                        ui.label(egui::RichText::new(format!("Next: {} — click it on the {} pane", landmark_label(index), match side {
+                        ui.label(egui::RichText::new(format!("Next: {} - click it on the {} pane", landmark_label(index), match side {
                             Side::Generic => "left (generic)",
                             Side::Scan => "right (scan)",
                         }))
@@ -226,7 +226,7 @@ impl Editor {
                 }
                 ui.label(
                     egui::RichText::new(
-                        "Click places · drag moves · right-click removes · wheel zooms · right/middle drag pans · double-click resets",
+                        "Click places  |  drag moves  |  right-click removes  |  wheel zooms  |  right/middle drag pans  |  double-click resets",
                     )
                     .weak(),
                 );
@@ -242,8 +242,8 @@ impl Editor {
             .spacing([24.0, 2.0])
             .show(ui, |ui| {
                 ui.strong("landmark");
-                ui.strong("generic: pixel → point (mm)");
-                ui.strong("scan: pixel → point");
+                ui.strong("generic: pixel -> point (mm)");
+                ui.strong("scan: pixel -> point");
                 ui.end_row();
                 for index in 0..6 {
                     ui.colored_label(
@@ -253,10 +253,10 @@ impl Editor {
                     for side in [Side::Generic, Side::Scan] {
                         match self.landmarks.side(side).picks[index] {
                             Some(p) => ui.monospace(format!(
-                                "({:6.1}, {:6.1}) → ({:7.2}, {:7.2}, {:7.2})",
+                                "({:6.1}, {:6.1}) -> ({:7.2}, {:7.2}, {:7.2})",
                                 p.pixel.x, p.pixel.y, p.point.x, p.point.y, p.point.z
                             )),
-                            None => ui.weak("—"),
+                            None => ui.weak("-"),
                         };
                     }
                     ui.end_row();

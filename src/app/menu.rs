@@ -1,5 +1,5 @@
 //! The menu bar, the open-file prompt (a typed path, with a Browse… button for the system dialog where
-//! one is available), Recent files and Help ▸ Shortcuts.
+//! one is available), Recent files and Help > Shortcuts.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -18,7 +18,7 @@ impl OpenKind {
     /// The menu item's text.
     pub fn label(self) -> &'static str {
         match self {
-            OpenKind::Reflectance => "Open reflectance image…",
+            OpenKind::Reflectance => "Open reflectance image...",
         }
     }
 }
@@ -32,7 +32,7 @@ pub struct PathPrompt {
     pub text: String,
 }
 
-/// The shortcuts Help ▸ Shortcuts lists (keys, what they do).
+/// The shortcuts Help > Shortcuts lists (keys, what they do).
 pub const SHORTCUTS: [(&str, &str); 7] = [
     ("Ctrl+R", "run the pipeline"),
     ("Esc", "cancel a running pipeline"),
@@ -129,7 +129,7 @@ impl Editor {
                     if ui.button("Open").clicked() || entered {
                         chosen = Some(PathBuf::from(prompt.text.trim()));
                     }
-                    if ui.button("Browse…").clicked() {
+                    if ui.button("Browse...").clicked() {
                         // The system dialog; where no portal or dialog exists it returns None and the typed
                         // path stays the way to open a file.
                         if let Some(path) = rfd::FileDialog::new()

@@ -4,6 +4,7 @@
 //! `Editor` holds the state and draws a whole frame into a `Ui`; `run` opens it in a window; the
 //! `egui_kittest` tests drive the same `Editor`.
 
+pub mod adapt_backend;
 pub mod editor;
 pub mod image_pane;
 pub mod landmarks_view;

@@ -16,17 +16,38 @@ impl Editor {
             .spacing([8.0, 6.0])
             .show(ui, |ui| {
                 for (stage, mark) in Stage::ALL.iter().zip(self.marks.clone()) {
-                    let (symbol, color) = match &mark {
-                        StageMark::Pending => ("○", Color32::from_gray(140)),
-                        StageMark::Running => ("◔", Color32::from_rgb(240, 200, 60)),
-                        StageMark::Done { .. } => ("●", Color32::from_rgb(90, 210, 110)),
-                        StageMark::Stale { .. } => ("◐", Color32::from_rgb(230, 160, 60)),
-                        StageMark::Failed(_) => ("✖", Color32::from_rgb(240, 80, 80)),
+                    // A painted dot, not a glyph: the bundled fonts have no geometric shapes.
+                    let (filled, color, what) = match &mark {
+                        StageMark::Pending => {
+                            (false, Color32::from_gray(140), "not run".to_owned())
+                        }
+                        StageMark::Running => {
+                            (true, Color32::from_rgb(240, 200, 60), "running".to_owned())
+                        }
+                        StageMark::Done { .. } => {
+                            (true, Color32::from_rgb(90, 210, 110), "done".to_owned())
+                        }
+                        StageMark::Stale { .. } => (
+                            false,
+                            Color32::from_rgb(230, 160, 60),
+                            "out of date".to_owned(),
+                        ),
+                        StageMark::Failed(message) => {
+                            (true, Color32::from_rgb(240, 80, 80), message.clone())
+                        }
                     };
-                    let r = ui.colored_label(color, symbol);
-                    if let StageMark::Failed(message) = &mark {
-                        r.on_hover_text(message);
+                    let (rect, r) =
+                        ui.allocate_exact_size(egui::vec2(14.0, 14.0), egui::Sense::hover());
+                    if filled {
+                        ui.painter().circle_filled(rect.center(), 5.0, color);
+                    } else {
+                        ui.painter().circle_stroke(
+                            rect.center(),
+                            5.0,
+                            egui::Stroke::new(1.5, color),
+                        );
                     }
+                    r.on_hover_text(what);
                     if *stage == Stage::Landmarks {
                         ui.label(format!(
                             "Landmarks {}/6 + {}/6",
@@ -67,7 +88,7 @@ impl Editor {
             let can_run =
                 self.landmarks.complete() && self.session.pipeline.is_some() && !self.runner.busy();
             if ui
-                .add_enabled(can_run, egui::Button::new("▶ Run  (Ctrl+R)"))
+                .add_enabled(can_run, egui::Button::new("Run  (Ctrl+R)"))
                 .clicked()
             {
                 self.run_pipeline(time);

@@ -20,7 +20,7 @@ pub struct PaneSource {
     pub name: String,
     /// The image, RGBA8.
     pub image: Arc<egui::ColorImage>,
-    /// Pixel → surface point.
+    /// Pixel -> surface point.
     pub locate: Locator,
 }
 

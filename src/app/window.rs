@@ -49,28 +49,27 @@ impl eframe::App for EditorApp {
             let time = ctx.input(|i| i.time);
             self.editor.run_pipeline(time);
         }
-        if smoke.frames == 6 && !self.editor.reached_muscles() && !self.editor.busy() {
-            let message = self
-                .editor
-                .notices()
-                .iter()
-                .rev()
-                .find(|n| n.level == Level::Error)
-                .map_or_else(
-                    || "the pipeline did not reach the muscles stage".to_owned(),
-                    |n| n.text.clone(),
-                );
-            *self.outcome.lock().unwrap_or_else(|e| e.into_inner()) = Some(Err(message));
-            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
-            return;
-        }
-        if smoke.frames >= 8 && !smoke.requested && self.editor.reached_muscles() {
+        // Screenshot once the pipeline has finished (or has failed: the picture shows why), then
+        // report whether it reached the muscles stage.
+        if smoke.frames >= 8 && !smoke.requested && !self.editor.busy() {
             smoke.requested = true;
+            let reached = self.editor.reached_muscles();
+            let failure = (!reached).then(|| {
+                self.editor
+                    .notices()
+                    .iter()
+                    .rev()
+                    .find(|n| n.level == Level::Error)
+                    .map_or_else(
+                        || "the pipeline did not reach the muscles stage".to_owned(),
+                        |n| n.text.clone(),
+                    )
+            });
             let out = smoke.out.clone();
             let done = smoke.done.clone();
             let repaint = ctx.clone();
             ctx.request_screenshot(move |image| {
-                let result = save_png(&out, &image);
+                let result = save_png(&out, &image).and_then(|()| failure.map_or(Ok(()), Err));
                 *done.lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
                 repaint.request_repaint();
             });

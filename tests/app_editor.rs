@@ -1,0 +1,168 @@
+//! The editor driven like a user with `egui_kittest`: clicks on both landmark panes fill the landmark
+//! table, a click on background is refused with a message, and the pipeline runs to the muscles stage.
+//! The session here is a scripted one (a flat "mesh" under each image), so the checks are exact.
+#![cfg(feature = "gui")]
+
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+use egui::{Event, Modifiers, PointerButton, Pos2};
+use egui_kittest::kittest::Queryable as _;
+use egui_kittest::Harness;
+use facefit::app::session::ProgressFn;
+use facefit::app::state::{MethodChoice, Side, StageMark};
+use facefit::app::{Editor, PaneSource, Pipeline, PipelineOutput, Session};
+use glam::{Vec2, Vec3};
+
+const SIZE: usize = 256;
+
+/// An image whose pixels map to the plane z = 0 (1 pixel = 1 unit), with a background border of 20 pixels
+/// where the "mesh" is missing.
+fn pane(name: &str) -> PaneSource {
+    let image = egui::ColorImage::new(
+        [SIZE, SIZE],
+        vec![egui::Color32::from_gray(120); SIZE * SIZE],
+    );
+    PaneSource {
+        name: name.into(),
+        image: Arc::new(image),
+        locate: Arc::new(|p: Vec2| {
+            if p.x < 20.0 || p.y < 20.0 || p.x > SIZE as f32 - 20.0 || p.y > SIZE as f32 - 20.0 {
+                Err(format!("pixel ({:.1}, {:.1}) is not on the mesh", p.x, p.y))
+            } else {
+                Ok(Vec3::new(p.x, p.y, 0.0))
+            }
+        }),
+    }
+}
+
+/// A pipeline that returns the scan landmarks' centroid as its "skin", so a run is observable.
+struct Centroid;
+
+impl Pipeline for Centroid {
+    fn run(
+        &self,
+        _method: MethodChoice,
+        _generic: [Vec3; 6],
+        scan: [Vec3; 6],
+        _progress: ProgressFn<'_>,
+        _cancel: &AtomicBool,
+    ) -> Result<PipelineOutput, String> {
+        let c = scan.iter().copied().sum::<Vec3>() / 6.0;
+        Ok(PipelineOutput {
+            stage_ms: [1.0, 2.0, 3.0],
+            total_ms: 6.0,
+            skin_vertices: 1,
+            stage_positions: [Arc::new(vec![c]), Arc::new(vec![c]), Arc::new(vec![c])],
+        })
+    }
+}
+
+const PIXELS: [[f32; 2]; 6] = [
+    [60.0, 100.0],
+    [100.0, 100.0],
+    [150.0, 100.0],
+    [190.0, 100.0],
+    [100.0, 180.0],
+    [150.0, 180.0],
+];
+
+fn session() -> Session {
+    Session {
+        generic: Some(pane("generic")),
+        scan: Some(pane("scan")),
+        generic_preset: PIXELS.map(|p| Some(Vec2::from_array(p))),
+        scan_triangles: 2,
+        pipeline: Some(Arc::new(Centroid)),
+    }
+}
+
+fn click(harness: &mut Harness<'_, Editor>, pos: Pos2) {
+    harness.event(Event::PointerMoved(pos));
+    harness.event(Event::PointerButton {
+        pos,
+        button: PointerButton::Primary,
+        pressed: true,
+        modifiers: Modifiers::NONE,
+    });
+    harness.step();
+    harness.event(Event::PointerButton {
+        pos,
+        button: PointerButton::Primary,
+        pressed: false,
+        modifiers: Modifiers::NONE,
+    });
+    harness.step();
+    harness.step();
+}
+
+fn harness() -> Harness<'static, Editor> {
+    let mut harness = Harness::builder()
+        .with_size([1400.0, 900.0])
+        .build_ui_state(
+            |ui, editor: &mut Editor| editor.ui(ui),
+            Editor::new(session()),
+        );
+    harness.run_steps(3);
+    harness
+}
+
+#[test]
+fn generic_six_come_preset_and_six_clicks_on_the_scan_fill_the_table() {
+    let mut harness = harness();
+    assert_eq!(
+        harness.state().landmarks().generic.placed(),
+        6,
+        "the generic's six come from the rig"
+    );
+    assert_eq!(harness.state().landmarks().scan.placed(), 0);
+    for (i, p) in PIXELS.iter().enumerate() {
+        let pixel = Vec2::from_array(*p) + Vec2::splat(0.5);
+        let pos = harness
+            .state()
+            .pane_screen_pos(Side::Scan, pixel)
+            .expect("the scan pane was drawn");
+        click(&mut harness, pos);
+        let pick =
+            harness.state().landmarks().scan.picks[i].expect("the click placed the next landmark");
+        // Recovered within a tenth of a pixel of where the click landed.
+        assert!(
+            (pick.pixel - pixel).length() < 0.1,
+            "landmark {i}: {:?} vs {pixel:?}",
+            pick.pixel
+        );
+        assert!((pick.point - pixel.extend(0.0)).length() < 0.1);
+    }
+    assert!(harness.state().landmarks().complete());
+    // Live is on in paper mode: the twelfth landmark ran the pipeline to the muscles stage.
+    assert!(
+        harness.state().reached_muscles(),
+        "marks: {:?}",
+        harness.state().marks()
+    );
+    assert!(matches!(harness.state().marks()[3], StageMark::Done { ms } if ms == 3.0));
+    harness.get_by_label_contains("Landmarks 6/6 + 6/6");
+}
+
+#[test]
+fn a_click_on_background_is_refused_with_a_message_and_places_nothing() {
+    let mut harness = harness();
+    let pos = harness
+        .state()
+        .pane_screen_pos(Side::Scan, Vec2::new(5.0, 5.0))
+        .expect("pane drawn");
+    click(&mut harness, pos);
+    assert_eq!(harness.state().landmarks().scan.placed(), 0);
+    let last = harness.state().notices().last().expect("a notice");
+    assert!(last.text.contains("not on the mesh"), "{}", last.text);
+    assert!(last.at.is_some(), "the message is shown at the cursor");
+}
+
+#[test]
+fn run_without_all_landmarks_says_how_many_are_missing() {
+    let mut harness = harness();
+    harness.state_mut().run_pipeline(0.0);
+    assert!(!harness.state().reached_muscles());
+    let last = harness.state().notices().last().expect("a notice");
+    assert!(last.text.contains("6 missing"), "{}", last.text);
+}
