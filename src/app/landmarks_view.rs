@@ -88,8 +88,8 @@ impl Editor {
                     body.center(),
                     egui::Align2::CENTER_CENTER,
                     match side {
-                        Side::Generic => "Open a generic model folder (File > Open generic folder)",
-                        Side::Scan => "Open a scan and its reflectance image (File menu)",
+                        Side::Generic => "No generic model loaded",
+                        Side::Scan => "No scan loaded",
                     },
                     egui::FontId::proportional(14.0),
                     ui.visuals().weak_text_color(),
