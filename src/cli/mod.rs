@@ -3,7 +3,12 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod adapt;
+pub mod bench;
+pub mod eval;
+pub mod model;
 pub mod progress;
+pub mod synth;
 
 /// facefit: turn a dense 3D face scan into an animatable face (Zhang, Sim & Tan 2004).
 #[derive(Debug, Parser)]
@@ -23,10 +28,26 @@ pub struct Cli {
 
 /// The subcommands.
 #[derive(Debug, Subcommand)]
-pub enum Command {}
+pub enum Command {
+    /// A synthetic scan with ground truth (scan.obj, reflectance.png, landmarks.json, truth.json, ...).
+    Synth(synth::SynthArgs),
+    /// The generic control model: `model build --out DIR`.
+    Model(model::ModelArgs),
+    /// The adaptation pipeline, headless: writes the adapted model folder with report.json.
+    Adapt(adapt::AdaptArgs),
+    /// Accuracy of an adapted model against a synthetic scan's truth.json (JSON on stdout).
+    Eval(eval::EvalArgs),
+    /// Per-stage timings on synthetic scans of several sizes.
+    Bench(bench::BenchArgs),
+}
 
 /// Runs a headless subcommand.
 pub fn run(command: Command, quiet: bool) -> anyhow::Result<()> {
-    let _ = quiet;
-    match command {}
+    match command {
+        Command::Synth(args) => synth::run(&args, quiet),
+        Command::Model(args) => model::run(args, quiet),
+        Command::Adapt(args) => adapt::run(&args, quiet),
+        Command::Eval(args) => eval::run(&args),
+        Command::Bench(args) => bench::run(&args, quiet),
+    }
 }

@@ -1,0 +1,155 @@
+//! `facefit adapt`: the pipeline, headless; writes the adapted model folder with `report.json`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+use glam::{Vec2, Vec3};
+
+use crate::adapt::report::build_report;
+use crate::adapt::{AdaptOptions, Method, TargetLandmarks};
+use crate::geom::bvh::MeshBvh;
+use crate::io::landmarks::{LandmarksFile, LANDMARK_NAMES};
+use crate::io::mesh::load_mesh;
+
+/// Arguments of `facefit adapt`.
+#[derive(Debug, clap::Args)]
+pub struct AdaptArgs {
+    /// The scan (OBJ, PLY, glTF or GLB).
+    #[arg(long)]
+    pub scan: PathBuf,
+    /// The scan's reflectance/texture image (default: the one the scan file names).
+    #[arg(long)]
+    pub texture: Option<PathBuf>,
+    /// The target landmarks (`facefit-landmarks/1`).
+    #[arg(long)]
+    pub landmarks: PathBuf,
+    /// The generic model folder.
+    #[arg(long, default_value_os_t = default_generic())]
+    pub generic: PathBuf,
+    /// `paper` (§3 as published) or `refined` (closest-point refinement beyond the paper).
+    #[arg(long, value_enum, default_value_t = MethodArg::Paper)]
+    pub method: MethodArg,
+    /// The output folder.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// `--method` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MethodArg {
+    /// The paper's cylindrical projection.
+    Paper,
+    /// The paper's result refined by regularised closest-point iterations.
+    Refined,
+}
+
+impl From<MethodArg> for Method {
+    fn from(m: MethodArg) -> Self {
+        match m {
+            MethodArg::Paper => Method::Paper,
+            MethodArg::Refined => Method::Refined,
+        }
+    }
+}
+
+/// The bundled generic model folder.
+pub fn default_generic() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/generic"))
+}
+
+/// Target landmarks from a landmarks file (`points3d` win over `pixels`, with a warning).
+pub fn target_landmarks(file: &LandmarksFile, path: &Path) -> anyhow::Result<TargetLandmarks> {
+    if LANDMARK_NAMES
+        .iter()
+        .all(|n| file.points3d.contains_key(*n))
+    {
+        if !file.pixels.is_empty() {
+            log::warn!(
+                "{}: both points3d and pixels are given; using points3d",
+                path.display()
+            );
+        }
+        return Ok(TargetLandmarks::Points3d(
+            LANDMARK_NAMES.map(|n| Vec3::from_array(file.points3d[n])),
+        ));
+    }
+    let image = file
+        .image
+        .as_ref()
+        .with_context(|| format!("{}: pixel landmarks need an \"image\"", path.display()))?;
+    let mut pixels = [Vec2::ZERO; 6];
+    for (slot, name) in pixels.iter_mut().zip(LANDMARK_NAMES) {
+        let p = file.pixels.get(name).with_context(|| {
+            format!(
+                "{}: landmark {name} is in neither pixels nor points3d",
+                path.display()
+            )
+        })?;
+        *slot = Vec2::from_array(*p);
+    }
+    Ok(TargetLandmarks::Pixels {
+        pixels,
+        image_size: (image.width, image.height),
+    })
+}
+
+/// Runs `facefit adapt`.
+pub fn run(args: &AdaptArgs, quiet: bool) -> anyhow::Result<()> {
+    let generic = crate::model::folder::load_model(&args.generic)
+        .with_context(|| format!("cannot load the generic model {}", args.generic.display()))?;
+    let loaded = load_mesh(&args.scan)?;
+    for w in &loaded.warnings {
+        log::warn!("{}: {w}", args.scan.display());
+    }
+    let landmarks = LandmarksFile::load(&args.landmarks)?;
+    let target = target_landmarks(&landmarks, &args.landmarks)?;
+    let options = AdaptOptions {
+        method: args.method.into(),
+        ..Default::default()
+    };
+    let adapted = crate::adapt::run(&generic, &loaded.mesh, &target, None, &options)
+        .with_context(|| format!("cannot adapt to {}", args.scan.display()))?;
+    let bvh = MeshBvh::from_mesh(&loaded.mesh);
+    let report = build_report(&adapted, options.method, &bvh, loaded.units.as_deref());
+    let mut model = adapted.model;
+    model.rig.units = report.units.clone();
+    model.rig.mm_per_unit = report.mm_per_unit as f32;
+    model.rig.mm_per_unit_estimated = report.mm_per_unit_estimated;
+    // The adapted folder carries the scan's texture as its albedo (the UVs of Eq. 20 map into it); a scan
+    // without one keeps the generic's albedo chart and image.
+    let texture = match (&args.texture, &loaded.texture) {
+        (Some(t), _) => Some(crate::io::image::load_image(t)?),
+        (None, Some(source)) => Some(crate::io::image::load_texture(source)?),
+        (None, None) => None,
+    };
+    let albedo = match texture {
+        Some(t) => image::DynamicImage::ImageRgba8(t).to_rgb8(),
+        None => {
+            model.skin.uvs = generic.skin.uvs.clone();
+            let path = args.generic.join("albedo.png");
+            image::DynamicImage::ImageRgba8(crate::io::image::load_image(&path)?).to_rgb8()
+        }
+    };
+    crate::model::folder::save_model(&args.out, &model, &albedo)
+        .with_context(|| format!("cannot write {}", args.out.display()))?;
+    let report_path = args.out.join("report.json");
+    let json = serde_json::to_string_pretty(&report)?;
+    crate::io::atomic::write_atomic_bytes(&report_path, json.as_bytes())
+        .with_context(|| format!("cannot write {}", report_path.display()))?;
+    for w in &report.warnings {
+        log::warn!("{w}");
+    }
+    if !quiet {
+        eprintln!(
+            "adapted {} ({} mode) in {:.1} ms: surface rms {:.4} × IOD, {} unmatched, {} flipped → {}",
+            args.scan.display(),
+            report.method,
+            report.timings_ms.total,
+            report.surface_distance_iod.rms,
+            report.unmatched_vertices,
+            report.flipped_triangles,
+            args.out.display()
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,233 @@
+//! `facefit bench`: per-stage timings of the pipeline on synthetic scans of given sizes (median of
+//! repeated runs, release build), and the peak memory of the process after each size.
+
+use std::time::Instant;
+
+use anyhow::Context as _;
+use serde::Serialize;
+
+use crate::adapt::{AdaptOptions, Method, Prepared, TargetLandmarks};
+use crate::synth::{Pose, SynthOptions, Units};
+
+/// Arguments of `facefit bench`.
+#[derive(Debug, clap::Args)]
+pub struct BenchArgs {
+    /// Scan sizes in triangles (repeat the flag for several).
+    #[arg(long, default_values_t = [15_000usize, 60_000, 120_000, 480_000, 1_900_000])]
+    pub triangles: Vec<usize>,
+    /// Runs per stage; the median is reported.
+    #[arg(long, default_value_t = 7)]
+    pub repeats: usize,
+    /// The generic model folder.
+    #[arg(long, default_value_os_t = super::adapt::default_generic())]
+    pub generic: std::path::PathBuf,
+    /// Print one JSON document instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Medians for one scan size, milliseconds.
+#[derive(Debug, Default, Serialize)]
+pub struct SizeTimings {
+    /// Requested triangles.
+    pub triangles_requested: usize,
+    /// Triangles the scan has.
+    pub triangles: usize,
+    /// Loading the scan's OBJ file.
+    pub scan_load: f64,
+    /// Acceleration structures (the generic's skin bindings; the scan BVH for the refined mode).
+    pub prepare_paper: f64,
+    /// The same with the scan's BVH (refined mode).
+    pub prepare_refined: f64,
+    /// §3.1.
+    pub landmarks: f64,
+    /// §3.2.
+    pub global: f64,
+    /// §3.3.
+    pub local: f64,
+    /// §3.4.
+    pub muscles: f64,
+    /// Paper mode, everything from loaded meshes to the adapted model.
+    pub paper_total: f64,
+    /// The refined iterations.
+    pub refine: f64,
+    /// Refined mode, everything.
+    pub refined_total: f64,
+    /// One animation frame (1/60 s of substeps) of the adapted skin.
+    pub sim_frame: f64,
+    /// Peak resident memory of the process after this size, MiB.
+    pub peak_rss_mib: f64,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(0.0)
+}
+
+/// Peak resident set size of this process (Linux `VmHWM`), MiB; 0 where unknown.
+pub fn peak_rss_mib() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
+        })
+        .map_or(0.0, |kb| kb / 1024.0)
+}
+
+/// Runs `facefit bench`.
+pub fn run(args: &BenchArgs, quiet: bool) -> anyhow::Result<()> {
+    let generic = crate::model::folder::load_model(&args.generic)
+        .with_context(|| format!("cannot load the generic model {}", args.generic.display()))?;
+    let charts = crate::synth::GenericCharts::of_family();
+    let dir = tempfile_dir()?;
+    let repeats = args.repeats.max(1);
+    let bar = super::progress::bar(
+        (args.triangles.len() * repeats) as u64,
+        "bench",
+        quiet || args.json,
+    );
+    let mut rows = Vec::new();
+    for &triangles in &args.triangles {
+        let synth = crate::synth::generate_with(
+            &charts,
+            &SynthOptions {
+                seed: 1,
+                triangles,
+                noise_mm: 0.05,
+                holes: true,
+                pose: Pose::Random,
+                units: Units::Mm,
+                ..Default::default()
+            },
+        );
+        crate::synth::write_scan(&dir, &synth)?;
+        let scan_path = dir.join("scan.obj");
+        let target = super::adapt::target_landmarks(&synth.landmarks, &dir.join("landmarks.json"))?;
+        let mut s = Samples::default();
+        for _ in 0..repeats {
+            let t = Instant::now();
+            let loaded = crate::io::mesh::load_mesh(&scan_path)?;
+            s.scan_load.push(ms(t));
+            let scan = loaded.mesh;
+            for method in [Method::Paper, Method::Refined] {
+                let t = Instant::now();
+                let prepared = Prepared::new(&generic, &scan, method == Method::Refined);
+                let prepare = ms(t);
+                let options = AdaptOptions {
+                    method,
+                    ..Default::default()
+                };
+                let adapted = crate::adapt::pipeline::run_prepared(
+                    &prepared, &generic, &scan, &target, None, &options,
+                )?;
+                let tm = &adapted.timings;
+                match method {
+                    Method::Paper => {
+                        s.prepare_paper.push(prepare);
+                        s.landmarks.push(tm.landmarks);
+                        s.global.push(tm.global);
+                        s.local.push(tm.local);
+                        s.muscles.push(tm.muscles);
+                        s.paper_total.push(prepare + tm.total);
+                        let mut animator = crate::sim::animator::Animator::new(&adapted.model)?;
+                        let happy = crate::sim::expression::Expression::by_name("happiness")
+                            .context("the happiness expression is missing")?;
+                        animator.set_expression(&happy)?;
+                        let t = Instant::now();
+                        animator.step(1.0 / 60.0);
+                        s.sim_frame.push(ms(t));
+                    }
+                    Method::Refined => {
+                        s.prepare_refined.push(prepare);
+                        s.refine.push(tm.refine);
+                        s.refined_total.push(prepare + tm.total);
+                    }
+                }
+            }
+            s.triangles = scan.triangles.len();
+            bar.inc(1);
+        }
+        rows.push(s.medians(triangles));
+    }
+    bar.finish_and_clear();
+    let _ = std::fs::remove_dir_all(&dir);
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+    } else {
+        println!(
+            "{:>10} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8}",
+            "triangles",
+            "load",
+            "prep",
+            "landmk",
+            "global",
+            "local",
+            "muscles",
+            "paper",
+            "prep-ref",
+            "refine",
+            "refined",
+            "sim",
+            "rss MiB"
+        );
+        for r in &rows {
+            println!(
+                "{:>10} {:>9.2} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>8.3} {:>8.0}",
+                r.triangles, r.scan_load, r.prepare_paper, r.landmarks, r.global, r.local, r.muscles,
+                r.paper_total, r.prepare_refined, r.refine, r.refined_total, r.sim_frame, r.peak_rss_mib
+            );
+        }
+        println!("(milliseconds, medians of {repeats} runs, one thread)");
+    }
+    Ok(())
+}
+
+#[derive(Default)]
+struct Samples {
+    triangles: usize,
+    scan_load: Vec<f64>,
+    prepare_paper: Vec<f64>,
+    prepare_refined: Vec<f64>,
+    landmarks: Vec<f64>,
+    global: Vec<f64>,
+    local: Vec<f64>,
+    muscles: Vec<f64>,
+    paper_total: Vec<f64>,
+    refine: Vec<f64>,
+    refined_total: Vec<f64>,
+    sim_frame: Vec<f64>,
+}
+
+impl Samples {
+    fn medians(self, requested: usize) -> SizeTimings {
+        SizeTimings {
+            triangles_requested: requested,
+            triangles: self.triangles,
+            scan_load: median(self.scan_load),
+            prepare_paper: median(self.prepare_paper),
+            prepare_refined: median(self.prepare_refined),
+            landmarks: median(self.landmarks),
+            global: median(self.global),
+            local: median(self.local),
+            muscles: median(self.muscles),
+            paper_total: median(self.paper_total),
+            refine: median(self.refine),
+            refined_total: median(self.refined_total),
+            sim_frame: median(self.sim_frame),
+            peak_rss_mib: peak_rss_mib(),
+        }
+    }
+}
+
+fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+/// A scratch folder for the scans.
+fn tempfile_dir() -> anyhow::Result<std::path::PathBuf> {
+    let dir = std::env::temp_dir().join(format!("facefit-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    Ok(dir)
+}
