@@ -2,17 +2,19 @@
 //! subcommand (`cli`).
 
 use clap::Parser as _;
-use facefit::cli::Cli;
+use facefit::cli::{Cli, Command};
 
 fn main() -> std::process::ExitCode {
+    let started = std::time::Instant::now();
     let cli = Cli::parse();
     let level = if cli.quiet { "warn" } else { "info" };
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or(level))
         .format_timestamp(None)
         .init();
     let result = match cli.command {
+        Some(Command::Edit(args)) => run_editor(Some(args), cli.smoke_test, started),
         Some(command) => facefit::cli::run(command, cli.quiet),
-        None => run_editor(cli.smoke_test),
+        None => run_editor(None, cli.smoke_test, started),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
@@ -25,12 +27,39 @@ fn main() -> std::process::ExitCode {
 }
 
 #[cfg(feature = "gui")]
-fn run_editor(smoke_test: Option<std::path::PathBuf>) -> anyhow::Result<()> {
-    let session = facefit::app::Session::default();
-    facefit::app::run(session, facefit::app::EditorOptions { smoke_test })
+fn run_editor(
+    edit: Option<facefit::cli::edit::EditArgs>,
+    smoke_test: Option<std::path::PathBuf>,
+    started: std::time::Instant,
+) -> anyhow::Result<()> {
+    use facefit::app::SessionSource;
+    let source = match edit {
+        Some(facefit::cli::edit::EditArgs {
+            scan: Some(scan),
+            texture,
+            generic,
+        }) => SessionSource::Scan {
+            scan,
+            texture,
+            generic,
+        },
+        Some(facefit::cli::edit::EditArgs { generic, .. }) => SessionSource::Sample { generic },
+        None => SessionSource::sample(),
+    };
+    facefit::app::run(
+        source,
+        facefit::app::EditorOptions {
+            smoke_test,
+            started: Some(started),
+        },
+    )
 }
 
 #[cfg(not(feature = "gui"))]
-fn run_editor(_smoke_test: Option<std::path::PathBuf>) -> anyhow::Result<()> {
+fn run_editor(
+    _edit: Option<facefit::cli::edit::EditArgs>,
+    _smoke_test: Option<std::path::PathBuf>,
+    _started: std::time::Instant,
+) -> anyhow::Result<()> {
     anyhow::bail!("this facefit was built without the `gui` feature; use a subcommand (see --help)")
 }

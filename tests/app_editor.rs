@@ -74,6 +74,7 @@ fn session() -> Session {
         generic_preset: PIXELS.map(|p| Some(Vec2::from_array(p))),
         scan_triangles: 2,
         pipeline: Some(Arc::new(Centroid)),
+        ..Default::default()
     }
 }
 

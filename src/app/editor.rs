@@ -15,6 +15,7 @@ use super::session::{PipelineOutput, Session};
 use super::state::{
     landmark_label, Landmarks, Level, MethodChoice, Notice, Pick, ShownStage, Side, StageMark,
 };
+use super::viewport::Viewport3d;
 
 /// The central area's tabs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -45,6 +46,9 @@ pub struct Editor {
     pub(super) show_shortcuts: bool,
     pub(super) prompt: Option<PathPrompt>,
     pub(super) recent: Vec<(OpenKind, PathBuf)>,
+    /// The window's wgpu device, queue and egui renderer, for the 3D view.
+    pub(super) render_state: Option<egui_wgpu::RenderState>,
+    pub(super) view3d: Viewport3d,
 }
 
 impl Editor {
@@ -69,6 +73,8 @@ impl Editor {
             show_shortcuts: false,
             prompt: None,
             recent: Vec::new(),
+            render_state: None,
+            view3d: Viewport3d::default(),
         };
         editor.apply_generic_preset(0.0);
         editor
@@ -119,6 +125,55 @@ impl Editor {
             Side::Scan => 1,
         };
         self.mappings[slot].map(|m| m.to_screen(pixel))
+    }
+
+    /// Gives the 3D view the window's wgpu renderer (eframe's `Frame::wgpu_render_state`).
+    pub fn set_render_state(&mut self, render_state: egui_wgpu::RenderState) {
+        self.render_state = Some(render_state);
+    }
+
+    /// The 3D view's state (camera, display toggles).
+    pub fn view3d_mut(&mut self) -> &mut Viewport3d {
+        &mut self.view3d
+    }
+
+    /// The session the editor was opened on.
+    pub fn session(&self) -> &Session {
+        &self.session
+    }
+
+    /// Places landmark `index` of `side` at image pixel `pixel`, as a click there would (without
+    /// guided picking's choice of the next landmark).
+    pub fn place_landmark(
+        &mut self,
+        side: Side,
+        index: usize,
+        pixel: Vec2,
+        time: f64,
+    ) -> Result<(), String> {
+        self.place(side, index, pixel, time)
+    }
+
+    /// Places the scan's six at the sample's true pixels (the smoke test; nothing without a truth).
+    pub fn place_sample_truth(&mut self, time: f64) {
+        let Some(truth) = self.session.truth else {
+            return;
+        };
+        for (index, pixel) in truth.pixels.iter().enumerate() {
+            if let Err(message) = self.place(Side::Scan, index, *pixel, time) {
+                self.notify(
+                    Level::Error,
+                    format!("{}: {message}", landmark_label(index)),
+                    None,
+                    time,
+                );
+            }
+        }
+    }
+
+    /// Shows `message` as an error notice (a session that could not be opened).
+    pub fn report_error(&mut self, message: String) {
+        self.notify(Level::Error, message, None, 0.0);
     }
 
     /// Switches the central tab.

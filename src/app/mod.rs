@@ -8,6 +8,7 @@ pub mod adapt_backend;
 pub mod editor;
 pub mod image_pane;
 pub mod landmarks_view;
+pub mod loader;
 pub mod menu;
 pub mod pipeline_panel;
 pub mod runner;
@@ -18,5 +19,8 @@ pub mod viewport;
 pub mod window;
 
 pub use editor::{Editor, Tab};
-pub use session::{Locator, PaneSource, Pipeline, PipelineOutput, Session};
+pub use loader::{build_session, SessionSource};
+pub use session::{
+    Locator, PaneSource, Pipeline, PipelineOutput, SampleTruth, Session, SessionMeshes,
+};
 pub use window::{run, EditorOptions};

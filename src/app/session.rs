@@ -66,4 +66,32 @@ pub struct Session {
     pub scan_triangles: usize,
     /// The adaptation pipeline, when the generic and scan are both loaded.
     pub pipeline: Option<Arc<dyn Pipeline>>,
+    /// The meshes the 3D view shows; `None` in scripted sessions without geometry.
+    pub meshes: Option<SessionMeshes>,
+    /// The exact landmarks of a synthetic sample (the smoke test places them; tests check against them).
+    pub truth: Option<SampleTruth>,
+}
+
+/// The geometry behind a session, for the 3D view.
+#[derive(Clone)]
+pub struct SessionMeshes {
+    /// The generic control model.
+    pub generic: Arc<crate::model::FaceModel>,
+    /// The generic's albedo texture.
+    pub generic_albedo: Option<Arc<image::RgbaImage>>,
+    /// The scan.
+    pub scan: Arc<crate::geom::TriMesh>,
+    /// The scan's texture (its reflectance image), over its UVs.
+    pub scan_texture: Option<Arc<image::RgbaImage>>,
+}
+
+/// Ground truth of the synthetic sample's six landmarks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SampleTruth {
+    /// Their pixels on the scan's reflectance image, `LANDMARK_NAMES` order.
+    pub pixels: [Vec2; 6],
+    /// Their 3D positions on the scan.
+    pub points: [Vec3; 6],
+    /// The inter-ocular distance, scan units.
+    pub iod: f32,
 }

@@ -1,10 +1,496 @@
-//! The 3D viewport tab.
+//! The 3D view tab: the `render` module's `SceneRenderer` draws the scan, the generic and the adapted
+//! skin (at the stage the Pipeline panel's selector shows) into its own colour + depth target, which is
+//! registered with egui-wgpu as a native texture and shown as an image. Orbit (left or middle drag),
+//! pan (right drag, Shift + middle drag), wheel zoom about the cursor, Home/F frames everything,
+//! 1 / 3 / 7 front, side and top.
+
+use std::sync::Arc;
+
+use egui::{Color32, Sense};
+use glam::{Vec2, Vec3};
 
 use super::editor::Editor;
+use super::image_pane::MARKER_COLORS;
+use super::state::ShownStage;
+use crate::geom::TriMesh;
+use crate::render::context::msaa_samples;
+use crate::render::scene::BACKGROUND;
+use crate::render::{
+    Camera, Depth, MeshStyle, OffscreenTarget, PointSet, Projection, Scene, SceneMesh,
+    SceneRenderer, Surface, ViewPreset,
+};
+
+/// How the scan is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ScanStyle {
+    /// With its reflectance image.
+    Textured,
+    /// Clay-shaded.
+    Shaded,
+    /// Not drawn.
+    Hidden,
+}
+
+/// How the adapted skin (or the generic's, before a run) is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AdaptedStyle {
+    /// Clay-shaded in a colour that stands apart from the scan.
+    Shaded,
+    /// With the generic's albedo (same topology, same UVs).
+    Textured,
+    /// Edges only, over whatever is behind.
+    Wireframe,
+    /// Not drawn.
+    Hidden,
+}
+
+/// The adapted skin's clay: a cool tone, so it reads against a warm textured or clay scan.
+const ADAPTED_CLAY: [f32; 4] = [0.62, 0.72, 0.86, 1.0];
+/// The scan's clay when shaded.
+const SCAN_CLAY: [f32; 4] = [0.80, 0.74, 0.68, 1.0];
+/// Wireframe colour of the adapted skin.
+const WIRE: [f32; 4] = [0.15, 0.85, 1.0, 1.0];
+
+/// GPU objects of the view, made once the window's device is known.
+struct ViewportGpu {
+    renderer: SceneRenderer,
+    target: OffscreenTarget,
+    /// What egui samples: egui-wgpu wants `Rgba8Unorm` textures holding sRGB-encoded bytes, while the
+    /// target is `Rgba8UnormSrgb`; a copy between the two keeps the bytes and so the colours.
+    display: wgpu::Texture,
+    texture: egui::TextureId,
+}
+
+/// A texture of `size` that egui can show and the target can be copied into.
+fn display_texture(device: &wgpu::Device, size: (u32, u32)) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("facefit 3D view display"),
+        size: wgpu::Extent3d {
+            width: size.0,
+            height: size.1,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba8Unorm,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    })
+}
+
+/// The 3D view's state.
+pub struct Viewport3d {
+    /// The camera; `None` until the first frame frames the scene.
+    pub camera: Option<Camera>,
+    /// Scan display.
+    pub scan_style: ScanStyle,
+    /// Show the whole generic model (skin, eyes, teeth) in its own coordinates.
+    pub show_generic: bool,
+    /// Adapted skin display.
+    pub adapted_style: AdaptedStyle,
+    /// Landmark markers (the scan's six as picked).
+    pub show_landmarks: bool,
+    /// A view direction to turn to (and frame) at the next frame.
+    pub preset: Option<ViewPreset>,
+    gpu: Option<ViewportGpu>,
+    /// The skin mesh for the shown stage, rebuilt when the stage or the result changes.
+    skin: Option<(usize, ShownStage, Arc<TriMesh>)>,
+    /// The generic's parts, built once.
+    generic_parts: Option<Vec<SceneMesh>>,
+    /// Why the view cannot draw, shown in its place.
+    problem: Option<String>,
+}
+
+impl Default for Viewport3d {
+    fn default() -> Self {
+        Self {
+            camera: None,
+            scan_style: ScanStyle::Shaded,
+            show_generic: false,
+            adapted_style: AdaptedStyle::Wireframe,
+            show_landmarks: true,
+            preset: None,
+            gpu: None,
+            skin: None,
+            generic_parts: None,
+            problem: None,
+        }
+    }
+}
 
 impl Editor {
+    /// The skin positions the stage selector shows, with a key that changes when they do.
+    fn shown_skin(&self) -> Option<(usize, &[Vec3])> {
+        let meshes = self.session.meshes.as_ref()?;
+        let stage = match self.shown {
+            ShownStage::Generic => None,
+            ShownStage::Global => Some(0),
+            ShownStage::Local => Some(1),
+            ShownStage::Muscles => Some(2),
+        };
+        match (stage, &self.output) {
+            (Some(i), Some(out)) => {
+                let positions = &out.stage_positions[i];
+                Some((Arc::as_ptr(positions) as usize, positions.as_slice()))
+            }
+            _ => Some((0, meshes.generic.skin.positions.as_slice())),
+        }
+    }
+
+    /// This frame's scene.
+    fn build_scene(&mut self) -> Scene {
+        let mut scene = Scene {
+            background: BACKGROUND,
+            ..Scene::default()
+        };
+        let Some(meshes) = self.session.meshes.clone() else {
+            return scene;
+        };
+        let view = &self.view3d;
+        // The scan.
+        let scan_surface = match view.scan_style {
+            ScanStyle::Textured if meshes.scan_texture.is_some() => Surface::Textured,
+            ScanStyle::Hidden => Surface::Hidden,
+            _ => Surface::Shaded(SCAN_CLAY),
+        };
+        let mut scan = SceneMesh::new(
+            "scan",
+            meshes.scan.clone(),
+            MeshStyle {
+                surface: scan_surface,
+                ..MeshStyle::default()
+            },
+        );
+        if let Some(texture) = &meshes.scan_texture {
+            scan = scan.with_texture(texture.clone());
+        }
+        scene.meshes.push(scan);
+        // The whole generic, in its own frame.
+        if view.show_generic {
+            let parts = self.view3d.generic_parts.get_or_insert_with(|| {
+                crate::render::model_scene::model_scene(
+                    &meshes.generic,
+                    meshes.generic_albedo.clone(),
+                )
+                .meshes
+                .into_iter()
+                .map(|mut m| {
+                    m.name = format!("generic {}", m.name);
+                    m.style.alpha = 0.5;
+                    m
+                })
+                .collect()
+            });
+            scene.meshes.extend(parts.iter().cloned());
+        }
+        // The skin at the shown stage.
+        if let Some((key, positions)) = self.shown_skin() {
+            let stale =
+                !matches!(&self.view3d.skin, Some((k, s, _)) if *k == key && *s == self.shown);
+            if stale && positions.len() == meshes.generic.skin.positions.len() {
+                let mut skin = meshes.generic.skin.clone();
+                skin.positions = positions.to_vec();
+                skin.normals = None;
+                self.view3d.skin = Some((key, self.shown, Arc::new(skin)));
+            }
+        }
+        let view = &self.view3d;
+        if let Some((_, _, skin)) = &view.skin {
+            let style = match view.adapted_style {
+                AdaptedStyle::Shaded => MeshStyle {
+                    surface: Surface::Shaded(ADAPTED_CLAY),
+                    ..MeshStyle::default()
+                },
+                AdaptedStyle::Textured if meshes.generic_albedo.is_some() => MeshStyle {
+                    surface: Surface::Textured,
+                    ..MeshStyle::default()
+                },
+                AdaptedStyle::Textured => MeshStyle {
+                    surface: Surface::Shaded(ADAPTED_CLAY),
+                    ..MeshStyle::default()
+                },
+                AdaptedStyle::Wireframe => MeshStyle {
+                    surface: Surface::Hidden,
+                    wireframe: Some(WIRE),
+                    ..MeshStyle::default()
+                },
+                AdaptedStyle::Hidden => MeshStyle {
+                    surface: Surface::Hidden,
+                    ..MeshStyle::default()
+                },
+            };
+            let mut mesh = SceneMesh::new("adapted skin", skin.clone(), style);
+            if let Some(albedo) = &meshes.generic_albedo {
+                mesh = mesh.with_texture(albedo.clone());
+            }
+            scene.meshes.push(mesh);
+        }
+        if view.show_landmarks {
+            for (index, pick) in self.landmarks.scan.picks.iter().enumerate() {
+                if let Some(pick) = pick {
+                    let c = MARKER_COLORS[index];
+                    scene.points.push(PointSet {
+                        positions: vec![pick.point],
+                        color: [
+                            f32::from(c.r()) / 255.0,
+                            f32::from(c.g()) / 255.0,
+                            f32::from(c.b()) / 255.0,
+                            1.0,
+                        ],
+                        size_px: 10.0,
+                        depth: Depth::OnTop,
+                    });
+                }
+            }
+        }
+        scene
+    }
+
+    /// Bounds of what the view frames: the scan, else the shown skin.
+    fn view_bounds(&self) -> Option<(Vec3, Vec3)> {
+        let meshes = self.session.meshes.as_ref()?;
+        meshes
+            .scan
+            .bounds()
+            .or_else(|| meshes.generic.skin.bounds())
+    }
+
+    /// The view's toolbar: display toggles and camera buttons.
+    fn viewport_toolbar_ui(&mut self, ui: &mut egui::Ui) {
+        let bounds = self.view_bounds();
+        let view = &mut self.view3d;
+        ui.horizontal_wrapped(|ui| {
+            ui.label("Scan");
+            egui::ComboBox::from_id_salt("scan_style")
+                .selected_text(match view.scan_style {
+                    ScanStyle::Textured => "textured",
+                    ScanStyle::Shaded => "shaded",
+                    ScanStyle::Hidden => "hidden",
+                })
+                .show_ui(ui, |ui| {
+                    ui.selectable_value(&mut view.scan_style, ScanStyle::Textured, "textured");
+                    ui.selectable_value(&mut view.scan_style, ScanStyle::Shaded, "shaded");
+                    ui.selectable_value(&mut view.scan_style, ScanStyle::Hidden, "hidden");
+                });
+            ui.label("Adapted");
+            egui::ComboBox::from_id_salt("adapted_style")
+                .selected_text(match view.adapted_style {
+                    AdaptedStyle::Shaded => "shaded",
+                    AdaptedStyle::Textured => "textured",
+                    AdaptedStyle::Wireframe => "wireframe",
+                    AdaptedStyle::Hidden => "hidden",
+                })
+                .show_ui(ui, |ui| {
+                    ui.selectable_value(&mut view.adapted_style, AdaptedStyle::Shaded, "shaded");
+                    ui.selectable_value(
+                        &mut view.adapted_style,
+                        AdaptedStyle::Textured,
+                        "textured",
+                    );
+                    ui.selectable_value(
+                        &mut view.adapted_style,
+                        AdaptedStyle::Wireframe,
+                        "wireframe",
+                    );
+                    ui.selectable_value(&mut view.adapted_style, AdaptedStyle::Hidden, "hidden");
+                });
+            ui.checkbox(&mut view.show_generic, "Generic");
+            ui.checkbox(&mut view.show_landmarks, "Landmarks");
+            ui.separator();
+            for (label, preset) in [
+                ("Front (1)", ViewPreset::Front),
+                ("3/4", ViewPreset::ThreeQuarter),
+                ("Side (3)", ViewPreset::Side),
+                ("Top (7)", ViewPreset::Top),
+            ] {
+                if ui.button(label).clicked() {
+                    view.preset = Some(preset);
+                }
+            }
+            let frame_all = ui.button("Frame all (F)").clicked();
+            if let (Some(camera), Some(bounds), true) = (view.camera.as_mut(), bounds, frame_all) {
+                camera.frame(bounds);
+            }
+        });
+    }
+
     /// The 3D view.
     pub(super) fn viewport_ui(&mut self, ui: &mut egui::Ui) {
-        ui.label(format!("showing: {}", self.shown.label()));
+        self.viewport_toolbar_ui(ui);
+        let rect = ui.available_rect_before_wrap();
+        let response = ui.allocate_rect(rect, Sense::click_and_drag());
+        let Some(render_state) = self.render_state.clone() else {
+            placeholder(ui, rect, "The 3D view needs the window's wgpu renderer");
+            return;
+        };
+        let Some(bounds) = self.view_bounds() else {
+            placeholder(ui, rect, "Nothing to show: open a scan");
+            return;
+        };
+        let ppp = ui.ctx().pixels_per_point();
+        let size = (
+            (rect.width() * ppp).round().max(1.0) as u32,
+            (rect.height() * ppp).round().max(1.0) as u32,
+        );
+        let camera = self.view3d.camera.get_or_insert_with(|| {
+            Camera::preset(ViewPreset::Front, bounds, Projection::Perspective)
+        });
+        if let Some(preset) = self.view3d.preset.take() {
+            camera.set_view(preset);
+            camera.frame(bounds);
+        }
+        navigate(ui, &response, camera, bounds, rect, ppp, size);
+        let camera = *camera;
+        let scene = self.build_scene();
+        match self.draw_view(&render_state, &scene, &camera, size) {
+            Ok(texture) => {
+                ui.painter().image(
+                    texture,
+                    rect,
+                    egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
+                    Color32::WHITE,
+                );
+                self.view3d.problem = None;
+            }
+            Err(message) => {
+                placeholder(ui, rect, &message);
+                self.view3d.problem = Some(message);
+            }
+        }
+        ui.painter().text(
+            rect.left_top() + egui::vec2(8.0, 6.0),
+            egui::Align2::LEFT_TOP,
+            format!("showing: {}", self.shown.label()),
+            egui::FontId::proportional(14.0),
+            Color32::from_gray(220),
+        );
     }
+
+    /// Draws `scene` into the view's target (made or resized as needed) and returns its egui texture.
+    fn draw_view(
+        &mut self,
+        rs: &egui_wgpu::RenderState,
+        scene: &Scene,
+        camera: &Camera,
+        size: (u32, u32),
+    ) -> Result<egui::TextureId, String> {
+        let device = &rs.device;
+        if self.view3d.gpu.is_none() {
+            let samples = msaa_samples(&rs.adapter);
+            let target = OffscreenTarget::new(device, size, samples).map_err(|e| e.to_string())?;
+            let display = display_texture(device, size);
+            let texture = rs.renderer.write().register_native_texture(
+                device,
+                &display.create_view(&wgpu::TextureViewDescriptor::default()),
+                wgpu::FilterMode::Linear,
+            );
+            self.view3d.gpu = Some(ViewportGpu {
+                renderer: SceneRenderer::new(device, samples),
+                target,
+                display,
+                texture,
+            });
+        }
+        let gpu = self
+            .view3d
+            .gpu
+            .as_mut()
+            .ok_or_else(|| "the 3D view has no GPU target".to_owned())?;
+        if gpu.target.resize(device, size).map_err(|e| e.to_string())? {
+            gpu.display = display_texture(device, size);
+            rs.renderer.write().update_egui_texture_from_wgpu_texture(
+                device,
+                &gpu.display
+                    .create_view(&wgpu::TextureViewDescriptor::default()),
+                wgpu::FilterMode::Linear,
+                gpu.texture,
+            );
+        }
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("facefit 3D view"),
+        });
+        gpu.renderer
+            .draw(device, &rs.queue, &mut encoder, &gpu.target, scene, camera)
+            .map_err(|e| e.to_string())?;
+        encoder.copy_texture_to_texture(
+            gpu.target.color_texture().as_image_copy(),
+            gpu.display.as_image_copy(),
+            wgpu::Extent3d {
+                width: size.0,
+                height: size.1,
+                depth_or_array_layers: 1,
+            },
+        );
+        rs.queue.submit([encoder.finish()]);
+        Ok(gpu.texture)
+    }
+}
+
+/// Orbit, pan, zoom and the view keys, from this frame's input over the view.
+fn navigate(
+    ui: &egui::Ui,
+    response: &egui::Response,
+    camera: &mut Camera,
+    bounds: (Vec3, Vec3),
+    rect: egui::Rect,
+    ppp: f32,
+    size: (u32, u32),
+) {
+    let delta = response.drag_delta() * ppp;
+    let delta = Vec2::new(delta.x, delta.y);
+    let shift = ui.input(|i| i.modifiers.shift);
+    let pan = response.dragged_by(egui::PointerButton::Secondary)
+        || (shift && response.dragged_by(egui::PointerButton::Middle));
+    if pan {
+        camera.pan_pixels(delta, size);
+    } else if response.dragged_by(egui::PointerButton::Primary)
+        || response.dragged_by(egui::PointerButton::Middle)
+    {
+        // Half a turn across the view's width feels like turning the head in the hand.
+        let per_px = std::f32::consts::PI / size.0.max(1) as f32;
+        camera.orbit(-delta.x * per_px, delta.y * per_px);
+    }
+    if response.hovered() {
+        let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+        if scroll != 0.0 {
+            if let Some(pointer) = response.hover_pos() {
+                let px = (pointer - rect.min) * ppp;
+                camera.zoom_to_pixel((-scroll * 0.002).exp(), Vec2::new(px.x, px.y), size);
+            }
+        }
+        let (frame_all, front, side, top) = ui.input(|i| {
+            (
+                i.key_pressed(egui::Key::Home) || i.key_pressed(egui::Key::F),
+                i.key_pressed(egui::Key::Num1),
+                i.key_pressed(egui::Key::Num3),
+                i.key_pressed(egui::Key::Num7),
+            )
+        });
+        for (pressed, preset) in [
+            (front, ViewPreset::Front),
+            (side, ViewPreset::Side),
+            (top, ViewPreset::Top),
+        ] {
+            if pressed {
+                camera.set_view(preset);
+                camera.frame(bounds);
+            }
+        }
+        if frame_all {
+            camera.frame(bounds);
+        }
+    }
+}
+
+/// A dark box with a message in place of the view.
+fn placeholder(ui: &egui::Ui, rect: egui::Rect, text: &str) {
+    ui.painter().rect_filled(rect, 0.0, Color32::from_gray(28));
+    ui.painter().text(
+        rect.center(),
+        egui::Align2::CENTER_CENTER,
+        text,
+        egui::FontId::proportional(14.0),
+        ui.visuals().weak_text_color(),
+    );
 }

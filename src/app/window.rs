@@ -7,14 +7,20 @@ use std::sync::{Arc, Mutex};
 use anyhow::Context as _;
 
 use super::editor::{Editor, Tab};
+use super::loader::{build_session, SessionSource};
 use super::session::Session;
 use super::state::Level;
+use super::viewport::{AdaptedStyle, ScanStyle};
+use crate::render::GpuContext;
+use crate::render::ViewPreset;
 
 /// How the window is opened.
 #[derive(Clone, Debug, Default)]
 pub struct EditorOptions {
     /// `--smoke-test OUT.png`: screenshot the window once the pipeline has run, then exit.
     pub smoke_test: Option<PathBuf>,
+    /// When the process started, to log how long the editor took to become ready.
+    pub started: Option<std::time::Instant>,
 }
 
 /// The smoke test's progress through its frames.
@@ -33,11 +39,19 @@ struct EditorApp {
     smoke: Option<Smoke>,
     /// The smoke test's outcome, read after the window closes.
     outcome: Arc<Mutex<Option<Result<(), String>>>>,
+    /// Logged once at the first frame: process start to the first frame drawn.
+    started: Option<std::time::Instant>,
 }
 
 impl eframe::App for EditorApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.editor.ui(ui);
+        if let Some(started) = self.started.take() {
+            log::info!(
+                "editor ready {:.0} ms after start",
+                started.elapsed().as_secs_f64() * 1000.0
+            );
+        }
         let ctx = ui.ctx().clone();
         let Some(smoke) = self.smoke.as_mut() else {
             return;
@@ -47,7 +61,14 @@ impl eframe::App for EditorApp {
         // Let the layout settle (first frames size the panels), then run and wait for the result.
         if smoke.frames == 3 {
             let time = ctx.input(|i| i.time);
+            self.editor.place_sample_truth(time);
             self.editor.run_pipeline(time);
+            self.editor.set_tab(Tab::View3d);
+            // The adapted face alone, textured, turned so its depth shows.
+            let view = self.editor.view3d_mut();
+            view.scan_style = ScanStyle::Hidden;
+            view.adapted_style = AdaptedStyle::Textured;
+            view.preset = Some(ViewPreset::ThreeQuarter);
         }
         // Screenshot once the pipeline has finished (or has failed: the picture shows why), then
         // report whether it reached the muscles stage.
@@ -94,12 +115,10 @@ fn save_png(path: &std::path::Path, image: &egui::ColorImage) -> Result<(), Stri
     crate::io::atomic::write_atomic_bytes(path, &png).map_err(|e| e.to_string())
 }
 
-/// Opens the editor window on `session` and returns when it is closed.
-pub fn run(session: Session, options: EditorOptions) -> anyhow::Result<()> {
-    let mut editor = Editor::new(session);
-    if options.smoke_test.is_some() {
-        editor.set_tab(Tab::Landmarks);
-    }
+/// Opens the editor window on what `source` names and returns when it is closed. The session is built
+/// with the window's own GPU device (the generic's landmark image is rendered on it); a failure opens
+/// an empty editor with the error as a notice.
+pub fn run(source: SessionSource, options: EditorOptions) -> anyhow::Result<()> {
     let outcome = Arc::new(Mutex::new(None));
     let smoke = options.smoke_test.clone().map(|out| Smoke {
         out,
@@ -116,14 +135,38 @@ pub fn run(session: Session, options: EditorOptions) -> anyhow::Result<()> {
         ..Default::default()
     };
     let app_outcome = outcome.clone();
+    let started = options.started;
     eframe::run_native(
         "facefit",
         native,
-        Box::new(move |_cc| {
+        Box::new(move |cc| {
+            let session = match cc.wgpu_render_state.as_ref() {
+                Some(state) => build_session(
+                    &GpuContext {
+                        adapter: state.adapter.clone(),
+                        device: state.device.clone(),
+                        queue: state.queue.clone(),
+                    },
+                    &source,
+                ),
+                None => Err("the window has no wgpu renderer".to_owned()),
+            };
+            let mut editor = match session {
+                Ok(session) => Editor::new(session),
+                Err(message) => {
+                    let mut editor = Editor::new(Session::default());
+                    editor.report_error(message);
+                    editor
+                }
+            };
+            if let Some(state) = cc.wgpu_render_state.clone() {
+                editor.set_render_state(state);
+            }
             Ok(Box::new(EditorApp {
                 editor,
                 smoke,
                 outcome: app_outcome,
+                started,
             }))
         }),
     )

@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 
 pub mod adapt;
 pub mod bench;
+pub mod edit;
 pub mod eval;
 pub mod model;
 pub mod progress;
@@ -29,6 +30,8 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// The editor on a scan (`--scan F [--texture IMG]`), or on the bundled sample.
+    Edit(edit::EditArgs),
     /// A synthetic scan with ground truth (scan.obj, reflectance.png, landmarks.json, truth.json, ...).
     Synth(synth::SynthArgs),
     /// The generic control model: `model build --out DIR`.
@@ -44,6 +47,10 @@ pub enum Command {
 /// Runs a headless subcommand.
 pub fn run(command: Command, quiet: bool) -> anyhow::Result<()> {
     match command {
+        // The binary opens the editor itself; `cli` stays free of the GUI.
+        Command::Edit(_) => {
+            anyhow::bail!("`facefit edit` opens the editor, which this caller does not have")
+        }
         Command::Synth(args) => synth::run(&args, quiet),
         Command::Model(args) => model::run(args, quiet),
         Command::Adapt(args) => adapt::run(&args, quiet),
