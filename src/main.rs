@@ -50,6 +50,8 @@ fn run_editor(
         source,
         facefit::app::EditorOptions {
             smoke_test,
+            // Where `--smoke-test` also saves the Landmarks tab (the docs' screenshot).
+            smoke_landmarks: std::env::var_os("FACEFIT_SMOKE_LANDMARKS").map(Into::into),
             started: Some(started),
         },
     )

@@ -54,6 +54,7 @@ impl Pipeline for Centroid {
             total_ms: 6.0,
             skin_vertices: 1,
             stage_positions: [Arc::new(vec![c]), Arc::new(vec![c]), Arc::new(vec![c])],
+            model: None,
         })
     }
 }

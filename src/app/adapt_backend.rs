@@ -83,6 +83,7 @@ impl Pipeline for AdaptPipeline {
                 Arc::new(local),
                 Arc::new(adapted.model.skin.positions.clone()),
             ],
+            model: Some(Arc::new(adapted.model)),
         })
     }
 }

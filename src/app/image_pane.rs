@@ -216,17 +216,30 @@ pub fn pane_ui(
     let uv = Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0));
     painter.image(content.texture.id(), image_rect, uv, Color32::WHITE);
 
-    // Markers: a ring with a dot at the exact pixel, and the name beside it.
+    // Markers: a ring with a dot at the exact pixel and its number beside it, outward from the face's
+    // midline (the eye corners sit close together); the name while the pointer is near.
+    let hover = response.hover_pos();
     for (index, marker) in content.markers.iter().enumerate() {
         let Some(pixel) = marker else { continue };
         let at = map.to_screen(*pixel);
+        let near = hover.is_some_and(|p| p.distance(at) <= GRAB_RADIUS * 2.0);
         let color = MARKER_COLORS[index];
         painter.circle_stroke(at, 6.0, Stroke::new(2.0, Color32::BLACK));
         painter.circle_stroke(at, 6.0, Stroke::new(1.5, color));
         painter.circle_filled(at, 1.5, color);
-        let label = format!("{} {}", index + 1, landmark_label(index));
+        let label = if near {
+            format!("{} {}", index + 1, landmark_label(index))
+        } else {
+            format!("{}", index + 1)
+        };
         let galley = painter.layout_no_wrap(label, egui::FontId::proportional(12.0), color);
-        let text_pos = at + EVec2::new(9.0, -galley.size().y * 0.5);
+        // The subject's right eye corners and mouth corner appear on the viewer's left: label them leftward.
+        let left_of_pair = matches!(index, 0 | 1 | 4);
+        let text_pos = if left_of_pair {
+            at + EVec2::new(-9.0 - galley.size().x, -galley.size().y - 4.0)
+        } else {
+            at + EVec2::new(9.0, -galley.size().y - 4.0)
+        };
         painter.rect_filled(
             Rect::from_min_size(text_pos, galley.size()).expand(2.0),
             3.0,

@@ -245,11 +245,8 @@ impl Editor {
                 ui.strong("generic: pixel -> point (mm)");
                 ui.strong("scan: pixel -> point");
                 ui.end_row();
-                for index in 0..6 {
-                    ui.colored_label(
-                        MARKER_COLORS[index],
-                        format!("{} {}", index + 1, landmark_label(index)),
-                    );
+                for (index, color) in MARKER_COLORS.iter().enumerate() {
+                    ui.colored_label(*color, format!("{} {}", index + 1, landmark_label(index)));
                     for side in [Side::Generic, Side::Scan] {
                         match self.landmarks.side(side).picks[index] {
                             Some(p) => ui.monospace(format!(

@@ -208,7 +208,7 @@ fn assemble(
         render_landmark_image(gpu, &generic, albedo.clone(), LANDMARK_IMAGE_SIZE)
             .map_err(|e| format!("cannot render the generic's landmark image: {e}"))?;
     let skin = Arc::new(generic.skin.clone());
-    let ray_camera = camera.clone();
+    let ray_camera = camera;
     let generic_pane = PaneSource {
         name: "bundled generic".into(),
         image: Arc::new(to_color_image(&generic_image)),

@@ -35,6 +35,9 @@ pub struct PipelineOutput {
     pub skin_vertices: usize,
     /// The skin after each stage (global, local, muscles), positions in scan coordinates.
     pub stage_positions: [Arc<Vec<Vec3>>; 3],
+    /// The adapted control model (skin, eyes, teeth, rig), in scan coordinates, when the pipeline
+    /// builds one.
+    pub model: Option<Arc<crate::model::FaceModel>>,
 }
 
 /// Reports progress (0..1) from the worker.

@@ -98,6 +98,8 @@ pub struct Viewport3d {
     skin: Option<(usize, ShownStage, Arc<TriMesh>)>,
     /// The generic's parts, built once.
     generic_parts: Option<Vec<SceneMesh>>,
+    /// Eyes and teeth of the model the shown stage belongs to, keyed by that model's address.
+    parts: Option<(usize, Vec<SceneMesh>)>,
     /// Why the view cannot draw, shown in its place.
     problem: Option<String>,
 }
@@ -114,6 +116,7 @@ impl Default for Viewport3d {
             gpu: None,
             skin: None,
             generic_parts: None,
+            parts: None,
             problem: None,
         }
     }
@@ -193,6 +196,32 @@ impl Editor {
                 skin.positions = positions.to_vec();
                 skin.normals = None;
                 self.view3d.skin = Some((key, self.shown, Arc::new(skin)));
+            }
+        }
+        // Eyes and teeth: the generic's before a run, the adapted model's after the muscle stage.
+        let parts_model = match (self.shown, &self.output) {
+            (ShownStage::Generic, _) => Some(meshes.generic.clone()),
+            (ShownStage::Muscles, Some(out)) => out.model.clone(),
+            _ => None,
+        };
+        if let Some(model) = parts_model {
+            let key = Arc::as_ptr(&model) as usize;
+            if !matches!(&self.view3d.parts, Some((k, _)) if *k == key) {
+                let parts = crate::render::model_scene::model_scene(&model, None)
+                    .meshes
+                    .into_iter()
+                    .filter(|m| m.name != crate::render::model_scene::SKIN)
+                    .map(|mut m| {
+                        m.name = format!("model {}", m.name);
+                        m
+                    })
+                    .collect();
+                self.view3d.parts = Some((key, parts));
+            }
+            if self.view3d.adapted_style != AdaptedStyle::Hidden {
+                if let Some((_, parts)) = &self.view3d.parts {
+                    scene.meshes.extend(parts.iter().cloned());
+                }
             }
         }
         let view = &self.view3d;

@@ -19,18 +19,25 @@ use crate::render::ViewPreset;
 pub struct EditorOptions {
     /// `--smoke-test OUT.png`: screenshot the window once the pipeline has run, then exit.
     pub smoke_test: Option<PathBuf>,
+    /// With `smoke_test`: also screenshot the Landmarks tab (all twelve placed) to this PNG first.
+    pub smoke_landmarks: Option<PathBuf>,
     /// When the process started, to log how long the editor took to become ready.
     pub started: Option<std::time::Instant>,
 }
 
+/// A screenshot's outcome, set by egui's screenshot callback.
+type ShotResult = Arc<Mutex<Option<Result<(), String>>>>;
+
 /// The smoke test's progress through its frames.
 #[derive(Debug)]
 struct Smoke {
-    out: PathBuf,
+    /// Screenshots still to take: the tab to show and where to save it; the last one is `--smoke-test`'s.
+    shots: Vec<(Tab, PathBuf)>,
     frames: u32,
+    /// Frames since the current shot's tab was shown (0: not shown yet).
+    shown_for: u32,
     requested: bool,
-    /// Set by the screenshot callback: the save's outcome.
-    done: Arc<Mutex<Option<Result<(), String>>>>,
+    done: ShotResult,
 }
 
 /// The eframe application: the editor plus the smoke test's state.
@@ -38,7 +45,7 @@ struct EditorApp {
     editor: Editor,
     smoke: Option<Smoke>,
     /// The smoke test's outcome, read after the window closes.
-    outcome: Arc<Mutex<Option<Result<(), String>>>>,
+    outcome: ShotResult,
     /// Logged once at the first frame: process start to the first frame drawn.
     started: Option<std::time::Instant>,
 }
@@ -53,53 +60,92 @@ impl eframe::App for EditorApp {
             );
         }
         let ctx = ui.ctx().clone();
+        if self.smoke.is_some() {
+            self.smoke_step(&ctx);
+        }
+    }
+}
+
+impl EditorApp {
+    /// One frame of the smoke test: place the sample's landmarks and run, then show each shot's tab
+    /// for a few frames and screenshot the window, then close.
+    fn smoke_step(&mut self, ctx: &egui::Context) {
         let Some(smoke) = self.smoke.as_mut() else {
             return;
         };
         smoke.frames += 1;
         ctx.request_repaint();
-        // Let the layout settle (first frames size the panels), then run and wait for the result.
+        // Let the layout settle (first frames size the panels), then place and run.
         if smoke.frames == 3 {
             let time = ctx.input(|i| i.time);
             self.editor.place_sample_truth(time);
             self.editor.run_pipeline(time);
-            self.editor.set_tab(Tab::View3d);
-            // The adapted face alone, textured, turned so its depth shows.
-            let view = self.editor.view3d_mut();
-            view.scan_style = ScanStyle::Hidden;
-            view.adapted_style = AdaptedStyle::Textured;
-            view.preset = Some(ViewPreset::ThreeQuarter);
-        }
-        // Screenshot once the pipeline has finished (or has failed: the picture shows why), then
-        // report whether it reached the muscles stage.
-        if smoke.frames >= 8 && !smoke.requested && !self.editor.busy() {
-            smoke.requested = true;
-            let reached = self.editor.reached_muscles();
-            let failure = (!reached).then(|| {
-                self.editor
-                    .notices()
-                    .iter()
-                    .rev()
-                    .find(|n| n.level == Level::Error)
-                    .map_or_else(
-                        || "the pipeline did not reach the muscles stage".to_owned(),
-                        |n| n.text.clone(),
-                    )
-            });
-            let out = smoke.out.clone();
-            let done = smoke.done.clone();
-            let repaint = ctx.clone();
-            ctx.request_screenshot(move |image| {
-                let result = save_png(&out, &image).and_then(|()| failure.map_or(Ok(()), Err));
-                *done.lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
-                repaint.request_repaint();
-            });
         }
         let finished = smoke.done.lock().unwrap_or_else(|e| e.into_inner()).take();
-        if let Some(result) = finished {
-            *self.outcome.lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
-            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        match finished {
+            Some(Err(message)) => return self.finish(ctx, Err(message)),
+            Some(Ok(())) => {
+                smoke.shots.remove(0);
+                smoke.requested = false;
+                smoke.shown_for = 0;
+                if smoke.shots.is_empty() {
+                    let result = self.pipeline_outcome();
+                    return self.finish(ctx, result);
+                }
+            }
+            None => {}
         }
+        if smoke.frames < 8 || smoke.requested || self.editor.busy() {
+            return;
+        }
+        let Some((tab, out)) = smoke.shots.first().cloned() else {
+            return;
+        };
+        if smoke.shown_for == 0 {
+            self.editor.set_tab(tab);
+            if tab == Tab::View3d {
+                // The adapted face alone, textured, turned so its depth shows.
+                let view = self.editor.view3d_mut();
+                view.scan_style = ScanStyle::Hidden;
+                view.adapted_style = AdaptedStyle::Textured;
+                view.preset = Some(ViewPreset::ThreeQuarter);
+            }
+        }
+        smoke.shown_for += 1;
+        if smoke.shown_for < 4 {
+            return;
+        }
+        smoke.requested = true;
+        let done = smoke.done.clone();
+        let repaint = ctx.clone();
+        ctx.request_screenshot(move |image| {
+            *done.lock().unwrap_or_else(|e| e.into_inner()) = Some(save_png(&out, &image));
+            repaint.request_repaint();
+        });
+    }
+
+    /// Whether the pipeline reached the muscles stage, else the newest error (the picture shows why).
+    fn pipeline_outcome(&self) -> Result<(), String> {
+        if self.editor.reached_muscles() {
+            return Ok(());
+        }
+        Err(self
+            .editor
+            .notices()
+            .iter()
+            .rev()
+            .find(|n| n.level == Level::Error)
+            .map_or_else(
+                || "the pipeline did not reach the muscles stage".to_owned(),
+                |n| n.text.clone(),
+            ))
+    }
+
+    /// Records the smoke test's outcome and closes the window.
+    fn finish(&mut self, ctx: &egui::Context, result: Result<(), String>) {
+        self.smoke = None;
+        *self.outcome.lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
+        ctx.send_viewport_cmd(egui::ViewportCommand::Close);
     }
 }
 
@@ -121,8 +167,15 @@ fn save_png(path: &std::path::Path, image: &egui::ColorImage) -> Result<(), Stri
 pub fn run(source: SessionSource, options: EditorOptions) -> anyhow::Result<()> {
     let outcome = Arc::new(Mutex::new(None));
     let smoke = options.smoke_test.clone().map(|out| Smoke {
-        out,
+        shots: options
+            .smoke_landmarks
+            .clone()
+            .map(|p| (Tab::Landmarks, p))
+            .into_iter()
+            .chain([(Tab::View3d, out)])
+            .collect(),
         frames: 0,
+        shown_for: 0,
         requested: false,
         done: Arc::new(Mutex::new(None)),
     });
