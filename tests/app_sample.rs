@@ -54,6 +54,7 @@ fn clicks_at_the_true_pixels_recover_the_sample_landmarks_and_reach_the_muscles_
         harness.state().notices()
     );
     harness.get_by_label_contains("Next: right eye outer");
+    let mut worst = 0.0f32;
     for (i, pixel) in truth.pixels.iter().enumerate() {
         let pos = harness
             .state()
@@ -68,6 +69,7 @@ fn clicks_at_the_true_pixels_recover_the_sample_landmarks_and_reach_the_muscles_
             )
         });
         let error = pick.point.distance(truth.points[i]);
+        worst = worst.max(error / truth.iod);
         assert!(
             error <= 0.002 * truth.iod,
             "{}: recovered {:?}, truth {:?}: {error} > 0.002 x IOD ({})",
@@ -77,6 +79,7 @@ fn clicks_at_the_true_pixels_recover_the_sample_landmarks_and_reach_the_muscles_
             0.002 * truth.iod
         );
     }
+    eprintln!("worst landmark error: {worst:.2e} x IOD");
     harness.get_by_label_contains("Landmarks 6/6 + 6/6");
     harness.get_by_label_contains("All twelve landmarks placed");
     // Live is on in paper mode: the twelfth click ran every stage.

@@ -181,6 +181,11 @@ impl Editor {
         self.tab = tab;
     }
 
+    /// Chooses which stage's skin the 3D view shows (as the Pipeline panel's selector does).
+    pub fn set_shown(&mut self, stage: ShownStage) {
+        self.shown = stage;
+    }
+
     /// Switches the adaptation method.
     pub fn set_method(&mut self, method: MethodChoice) {
         self.method = method;

@@ -290,7 +290,7 @@ impl Editor {
         let bounds = self.view_bounds();
         let view = &mut self.view3d;
         ui.horizontal_wrapped(|ui| {
-            ui.label("Scan");
+            let scan_label = ui.label("Scan");
             egui::ComboBox::from_id_salt("scan_style")
                 .selected_text(match view.scan_style {
                     ScanStyle::Textured => "textured",
@@ -301,8 +301,10 @@ impl Editor {
                     ui.selectable_value(&mut view.scan_style, ScanStyle::Textured, "textured");
                     ui.selectable_value(&mut view.scan_style, ScanStyle::Shaded, "shaded");
                     ui.selectable_value(&mut view.scan_style, ScanStyle::Hidden, "hidden");
-                });
-            ui.label("Adapted");
+                })
+                .response
+                .labelled_by(scan_label.id);
+            let adapted_label = ui.label("Adapted");
             egui::ComboBox::from_id_salt("adapted_style")
                 .selected_text(match view.adapted_style {
                     AdaptedStyle::Shaded => "shaded",
@@ -323,7 +325,9 @@ impl Editor {
                         "wireframe",
                     );
                     ui.selectable_value(&mut view.adapted_style, AdaptedStyle::Hidden, "hidden");
-                });
+                })
+                .response
+                .labelled_by(adapted_label.id);
             ui.checkbox(&mut view.show_generic, "Generic");
             ui.checkbox(&mut view.show_landmarks, "Landmarks");
             ui.separator();
