@@ -4,11 +4,15 @@
 use clap::{Parser, Subcommand};
 
 pub mod adapt;
+pub mod animate;
 pub mod bench;
 pub mod edit;
 pub mod eval;
+pub mod export;
 pub mod model;
 pub mod progress;
+#[cfg(feature = "gui")]
+pub mod render;
 pub mod synth;
 
 /// facefit: turn a dense 3D face scan into an animatable face (Zhang, Sim & Tan 2004).
@@ -36,12 +40,19 @@ pub enum Command {
     Synth(synth::SynthArgs),
     /// The generic control model: `model build --out DIR`.
     Model(model::ModelArgs),
+    /// Offscreen render of a model or a scan (front: orthographic; three-quarter, side: perspective).
+    #[cfg(feature = "gui")]
+    Render(render::RenderArgs),
     /// The adaptation pipeline, headless: writes the adapted model folder with report.json.
     Adapt(adapt::AdaptArgs),
     /// Accuracy of an adapted model against a synthetic scan's truth.json (JSON on stdout).
     Eval(eval::EvalArgs),
     /// Per-stage timings on synthetic scans of several sizes.
     Bench(bench::BenchArgs),
+    /// An expression, simulated to equilibrium, written as OBJ.
+    Animate(animate::AnimateArgs),
+    /// The model as binary glTF 2.0 with baked morph targets, or as the model folder format.
+    Export(export::ExportArgs),
 }
 
 /// Runs a headless subcommand.
@@ -53,8 +64,12 @@ pub fn run(command: Command, quiet: bool) -> anyhow::Result<()> {
         }
         Command::Synth(args) => synth::run(&args, quiet),
         Command::Model(args) => model::run(args, quiet),
+        #[cfg(feature = "gui")]
+        Command::Render(args) => render::run(&args),
         Command::Adapt(args) => adapt::run(&args, quiet),
         Command::Eval(args) => eval::run(&args),
         Command::Bench(args) => bench::run(&args, quiet),
+        Command::Animate(args) => animate::run(&args, quiet),
+        Command::Export(args) => export::run(&args, quiet),
     }
 }

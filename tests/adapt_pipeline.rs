@@ -1,0 +1,88 @@
+//! The adaptation pipeline end to end on the bundled generic and synthetic scans (issue 4, item 7).
+
+use facefit::adapt::{self, AdaptOptions, TargetLandmarks};
+use facefit::geom::subdivide::subdivide_midpoint;
+use facefit::io::landmarks::LANDMARK_NAMES;
+use facefit::model::FaceModel;
+use glam::Vec3;
+
+fn generic() -> FaceModel {
+    facefit::model::folder::load_model(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/generic"
+    )))
+    .expect("the bundled generic loads")
+}
+
+fn rig_landmarks(model: &FaceModel) -> [Vec3; 6] {
+    LANDMARK_NAMES
+        .map(|n| model.rig.landmarks[n].position(&model.skin.positions, &model.skin.triangles))
+}
+
+#[test]
+fn local_adaptation_onto_a_subdivided_copy_of_the_generic_moves_no_vertex() {
+    // Every generic vertex is a vertex of its midpoint subdivision, so Eqs. 17–19 must find it exactly.
+    let g = generic();
+    let scan = subdivide_midpoint(&g.skin);
+    let target = TargetLandmarks::Points3d(rig_landmarks(&g));
+    let out = adapt::run(&g, &scan, &target, None, &AdaptOptions::default()).unwrap();
+    let worst = out
+        .model
+        .skin
+        .positions
+        .iter()
+        .zip(&g.skin.positions)
+        .map(|(a, b)| a.distance(*b))
+        .fold(0.0f32, f32::max);
+    assert!(worst <= 1e-4, "a vertex moved {worst} mm");
+    assert!(out.stages.matched.iter().all(|m| *m));
+}
+
+fn synth_scan(seed: u64, pose: facefit::synth::Pose) -> facefit::synth::SynthScan {
+    facefit::synth::generate(&facefit::synth::SynthOptions {
+        seed,
+        triangles: 40_000,
+        noise_mm: 0.05,
+        holes: true,
+        pose,
+        ..Default::default()
+    })
+}
+
+fn pixel_target(scan: &facefit::synth::SynthScan) -> TargetLandmarks {
+    let image = scan.landmarks.image.as_ref().unwrap();
+    TargetLandmarks::Pixels {
+        pixels: LANDMARK_NAMES.map(|n| glam::Vec2::from_array(scan.landmarks.pixels[n])),
+        image_size: (image.width, image.height),
+    }
+}
+
+#[test]
+fn both_modes_fit_a_posed_noisy_scan_with_holes_without_nan_and_refined_is_closer() {
+    let g = generic();
+    let scan = synth_scan(3, facefit::synth::Pose::Random);
+    let bvh = facefit::geom::bvh::MeshBvh::from_mesh(&scan.scan);
+    let mut rms = Vec::new();
+    for method in [adapt::Method::Paper, adapt::Method::Refined] {
+        let options = AdaptOptions {
+            method,
+            ..Default::default()
+        };
+        let out = adapt::run(&g, &scan.scan, &pixel_target(&scan), None, &options).unwrap();
+        assert!(
+            out.model.skin.positions.iter().all(|p| p.is_finite()),
+            "{method:?}: NaN"
+        );
+        let report = adapt::report::build_report(&out, method, &bvh, None);
+        assert!(
+            report.unmatched_vertices > 0,
+            "holes and the border leave vertices unmatched"
+        );
+        assert!(report.insertion_off_skin_max_iod < 0.002);
+        rms.push(report.surface_distance_iod.rms);
+        if method == adapt::Method::Refined {
+            assert_eq!(report.flipped_triangles, 0);
+        }
+    }
+    assert!(rms[1] < rms[0], "refined {} vs paper {}", rms[1], rms[0]);
+}
