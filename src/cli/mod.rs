@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 pub mod adapt;
 pub mod animate;
 pub mod bench;
+pub mod edit;
 pub mod eval;
 pub mod export;
 pub mod model;
@@ -33,6 +34,8 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// The editor on a scan (`--scan F [--texture IMG]`), or on the bundled sample.
+    Edit(edit::EditArgs),
     /// A synthetic scan with ground truth (scan.obj, reflectance.png, landmarks.json, truth.json, ...).
     Synth(synth::SynthArgs),
     /// The generic control model: `model build --out DIR`.
@@ -55,6 +58,10 @@ pub enum Command {
 /// Runs a headless subcommand.
 pub fn run(command: Command, quiet: bool) -> anyhow::Result<()> {
     match command {
+        // The binary opens the editor itself; `cli` stays free of the GUI.
+        Command::Edit(_) => {
+            anyhow::bail!("`facefit edit` opens the editor, which this caller does not have")
+        }
         Command::Synth(args) => synth::run(&args, quiet),
         Command::Model(args) => model::run(args, quiet),
         #[cfg(feature = "gui")]

@@ -1,0 +1,115 @@
+//! The Pipeline panel: the stages with state marks and times, the method, Live, Run / Cancel, and the
+//! stage selector that shows the model after each stage.
+
+use egui::Color32;
+
+use super::editor::Editor;
+use super::state::{MethodChoice, ShownStage, Stage, StageMark};
+
+impl Editor {
+    /// The left panel.
+    pub(super) fn pipeline_panel_ui(&mut self, ui: &mut egui::Ui, time: f64) {
+        ui.heading("Pipeline");
+        ui.add_space(4.0);
+        egui::Grid::new("stages")
+            .num_columns(3)
+            .spacing([8.0, 6.0])
+            .show(ui, |ui| {
+                for (stage, mark) in Stage::ALL.iter().zip(self.marks.clone()) {
+                    // A painted dot, not a glyph: the bundled fonts have no geometric shapes.
+                    let (filled, color, what) = match &mark {
+                        StageMark::Pending => {
+                            (false, Color32::from_gray(140), "not run".to_owned())
+                        }
+                        StageMark::Running => {
+                            (true, Color32::from_rgb(240, 200, 60), "running".to_owned())
+                        }
+                        StageMark::Done { .. } => {
+                            (true, Color32::from_rgb(90, 210, 110), "done".to_owned())
+                        }
+                        StageMark::Stale { .. } => (
+                            false,
+                            Color32::from_rgb(230, 160, 60),
+                            "out of date".to_owned(),
+                        ),
+                        StageMark::Failed(message) => {
+                            (true, Color32::from_rgb(240, 80, 80), message.clone())
+                        }
+                    };
+                    let (rect, r) =
+                        ui.allocate_exact_size(egui::vec2(14.0, 14.0), egui::Sense::hover());
+                    if filled {
+                        ui.painter().circle_filled(rect.center(), 5.0, color);
+                    } else {
+                        ui.painter().circle_stroke(
+                            rect.center(),
+                            5.0,
+                            egui::Stroke::new(1.5, color),
+                        );
+                    }
+                    r.on_hover_text(what);
+                    if *stage == Stage::Landmarks {
+                        ui.label(format!(
+                            "Landmarks {}/6 + {}/6",
+                            self.landmarks.generic.placed(),
+                            self.landmarks.scan.placed()
+                        ));
+                    } else {
+                        ui.label(stage.label());
+                    }
+                    match mark {
+                        StageMark::Done { ms } if *stage != Stage::Landmarks => {
+                            ui.monospace(format!("{ms:8.1} ms"))
+                        }
+                        StageMark::Stale { ms } => ui.weak(format!("{ms:8.1} ms")),
+                        _ => ui.label(""),
+                    };
+                    ui.end_row();
+                }
+            });
+        ui.separator();
+
+        ui.label("Method");
+        let before = self.method;
+        ui.horizontal(|ui| {
+            ui.radio_value(&mut self.method, MethodChoice::Paper, "paper")
+                .on_hover_text("The paper as printed: fast, reruns live while dragging");
+            ui.radio_value(&mut self.method, MethodChoice::Refined, "refined")
+                .on_hover_text("Beyond the paper: runs on a worker thread");
+        });
+        if self.method != before {
+            self.inputs_changed();
+        }
+        ui.checkbox(&mut self.live, "Live").on_hover_text(
+            "Rerun the pipeline while a landmark is dragged (refined: when the drag ends)",
+        );
+        ui.add_space(4.0);
+        ui.horizontal(|ui| {
+            let can_run =
+                self.landmarks.complete() && self.session.pipeline.is_some() && !self.runner.busy();
+            if ui
+                .add_enabled(can_run, egui::Button::new("Run  (Ctrl+R)"))
+                .clicked()
+            {
+                self.run_pipeline(time);
+            }
+            if self.runner.busy() && ui.button("Cancel").clicked() {
+                self.cancel_run(time);
+            }
+        });
+        if self.runner.busy() {
+            ui.add(egui::ProgressBar::new(self.runner.progress()).show_percentage());
+        }
+        ui.separator();
+
+        ui.label("Show the model after");
+        ui.horizontal_wrapped(|ui| {
+            for stage in ShownStage::ALL {
+                let available = stage == ShownStage::Generic || self.output.is_some();
+                ui.add_enabled_ui(available, |ui| {
+                    ui.selectable_value(&mut self.shown, stage, stage.label());
+                });
+            }
+        });
+    }
+}

@@ -1,0 +1,240 @@
+//! Opens the editor in a native window (eframe + wgpu), and the `--smoke-test` path: run the sample to
+//! the muscles stage, screenshot the whole window, save the PNG and exit.
+
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+
+use anyhow::Context as _;
+
+use super::editor::{Editor, Tab};
+use super::loader::{build_session, SessionSource};
+use super::session::Session;
+use super::state::Level;
+use super::viewport::{AdaptedStyle, ScanStyle};
+use crate::render::GpuContext;
+use crate::render::ViewPreset;
+
+/// How the window is opened.
+#[derive(Clone, Debug, Default)]
+pub struct EditorOptions {
+    /// `--smoke-test OUT.png`: screenshot the window once the pipeline has run, then exit.
+    pub smoke_test: Option<PathBuf>,
+    /// With `smoke_test`: also screenshot the Landmarks tab (all twelve placed) to this PNG first.
+    pub smoke_landmarks: Option<PathBuf>,
+    /// When the process started, to log how long the editor took to become ready.
+    pub started: Option<std::time::Instant>,
+}
+
+/// A screenshot's outcome, set by egui's screenshot callback.
+type ShotResult = Arc<Mutex<Option<Result<(), String>>>>;
+
+/// The smoke test's progress through its frames.
+#[derive(Debug)]
+struct Smoke {
+    /// Screenshots still to take: the tab to show and where to save it; the last one is `--smoke-test`'s.
+    shots: Vec<(Tab, PathBuf)>,
+    frames: u32,
+    /// Frames since the current shot's tab was shown (0: not shown yet).
+    shown_for: u32,
+    requested: bool,
+    done: ShotResult,
+}
+
+/// The eframe application: the editor plus the smoke test's state.
+struct EditorApp {
+    editor: Editor,
+    smoke: Option<Smoke>,
+    /// The smoke test's outcome, read after the window closes.
+    outcome: ShotResult,
+    /// Logged once at the first frame: process start to the first frame drawn.
+    started: Option<std::time::Instant>,
+}
+
+impl eframe::App for EditorApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        self.editor.ui(ui);
+        if let Some(started) = self.started.take() {
+            log::info!(
+                "editor ready {:.0} ms after start",
+                started.elapsed().as_secs_f64() * 1000.0
+            );
+        }
+        let ctx = ui.ctx().clone();
+        if self.smoke.is_some() {
+            self.smoke_step(&ctx);
+        }
+    }
+}
+
+impl EditorApp {
+    /// One frame of the smoke test: place the sample's landmarks and run, then show each shot's tab
+    /// for a few frames and screenshot the window, then close.
+    fn smoke_step(&mut self, ctx: &egui::Context) {
+        let Some(smoke) = self.smoke.as_mut() else {
+            return;
+        };
+        smoke.frames += 1;
+        ctx.request_repaint();
+        // Let the layout settle (first frames size the panels), then place and run.
+        if smoke.frames == 3 {
+            let time = ctx.input(|i| i.time);
+            self.editor.place_sample_truth(time);
+            self.editor.run_pipeline(time);
+        }
+        let finished = smoke.done.lock().unwrap_or_else(|e| e.into_inner()).take();
+        match finished {
+            Some(Err(message)) => return self.finish(ctx, Err(message)),
+            Some(Ok(())) => {
+                smoke.shots.remove(0);
+                smoke.requested = false;
+                smoke.shown_for = 0;
+                if smoke.shots.is_empty() {
+                    let result = self.pipeline_outcome();
+                    return self.finish(ctx, result);
+                }
+            }
+            None => {}
+        }
+        if smoke.frames < 8 || smoke.requested || self.editor.busy() {
+            return;
+        }
+        let Some((tab, out)) = smoke.shots.first().cloned() else {
+            return;
+        };
+        if smoke.shown_for == 0 {
+            self.editor.set_tab(tab);
+            if tab == Tab::View3d {
+                // The adapted face alone, textured, turned so its depth shows.
+                let view = self.editor.view3d_mut();
+                view.scan_style = ScanStyle::Hidden;
+                view.adapted_style = AdaptedStyle::Textured;
+                view.preset = Some(ViewPreset::ThreeQuarter);
+            }
+        }
+        smoke.shown_for += 1;
+        if smoke.shown_for < 4 {
+            return;
+        }
+        smoke.requested = true;
+        let done = smoke.done.clone();
+        let repaint = ctx.clone();
+        ctx.request_screenshot(move |image| {
+            *done.lock().unwrap_or_else(|e| e.into_inner()) = Some(save_png(&out, &image));
+            repaint.request_repaint();
+        });
+    }
+
+    /// Whether the pipeline reached the muscles stage, else the newest error (the picture shows why).
+    fn pipeline_outcome(&self) -> Result<(), String> {
+        if self.editor.reached_muscles() {
+            return Ok(());
+        }
+        Err(self
+            .editor
+            .notices()
+            .iter()
+            .rev()
+            .find(|n| n.level == Level::Error)
+            .map_or_else(
+                || "the pipeline did not reach the muscles stage".to_owned(),
+                |n| n.text.clone(),
+            ))
+    }
+
+    /// Records the smoke test's outcome and closes the window.
+    fn finish(&mut self, ctx: &egui::Context, result: Result<(), String>) {
+        self.smoke = None;
+        *self.outcome.lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
+        ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+    }
+}
+
+/// Writes an egui screenshot as PNG.
+fn save_png(path: &std::path::Path, image: &egui::ColorImage) -> Result<(), String> {
+    let [w, h] = image.size;
+    let bytes: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
+    let rgba = image::RgbaImage::from_raw(w as u32, h as u32, bytes)
+        .ok_or_else(|| format!("{}: the screenshot has the wrong size", path.display()))?;
+    let mut png = Vec::new();
+    rgba.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .map_err(|e| format!("{}: cannot encode PNG: {e}", path.display()))?;
+    crate::io::atomic::write_atomic_bytes(path, &png).map_err(|e| e.to_string())
+}
+
+/// Opens the editor window on what `source` names and returns when it is closed. The session is built
+/// with the window's own GPU device (the generic's landmark image is rendered on it); a failure opens
+/// an empty editor with the error as a notice.
+pub fn run(source: SessionSource, options: EditorOptions) -> anyhow::Result<()> {
+    let outcome = Arc::new(Mutex::new(None));
+    let smoke = options.smoke_test.clone().map(|out| Smoke {
+        shots: options
+            .smoke_landmarks
+            .clone()
+            .map(|p| (Tab::Landmarks, p))
+            .into_iter()
+            .chain([(Tab::View3d, out)])
+            .collect(),
+        frames: 0,
+        shown_for: 0,
+        requested: false,
+        done: Arc::new(Mutex::new(None)),
+    });
+    let native = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_title("facefit")
+            .with_inner_size([1440.0, 900.0])
+            .with_min_inner_size([960.0, 600.0]),
+        renderer: eframe::Renderer::Wgpu,
+        ..Default::default()
+    };
+    let app_outcome = outcome.clone();
+    let started = options.started;
+    eframe::run_native(
+        "facefit",
+        native,
+        Box::new(move |cc| {
+            let session = match cc.wgpu_render_state.as_ref() {
+                Some(state) => build_session(
+                    &GpuContext {
+                        adapter: state.adapter.clone(),
+                        device: state.device.clone(),
+                        queue: state.queue.clone(),
+                    },
+                    &source,
+                ),
+                None => Err("the window has no wgpu renderer".to_owned()),
+            };
+            let mut editor = match session {
+                Ok(session) => Editor::new(session),
+                Err(message) => {
+                    let mut editor = Editor::new(Session::default());
+                    editor.report_error(message);
+                    editor
+                }
+            };
+            if let Some(state) = cc.wgpu_render_state.clone() {
+                editor.set_render_state(state);
+            }
+            Ok(Box::new(EditorApp {
+                editor,
+                smoke,
+                outcome: app_outcome,
+                started,
+            }))
+        }),
+    )
+    .map_err(|e| anyhow::anyhow!("cannot open the editor window: {e}"))?;
+    if let Some(out) = options.smoke_test {
+        let result = outcome.lock().unwrap_or_else(|e| e.into_inner()).take();
+        match result {
+            Some(Ok(())) => log::info!("smoke test: saved {}", out.display()),
+            Some(Err(message)) => anyhow::bail!("smoke test failed: {message}"),
+            None => anyhow::bail!(
+                "smoke test failed: the window closed before the screenshot was saved"
+            ),
+        }
+        let _ = std::fs::metadata(&out)
+            .with_context(|| format!("{}: screenshot missing", out.display()))?;
+    }
+    Ok(())
+}
