@@ -1,12 +1,14 @@
 //! Animation benchmarks (release, one core): one 60 Hz frame of playback (all its substeps) and one
-//! expression's equilibrium from rest, on a skin of the paper's size (2,809 vertices; the generic
-//! model when it is built in, see below). Prints medians; targets: frame ≤ 2 ms, equilibrium ≤ 50 ms.
+//! expression's equilibrium from rest, on the bundled generic control model (3,420 skin vertices, the
+//! paper's size) and on the 2,809-vertex stand-in sheet of the tests. Prints medians; targets:
+//! frame ≤ 2 ms, equilibrium ≤ 50 ms.
 
 #[path = "../tests/sim_fixture/mod.rs"]
 mod sim_fixture;
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
+use facefit::model::FaceModel;
 use facefit::sim::expression::Expression;
 use facefit::sim::Animator;
 
@@ -15,24 +17,90 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-fn main() {
-    let model = sim_fixture::face_n(sim_fixture::BENCH_N);
-    let mut anim = match Animator::new(&model) {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("cannot set up the benchmark face: {e}");
-            std::process::exit(1);
-        }
+/// CPU time this thread has run, where the OS offers it. On a shared machine wall time counts the
+/// time other processes held the core, so the bench reports CPU time (one thread = one core).
+#[cfg(target_os = "linux")]
+fn thread_cpu_time() -> Option<Duration> {
+    #[repr(C)]
+    struct Timespec {
+        tv_sec: i64,
+        tv_nsec: i64,
+    }
+    extern "C" {
+        fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
+    }
+    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+    let mut ts = Timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
     };
+    // SAFETY: `ts` is a valid, writable timespec of the C layout on 64-bit Linux.
+    let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    (rc == 0).then(|| Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32))
+}
+
+#[cfg(not(target_os = "linux"))]
+fn thread_cpu_time() -> Option<Duration> {
+    None
+}
+
+/// Runs `f` and returns what it gave and the CPU time it took in ms (wall time where the OS has no
+/// thread clock).
+fn timed<T>(f: impl FnOnce() -> T) -> (T, f64) {
+    let (c0, w0) = (thread_cpu_time(), Instant::now());
+    let out = f();
+    let w = w0.elapsed();
+    let t = match (c0, thread_cpu_time()) {
+        (Some(a), Some(b)) => b.saturating_sub(a),
+        _ => w,
+    };
+    (out, t.as_secs_f64() * 1e3)
+}
+
+fn bench(name: &str, model: &FaceModel, expression: &Expression) -> Result<(), String> {
+    let mut anim = Animator::new(model).map_err(|e| format!("{name}: {e}"))?;
     let skin = anim.skin();
     println!(
-        "skin: {} vertices, {} springs; substep {:.3} ms (stability limit 2/ω_max = {:.3} ms), {} substeps per 60 Hz frame",
+        "{name}: {} vertices, {} springs; substep {:.3} ms (stability limit 2/ω_max = {:.3} ms), {} substeps per 60 Hz frame",
         skin.vertex_count(),
         skin.spring_count(),
         skin.substep_s() * 1e3,
         skin.stability_limit_s() * 1e3,
         ((1.0 / 60.0) / skin.substep_s()).ceil()
     );
+    anim.set_expression(expression)
+        .map_err(|e| format!("{name}: {e}"))?;
+
+    let mut frames = Vec::new();
+    for _ in 0..200 {
+        let ((), ms) = timed(|| anim.step(1.0 / 60.0));
+        frames.push(ms);
+    }
+    println!(
+        "{name}: frame (1/60 s of substeps): median {:.3} ms CPU over {} frames",
+        median(frames.clone()),
+        frames.len()
+    );
+
+    let mut solves = Vec::new();
+    let mut iterations = 0;
+    let mut cg = 0;
+    for _ in 0..15 {
+        anim.skin_mut().reset();
+        let (report, ms) = timed(|| anim.solve_equilibrium());
+        solves.push(ms);
+        iterations = report.iterations;
+        cg = report.cg_iterations;
+    }
+    println!(
+        "{name}: equilibrium from rest: median {:.2} ms CPU over {} runs ({iterations} Newton, {cg} CG iterations)",
+        median(solves.clone()),
+        solves.len()
+    );
+    Ok(())
+}
+
+fn main() {
     let expression = Expression {
         muscles: [
             ("zygomaticus_major".to_string(), 0.9),
@@ -44,37 +112,26 @@ fn main() {
         jaw_deg: 8.0,
         eyelids: 0.3,
     };
-    if let Err(e) = anim.set_expression(&expression) {
-        eprintln!("{e}");
-        std::process::exit(1);
+    let generic = facefit::model::build::build_generic().model;
+    let happiness = match facefit::sim::expression::require("happiness") {
+        Ok(e) => e,
+        Err(e) => {
+            eprintln!("{e}");
+            std::process::exit(1);
+        }
+    };
+    let runs = [
+        ("generic (happiness)", generic, happiness),
+        (
+            "stand-in sheet",
+            sim_fixture::face_n(sim_fixture::BENCH_N),
+            expression,
+        ),
+    ];
+    for (name, model, e) in &runs {
+        if let Err(e) = bench(name, model, e) {
+            eprintln!("cannot run the benchmark: {e}");
+            std::process::exit(1);
+        }
     }
-
-    let mut frames = Vec::new();
-    for _ in 0..200 {
-        let t = Instant::now();
-        anim.step(1.0 / 60.0);
-        frames.push(t.elapsed().as_secs_f64() * 1e3);
-    }
-    println!(
-        "frame (1/60 s of substeps): median {:.3} ms over {} frames",
-        median(frames.clone()),
-        frames.len()
-    );
-
-    let mut solves = Vec::new();
-    let mut iterations = 0;
-    let mut cg = 0;
-    for _ in 0..15 {
-        anim.skin_mut().reset();
-        let t = Instant::now();
-        let report = anim.solve_equilibrium();
-        solves.push(t.elapsed().as_secs_f64() * 1e3);
-        iterations = report.iterations;
-        cg = report.cg_iterations;
-    }
-    println!(
-        "equilibrium from rest: median {:.2} ms over {} runs ({iterations} Newton, {cg} CG iterations)",
-        median(solves.clone()),
-        solves.len()
-    );
 }

@@ -15,9 +15,8 @@ fn generic() -> FaceModel {
 }
 
 fn rig_landmarks(model: &FaceModel) -> [Vec3; 6] {
-    LANDMARK_NAMES.map(|n| {
-        model.rig.landmarks[n].position(&model.skin.positions, &model.skin.triangles)
-    })
+    LANDMARK_NAMES
+        .map(|n| model.rig.landmarks[n].position(&model.skin.positions, &model.skin.triangles))
 }
 
 #[test]

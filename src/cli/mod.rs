@@ -4,9 +4,9 @@
 use clap::{Parser, Subcommand};
 
 pub mod adapt;
+pub mod animate;
 pub mod bench;
 pub mod eval;
-pub mod animate;
 pub mod model;
 pub mod progress;
 pub mod synth;

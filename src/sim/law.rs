@@ -68,6 +68,12 @@ impl Biphasic {
         }
     }
 
+    /// The slope between `compression_limit` and `threshold` (the soft phase and soft
+    /// compression), where skin at rest and in ordinary motion stays.
+    pub fn soft_slope(&self) -> f64 {
+        self.stiffness * self.compression_ratio.max(1.0)
+    }
+
     /// The largest slope the law can take (for stability bounds).
     pub fn max_slope(&self) -> f64 {
         self.stiffness * self.stiff_ratio.max(1.0).max(self.compression_ratio)

@@ -28,9 +28,14 @@
 //!   (symplectic) Euler* in substeps: `v ← (v + h f(x)/m) / (1 + h γ)`, `x ← x + h v`. Symplectic
 //!   Euler does not add energy to a linear system as long as `h ω_max < 2`, and the damping term is
 //!   taken implicitly so it never limits the step. `ω_max` is bounded at setup by Gershgorin's
-//!   theorem with every spring in its *stiff* phase, so the bound holds for any strain the
-//!   biphasic law reaches; substeps are 0.8 of that limit. Each substep is one pass over the
-//!   springs, which is what makes a 60 Hz frame cheap.
+//!   theorem over the *soft* stiffness: edge springs in their soft phase, cross and tissue
+//!   springs; substeps are 0.8 of that limit. What is stiffer only where the skin is strained far
+//!   — an edge spring's extra slope in its stiff phase, an active anti-inversion barrier — is a
+//!   rank-one stiffness `c w wᵀ` on a few vertices, taken implicitly on the velocity by
+//!   Sherman–Morrison (linearised backward Euler for that term: unconditionally stable, and it
+//!   leaves the equilibrium alone). Counting those in the explicit limit, as a first version did,
+//!   shrank the substep tenfold on the generic's small triangles for forces that are zero at rest.
+//!   Each substep is one pass over the springs, which is what makes a 60 Hz frame cheap.
 //! - [`Skin::solve_equilibrium`] minimises `E` directly with Newton's method: each iteration solves
 //!   `H d = f` by block-Jacobi-preconditioned conjugate gradients; should compressed springs
 //!   make `H` indefinite (CG meets negative curvature), a Levenberg–Marquardt shift `μ·diag(H)` is
@@ -128,14 +133,37 @@ impl Default for SkinParams {
     }
 }
 
-/// One spring between two skin vertices.
+/// One spring between two skin vertices. Edge springs come first in `Skin::springs`, then the
+/// cross springs (from `Skin::edge_springs` on), so the force loops need no per-spring branch.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Spring {
     i: u32,
     j: u32,
     rest: f64,
-    /// False for a cross spring (linear law).
-    edge: bool,
+    /// `1 / rest`, so the step loop multiplies instead of dividing.
+    inv_rest: f64,
+}
+
+impl Spring {
+    fn new(i: u32, j: u32, rest: &[DVec3]) -> Self {
+        let l = (rest[i as usize] - rest[j as usize]).length();
+        Self {
+            i,
+            j,
+            rest: l,
+            inv_rest: if l > 0.0 { 1.0 / l } else { 0.0 },
+        }
+    }
+}
+
+/// A stiffness met during a substep that the stability limit does not cover and that `Skin::step`
+/// therefore takes implicitly: `c · w wᵀ` with `w` the gradient of a scalar over a few vertices.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum StiffTerm {
+    /// A spring in its stiff phase: the slope beyond the soft one, along the unit `u` from i to j.
+    Spring { i: u32, j: u32, u: DVec3, c: f64 },
+    /// An active anti-inversion barrier: its curvature and the area gradient at each corner.
+    Barrier { t: [u32; 3], g: [DVec3; 3], c: f64 },
 }
 
 /// A muscle force on one vertex: constant `magnitude` toward `toward`, optionally only its part
@@ -165,6 +193,8 @@ pub struct Skin {
     /// Lumped area over the mean lumped area (mean 1): muscle force density → force.
     area_weight: Vec<f64>,
     springs: Vec<Spring>,
+    /// The first cross spring in `springs`.
+    edge_springs: usize,
     /// Tissue anchor direction at rest (unit), per vertex.
     tissue_normal_rest: Vec<DVec3>,
     /// Normal and tangential tissue stiffness (force per displacement), per vertex.
@@ -176,6 +206,9 @@ pub struct Skin {
     /// Rest unit normal and rest area per triangle (for the anti-inversion barrier).
     triangle_rest: Vec<(DVec3, f64)>,
     substep_s: f64,
+    /// Scratch of `step` (kept so the step loop does not allocate): forces and stiff terms.
+    scratch_f: Vec<DVec3>,
+    scratch_stiff: Vec<StiffTerm>,
 }
 
 /// What `Skin::solve_equilibrium` did.
@@ -241,24 +274,16 @@ impl Skin {
             .edges()
             .into_iter()
             .filter(|(a, b)| a != b)
-            .map(|(i, j)| Spring {
-                i,
-                j,
-                rest: (rest[i as usize] - rest[j as usize]).length(),
-                edge: true,
-            })
+            .map(|(i, j)| Spring::new(i, j, &rest))
+            .filter(|s| s.rest > 1e-12)
             .collect();
+        let edge_springs = springs.len();
         springs.extend(
             cross_springs(&skin.triangles)
                 .into_iter()
-                .map(|(i, j)| Spring {
-                    i,
-                    j,
-                    rest: (rest[i as usize] - rest[j as usize]).length(),
-                    edge: false,
-                }),
+                .map(|(i, j)| Spring::new(i, j, &rest))
+                .filter(|s| s.rest > 1e-12),
         );
-        springs.retain(|s| s.rest > 1e-12);
 
         let skull_sim = TriMesh::new(
             skull
@@ -323,11 +348,14 @@ impl Skin {
             mass,
             area_weight,
             springs,
+            edge_springs,
             tissue_normal_rest,
             tissue_k,
             pulls: Vec::new(),
             triangle_rest,
             substep_s: 0.0,
+            scratch_f: vec![DVec3::ZERO; n],
+            scratch_stiff: Vec::new(),
         };
         skin_state.substep_s = skin_state.stability_limit_s() * params.step_safety;
         Ok(skin_state)
@@ -384,35 +412,22 @@ impl Skin {
         self.v.iter().map(|v| v.length()).sum::<f64>() / n
     }
 
-    /// Upper bound of `2 / ω_max` in seconds: explicit steps beyond it are unstable. Gershgorin
-    /// bound on `M⁻¹K` with every spring in its stiff phase.
+    /// Upper bound of `2 / ω_max` in seconds for the part of the stiffness `step` takes
+    /// explicitly: explicit steps beyond it are unstable. Gershgorin bound on `M⁻¹K` with the edge
+    /// springs in their soft phase, the cross springs and the tissue springs. The stiff phase's
+    /// extra slope and the anti-inversion barrier, which act only on the few springs and triangles
+    /// strained that far, are taken implicitly by `step` and so do not limit the step.
     pub fn stability_limit_s(&self) -> f64 {
         let mut row = vec![0.0f64; self.x.len()];
-        for s in &self.springs {
-            let k = if s.edge {
-                self.params.edge.max_slope()
+        let soft = self.params.edge.soft_slope();
+        for (n, s) in self.springs.iter().enumerate() {
+            let k = if n < self.edge_springs {
+                soft
             } else {
                 self.params.bending_stiffness
-            } / s.rest;
+            } * s.inv_rest;
             row[s.i as usize] += 2.0 * k;
             row[s.j as usize] += 2.0 * k;
-        }
-        for (t, &(_, area)) in self.triangles.iter().zip(&self.triangle_rest) {
-            if area <= 0.0 {
-                continue;
-            }
-            let p = |k: u32| self.rest[k as usize];
-            for (corner, (a, b)) in [
-                (t[0], (t[1], t[2])),
-                (t[1], (t[2], t[0])),
-                (t[2], (t[0], t[1])),
-            ] {
-                let g2 = 0.25 * (p(b) - p(a)).length_squared();
-                row[corner as usize] += 2.0 * self.params.area_barrier_stiffness * area.sqrt()
-                    / (area * area)
-                    * g2
-                    * 3.0;
-            }
         }
         let mut lambda: f64 = 0.0;
         for (i, r) in row.iter().enumerate() {
@@ -477,16 +492,56 @@ impl Skin {
         }
         let substeps = (dt / self.substep_s).ceil().max(1.0) as usize;
         let h = dt / substeps as f64;
-        let mut f = vec![DVec3::ZERO; self.x.len()];
+        let h2 = h * h;
+        let mut f = std::mem::take(&mut self.scratch_f);
+        let mut stiff = std::mem::take(&mut self.scratch_stiff);
+        f.resize(self.x.len(), DVec3::ZERO);
         let damp = 1.0 / (1.0 + h * self.params.damping_per_s);
         for _ in 0..substeps {
             f.iter_mut().for_each(|f| *f = DVec3::ZERO);
-            self.accumulate_forces(&self.x, &mut f);
-            for (((x, v), f), m) in self.x.iter_mut().zip(&mut self.v).zip(&f).zip(&self.mass) {
-                *v = (*v + *f * (h / m)) * damp;
+            stiff.clear();
+            self.accumulate_forces_and_stiff(&self.x, &mut f, Some(&mut stiff));
+            // The explicit velocity, kept in `f`: y = v + h f / m.
+            for ((y, v), m) in f.iter_mut().zip(&self.v).zip(&self.mass) {
+                *y = *v + *y * (h / m);
+            }
+            // The stiffness the step does not resolve explicitly, implicitly: each term
+            // `c w wᵀ` turns y into (M + h² c w wᵀ)⁻¹ M y (Sherman–Morrison), the linearised
+            // backward-Euler velocity for that term. Each such map shrinks y's M-norm, so any
+            // number of them in any order keeps the step stable; none moves the equilibrium.
+            for term in &stiff {
+                match *term {
+                    StiffTerm::Spring { i, j, u, c } => {
+                        let (i, j) = (i as usize, j as usize);
+                        let (wi, wj) = (1.0 / self.mass[i], 1.0 / self.mass[j]);
+                        let beta = h2 * c / (1.0 + h2 * c * (wi + wj));
+                        let s = beta * u.dot(f[j] - f[i]);
+                        f[i] += u * (s * wi);
+                        f[j] -= u * (s * wj);
+                    }
+                    StiffTerm::Barrier { t, g, c } => {
+                        let mut s = 0.0;
+                        let mut q = 0.0;
+                        for (k, g) in t.iter().zip(&g) {
+                            let k = *k as usize;
+                            s += g.dot(f[k]);
+                            q += g.length_squared() / self.mass[k];
+                        }
+                        let s = s * h2 * c / (1.0 + h2 * c * q);
+                        for (k, g) in t.iter().zip(&g) {
+                            let k = *k as usize;
+                            f[k] -= *g * (s / self.mass[k]);
+                        }
+                    }
+                }
+            }
+            for ((x, v), y) in self.x.iter_mut().zip(&mut self.v).zip(&f) {
+                *v = *y * damp;
                 *x += *v * h;
             }
         }
+        self.scratch_f = f;
+        self.scratch_stiff = stiff;
     }
 
     /// Minimises the energy from the current positions (Newton + PCG, see the module doc) and
@@ -597,9 +652,10 @@ impl Skin {
             .count()
     }
 
+    /// The law of spring number `n` of `springs`.
     #[inline]
-    fn spring_law(&self, s: &Spring) -> Biphasic {
-        if s.edge {
+    fn spring_law(&self, n: usize) -> Biphasic {
+        if n < self.edge_springs {
             self.params.edge
         } else {
             Biphasic::linear(self.params.bending_stiffness)
@@ -608,18 +664,52 @@ impl Skin {
 
     /// Adds −∇E(x) to `f`.
     fn accumulate_forces(&self, x: &[DVec3], f: &mut [DVec3]) {
+        self.accumulate_forces_and_stiff(x, f, None);
+    }
+
+    /// Adds −∇E(x) to `f` and, when `stiff` is given, pushes there the stiffness that
+    /// `stability_limit_s` leaves out (stiff-phase springs, active barriers) for `step`.
+    fn accumulate_forces_and_stiff(
+        &self,
+        x: &[DVec3],
+        f: &mut [DVec3],
+        mut stiff: Option<&mut Vec<StiffTerm>>,
+    ) {
         let edge = self.params.edge;
-        let bend = Biphasic::linear(self.params.bending_stiffness);
-        for s in &self.springs {
+        let soft = edge.soft_slope();
+        let (edges, crosses) = self.springs.split_at(self.edge_springs);
+        for s in edges {
             let (i, j) = (s.i as usize, s.j as usize);
             let d = x[j] - x[i];
             let l = d.length();
             if l <= 0.0 {
                 continue;
             }
-            let law = if s.edge { edge } else { bend };
-            let tension = law.tension((l - s.rest) / s.rest);
-            let force = d * (tension / l);
+            let strain = (l - s.rest) * s.inv_rest;
+            let force = d * (edge.tension(strain) / l);
+            f[i] += force;
+            f[j] -= force;
+            if let Some(stiff) = stiff.as_deref_mut() {
+                let excess = edge.slope(strain) - soft;
+                if excess > 0.0 {
+                    stiff.push(StiffTerm::Spring {
+                        i: s.i,
+                        j: s.j,
+                        u: d / l,
+                        c: excess * s.inv_rest,
+                    });
+                }
+            }
+        }
+        let bend = self.params.bending_stiffness;
+        for s in crosses {
+            let (i, j) = (s.i as usize, s.j as usize);
+            let d = x[j] - x[i];
+            let l = d.length();
+            if l <= 0.0 {
+                continue;
+            }
+            let force = d * (bend * (l - s.rest) * s.inv_rest / l);
             f[i] += force;
             f[j] -= force;
         }
@@ -643,8 +733,21 @@ impl Skin {
                 for (k, g) in t.iter().zip(g) {
                     f[*k as usize] += g * coef;
                 }
+                if let Some(stiff) = stiff.as_deref_mut() {
+                    stiff.push(StiffTerm::Barrier {
+                        t: *t,
+                        g,
+                        c: self.barrier_curvature(area),
+                    });
+                }
             }
         }
+    }
+
+    /// d²E/da² of an active barrier on a triangle of rest area `area`.
+    #[inline]
+    fn barrier_curvature(&self, area: f64) -> f64 {
+        2.0 * self.params.area_barrier_stiffness * area.sqrt() / (area * area)
     }
 
     /// The anti-inversion barrier of one triangle, when active: `E = k √A₀ δ²` with
@@ -677,9 +780,9 @@ impl Skin {
     /// The energy at `x`.
     fn energy(&self, x: &[DVec3]) -> f64 {
         let mut e = 0.0;
-        for s in &self.springs {
+        for (n, s) in self.springs.iter().enumerate() {
             let l = (x[s.j as usize] - x[s.i as usize]).length();
-            e += s.rest * self.spring_law(s).energy_density((l - s.rest) / s.rest);
+            e += s.rest * self.spring_law(n).energy_density((l - s.rest) * s.inv_rest);
         }
         for (k, x) in x.iter().enumerate() {
             let (kn, kt) = self.tissue_k[k];
@@ -704,14 +807,14 @@ impl Skin {
     /// ∇²E(x) as 3×3 blocks.
     fn build_hessian(&self, x: &[DVec3], h: &mut Hessian) {
         h.diag.iter_mut().for_each(|m| *m = DMat3::ZERO);
-        for (b, s) in h.blocks.iter_mut().zip(&self.springs) {
+        for (n, (b, s)) in h.blocks.iter_mut().zip(&self.springs).enumerate() {
             let (i, j) = (s.i as usize, s.j as usize);
             let d = x[j] - x[i];
             let l = d.length().max(1e-12);
             let u = d / l;
-            let law = self.spring_law(s);
-            let strain = (l - s.rest) / s.rest;
-            let axial = law.slope(strain) / s.rest;
+            let law = self.spring_law(n);
+            let strain = (l - s.rest) * s.inv_rest;
+            let axial = law.slope(strain) * s.inv_rest;
             // Exact, including the negative geometric stiffness of compressed springs (see the
             // Levenberg–Marquardt shift in `solve_equilibrium`).
             let geometric = law.tension(strain) / l;
@@ -742,8 +845,7 @@ impl Skin {
         h.cross.clear();
         for (t, &(n0, area)) in self.triangles.iter().zip(&self.triangle_rest) {
             if let Some((_, g)) = self.barrier(t, n0, area, x) {
-                let curvature =
-                    2.0 * self.params.area_barrier_stiffness * area.sqrt() / (area * area);
+                let curvature = self.barrier_curvature(area);
                 for a in 0..3 {
                     h.diag[t[a] as usize] += outer(g[a], g[a]) * curvature;
                     for b in a + 1..3 {
