@@ -48,27 +48,27 @@ pub fn by_name(name: &str) -> Option<Expression> {
         // AU 6 (orbicularis oculi, cheek raiser) + AU 12 (zygomaticus major, lip-corner puller).
         "happiness" => (
             &[
-                ("zygomaticus_major", 0.9),
-                ("zygomaticus_minor", 0.3),
-                ("risorius", 0.2),
-                ("levator_labii_superioris", 0.15),
-                ("orbicularis_oculi", 0.35),
+                ("zygomaticus_major", 1.0),
+                ("zygomaticus_minor", 0.5),
+                ("risorius", 0.4),
+                ("levator_labii_superioris", 0.2),
+                ("orbicularis_oculi", 0.5),
             ],
             3.0,
-            0.2,
+            0.25,
         ),
         // AU 4 (corrugator, brow lowerer) + AU 7 (lid tightener) + AU 23/24 (lips pressed), with
         // the nose wrinkled a little.
         "anger" => (
             &[
                 ("corrugator_supercilii", 1.0),
-                ("levator_labii_superioris_alaeque_nasi", 0.35),
-                ("orbicularis_oculi", 0.3),
+                ("levator_labii_superioris_alaeque_nasi", 0.6),
+                ("orbicularis_oculi", 0.5),
                 ("orbicularis_oris", 0.5),
-                ("depressor_anguli_oris", 0.3),
+                ("depressor_anguli_oris", 0.5),
             ],
             0.0,
-            -0.15,
+            -0.2,
         ),
         // AU 1 + 2 (frontalis, brows raised) + AU 5 (lids wide) + AU 26 (jaw drop).
         "surprise" => (
@@ -79,26 +79,26 @@ pub fn by_name(name: &str) -> Option<Expression> {
         // AU 1 (inner brow raiser) + AU 4 (brow lowerer) + AU 15 (lip-corner depressor).
         "sadness" => (
             &[
-                ("frontalis_inner", 0.8),
-                ("corrugator_supercilii", 0.5),
-                ("depressor_anguli_oris", 0.9),
-                ("depressor_labii_inferioris", 0.2),
+                ("frontalis_inner", 1.0),
+                ("corrugator_supercilii", 0.7),
+                ("depressor_anguli_oris", 1.0),
+                ("depressor_labii_inferioris", 0.3),
             ],
             0.0,
-            0.25,
+            0.35,
         ),
         // AU 9 (levator labii superioris alaeque nasi, nose wrinkler) + AU 10 + AU 15 + AU 16.
         "disgust" => (
             &[
                 ("levator_labii_superioris_alaeque_nasi", 1.0),
-                ("levator_labii_superioris", 0.6),
-                ("corrugator_supercilii", 0.4),
-                ("depressor_anguli_oris", 0.4),
-                ("depressor_labii_inferioris", 0.4),
-                ("orbicularis_oculi", 0.3),
+                ("levator_labii_superioris", 1.0),
+                ("corrugator_supercilii", 0.7),
+                ("depressor_anguli_oris", 0.6),
+                ("depressor_labii_inferioris", 0.5),
+                ("orbicularis_oculi", 0.5),
             ],
             2.0,
-            0.2,
+            0.3,
         ),
         // A wide-open jaw with the upper lip raised, the lower lip pulled down, the corners back.
         "shouting" => (

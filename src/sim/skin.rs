@@ -90,11 +90,17 @@ pub struct SkinParams {
     pub tissue_thickness_range: (f64, f64),
     /// Mass of a vertex with the mean lumped area.
     pub vertex_mass: f64,
+    /// No vertex is lighter than this fraction of `vertex_mass` (mass scaling): the explicit
+    /// step's limit goes as `√(m / k)` and, with mass ∝ area and stiffness ∝ 1 / edge length, the
+    /// smallest triangles (eyelid and lip rims) would set it for the whole face. Mass changes how
+    /// fast the skin gets somewhere, never where it settles.
+    pub min_mass_fraction: f64,
     /// Mass-proportional damping rate γ, per second.
     pub damping_per_s: f64,
     /// Substeps are this fraction of the stability limit `2 / ω_max`.
     pub step_safety: f64,
-    /// `solve_equilibrium` stops when no vertex moves more than this (IODs) in a Newton iteration.
+    /// `solve_equilibrium` stops when no vertex moves more than this (IODs) in a Newton iteration:
+    /// 1e-4 IOD is 6 µm on an adult, and Newton's next step would be far smaller still.
     pub equilibrium_tolerance: f64,
     /// Newton iterations at most.
     pub max_newton_iterations: usize,
@@ -103,6 +109,11 @@ pub struct SkinParams {
     /// Stiffness of the anti-inversion barrier of each triangle (see `AREA_FLOOR`).
     pub area_barrier_stiffness: f64,
 }
+
+/// The conjugate-gradient tolerance (relative residual) of each Newton iteration lies in this range
+/// (see `solve_equilibrium`).
+const CG_TOLERANCE_MIN: f64 = 1e-4;
+const CG_TOLERANCE_MAX: f64 = 0.1;
 
 /// A triangle whose area, measured along its rest normal, falls below this fraction of its rest
 /// area is pushed back by a quadratic barrier: the sheet may crumple but not turn inside out.
@@ -123,9 +134,10 @@ impl Default for SkinParams {
             tissue_tangent_stiffness: 0.3,
             tissue_thickness_range: (0.05, 0.4),
             vertex_mass: 1.0e-3,
+            min_mass_fraction: 0.5,
             damping_per_s: 40.0,
             step_safety: 0.8,
-            equilibrium_tolerance: 1.0e-5,
+            equilibrium_tolerance: 1.0e-4,
             max_newton_iterations: 200,
             max_cg_iterations: 300,
             area_barrier_stiffness: 20.0,
@@ -268,7 +280,10 @@ impl Skin {
             .iter()
             .map(|&a| if a > 0.0 { a / mean_area } else { 1.0 })
             .collect();
-        let mass: Vec<f64> = area_weight.iter().map(|w| w * params.vertex_mass).collect();
+        let mass: Vec<f64> = area_weight
+            .iter()
+            .map(|w| w.max(params.min_mass_fraction) * params.vertex_mass)
+            .collect();
 
         let mut springs: Vec<Spring> = skin
             .edges()
@@ -561,10 +576,21 @@ impl Skin {
         };
         let mut energy = self.energy(&self.x);
         let mut shift = 0.0f64;
+        let mut first_norm = None;
         for iteration in 0..self.params.max_newton_iterations {
             f.iter_mut().for_each(|f| *f = DVec3::ZERO);
             self.accumulate_forces(&self.x, &mut f);
             report.residual_force = f.iter().map(|f| f.length()).fold(0.0, f64::max);
+            // Inexact Newton with a forcing term that shrinks with the residual (Eisenstat–Walker):
+            // far from the minimum a rough direction is as good as an exact one, near it the
+            // tolerance tightens in step with the force, which keeps the convergence quadratic.
+            let norm = f.iter().map(|f| f.length_squared()).sum::<f64>().sqrt();
+            let first = *first_norm.get_or_insert(norm);
+            let forcing = if first > 0.0 {
+                (norm / first).clamp(CG_TOLERANCE_MIN, CG_TOLERANCE_MAX)
+            } else {
+                CG_TOLERANCE_MIN
+            };
             report.iterations = iteration;
             if report.residual_force < 1e-12 {
                 report.converged = true;
@@ -578,7 +604,8 @@ impl Skin {
             // again after each good step so the iteration ends as plain Newton.
             loop {
                 hessian.set_shift(shift);
-                let (used, positive) = hessian.solve(&f, &mut d, self.params.max_cg_iterations);
+                let (used, positive) =
+                    hessian.solve(&f, &mut d, forcing, self.params.max_cg_iterations);
                 report.cg_iterations += used;
                 if positive || shift > 1e6 {
                     break;
@@ -820,7 +847,13 @@ impl Skin {
             let geometric = law.tension(strain) / l;
             let uu = outer(u, u);
             let block = uu * axial + (DMat3::IDENTITY - uu) * geometric;
-            *b = (s.i, s.j, block);
+            *b = SpringBlock {
+                i: s.i,
+                j: s.j,
+                u,
+                axial_minus_geometric: axial - geometric,
+                geometric,
+            };
             h.diag[i] += block;
             h.diag[j] += block;
         }
@@ -892,10 +925,22 @@ fn cross_springs(triangles: &[[u32; 3]]) -> Vec<(u32, u32)> {
     out
 }
 
+/// A spring's Hessian block `axial · u uᵀ + geometric · (I − u uᵀ)`, kept as its axis and two
+/// scalars: applying it this way reads 5 numbers instead of 9 and costs half the flops, and the
+/// conjugate-gradient loop is mostly these products.
+#[derive(Clone, Copy, Debug)]
+struct SpringBlock {
+    i: u32,
+    j: u32,
+    u: DVec3,
+    axial_minus_geometric: f64,
+    geometric: f64,
+}
+
 /// The sparse Hessian: per-spring blocks plus per-vertex diagonal blocks, and the block-Jacobi
 /// preconditioner.
 struct Hessian {
-    blocks: Vec<(u32, u32, DMat3)>,
+    blocks: Vec<SpringBlock>,
     /// General off-diagonal blocks `(i, j, M)`: row i gets `M v_j`, row j gets `Mᵀ v_i`.
     cross: Vec<(u32, u32, DMat3)>,
     diag: Vec<DMat3>,
@@ -907,7 +952,16 @@ struct Hessian {
 impl Hessian {
     fn new(n: usize, springs: usize) -> Self {
         Self {
-            blocks: vec![(0, 0, DMat3::ZERO); springs],
+            blocks: vec![
+                SpringBlock {
+                    i: 0,
+                    j: 0,
+                    u: DVec3::ZERO,
+                    axial_minus_geometric: 0.0,
+                    geometric: 0.0,
+                };
+                springs
+            ],
             cross: Vec::new(),
             diag: vec![DMat3::ZERO; n],
             shift: vec![0.0; n],
@@ -938,10 +992,11 @@ impl Hessian {
         for (o, ((m, x), shift)) in out.iter_mut().zip(self.diag.iter().zip(v).zip(&self.shift)) {
             *o = *m * *x + *x * *shift;
         }
-        for &(i, j, b) in &self.blocks {
-            let (i, j) = (i as usize, j as usize);
-            out[i] -= b * v[j];
-            out[j] -= b * v[i];
+        for b in &self.blocks {
+            let (i, j) = (b.i as usize, b.j as usize);
+            let (vi, vj) = (v[i], v[j]);
+            out[i] -= vj * b.geometric + b.u * (b.axial_minus_geometric * b.u.dot(vj));
+            out[j] -= vi * b.geometric + b.u * (b.axial_minus_geometric * b.u.dot(vi));
         }
         for &(i, j, m) in &self.cross {
             let (i, j) = (i as usize, j as usize);
@@ -950,10 +1005,16 @@ impl Hessian {
         }
     }
 
-    /// Solves `H d = rhs` by preconditioned conjugate gradients to a relative residual of 1e-4
-    /// (inexact Newton: the line search covers the rest). Returns the iterations used and false
-    /// when it met a direction of negative curvature (then `d` is what it had so far).
-    fn solve(&self, rhs: &[DVec3], d: &mut [DVec3], max_iterations: usize) -> (usize, bool) {
+    /// Solves `H d = rhs` by preconditioned conjugate gradients to a relative residual of
+    /// `tolerance` (inexact Newton: the line search covers the rest). Returns the iterations used
+    /// and false when it met a direction of negative curvature (then `d` is what it had so far).
+    fn solve(
+        &self,
+        rhs: &[DVec3],
+        d: &mut [DVec3],
+        tolerance: f64,
+        max_iterations: usize,
+    ) -> (usize, bool) {
         let n = rhs.len();
         d.iter_mut().for_each(|d| *d = DVec3::ZERO);
         let mut r: Vec<DVec3> = rhs.to_vec();
@@ -982,7 +1043,7 @@ impl Hessian {
                 d[k] += p[k] * alpha;
                 r[k] -= hp[k] * alpha;
             }
-            if dot(&r, &r).sqrt() < 1e-4 * r0 {
+            if dot(&r, &r).sqrt() < tolerance * r0 {
                 return (it + 1, true);
             }
             for k in 0..n {
