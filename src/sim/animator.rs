@@ -13,10 +13,12 @@ use crate::geom::TriMesh;
 use crate::model::FaceModel;
 
 /// Force of a strength-1 muscle at full contraction on a vertex of mean area, in units of the
-/// edge stiffness. Calibrated on the generic's renders: at 0.3 (about 10 mm at the mouth corner
-/// for zygomaticus major alone) the built-in expressions were too faint to read in a front view;
-/// at this force the smile's corners, the frown and the lowered corners of sadness show.
-pub const DEFAULT_MUSCLE_FORCE: f64 = 0.6;
+/// edge stiffness. Calibrated on the generic so that zygomaticus major at full contraction moves
+/// the mouth corner by about 0.15 IOD (≈ 10 mm), the range measured on smiling adults. Twice this
+/// reads better in renders but buckles the thin eyelids under orbicularis oculi at full
+/// contraction into crumples that differ between the left and the right eye (a sheet compressed
+/// past its soft range has several minima), so the expressions use stronger contractions instead.
+pub const DEFAULT_MUSCLE_FORCE: f64 = 0.3;
 
 /// The controls of a face at one instant, resolved against a rig.
 #[derive(Clone, Debug, PartialEq)]

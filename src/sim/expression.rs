@@ -48,14 +48,14 @@ pub fn by_name(name: &str) -> Option<Expression> {
         // AU 6 (orbicularis oculi, cheek raiser) + AU 12 (zygomaticus major, lip-corner puller).
         "happiness" => (
             &[
-                ("zygomaticus_major", 1.0),
+                ("zygomaticus_major", 0.9),
                 ("zygomaticus_minor", 0.5),
                 ("risorius", 0.4),
                 ("levator_labii_superioris", 0.2),
                 ("orbicularis_oculi", 0.5),
             ],
             3.0,
-            0.25,
+            0.2,
         ),
         // AU 4 (corrugator, brow lowerer) + AU 7 (lid tightener) + AU 23/24 (lips pressed), with
         // the nose wrinkled a little.

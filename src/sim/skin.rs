@@ -99,8 +99,7 @@ pub struct SkinParams {
     pub damping_per_s: f64,
     /// Substeps are this fraction of the stability limit `2 / ω_max`.
     pub step_safety: f64,
-    /// `solve_equilibrium` stops when no vertex moves more than this (IODs) in a Newton iteration:
-    /// 1e-4 IOD is 6 µm on an adult, and Newton's next step would be far smaller still.
+    /// `solve_equilibrium` stops when no vertex moves more than this (IODs) in a Newton iteration.
     pub equilibrium_tolerance: f64,
     /// Newton iterations at most.
     pub max_newton_iterations: usize,
@@ -137,7 +136,7 @@ impl Default for SkinParams {
             min_mass_fraction: 0.5,
             damping_per_s: 40.0,
             step_safety: 0.8,
-            equilibrium_tolerance: 1.0e-4,
+            equilibrium_tolerance: 1.0e-5,
             max_newton_iterations: 200,
             max_cg_iterations: 300,
             area_barrier_stiffness: 20.0,
