@@ -14,7 +14,10 @@ use crate::model::FaceModel;
 
 /// Force of a strength-1 muscle at full contraction on a vertex of mean area, in units of the
 /// edge stiffness. Calibrated on the generic so that zygomaticus major at full contraction moves
-/// the mouth corner by about 0.15 IOD (≈ 10 mm), the range measured on smiling adults.
+/// the mouth corner by about 0.15 IOD (≈ 10 mm), the range measured on smiling adults. Twice this
+/// reads better in renders but buckles the thin eyelids under orbicularis oculi at full
+/// contraction into crumples that differ between the left and the right eye (a sheet compressed
+/// past its soft range has several minima), so the expressions use stronger contractions instead.
 pub const DEFAULT_MUSCLE_FORCE: f64 = 0.3;
 
 /// The controls of a face at one instant, resolved against a rig.
