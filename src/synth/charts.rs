@@ -9,21 +9,9 @@ use glam::Vec2;
 use crate::geom::bary::interpolate2;
 use crate::geom::SurfacePoint;
 use crate::io::landmarks::LANDMARK_NAMES;
+use crate::model::build::EVALUATION_POINTS;
 use crate::model::shape::FaceShape;
 use crate::model::FaceModel;
-
-/// The evaluation points of DESIGN §3 that the face family defines.
-pub const EVALUATION_POINT_NAMES: [&str; 9] = [
-    "pronasale",
-    "subnasale",
-    "nasion",
-    "labrale_superius",
-    "labrale_inferius",
-    "pogonion",
-    "gnathion",
-    "right_brow_mid",
-    "left_brow_mid",
-];
 
 /// Chart coordinates of the generic's skin vertices, landmarks and evaluation points.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -49,7 +37,7 @@ impl GenericCharts {
         Self {
             skin: Vec::new(),
             landmarks: named(&LANDMARK_NAMES),
-            evaluation_points: named(&EVALUATION_POINT_NAMES),
+            evaluation_points: named(&EVALUATION_POINTS),
         }
     }
 
