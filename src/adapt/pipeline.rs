@@ -11,7 +11,9 @@ use super::keypoints::{check_landmarks, LandmarkError, Landmarks};
 use super::landmarks::{locate_pixels, snap_points, source_from_rig, LocateError};
 use super::local::{match_vertices, CylindricalChart, LayerRule};
 use super::muscles::{adapt_muscles, transform_muscles};
-use super::place::{bind_to_skin, follow_skin, place_behind_loop, Placement};
+use super::place::{
+    bind_to_skin, follow_skin, loop_centre_and_width, place_behind_loop, Placement,
+};
 use super::refine::{refine, RefineOptions};
 use super::report::Timings;
 use crate::geom::bvh::MeshBvh;
@@ -375,14 +377,17 @@ pub fn run_prepared(
         &mut warnings,
     );
     let mouth = &generic.rig.regions.mouth_loop;
-    let mouth_centre = loop_centroid(&generic.skin.positions, mouth);
-    let teeth_placement = place_behind_loop(
-        mouth,
-        mouth_centre,
-        &generic.skin.positions,
-        final_aligned,
-        rot_generic_to_aligned,
-    );
+    // The teeth keep their offset from the mouth loop's centre (the one `place_behind_loop` measures).
+    let teeth_placement =
+        loop_centre_and_width(&generic.skin.positions, mouth).and_then(|(centre, _)| {
+            place_behind_loop(
+                mouth,
+                centre,
+                &generic.skin.positions,
+                final_aligned,
+                rot_generic_to_aligned,
+            )
+        });
     let place_in_scan = |mesh: &TriMesh, placement: Option<Placement>| {
         let mut out = mesh.clone();
         match placement {
@@ -423,10 +428,9 @@ pub fn run_prepared(
     rig.muscles = muscles;
     rig.eyes = rig_eyes;
     rig.jaw.pivot = pivot[0].to_array();
-    rig.jaw.axis = (scan_from_aligned.linear.as_mat3()
-        * (rot_generic_to_aligned * Vec3::from_array(generic.rig.jaw.axis)))
-    .normalize_or_zero()
-    .to_array();
+    rig.jaw.axis = (scan_rot * (rot_generic_to_aligned * Vec3::from_array(generic.rig.jaw.axis)))
+        .normalize_or_zero()
+        .to_array();
     timings.muscles = ms(t);
     timings.total =
         timings.landmarks + timings.global + timings.local + timings.refine + timings.muscles;
@@ -473,16 +477,6 @@ pub fn run_prepared(
 /// The rotation `R` of Eq. 11 (its linear part is `S R`).
 fn rotation_part(fit: &GlobalFit) -> Mat3 {
     (glam::DMat3::from_diagonal(fit.scale.recip()) * fit.aligned_from_generic.linear).as_mat3()
-}
-
-/// Centroid of a vertex loop (the origin for an empty one).
-fn loop_centroid(positions: &[Vec3], vertices: &[u32]) -> Vec3 {
-    let n = vertices.len().max(1) as f32;
-    vertices
-        .iter()
-        .map(|&i| positions[i as usize])
-        .sum::<Vec3>()
-        / n
 }
 
 /// Eq. 20's texture coordinates for matched vertices, harmonically filled for the rest.
