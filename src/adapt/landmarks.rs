@@ -58,6 +58,10 @@ pub enum LocateError {
     /// A click ray misses the mesh.
     #[error("the click misses the model")]
     RayMissed,
+    /// Every pixel landmark lies on surface facing away from the reflectance camera, which therefore
+    /// cannot have seen it (see `facing_away`).
+    #[error("all six landmarks lie on surface that faces away from the reflectance camera (the scan's +z): the image shows the back of the scan, or the scan's triangles are wound inside out; if the texture is an atlas rather than a camera image, turn the scan to face +z")]
+    FacingAway,
 }
 
 /// A landmark located on a mesh.
@@ -188,6 +192,17 @@ pub fn locate_pixels(
         out[i] = located;
     }
     Ok(out)
+}
+
+/// Whether every located landmark lies on a triangle whose outward normal (counter-clockwise winding)
+/// faces away from `toward_viewer`. A camera cannot see such points, so pixel landmarks that all land on
+/// them come from an image of the scan's back (or a mesh wound inside out). One landmark on a steep
+/// side (an outer eye corner of a turned head) is normal, hence all six.
+pub fn facing_away(scan: &TriMesh, located: &[Located; 6], toward_viewer: Vec3) -> bool {
+    located.iter().all(|l| {
+        let [a, b, c] = scan.corners(l.surface.triangle as usize);
+        (b - a).cross(c - a).dot(toward_viewer) < 0.0
+    })
 }
 
 /// 3D landmarks from a file snapped onto the scan surface; refused when farther than

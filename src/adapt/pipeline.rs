@@ -8,7 +8,7 @@ use glam::{Mat3, Vec2, Vec3};
 use super::fill::harmonic_fill;
 use super::global::{global_fit, Affine, GlobalFit};
 use super::keypoints::{check_landmarks, LandmarkError, Landmarks};
-use super::landmarks::{locate_pixels, snap_points, source_from_rig, LocateError};
+use super::landmarks::{facing_away, locate_pixels, snap_points, source_from_rig, LocateError};
 use super::local::{match_vertices, CylindricalChart, LayerRule};
 use super::muscles::{adapt_muscles, transform_muscles};
 use super::place::{
@@ -220,6 +220,9 @@ pub fn run_prepared(
         TargetLandmarks::Pixels { pixels, image_size } => {
             let located =
                 locate_pixels(scan, pixels, *image_size, Vec3::Z).map_err(AdaptError::Target)?;
+            if facing_away(scan, &located, Vec3::Z) {
+                return Err(AdaptError::Target(LocateError::FacingAway));
+            }
             for (name, l) in LANDMARK_NAMES.iter().zip(&located) {
                 if l.candidates > 1 {
                     warnings.push(format!(

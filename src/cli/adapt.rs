@@ -9,7 +9,7 @@ use crate::adapt::report::build_report;
 use crate::adapt::{AdaptOptions, Method, TargetLandmarks};
 use crate::geom::bvh::MeshBvh;
 use crate::io::landmarks::{LandmarksFile, LANDMARK_NAMES};
-use crate::io::mesh::load_mesh;
+use crate::io::mesh::load_mesh_with_limit;
 
 /// Arguments of `facefit adapt`.
 #[derive(Debug, clap::Args)]
@@ -32,6 +32,10 @@ pub struct AdaptArgs {
     /// The output folder.
     #[arg(long)]
     pub out: PathBuf,
+    /// Refuse scans with more triangles than this, before reading them whole (default: the
+    /// `FACEFIT_MAX_TRIANGLES` environment variable, else 5 000 000).
+    #[arg(long, value_name = "N")]
+    pub max_triangles: Option<usize>,
 }
 
 /// `--method` values.
@@ -97,7 +101,8 @@ pub fn target_landmarks(file: &LandmarksFile, path: &Path) -> anyhow::Result<Tar
 pub fn run(args: &AdaptArgs, quiet: bool) -> anyhow::Result<()> {
     let generic = crate::model::folder::load_model(&args.generic)
         .with_context(|| format!("cannot load the generic model {}", args.generic.display()))?;
-    let loaded = load_mesh(&args.scan)?;
+    let limit = crate::cli::limits::scan_triangle_limit(args.max_triangles)?;
+    let loaded = load_mesh_with_limit(&args.scan, limit)?;
     for w in &loaded.warnings {
         log::warn!("{}: {w}", args.scan.display());
     }
@@ -140,8 +145,17 @@ pub fn run(args: &AdaptArgs, quiet: bool) -> anyhow::Result<()> {
         log::warn!("{w}");
     }
     if !quiet {
+        // What was assumed about the scan's unit, on the line the user reads.
+        let units = if report.mm_per_unit_estimated {
+            format!(
+                "unit unknown, taken as {:.4} mm from the IOD",
+                report.mm_per_unit
+            )
+        } else {
+            format!("unit {} ({} mm)", report.units, report.mm_per_unit)
+        };
         eprintln!(
-            "adapted {} ({} mode) in {:.1} ms: surface rms {:.4} × IOD, {} unmatched, {} flipped → {}",
+            "adapted {} ({} mode) in {:.1} ms: surface rms {:.4} × IOD, {} unmatched, {} flipped, {units} → {}",
             args.scan.display(),
             report.method,
             report.timings_ms.total,

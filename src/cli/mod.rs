@@ -9,6 +9,7 @@ pub mod bench;
 pub mod edit;
 pub mod eval;
 pub mod export;
+pub mod limits;
 pub mod model;
 pub mod progress;
 #[cfg(feature = "gui")]
