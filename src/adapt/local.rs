@@ -18,6 +18,11 @@ use crate::geom::chart2d::Chart2d;
 use crate::geom::cylinder::Cylinder;
 use crate::geom::SurfacePoint;
 
+/// With `LayerRule::Nearest`, a vertex whose nearest scan layer is radially farther than this × the
+/// chart's reference radius (`axis_depth_iod` × IOD, so 0.2 is about 0.27 IOD) from its globally adapted
+/// position stays unmatched.
+pub const MAX_LAYER_GAP: f32 = 0.2;
+
 /// Which scan layer a generic vertex takes when its radial ray crosses several.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum LayerRule {
@@ -154,7 +159,15 @@ pub fn match_vertices(
                     ));
                 }
             });
-            best.map(|(_, m)| m)
+            match rule {
+                // No layer near the vertex: the ray's layers are all another part of the face (the
+                // neck under the jaw), and which of them is "nearest" flips with the slightest change
+                // of the landmarks. Such a vertex is left to the fill, which is continuous.
+                LayerRule::Nearest => best
+                    .filter(|(score, _)| -*score <= MAX_LAYER_GAP * chart.radius)
+                    .map(|(_, m)| m),
+                LayerRule::Outermost => best.map(|(_, m)| m),
+            }
         })
         .collect()
 }
