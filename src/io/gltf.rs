@@ -306,6 +306,13 @@ fn load_buffers(
                     let file = resolve_uri(dir, uri).ok_or_else(|| {
                         FileError::new(path, format!("buffer {i}: unsupported URI {uri:?}"))
                     })?;
+                    // A device (`file:///dev/zero`) never ends: reading it would exhaust memory.
+                    if file.exists() && !file.is_file() {
+                        return Err(FileError::new(
+                            path,
+                            format!("buffer {i}: {} is not a regular file", file.display()),
+                        ));
+                    }
                     std::fs::read(&file).map_err(|e| {
                         FileError::new(
                             path,

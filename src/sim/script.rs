@@ -12,7 +12,7 @@
 //!     { "time": 1.2, "expression": "surprise", "jaw_deg": 6.0 },
 //!     { "time": 2.0, "muscles": { "zygomaticus_major_left": 0.8 }, "jaw_deg": 0.0, "eyelids": 1.0 } ] }
 //! ```
-//! - `time` in seconds, strictly increasing; `fps` > 0 is the playback rate.
+//! - `time` in seconds, strictly increasing, at most an hour; `fps` in (0, 1000] is the playback rate.
 //! - A keyframe is a built-in expression (`expression`, see [`super::expression::EXPRESSION_NAMES`]),
 //!   raw controls (`muscles` keyed by full or bare muscle names, `jaw_deg`, `eyelids`), or both:
 //!   the raw controls then override the expression's.
@@ -28,6 +28,10 @@ use super::expression::{blend, require, Expression};
 
 /// The format tag of an animation script.
 pub const SCRIPT_FORMAT: &str = "facefit-animation/1";
+
+/// The latest keyframe time accepted, seconds: an hour at up to 1000 fps is 3.6 M frames, so a typo
+/// (`3e38`) cannot ask for more frames than a machine can count or simulate.
+pub const MAX_SCRIPT_SECONDS: f32 = 3600.0;
 
 /// One keyframe: the controls at `time`.
 #[derive(Clone, Debug, PartialEq)]
@@ -91,6 +95,12 @@ impl Script {
             if !k.time.is_finite() || k.time < 0.0 {
                 return Err(at(format!("time {} must be a finite number ≥ 0", k.time)));
             }
+            if k.time > MAX_SCRIPT_SECONDS {
+                return Err(at(format!(
+                    "time {} s is past the longest script facefit plays ({MAX_SCRIPT_SECONDS} s)",
+                    k.time
+                )));
+            }
             if let Some(prev) = keyframes.last().map(|p: &Keyframe| p.time) {
                 if k.time <= prev {
                     return Err(at(format!(
@@ -148,7 +158,8 @@ impl Script {
 
     /// Number of frames played back: one at t = 0 and one every `1/fps` through `duration`.
     pub fn frame_count(&self) -> usize {
-        (self.duration() * self.fps + 1e-4).floor() as usize + 1
+        // `parse` bounds duration and fps; saturate anyway for a `Script` built by hand.
+        ((self.duration() * self.fps + 1e-4).floor() as usize).saturating_add(1)
     }
 
     /// The controls at `time` seconds.
@@ -212,6 +223,14 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.starts_with("b.json: line 1"), "{e}");
+        // Found by fuzzing (fuzz/ script target): 3e38 s at 1000 fps overflowed the frame count.
+        let e = Script::parse(&SCRIPT.replace("\"time\": 2.0", "\"time\": 3e38"), "a.json")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("keyframe 2") && e.contains("longest script"),
+            "{e}"
+        );
         let e = Script::parse(&SCRIPT.replace("/1", "/9"), "a.json")
             .unwrap_err()
             .to_string();
