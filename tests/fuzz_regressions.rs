@@ -38,3 +38,37 @@ fn a_gltf_buffer_that_is_a_device_is_refused_not_read_forever() {
     let e = facefit::io::load_mesh(&path).unwrap_err().to_string();
     assert!(e.contains("not a regular file"), "{e}");
 }
+
+/// `fuzz/ pipeline` (a timeout): 3D landmarks 1e34 away from the scan were snapped onto it, because
+/// the IOD and distances overflowed `f32` and `distance > 0.02 × inf` is false; the refinement then
+/// ran on that nonsense for a minute. They are refused now.
+#[test]
+fn landmarks_far_beyond_f32_range_are_not_snapped_onto_the_scan() {
+    use facefit::adapt::landmarks::{snap_points, LocateError};
+    use facefit::geom::bvh::MeshBvh;
+    use glam::Vec3;
+    let positions = vec![
+        Vec3::new(-100.0, -100.0, 0.0),
+        Vec3::new(100.0, -100.0, 0.0),
+        Vec3::new(100.0, 100.0, 0.0),
+        Vec3::new(-100.0, 100.0, 0.0),
+    ];
+    let bvh = MeshBvh::build(&positions, &[[0, 1, 2], [0, 2, 3]]);
+    let mut points = [
+        Vec3::new(-45.0, 30.0, 0.0),
+        Vec3::new(-15.0, 30.0, 0.0),
+        Vec3::new(15.0, 30.0, 0.0),
+        Vec3::new(45.0, 30.0, 0.0),
+        Vec3::new(-25.0, -35.0, 0.0),
+        Vec3::new(25.0, -35.0, 0.0),
+    ];
+    assert!(snap_points(&bvh, &points).is_ok());
+    points[2] = Vec3::new(-2.868_071_6e34, 5.262_661e-13, 1.793_267_5e25);
+    points[3] = Vec3::new(-3.6e-26, 7.4e-7, 3.6e-16);
+    match snap_points(&bvh, &points) {
+        Err(LocateError::FarFromSurface { name, .. }) => assert_eq!(name, "left_eye_inner"),
+        other => panic!("expected left_eye_inner refused, got {other:?}"),
+    }
+    points[2] = Vec3::splat(f32::MAX);
+    assert!(snap_points(&bvh, &points).is_err());
+}

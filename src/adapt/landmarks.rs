@@ -208,8 +208,12 @@ pub fn facing_away(scan: &TriMesh, located: &[Located; 6], toward_viewer: Vec3) 
 /// 3D landmarks from a file snapped onto the scan surface; refused when farther than
 /// `SNAP_TOLERANCE_IOD` × IOD (the IOD of the given points).
 pub fn snap_points(bvh: &MeshBvh, points: &[Vec3; 6]) -> Result<[Located; 6], LocateError> {
-    let k = super::keypoints::KeyPoints::from_landmarks(points);
-    let iod = k.iod().max(f32::MIN_POSITIVE);
+    // In f64: for points far out (1e20 and beyond) the f32 IOD and distances overflow to infinity, and
+    // `inf > 0.02 × inf` would accept any point (found by fuzzing, fuzz/ pipeline target).
+    let p64 = points.map(|p| p.as_dvec3());
+    let iod = ((p64[0] + p64[1]) * 0.5)
+        .distance((p64[2] + p64[3]) * 0.5)
+        .max(f64::MIN_POSITIVE);
     let mut out = Vec::with_capacity(6);
     for (i, p) in points.iter().enumerate() {
         let hit = bvh.closest_point(*p).ok_or(LocateError::FarFromSurface {
@@ -217,11 +221,13 @@ pub fn snap_points(bvh: &MeshBvh, points: &[Vec3; 6]) -> Result<[Located; 6], Lo
             distance: f32::INFINITY,
             fraction: f32::INFINITY,
         })?;
-        if hit.distance > SNAP_TOLERANCE_IOD * iod {
+        let distance = hit.point.as_dvec3().distance(p64[i]);
+        // `!(a <= b)`: a NaN distance or IOD is refused too.
+        if !(distance <= f64::from(SNAP_TOLERANCE_IOD) * iod) {
             return Err(LocateError::FarFromSurface {
                 name: LANDMARK_NAMES[i],
-                distance: hit.distance,
-                fraction: hit.distance / iod,
+                distance: distance as f32,
+                fraction: (distance / iod) as f32,
             });
         }
         out.push(Located {
