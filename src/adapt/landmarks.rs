@@ -222,8 +222,9 @@ pub fn snap_points(bvh: &MeshBvh, points: &[Vec3; 6]) -> Result<[Located; 6], Lo
             fraction: f32::INFINITY,
         })?;
         let distance = hit.point.as_dvec3().distance(p64[i]);
-        // `!(a <= b)`: a NaN distance or IOD is refused too.
-        if !(distance <= f64::from(SNAP_TOLERANCE_IOD) * iod) {
+        // A NaN distance or IOD is refused too.
+        let within = distance.is_finite() && distance <= f64::from(SNAP_TOLERANCE_IOD) * iod;
+        if !within {
             return Err(LocateError::FarFromSurface {
                 name: LANDMARK_NAMES[i],
                 distance: distance as f32,
