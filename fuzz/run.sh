@@ -17,6 +17,10 @@ if [ ${#targets[@]} -eq 0 ]; then
     targets=(obj ply gltf landmarks script rig pipeline)
 fi
 jobs=${FUZZ_JOBS:-1}
+parallel=""
+if [ "$jobs" -gt 1 ]; then
+    parallel="-jobs=$jobs -workers=$jobs"
+fi
 
 dict_for() {
     case "$1" in
@@ -47,12 +51,16 @@ for t in "${targets[@]}"; do
     # shellcheck disable=SC2046
     cargo +nightly fuzz run --debug-assertions "$t" "corpus/$t" -- \
         -max_total_time="$seconds" -rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout=60 \
-        -jobs="$jobs" -workers="$jobs" -print_final_stats=1 $(dict_for "$t") \
-        >"logs/$t.log" 2>&1 || true
-    runs=$(grep -h -o 'stat::number_of_executed_units: *[0-9]*' logs/$t.log fuzz-*.log 2>/dev/null \
-        | awk '{s += $2} END {print s + 0}')
+        $parallel -print_final_stats=1 $(dict_for "$t") >"logs/$t.log" 2>&1 || true
+    # With several jobs each writes fuzz-N.log; keep them with the target's log.
+    for f in fuzz-*.log; do
+        if [ -e "$f" ]; then cat "$f" >>"logs/$t.log"; fi
+    done
+    rm -f fuzz-*.log
+    # Executions: the final stats, or the last status line when a crash or timeout ended the run.
+    runs=$(awk '/stat::number_of_executed_units/ {s += $2; f = 1} /^#[0-9]+/ {sub("#", "", $1); last = $1}
+        END {print f ? s : last + 0}' "logs/$t.log")
     after=$(count)
     summary+=("$t: ${seconds}s, $runs executions, corpus $(ls "corpus/$t" | wc -l) files, $((after - before)) new crash(es)")
-    rm -f fuzz-*.log
 done
 printf '%s\n' "${summary[@]}"
