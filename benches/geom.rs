@@ -157,6 +157,7 @@ fn main() {
     };
     let near = near_surface(5.0);
     let near_1mm = near_surface(1.0);
+    let on_surface = near_surface(0.0);
     // Points anywhere in a box twice the sphere's size, inside and out.
     let anywhere: Vec<Vec3> = (0..10_000)
         .map(|_| {
@@ -181,6 +182,16 @@ fn main() {
     });
     report(
         "10k closest_point, within 1 mm, random order",
+        t,
+        Some(10.0),
+    );
+    let t = median(21, || {
+        for &p in &on_surface {
+            black_box(bvh.closest_point(black_box(p)));
+        }
+    });
+    report(
+        "10k closest_point, on the surface, random order",
         t,
         Some(10.0),
     );
@@ -210,6 +221,40 @@ fn main() {
         }
     });
     report("10k closest_point_within 2 mm", t, None);
+
+    // The real case: a 120k-triangle synthetic face scan (near-uniform triangles, holes, a border),
+    // points within ±5 mm and on the surface, random order.
+    let scan = facefit::synth::generate(&facefit::synth::SynthOptions {
+        seed: 1,
+        triangles: 120_000,
+        holes: true,
+        ..Default::default()
+    })
+    .scan;
+    let normals = scan.compute_vertex_normals();
+    let face = MeshBvh::from_mesh(&scan);
+    let mut off_face = |half_offset_mm: f32| -> Vec<Vec3> {
+        (0..10_000)
+            .map(|_| {
+                let n = scan.positions.len();
+                let i = (rng.next_f32() * n as f32) as usize % n;
+                scan.positions[i] + normals[i] * (rng.next_f32() - 0.5) * 2.0 * half_offset_mm
+            })
+            .collect()
+    };
+    let (face_near, face_on) = (off_face(5.0), off_face(0.0));
+    println!("synthetic face scan: {} triangles", scan.triangles.len());
+    for (what, points) in [
+        ("face: 10k closest_point, within 5 mm, random", &face_near),
+        ("face: 10k closest_point, on the surface, random", &face_on),
+    ] {
+        let t = median(21, || {
+            for &p in points {
+                black_box(face.closest_point(black_box(p)));
+            }
+        });
+        report(what, t, Some(10.0));
+    }
 
     // Rays from outside toward the centre, as when projecting onto a scan along normals.
     let rays: Vec<(Vec3, Vec3)> = near

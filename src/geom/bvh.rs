@@ -2,12 +2,14 @@
 //! point on the surface. The one wrapper over obvhs in facefit.
 //!
 //! obvhs builds the tree (PLOC, one core); we copy `Bvh2::nodes` into a layout of our own and walk it
-//! ourselves. Each of our nodes holds the boxes of both children of an obvhs node in one 64-byte cache line,
-//! laid out depth first, because the queries are bound by memory reads. The closest-point query has no
+//! ourselves: four-wide nodes (an obvhs node's grandchildren) whose boxes one SIMD pass measures, laid out
+//! depth first, with the children a walk will visit prefetched, because the queries are bound by
+//! dependent memory reads (random-order queries take about 2.5 times as long as repeated ones on this
+//! tree; `benches/geom.rs`). The closest-point query has no
 //! counterpart in obvhs, and the ray walk is ours too because obvhs' slab test replaces tiny direction
 //! components by `±1/ε`, which culls boxes a nearly axis-parallel ray really passes through.
 
-use glam::{DVec3, Vec3, Vec3A};
+use glam::{DVec3, Vec3, Vec3A, Vec4};
 use obvhs::{aabb::Aabb, bvh2::builder::build_bvh2, bvh2::Bvh2, BvhBuildParams};
 
 use super::TriMesh;
@@ -51,8 +53,8 @@ pub struct ClosestPoint {
 pub struct MeshBvh {
     positions: Vec<Vec3>,
     triangles: Vec<[u32; 3]>,
-    /// The tree; `pairs[0]` holds the root (child 0) and an empty child 1. Empty when nothing is queryable.
-    pairs: Vec<NodePair>,
+    /// The tree; `nodes[0]` holds the root in slot 0 and nothing else. Empty when nothing is queryable.
+    nodes: Vec<Node4>,
     /// Corners of the triangle in each BVH primitive slot (leaf order), so a leaf reads contiguous memory.
     prim_corners: Vec<[Vec3A; 3]>,
     /// Original triangle index of each BVH primitive slot.
@@ -64,7 +66,7 @@ impl std::fmt::Debug for MeshBvh {
         f.debug_struct("MeshBvh")
             .field("triangles", &self.triangles.len())
             .field("queryable_triangles", &self.prim_triangle.len())
-            .field("node_pairs", &self.pairs.len())
+            .field("nodes", &self.nodes.len())
             .finish()
     }
 }
@@ -72,32 +74,60 @@ impl std::fmt::Debug for MeshBvh {
 /// Longest stack a walk needs before it falls back to growing (the tree depth bounds it).
 const INLINE_STACK: usize = 64;
 
-/// `NodePair::index` of a child that does not exist (the root pair's second child).
+/// `Node4::index` of a child slot that holds nothing.
 const NO_CHILD: u32 = u32::MAX;
 
-/// The two children of one tree node: their boxes, and for each either the pair holding its own children
-/// (`count == 0`) or the primitive slots `index..index + count` of a leaf.
+/// Children per node. Four boxes fit one SIMD pass (`Vec4`), and a four-wide tree is half as deep as a
+/// binary one, which halves the chain of dependent memory reads a query waits on.
+const WIDTH: usize = 4;
+
+/// Up to four children of a tree node: their boxes as structure of arrays (one `Vec4` per coordinate, so
+/// one pass measures all four), and for each either the node holding its own children (`count == 0`)
+/// or the primitive slots `index..index + count` of a leaf. Empty slots have `index == NO_CHILD` and an
+/// inverted box. Two cache lines, read together.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
-struct NodePair {
-    min: [[f32; 3]; 2],
-    max: [[f32; 3]; 2],
-    index: [u32; 2],
-    count: [u32; 2],
+struct Node4 {
+    min: [Vec4; 3],
+    max: [Vec4; 3],
+    index: [u32; WIDTH],
+    count: [u32; WIDTH],
 }
 
-/// A child reached by a walk: where it points and how near it is (squared distance or ray entry).
-#[derive(Clone, Copy, Debug, Default)]
-struct Child {
-    index: u32,
-    count: u32,
-    key: f32,
-}
+impl Node4 {
+    const EMPTY: Node4 = Node4 {
+        min: [Vec4::splat(f32::MAX); 3],
+        max: [Vec4::splat(f32::MIN); 3],
+        index: [NO_CHILD; WIDTH],
+        count: [0; WIDTH],
+    };
 
-impl NodePair {
+    fn set_box(&mut self, i: usize, (lo, hi): ([f32; 3], [f32; 3])) {
+        for axis in 0..3 {
+            self.min[axis][i] = lo[axis];
+            self.max[axis][i] = hi[axis];
+        }
+    }
+
     #[inline(always)]
     fn child_box(&self, i: usize) -> (Vec3A, Vec3A) {
-        (Vec3A::from(self.min[i]), Vec3A::from(self.max[i]))
+        let [x0, y0, z0] = self.min;
+        let [x1, y1, z1] = self.max;
+        (
+            Vec3A::new(x0[i], y0[i], z0[i]),
+            Vec3A::new(x1[i], y1[i], z1[i]),
+        )
+    }
+
+    /// Squared distances from `q` (each coordinate splatted) to the four child boxes (zero inside).
+    #[inline(always)]
+    fn box_distances2(&self, q: &[Vec4; 3]) -> Vec4 {
+        let mut d2 = Vec4::ZERO;
+        for ((lo, hi), q) in self.min.iter().zip(&self.max).zip(q) {
+            let d = (*lo - *q).max(*q - *hi).max(Vec4::ZERO);
+            d2 += d * d;
+        }
+        d2
     }
 
     #[inline(always)]
@@ -110,21 +140,68 @@ impl NodePair {
     }
 }
 
+/// A child reached by a walk: where it points and how near it is (squared distance or ray entry).
+#[derive(Clone, Copy, Debug, Default)]
+struct Child {
+    index: u32,
+    count: u32,
+    key: f32,
+}
+
+/// Asks the cache for the memory at `p` ahead of its use: a walk's reads are dependent, so overlapping
+/// the misses of the children it will visit next is where the time goes.
+#[inline(always)]
+fn prefetch<T>(p: &T) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        let p = (p as *const T).cast::<i8>();
+        // SAFETY: a prefetch never dereferences its address (any address is allowed) and SSE is part of
+        // the x86_64 baseline.
+        unsafe {
+            _mm_prefetch::<_MM_HINT_T0>(p);
+            _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(64));
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
+}
+
+/// Pushes the children in `found[..n]` so that the nearest (smallest key) is popped first.
+#[inline(always)]
+fn push_nearest_last(stack: &mut WalkStack, found: &mut [Child; WIDTH], n: usize) {
+    // Insertion sort, farthest first: at most four entries.
+    for i in 1..n {
+        let c = found[i];
+        let mut j = i;
+        while j > 0 && found[j - 1].key < c.key {
+            found[j] = found[j - 1];
+            j -= 1;
+        }
+        found[j] = c;
+    }
+    for c in &found[..n] {
+        stack.push(*c);
+    }
+}
+
 /// Subtrees with at most this many triangles become one leaf. obvhs' own SAH collapse would take 40% of
 /// the build time; collapsing by count in our layout pass is nearly free and the queries are as fast.
 const LEAF_SIZE: u32 = 4;
 
 /// The tree in our layout, with the triangle data in leaf order (so a leaf reads contiguous memory).
 struct Layout {
-    pairs: Vec<NodePair>,
+    nodes: Vec<Node4>,
     prim_corners: Vec<[Vec3A; 3]>,
     prim_triangle: Vec<u32>,
 }
 
-/// Copies an obvhs tree into pairs, depth first so that a walk reads memory mostly forwards, collapsing
-/// subtrees of up to `LEAF_SIZE` triangles into leaves and laying the triangles out leaf by leaf.
+/// Copies an obvhs binary tree into four-wide nodes, depth first so that a walk reads memory mostly
+/// forwards. A node's four children are its binary grandchildren, opening the child with the largest
+/// box first (the usual collapse of a BVH2 into a BVH4); subtrees of up to `LEAF_SIZE` triangles become
+/// leaves whose triangles are laid out contiguously. `nodes[0]` holds the root in slot 0 only.
 /// The builder's primitive `i` is triangle `kept[i]` of `triangles` over `positions`.
-fn layout_pairs(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[u32]) -> Layout {
+fn layout_nodes(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[u32]) -> Layout {
     let corners_of = |t: u32| -> Option<[Vec3A; 3]> {
         let tri = triangles.get(t as usize)?;
         let mut out = [Vec3A::ZERO; 3];
@@ -135,7 +212,7 @@ fn layout_pairs(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[
     };
     let nodes = &bvh.nodes;
     let mut out = Layout {
-        pairs: Vec::new(),
+        nodes: Vec::new(),
         prim_corners: Vec::with_capacity(kept.len()),
         prim_triangle: Vec::with_capacity(kept.len()),
     };
@@ -161,6 +238,8 @@ fn layout_pairs(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[
             None => under[n] = nodes[n].prim_count,
         }
     }
+    // An obvhs node that becomes one of our inner nodes (rather than a leaf).
+    let is_inner = |n: usize| under[n] > LEAF_SIZE && children(n).is_some();
     // Appends every triangle of the subtree at `n` to the leaf-ordered arrays; returns (start, count).
     let gather = |n: usize, out: &mut Layout, stack: &mut Vec<usize>| -> (u32, u32) {
         let start = out.prim_triangle.len() as u32;
@@ -190,39 +269,57 @@ fn layout_pairs(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[
         let a = nodes[n].aabb();
         (a.min.to_array(), a.max.to_array())
     };
+    let half_area = |n: usize| {
+        let a = nodes[n].aabb();
+        let e = a.max - a.min;
+        e.x * e.y + e.y * e.z + e.z * e.x
+    };
 
-    let (rmin, rmax) = aabb_of(0);
-    out.pairs.push(NodePair {
-        min: [rmin, [f32::MAX; 3]],
-        max: [rmax, [f32::MIN; 3]],
-        index: [NO_CHILD, NO_CHILD],
-        count: [0, 0],
-    });
+    let mut root = Node4::EMPTY;
+    root.set_box(0, aabb_of(0));
+    out.nodes.push(root);
     let mut gather_stack = Vec::new();
-    // (pair, child slot, obvhs node) still to be filled in.
+    // (node, child slot, obvhs node) still to be filled in.
     let mut pending = vec![(0usize, 0usize, 0usize)];
-    while let Some((pair, slot, n)) = pending.pop() {
-        match children(n) {
-            Some((l, r)) if under[n] > LEAF_SIZE => {
-                let new = out.pairs.len();
-                out.pairs[pair].index[slot] = new as u32;
-                out.pairs[pair].count[slot] = 0;
-                let ((lmin, lmax), (rmin, rmax)) = (aabb_of(l), aabb_of(r));
-                out.pairs.push(NodePair {
-                    min: [lmin, rmin],
-                    max: [lmax, rmax],
-                    index: [NO_CHILD, NO_CHILD],
-                    count: [0, 0],
-                });
-                // Right pushed first so the left subtree is laid out right after its parent.
-                pending.push((new, 1, r));
-                pending.push((new, 0, l));
+    while let Some((node, slot, n)) = pending.pop() {
+        if !is_inner(n) {
+            let (start, count) = gather(n, &mut out, &mut gather_stack);
+            out.nodes[node].index[slot] = if count > 0 { start } else { NO_CHILD };
+            out.nodes[node].count[slot] = count;
+            continue;
+        }
+        // Open the largest inner member until there are four (or nothing left to open).
+        let mut members = [n; WIDTH];
+        let mut len = 1;
+        while len < WIDTH {
+            let mut open = None;
+            let mut largest = f32::NEG_INFINITY;
+            for (i, &m) in members[..len].iter().enumerate() {
+                if is_inner(m) && half_area(m) > largest {
+                    largest = half_area(m);
+                    open = Some(i);
+                }
             }
-            _ => {
-                let (start, count) = gather(n, &mut out, &mut gather_stack);
-                out.pairs[pair].index[slot] = if count > 0 { start } else { NO_CHILD };
-                out.pairs[pair].count[slot] = count;
-            }
+            let Some((i, (l, r))) = open.and_then(|i| Some((i, children(members[i])?))) else {
+                break;
+            };
+            members.copy_within(i + 1..len, i + 2);
+            members[i] = l;
+            members[i + 1] = r;
+            len += 1;
+        }
+        let members = &members[..len];
+        let new = out.nodes.len();
+        out.nodes[node].index[slot] = new as u32;
+        out.nodes[node].count[slot] = 0;
+        let mut inner = Node4::EMPTY;
+        for (i, &m) in members.iter().enumerate() {
+            inner.set_box(i, aabb_of(m));
+        }
+        out.nodes.push(inner);
+        // Pushed in reverse so the first member's subtree is laid out right after this node.
+        for (i, &m) in members.iter().enumerate().rev() {
+            pending.push((new, i, m));
         }
     }
     out
@@ -292,23 +389,23 @@ impl MeshBvh {
             kept_triangle.push(t as u32);
         }
 
-        let (pairs, prim_corners, prim_triangle) = if aabbs.is_empty() {
+        let (nodes, prim_corners, prim_triangle) = if aabbs.is_empty() {
             (Vec::new(), Vec::new(), Vec::new())
         } else {
             // PLOC with the shortest search and no reinsertion or collapse: the fastest build obvhs
-            // offers; `layout_pairs` collapses small subtrees itself (benches/geom.rs compares).
+            // offers; `layout_nodes` collapses small subtrees itself (benches/geom.rs compares).
             let bvh = build_bvh2(
                 &aabbs,
                 BvhBuildParams::fastest_build(),
                 &mut std::time::Duration::default(),
             );
-            let layout = layout_pairs(&bvh, positions, triangles, &kept_triangle);
-            (layout.pairs, layout.prim_corners, layout.prim_triangle)
+            let layout = layout_nodes(&bvh, positions, triangles, &kept_triangle);
+            (layout.nodes, layout.prim_corners, layout.prim_triangle)
         };
         Self {
             positions: positions.to_vec(),
             triangles: triangles.to_vec(),
-            pairs,
+            nodes,
             prim_corners,
             prim_triangle,
         }
@@ -394,10 +491,11 @@ impl MeshBvh {
     /// otherwise. A small `max_distance` prunes most of the tree, so this is the fast way to ask "is
     /// there surface near here". Ties in distance go to the lower triangle index.
     pub fn closest_point_within(&self, p: Vec3, max_distance: f32) -> Option<ClosestPoint> {
-        if self.pairs.is_empty() || !p.is_finite() || max_distance.is_nan() || max_distance < 0.0 {
+        if self.nodes.is_empty() || !p.is_finite() || max_distance.is_nan() || max_distance < 0.0 {
             return None;
         }
         let q = Vec3A::from(p);
+        let qs = [Vec4::splat(q.x), Vec4::splat(q.y), Vec4::splat(q.z)];
         let mut best_d2 = if max_distance.is_finite() {
             // Inclusive bound; squaring may round below the true square, so step one ulp up.
             (max_distance * max_distance).next_up()
@@ -406,12 +504,15 @@ impl MeshBvh {
         };
         let mut best: Option<(usize, Vec3A, [f32; 3])> = None;
 
-        let pairs = &self.pairs;
+        let nodes = &self.nodes;
         let mut stack = WalkStack::new();
-        let (lo, hi) = pairs[0].child_box(0);
-        stack.push(pairs[0].child(0, box_distance2(lo, hi, q)));
+        stack.push(Child {
+            index: 0,
+            count: 0,
+            key: 0.0,
+        });
         while let Some(child) = stack.pop() {
-            if child.key > best_d2 || child.index == NO_CHILD {
+            if child.key > best_d2 {
                 continue;
             }
             if child.count > 0 {
@@ -431,23 +532,27 @@ impl MeshBvh {
                 }
                 continue;
             }
-            let Some(pair) = pairs.get(child.index as usize) else {
+            let Some(node) = nodes.get(child.index as usize) else {
                 continue;
             };
-            let (l0, l1) = pair.child_box(0);
-            let (r0, r1) = pair.child_box(1);
-            let (dl, dr) = (box_distance2(l0, l1, q), box_distance2(r0, r1, q));
-            // Push the farther child first so the nearer one is visited next and tightens the bound.
-            let (near, far) = if dl <= dr {
-                (pair.child(0, dl), pair.child(1, dr))
-            } else {
-                (pair.child(1, dr), pair.child(0, dl))
-            };
-            for c in [far, near] {
-                if c.key <= best_d2 {
-                    stack.push(c);
+            let d2 = node.box_distances2(&qs).to_array();
+            let mut found = [Child::default(); WIDTH];
+            let mut n = 0;
+            for (i, &d) in d2.iter().enumerate() {
+                if d <= best_d2 && node.index[i] != NO_CHILD {
+                    let c = node.child(i, d);
+                    if c.count > 0 {
+                        if let Some(t) = self.prim_corners.get(c.index as usize) {
+                            prefetch(t);
+                        }
+                    } else if let Some(m) = nodes.get(c.index as usize) {
+                        prefetch(m);
+                    }
+                    found[n] = c;
+                    n += 1;
                 }
             }
+            push_nearest_last(&mut stack, &mut found, n);
         }
 
         best.map(|(slot, point, bary)| ClosestPoint {
@@ -467,20 +572,19 @@ impl MeshBvh {
         limit: impl Fn() -> f64,
         mut visit: impl FnMut(usize, &[Vec3A; 3]),
     ) {
-        let pairs = &self.pairs;
-        let Some(root) = pairs.first() else {
+        if self.nodes.is_empty() {
             return;
-        };
-        let (lo, hi) = root.child_box(0);
-        let Some(t0) = ray.box_entry(lo, hi, limit()) else {
-            return;
-        };
+        }
         let mut stack = WalkStack::new();
-        stack.push(root.child(0, t0 as f32));
+        stack.push(Child {
+            index: 0,
+            count: 0,
+            key: 0.0,
+        });
         while let Some(child) = stack.pop() {
             // Entry parameters are kept in f32 rounded down, so pruning against the limit stays
             // conservative.
-            if (child.key as f64) > limit() || child.index == NO_CHILD {
+            if (child.key as f64) > limit() {
                 continue;
             }
             if child.count > 0 {
@@ -490,23 +594,22 @@ impl MeshBvh {
                 }
                 continue;
             }
-            let Some(pair) = pairs.get(child.index as usize) else {
+            let Some(node) = self.nodes.get(child.index as usize) else {
                 continue;
             };
-            let entry = |i: usize| {
-                let (lo, hi) = pair.child_box(i);
-                ray.box_entry(lo, hi, limit())
-                    .map(|t| pair.child(i, (t as f32).next_down().max(0.0)))
-            };
-            match (entry(0), entry(1)) {
-                (Some(l), Some(r)) => {
-                    let (near, far) = if l.key <= r.key { (l, r) } else { (r, l) };
-                    stack.push(far);
-                    stack.push(near);
+            let mut found = [Child::default(); WIDTH];
+            let mut n = 0;
+            for i in 0..WIDTH {
+                if node.index[i] == NO_CHILD {
+                    continue;
                 }
-                (Some(c), None) | (None, Some(c)) => stack.push(c),
-                (None, None) => {}
+                let (lo, hi) = node.child_box(i);
+                if let Some(t) = ray.box_entry(lo, hi, limit()) {
+                    found[n] = node.child(i, (t as f32).next_down().max(0.0));
+                    n += 1;
+                }
             }
+            push_nearest_last(&mut stack, &mut found, n);
         }
     }
 
@@ -630,13 +733,6 @@ fn finite_bounds(positions: &[Vec3]) -> Option<(Vec3, Vec3)> {
             None => Some((p, p)),
             Some((lo, hi)) => Some((lo.min(p), hi.max(p))),
         })
-}
-
-/// Squared distance from `q` to the box (zero inside).
-#[inline(always)]
-fn box_distance2(min: Vec3A, max: Vec3A, q: Vec3A) -> f32 {
-    let d = (min - q).max(q - max).max(Vec3A::ZERO);
-    d.length_squared()
 }
 
 /// The point of triangle `(a, b, c)` nearest to `p` and its barycentric weights (Ericson, Real-Time
