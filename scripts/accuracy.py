@@ -8,20 +8,12 @@ Prints a Markdown table (seed x mode x eval figures and timings) and a summary.
     cargo build --release && python3 scripts/accuracy.py [--seeds 1 2 3 4 5] [--out docs/ACCURACY.md]
 """
 import argparse
-import json
 import os
 import statistics
-import subprocess
 import sys
 import tempfile
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-FACEFIT = os.environ.get("FACEFIT", os.path.join(ROOT, "target", "release", "facefit"))
-
-
-def run(*args):
-    out = subprocess.run([FACEFIT, "--quiet", *args], check=True, capture_output=True, text=True)
-    return out.stdout
+import facefit_cli
 
 
 def main():
@@ -34,14 +26,11 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         for seed in a.seeds:
             scan = os.path.join(tmp, f"scan{seed}")
-            run("synth", "--out", scan, "--seed", str(seed), "--triangles", str(a.triangles),
-                "--noise", "0.05", "--holes", "--pose", "random")
+            facefit_cli.synth(scan, seed, a.triangles)
             for method in ("paper", "refined"):
                 out = os.path.join(tmp, f"fit{seed}-{method}")
-                run("adapt", "--scan", os.path.join(scan, "scan.obj"), "--landmarks",
-                    os.path.join(scan, "landmarks.json"), "--method", method, "--out", out)
-                report = json.load(open(os.path.join(out, "report.json")))
-                ev = json.loads(run("eval", "--adapted", out, "--truth", os.path.join(scan, "truth.json")))
+                report, _ = facefit_cli.adapt(scan, method, out)
+                ev = facefit_cli.evaluate(out, scan)
                 rows.append(dict(seed=seed, method=method, report=report, eval=ev))
     lines = [
         "| seed | mode | surface_rms_iod | correspondence_rms_iod | correspondence_max_iod | flipped | unmatched | insertion off skin (× IOD) | total ms |",
