@@ -172,9 +172,18 @@ def main():
     ap.add_argument("--doc", default=None, help="Markdown file whose <!-- compare --> section gets the table")
     ap.add_argument("--plot", default=None, help="PNG of time against triangles (log-log)")
     ap.add_argument("--keep", default=None, help="keep scans and fitted models in this folder")
+    ap.add_argument("--from-results", default=None, help="render the tables and plot of a results.json, run nothing")
     a = ap.parse_args()
     if a.quick:
         a.sizes, a.seeds = [15000, 60000], [1]
+    if a.from_results:
+        with open(a.from_results) as fh:
+            saved = json.load(fh)
+        rows = saved["rows"]
+        sizes = list(dict.fromkeys(r["size"] for r in rows))
+        methods = list(dict.fromkeys(r["method"] for r in rows))
+        publish(a, rows, methods, sizes, saved["machine"])
+        return
 
     methods = ["facefit paper", "facefit refined"] + [f"trimesh {m} ({s})" for m, s in SETTINGS]
     if a.methods:
@@ -216,12 +225,17 @@ def main():
         if not a.keep:
             shutil.rmtree(work, ignore_errors=True)
 
-    summary = summarise(rows, methods, a.sizes)
-    text = markdown(summary)
+    publish(a, rows, methods, a.sizes, machine())
+
+
+def publish(a, rows, methods, sizes, machine_info):
+    """Prints the tables and writes results.json/.md, the document section and the plot as asked."""
+    summary = summarise(rows, methods, sizes)
+    text = markdown(summary) + "\n" + per_seed(rows, methods, max(sizes))
     print(text)
     os.makedirs(a.results, exist_ok=True)
     with open(os.path.join(a.results, "results.json"), "w") as fh:
-        json.dump(dict(machine=machine(), rows=rows, summary=summary), fh, indent=1)
+        json.dump(dict(machine=machine_info, rows=rows, summary=summary), fh, indent=1)
     with open(os.path.join(a.results, "results.md"), "w") as fh:
         fh.write(text)
     if a.doc:
@@ -261,6 +275,22 @@ def markdown(summary):
                      f"{s['flipped']:.1f} |")
     seeds = sorted({s["seeds"] for s in summary})
     return "\n".join(lines) + f"\n\nMedians of time and means of the figures over {seeds} seed(s) per size.\n"
+
+
+def per_seed(rows, methods, size):
+    """surface_rms_iod / correspondence_rms_iod of every method on every seed at SIZE: the spread the means hide."""
+    sel = [r for r in rows if r["size"] == size]
+    seeds = sorted({r["seed"] for r in sel})
+    lines = [f"Per seed at {size:,} requested triangles (surface_rms_iod / correspondence_rms_iod):", "",
+             "| method | " + " | ".join(f"seed {s}" for s in seeds) + " |",
+             "| --- |" + " ---: |" * len(seeds)]
+    for m in methods:
+        cells = []
+        for s in seeds:
+            r = next((r for r in sel if r["method"] == m and r["seed"] == s), None)
+            cells.append(f"{r['surface_rms_iod']:.4f} / {r['correspondence_rms_iod']:.3f}" if r else "–")
+        lines.append(f"| {m} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
 
 
 def fmt_time(seconds):
