@@ -171,6 +171,8 @@ def main():
     ap.add_argument("--results", default=os.path.join(HERE, "results"), help="folder for results.json/.md")
     ap.add_argument("--doc", default=None, help="Markdown file whose <!-- compare --> section gets the table")
     ap.add_argument("--plot", default=None, help="PNG of time against triangles (log-log)")
+    ap.add_argument("--bench", default=None,
+                    help="`facefit bench --json` output to add to the plot (paper and refined totals up to 1.9M)")
     ap.add_argument("--keep", default=None, help="keep scans and fitted models in this folder")
     ap.add_argument("--from-results", default=None, help="render the tables and plot of a results.json, run nothing")
     a = ap.parse_args()
@@ -241,7 +243,11 @@ def publish(a, rows, methods, sizes, machine_info):
     if a.doc:
         write_section(a.doc, text)
     if a.plot:
-        plot(summary, a.plot)
+        bench = None
+        if a.bench:
+            with open(a.bench) as fh:
+                bench = json.load(fh)
+        plot(summary, a.plot, bench)
 
 
 def summarise(rows, methods, sizes):
@@ -320,21 +326,32 @@ def write_section(path, text):
         fh.write(head + "<!-- compare -->\n" + text + "<!-- /compare -->" + tail)
 
 
-def plot(summary, path):
+def plot(summary, path, bench=None):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(7, 4.5), dpi=120)
-    for m in dict.fromkeys(s["method"] for s in summary):
+    fig, ax = plt.subplots(figsize=(9, 4.5), dpi=120)
+    colours = {}
+    for i, m in enumerate(dict.fromkeys(s["method"] for s in summary)):
         pts = sorted((s["triangles"], s["seconds"]) for s in summary if s["method"] == m)
-        ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", label=m)
+        colours[m] = f"C{i}"
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", label=m, color=colours[m])
+    if bench:
+        # facefit bench: the same pipeline in one process (seed 1, medians of its repeats), up to 1.9M triangles.
+        tri = [b["triangles"] for b in bench]
+        for key, m in (("paper_total", "facefit paper"), ("refined_total", "facefit refined")):
+            ax.plot(tri, [b[key] / 1000 for b in bench], linestyle="--", marker=".", label=f"{m} (facefit bench, seed 1)",
+                    color=colours.get(m))
+        # A line of slope 1 through the first paper-mode point: linear growth in the scan's size.
+        t0, y0 = tri[0], bench[0]["paper_total"] / 1000
+        ax.plot([t0, tri[-1]], [y0, y0 * tri[-1] / t0], color="grey", linestyle=":", label="∝ triangles")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("scan triangles")
     ax.set_ylabel("time (s, median over seeds)")
     ax.set_title("Fitting the generic face to a synthetic scan, one core")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5))
     fig.tight_layout()
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
     fig.savefig(path)

@@ -18,6 +18,9 @@ export OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1
 export FACEFIT="$root/target/release/facefit"
 doc=()
 if [[ " $* " != *" --quick "* ]]; then
-    doc=(--doc docs/PERFORMANCE.md --plot docs/images/performance-time.png)
+    # The full run also measures facefit's per-stage table (15k to 1.9M triangles) for docs/PERFORMANCE.md.
+    mkdir -p "$here/results"
+    "$FACEFIT" --quiet bench --json > "$here/results/bench.json"
+    doc=(--doc docs/PERFORMANCE.md --plot docs/images/performance-time.png --bench "$here/results/bench.json")
 fi
 exec "$here/.venv/bin/python" "$here/compare.py" "${doc[@]}" "$@"
