@@ -45,8 +45,8 @@ GENERIC = os.path.join(ROOT, "assets", "generic")
 # to 10 iterations (each a closest-point query and a sparse solve of 4 x 3,214 unknowns), sumner 4 solves.
 # "fast": amberg's default schedule cut to at most 3 iterations per step. Chosen on seed 1 at 15k triangles, where it
 # took 45 % of the default's time at the same accuracy (surface_rms_iod 0.020 vs 0.019, correspondence_rms_iod 0.086
-# vs 0.086); fewer steps for sumner (3) cost flipped triangles and correspondence without saving time, since its
-# time is the sparse LU factorisation of each step.
+# vs 0.086); fewer steps for sumner (3) cost flipped triangles and correspondence without a clear saving in time,
+# since its time is the sparse LU factorisation of each step.
 SETTINGS = {
     ("amberg", "default"): {},
     ("amberg", "fast"): dict(steps=[[0.01, 10, 0.5, 3], [0.02, 5, 0.5, 3], [0.03, 2.5, 0.5, 3], [0.01, 0, 0.0, 3]]),
