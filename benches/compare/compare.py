@@ -279,8 +279,8 @@ def markdown(summary):
         lines.append(f"| {s['method']} | {s['triangles']:,} | {fmt_time(s['seconds'])} | {fmt_time(s['wall_seconds'])} "
                      f"| {ratio} | {s['surface_rms_iod']:.4f} | {s['correspondence_rms_iod']:.4f} | "
                      f"{s['flipped']:.1f} |")
-    seeds = sorted({s["seeds"] for s in summary})
-    return "\n".join(lines) + f"\n\nMedians of time and means of the figures over {seeds} seed(s) per size.\n"
+    seeds = "/".join(str(n) for n in sorted({s["seeds"] for s in summary}))
+    return "\n".join(lines) + f"\n\nMedians of the times and means of the figures over the {seeds} seed(s) of each size.\n"
 
 
 def per_seed(rows, methods, size):
