@@ -10,6 +10,7 @@ use glam::Vec2;
 
 use super::image_pane::{PaneMapping, PaneView};
 use super::menu::{OpenKind, PathPrompt};
+use super::opening::{LooseParts, Opening};
 use super::runner::Runner;
 use super::session::{PipelineOutput, Session};
 use super::state::{
@@ -49,6 +50,10 @@ pub struct Editor {
     /// The window's wgpu device, queue and egui renderer, for the 3D view.
     pub(super) render_state: Option<egui_wgpu::RenderState>,
     pub(super) view3d: Viewport3d,
+    /// A file being opened on a worker.
+    pub(super) opening: Option<Opening>,
+    /// One side of a session opened before the other exists.
+    pub(super) loose: LooseParts,
 }
 
 impl Editor {
@@ -75,13 +80,15 @@ impl Editor {
             recent: Vec::new(),
             render_state: None,
             view3d: Viewport3d::default(),
+            opening: None,
+            loose: LooseParts::default(),
         };
         editor.apply_generic_preset(0.0);
         editor
     }
 
     /// Places the generic's six where the rig puts them.
-    fn apply_generic_preset(&mut self, time: f64) {
+    pub(super) fn apply_generic_preset(&mut self, time: f64) {
         let preset = self.session.generic_preset;
         for (index, pixel) in preset.iter().enumerate() {
             if let Some(pixel) = pixel {
@@ -110,6 +117,11 @@ impl Editor {
     /// The last pipeline result, if any.
     pub fn output(&self) -> Option<&PipelineOutput> {
         self.output.as_ref()
+    }
+
+    /// Recent files, newest first (what File > Recent files lists).
+    pub fn recent_files(&self) -> &[(OpenKind, PathBuf)] {
+        &self.recent
     }
 
     /// The notices raised so far (newest last).
@@ -361,7 +373,8 @@ impl Editor {
         self.last_frame = Some(now);
         let time = ui.input(|i| i.time);
         self.poll_runner(time);
-        if self.runner.busy() {
+        self.poll_opening(time);
+        if self.runner.busy() || self.opening.is_some() {
             ui.ctx().request_repaint();
         }
         self.shortcuts(ui, time);

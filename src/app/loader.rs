@@ -10,7 +10,7 @@ use std::time::Instant;
 use glam::{Vec2, Vec3};
 
 use super::adapt_backend::{ray_locator, reflectance_locator, AdaptPipeline};
-use super::session::{PaneSource, SampleTruth, Session, SessionMeshes};
+use super::session::{PaneSource, Pipeline, SampleTruth, Session, SessionMeshes};
 use crate::geom::TriMesh;
 use crate::io::landmarks::LANDMARK_NAMES;
 use crate::io::mesh::TextureSource;
@@ -134,14 +134,13 @@ pub fn sample_session(gpu: &GpuContext, generic_dir: &Path) -> Result<Session, S
         points,
         iod: truth.iod().unwrap_or(0.0),
     };
-    let mut session = assemble(
-        gpu,
-        generic,
-        albedo,
+    let generic = generic_part(gpu, generic, albedo, "bundled generic".to_owned())?;
+    let scan = scan_part(
         synth.scan,
         reflectance,
         format!("sample (synthetic, seed {SAMPLE_SEED})"),
-    )?;
+    );
+    let mut session = assemble_parts(generic, scan);
     session.truth = Some(sample_truth);
     Ok(session)
 }
@@ -153,6 +152,39 @@ pub fn scan_session(
     texture: Option<&Path>,
     generic_dir: &Path,
 ) -> Result<Session, String> {
+    let scan = load_scan(scan_path, texture)?;
+    let generic = load_generic_part(gpu, generic_dir)?;
+    Ok(assemble_parts(generic, scan))
+}
+
+/// The scan side of a session, read from files (no GPU needed, so it can load on a worker thread).
+#[derive(Clone)]
+pub struct ScanPart {
+    /// The right landmark pane: the reflectance image and its pixel -> scan point locator.
+    pub pane: PaneSource,
+    /// The scan mesh.
+    pub mesh: Arc<TriMesh>,
+    /// The reflectance image, for the 3D view's textured scan.
+    pub texture: Arc<image::RgbaImage>,
+}
+
+/// The generic side of a session: the model, its albedo, its rendered landmark image with the rig's
+/// six preset on it.
+#[derive(Clone)]
+pub struct GenericPart {
+    /// The generic control model.
+    pub model: Arc<FaceModel>,
+    /// Its albedo texture.
+    pub albedo: Option<Arc<image::RgbaImage>>,
+    /// The left landmark pane.
+    pub pane: PaneSource,
+    /// The rig's six, as pixels on the landmark image.
+    pub preset: [Option<Vec2>; 6],
+}
+
+/// Reads the scan `scan_path` (OBJ, PLY, glTF/GLB) with its reflectance image: `texture`, else the image
+/// the mesh file names or embeds. Errors name the file and the problem.
+pub fn load_scan(scan_path: &Path, texture: Option<&Path>) -> Result<ScanPart, String> {
     let loaded = crate::io::mesh::load_mesh(scan_path).map_err(|e| e.to_string())?;
     for warning in &loaded.warnings {
         log::warn!("{}: {warning}", scan_path.display());
@@ -180,73 +212,127 @@ pub fn scan_session(
             })?,
         (None, _) => {
             return Err(format!(
-                "{}: the scan names no texture; give its reflectance image with --texture",
+                "{}: the scan names no texture; give its reflectance image too",
                 scan_path.display()
             ))
         }
     };
-    let (generic, albedo) = load_generic(generic_dir)?;
-    let name = scan_path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    assemble(gpu, generic, albedo, loaded.mesh, image.to_rgba8(), name)
+    let name = file_name(scan_path);
+    Ok(scan_part(loaded.mesh, image.to_rgba8(), name))
 }
 
-/// Puts the panes, the generic's preset and the pipeline together.
-fn assemble(
+/// The scan side from a mesh and its reflectance image.
+fn scan_part(scan: TriMesh, reflectance: image::RgbaImage, name: String) -> ScanPart {
+    let mesh = Arc::new(scan);
+    let size = (reflectance.width(), reflectance.height());
+    let texture = Arc::new(reflectance);
+    ScanPart {
+        pane: PaneSource {
+            name,
+            image: Arc::new(to_color_image(&texture)),
+            locate: reflectance_locator(mesh.clone(), size),
+        },
+        mesh,
+        texture,
+    }
+}
+
+/// The scan pane with a new reflectance image `path` over the same scan mesh.
+pub fn load_reflectance(scan: &Arc<TriMesh>, path: &Path) -> Result<ScanPart, String> {
+    let image = image::open(path)
+        .map_err(|e| format!("{}: cannot read the image: {e}", path.display()))?
+        .to_rgba8();
+    let size = (image.width(), image.height());
+    let texture = Arc::new(image);
+    Ok(ScanPart {
+        pane: PaneSource {
+            name: file_name(path),
+            image: Arc::new(to_color_image(&texture)),
+            locate: reflectance_locator(scan.clone(), size),
+        },
+        mesh: scan.clone(),
+        texture,
+    })
+}
+
+/// Loads the generic model folder `dir` and renders its landmark image on `gpu`.
+pub fn load_generic_part(gpu: &GpuContext, dir: &Path) -> Result<GenericPart, String> {
+    let (model, albedo) = load_generic(dir)?;
+    let name = if dir == bundled_generic() {
+        "bundled generic".to_owned()
+    } else {
+        file_name(dir)
+    };
+    generic_part(gpu, model, albedo, name)
+}
+
+/// The generic side: renders the landmark image and places the rig's six on it.
+fn generic_part(
     gpu: &GpuContext,
     generic: FaceModel,
     albedo: Option<Arc<image::RgbaImage>>,
-    scan: TriMesh,
-    reflectance: image::RgbaImage,
-    scan_name: String,
-) -> Result<Session, String> {
+    name: String,
+) -> Result<GenericPart, String> {
     let generic = Arc::new(generic);
-    let scan = Arc::new(scan);
     let (generic_image, camera) =
         render_landmark_image(gpu, &generic, albedo.clone(), LANDMARK_IMAGE_SIZE)
             .map_err(|e| format!("cannot render the generic's landmark image: {e}"))?;
     let skin = Arc::new(generic.skin.clone());
     let ray_camera = camera;
-    let generic_pane = PaneSource {
-        name: "bundled generic".into(),
+    let pane = PaneSource {
+        name,
         image: Arc::new(to_color_image(&generic_image)),
         locate: ray_locator(
-            skin.clone(),
+            skin,
             Arc::new(move |px| ray_camera.ray_through_pixel(px, LANDMARK_IMAGE_SIZE)),
         ),
     };
-    let size = (reflectance.width(), reflectance.height());
-    let reflectance = Arc::new(reflectance);
-    let scan_pane = PaneSource {
-        name: scan_name,
-        image: Arc::new(to_color_image(&reflectance)),
-        locate: reflectance_locator(scan.clone(), size),
-    };
     // The rig's six, where the landmark image shows them.
-    let generic_preset = LANDMARK_NAMES.map(|name| {
+    let preset = LANDMARK_NAMES.map(|name| {
         let sp = generic.rig.landmarks.get(name)?;
         let [a, b, c] = *generic.skin.triangles.get(sp.triangle as usize)?;
         let corner = |v: u32| generic.skin.positions.get(v as usize).copied();
         let p = crate::geom::bary::interpolate3(sp.bary, corner(a)?, corner(b)?, corner(c)?);
         camera.project(p, LANDMARK_IMAGE_SIZE)
     });
-    let pipeline = Arc::new(AdaptPipeline::new(generic.clone(), scan.clone()));
-    Ok(Session {
-        generic: Some(generic_pane),
-        scan: Some(scan_pane),
-        generic_preset,
-        scan_triangles: scan.triangles.len(),
+    Ok(GenericPart {
+        model: generic,
+        albedo,
+        pane,
+        preset,
+    })
+}
+
+/// The pipeline on `generic` and `scan`, with the scan's acceleration structures built (a worker's job
+/// for a large scan).
+pub fn prepare_pipeline(generic: &Arc<FaceModel>, scan: &Arc<TriMesh>) -> Arc<dyn Pipeline> {
+    Arc::new(AdaptPipeline::new(generic.clone(), scan.clone()))
+}
+
+/// A whole session from its two sides.
+pub fn assemble_parts(generic: GenericPart, scan: ScanPart) -> Session {
+    let pipeline = prepare_pipeline(&generic.model, &scan.mesh);
+    Session {
+        generic: Some(generic.pane),
+        scan: Some(scan.pane),
+        generic_preset: generic.preset,
+        scan_triangles: scan.mesh.triangles.len(),
         pipeline: Some(pipeline),
         meshes: Some(SessionMeshes {
-            generic,
-            generic_albedo: albedo,
-            scan,
-            scan_texture: Some(reflectance),
+            generic: generic.model,
+            generic_albedo: generic.albedo,
+            scan: scan.mesh,
+            scan_texture: Some(scan.texture),
         }),
         truth: None,
-    })
+    }
+}
+
+/// The last component of `path`, for pane headers.
+fn file_name(path: &Path) -> String {
+    path.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| path.display().to_string())
 }
 
 /// An `image` RGBA buffer as an egui image.

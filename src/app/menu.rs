@@ -1,24 +1,45 @@
 //! The menu bar, the open-file prompt (a typed path, with a Browse… button for the system dialog where
 //! one is available), Recent files and Help > Shortcuts.
 
-use std::path::{Path, PathBuf};
-use std::sync::Arc;
+use std::path::PathBuf;
 
 use super::editor::{Editor, Tab};
-use super::state::Level;
 
 /// What a file is opened as.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum OpenKind {
+    /// A scan mesh (OBJ, PLY, glTF/GLB) with the texture it names: replaces the scan side.
+    Scan,
     /// The scan's reflectance image (PNG or JPEG): the right landmark pane.
     Reflectance,
+    /// A generic model folder (DESIGN section 4): replaces the generic side.
+    Generic,
 }
 
 impl OpenKind {
+    /// The kinds in menu order.
+    pub const ALL: [OpenKind; 3] = [OpenKind::Scan, OpenKind::Reflectance, OpenKind::Generic];
+
     /// The menu item's text.
     pub fn label(self) -> &'static str {
         match self {
+            OpenKind::Scan => "Open scan...",
             OpenKind::Reflectance => "Open reflectance image...",
+            OpenKind::Generic => "Open generic model folder...",
+        }
+    }
+
+    /// The system dialog for this kind: a file with these extensions, or a folder.
+    fn browse(self) -> Option<PathBuf> {
+        let dialog = rfd::FileDialog::new();
+        match self {
+            OpenKind::Scan => dialog
+                .add_filter("scan mesh", &["obj", "ply", "gltf", "glb"])
+                .pick_file(),
+            OpenKind::Reflectance => dialog
+                .add_filter("image", &["png", "jpg", "jpeg"])
+                .pick_file(),
+            OpenKind::Generic => dialog.pick_folder(),
         }
     }
 }
@@ -30,6 +51,8 @@ pub struct PathPrompt {
     pub kind: OpenKind,
     /// The typed path.
     pub text: String,
+    /// For a scan: its reflectance image, when it is not the texture the mesh file names.
+    pub texture: String,
 }
 
 /// The shortcuts Help > Shortcuts lists (keys, what they do).
@@ -54,11 +77,14 @@ impl Editor {
     pub(super) fn menu_ui(&mut self, ui: &mut egui::Ui, time: f64) {
         egui::MenuBar::new().ui(ui, |ui| {
             ui.menu_button("File", |ui| {
-                if ui.button(OpenKind::Reflectance.label()).clicked() {
-                    self.prompt = Some(PathPrompt {
-                        kind: OpenKind::Reflectance,
-                        text: String::new(),
-                    });
+                for kind in OpenKind::ALL {
+                    if ui.button(kind.label()).clicked() {
+                        self.prompt = Some(PathPrompt {
+                            kind,
+                            text: String::new(),
+                            texture: String::new(),
+                        });
+                    }
                 }
                 ui.menu_button("Recent files", |ui| {
                     if self.recent.is_empty() {
@@ -121,10 +147,23 @@ impl Editor {
             .collapsible(false)
             .resizable(false)
             .show(ctx, |ui| {
-                ui.label("Path:");
-                let edit =
-                    ui.add(egui::TextEdit::singleline(&mut prompt.text).desired_width(420.0));
-                let entered = edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+                let label = ui.label(match prompt.kind {
+                    OpenKind::Generic => "Folder:",
+                    _ => "Path:",
+                });
+                let edit = ui
+                    .add(egui::TextEdit::singleline(&mut prompt.text).desired_width(420.0))
+                    .labelled_by(label.id);
+                let mut entered =
+                    edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+                if prompt.kind == OpenKind::Scan {
+                    let label = ui.label("Reflectance image (empty: the texture the scan names):");
+                    let texture = ui
+                        .add(egui::TextEdit::singleline(&mut prompt.texture).desired_width(420.0))
+                        .labelled_by(label.id);
+                    entered |=
+                        texture.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+                }
                 ui.horizontal(|ui| {
                     if ui.button("Open").clicked() || entered {
                         chosen = Some(PathBuf::from(prompt.text.trim()));
@@ -132,10 +171,7 @@ impl Editor {
                     if ui.button("Browse...").clicked() {
                         // The system dialog; where no portal or dialog exists it returns None and the typed
                         // path stays the way to open a file.
-                        if let Some(path) = rfd::FileDialog::new()
-                            .add_filter("image", &["png", "jpg", "jpeg"])
-                            .pick_file()
-                        {
+                        if let Some(path) = prompt.kind.browse() {
                             chosen = Some(path);
                         }
                     }
@@ -144,64 +180,15 @@ impl Editor {
                     }
                 });
             });
-        if let Some(path) = chosen {
-            if self.open_file(prompt.kind, &path, time) {
-                keep = false;
-            }
+        if let Some(path) = chosen.filter(|p| !p.as_os_str().is_empty()) {
+            let texture = Some(prompt.texture.trim())
+                .filter(|t| !t.is_empty() && prompt.kind == OpenKind::Scan)
+                .map(PathBuf::from);
+            self.open_file_with(prompt.kind, &path, texture, time);
+            keep = false;
         }
         if keep {
             self.prompt = Some(prompt);
         }
-    }
-
-    /// Opens `path` as `kind`; a failure is a notice and leaves the editor as it was. True on success.
-    pub fn open_file(&mut self, kind: OpenKind, path: &Path, time: f64) -> bool {
-        let result = match kind {
-            OpenKind::Reflectance => self.open_reflectance(path),
-        };
-        match result {
-            Ok(()) => {
-                self.recent.retain(|(_, p)| p != path);
-                self.recent.insert(0, (kind, path.to_path_buf()));
-                self.recent.truncate(8);
-                self.notify(
-                    Level::Info,
-                    format!("opened {}", path.display()),
-                    None,
-                    time,
-                );
-                true
-            }
-            Err(message) => {
-                self.notify(Level::Error, message, None, time);
-                false
-            }
-        }
-    }
-
-    /// Replaces the scan pane's image; the scan's landmarks are cleared (their pixels were on the old one).
-    fn open_reflectance(&mut self, path: &Path) -> Result<(), String> {
-        let Some(source) = self.session.scan.as_mut() else {
-            return Err(format!(
-                "{}: open a scan before its reflectance image",
-                path.display()
-            ));
-        };
-        let image = image::open(path)
-            .map_err(|e| format!("{}: cannot read the image: {e}", path.display()))?;
-        let rgba = image.to_rgba8();
-        let size = [rgba.width() as usize, rgba.height() as usize];
-        source.image = Arc::new(egui::ColorImage::from_rgba_unmultiplied(
-            size,
-            rgba.as_raw(),
-        ));
-        source.name = path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        self.textures[1] = None;
-        self.landmarks.scan = Default::default();
-        self.inputs_changed();
-        Ok(())
     }
 }

@@ -10,6 +10,7 @@ pub mod image_pane;
 pub mod landmarks_view;
 pub mod loader;
 pub mod menu;
+pub mod opening;
 pub mod pipeline_panel;
 pub mod runner;
 pub mod session;

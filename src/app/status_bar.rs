@@ -22,6 +22,12 @@ impl Editor {
                 }
             }
             ui.separator();
+            if let Some(path) = self.opening() {
+                // A large scan takes seconds to read and index; the editor stays usable meanwhile.
+                ui.spinner();
+                ui.label(format!("loading {}...", path.display()));
+                ui.separator();
+            }
             if let Some(notice) = self.notices.last() {
                 let color = match notice.level {
                     Level::Info => ui.visuals().text_color(),

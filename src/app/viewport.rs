@@ -122,6 +122,22 @@ impl Default for Viewport3d {
     }
 }
 
+impl Viewport3d {
+    /// Drops what was built for the old scan: the camera frames the new one at the next frame.
+    pub fn forget_scan(&mut self) {
+        self.camera = None;
+        self.skin = None;
+        self.parts = None;
+    }
+
+    /// Drops what was built from the old generic model.
+    pub fn forget_generic(&mut self) {
+        self.skin = None;
+        self.parts = None;
+        self.generic_parts = None;
+    }
+}
+
 impl Editor {
     /// The skin positions the stage selector shows, with a key that changes when they do.
     fn shown_skin(&self) -> Option<(usize, &[Vec3])> {
