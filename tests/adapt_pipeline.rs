@@ -25,7 +25,15 @@ fn local_adaptation_onto_a_subdivided_copy_of_the_generic_moves_no_vertex() {
     let g = generic();
     let scan = subdivide_midpoint(&g.skin);
     let target = TargetLandmarks::Points3d(rig_landmarks(&g));
-    let out = adapt::run(&g, &scan, &target, None, &AdaptOptions::default()).unwrap();
+    let out = adapt::run(
+        &g,
+        &scan,
+        &target,
+        None,
+        &AdaptOptions::default(),
+        &adapt::Control::none(),
+    )
+    .unwrap();
     let worst = out
         .model
         .skin
@@ -68,7 +76,15 @@ fn both_modes_fit_a_posed_noisy_scan_with_holes_without_nan_and_refined_is_close
             method,
             ..Default::default()
         };
-        let out = adapt::run(&g, &scan.scan, &pixel_target(&scan), None, &options).unwrap();
+        let out = adapt::run(
+            &g,
+            &scan.scan,
+            &pixel_target(&scan),
+            None,
+            &options,
+            &adapt::Control::none(),
+        )
+        .unwrap();
         assert!(
             out.model.skin.positions.iter().all(|p| p.is_finite()),
             "{method:?}: NaN"
@@ -85,4 +101,90 @@ fn both_modes_fit_a_posed_noisy_scan_with_holes_without_nan_and_refined_is_close
         }
     }
     assert!(rms[1] < rms[0], "refined {} vs paper {}", rms[1], rms[0]);
+}
+
+#[test]
+fn a_refined_run_reports_its_stages_in_order_and_stops_when_cancelled() {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Mutex;
+    let g = generic();
+    let scan = subdivide_midpoint(&g.skin);
+    let target = TargetLandmarks::Points3d(rig_landmarks(&g));
+    let options = AdaptOptions {
+        method: adapt::Method::Refined,
+        ..AdaptOptions::default()
+    };
+
+    // Set before the run: nothing runs.
+    let cancel = AtomicBool::new(true);
+    let quiet = |_: adapt::Progress| {};
+    let out = adapt::run(
+        &g,
+        &scan,
+        &target,
+        None,
+        &options,
+        &adapt::Control::new(&cancel, &quiet),
+    );
+    assert_eq!(out.err(), Some(adapt::AdaptError::Cancelled));
+
+    // Set while the refinement runs (from its second iteration's report): it stops there, before the
+    // muscle stage.
+    let cancel = AtomicBool::new(false);
+    let seen = Mutex::new(Vec::new());
+    let refine_reports = std::sync::atomic::AtomicUsize::new(0);
+    let record = |p: adapt::Progress| {
+        seen.lock().unwrap().push(p);
+        if p.stage == "refine" && refine_reports.fetch_add(1, Ordering::Relaxed) == 1 {
+            cancel.store(true, Ordering::Relaxed);
+        }
+    };
+    let out = adapt::run(
+        &g,
+        &scan,
+        &target,
+        None,
+        &options,
+        &adapt::Control::new(&cancel, &record),
+    );
+    assert_eq!(out.err(), Some(adapt::AdaptError::Cancelled));
+    let seen = seen.into_inner().unwrap();
+    let stages: Vec<&str> = seen.iter().map(|p| p.stage).collect();
+    assert_eq!(
+        stages,
+        [
+            "prepare",
+            "landmarks",
+            "global",
+            "local",
+            "refine",
+            "refine"
+        ],
+        "{seen:?}"
+    );
+    assert!(
+        seen.windows(2).all(|w| w[0].fraction <= w[1].fraction),
+        "progress never goes back: {seen:?}"
+    );
+
+    // Not cancelled: it reaches the end, at 1.
+    let cancel = AtomicBool::new(false);
+    let last = Mutex::new(None);
+    let keep = |p: adapt::Progress| *last.lock().unwrap() = Some(p);
+    adapt::run(
+        &g,
+        &scan,
+        &target,
+        None,
+        &options,
+        &adapt::Control::new(&cancel, &keep),
+    )
+    .expect("the refined run completes");
+    assert_eq!(
+        *last.lock().unwrap(),
+        Some(adapt::Progress {
+            fraction: 1.0,
+            stage: "done"
+        })
+    );
 }

@@ -168,3 +168,85 @@ fn run_without_all_landmarks_says_how_many_are_missing() {
     let last = harness.state().notices().last().expect("a notice");
     assert!(last.text.contains("6 missing"), "{}", last.text);
 }
+
+/// Paper mode: the centroid at once. Refined mode: runs until its cancel flag is set (reporting the
+/// refinement stage), then stops with an error, as the real pipeline does between iterations.
+struct WaitsForCancel;
+
+impl Pipeline for WaitsForCancel {
+    fn run(
+        &self,
+        method: MethodChoice,
+        generic: [Vec3; 6],
+        scan: [Vec3; 6],
+        progress: ProgressFn<'_>,
+        cancel: &AtomicBool,
+    ) -> Result<PipelineOutput, String> {
+        if method == MethodChoice::Paper {
+            return Centroid.run(method, generic, scan, progress, cancel);
+        }
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+        while !cancel.load(std::sync::atomic::Ordering::Relaxed) {
+            assert!(
+                std::time::Instant::now() < deadline,
+                "the cancel flag never arrived"
+            );
+            progress(facefit::adapt::Progress {
+                fraction: 0.4,
+                stage: "refine",
+            });
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+        Err("cancelled".into())
+    }
+}
+
+#[test]
+fn cancel_stops_a_refined_run_and_keeps_the_previous_result() {
+    let mut harness = Harness::builder()
+        .with_size([1400.0, 900.0])
+        .build_ui_state(
+            |ui, editor: &mut Editor| editor.ui(ui),
+            Editor::new(Session {
+                pipeline: Some(Arc::new(WaitsForCancel)),
+                ..session()
+            }),
+        );
+    harness.run_steps(3);
+    for (i, p) in PIXELS.iter().enumerate() {
+        harness
+            .state_mut()
+            .place_landmark(Side::Scan, i, Vec2::from_array(*p), 0.0)
+            .expect("placed");
+    }
+    harness.state_mut().run_pipeline(0.0);
+    let before = harness.state().output().expect("the paper result").clone();
+
+    harness.state_mut().set_method(MethodChoice::Refined);
+    harness.state_mut().run_pipeline(0.0);
+    assert!(harness.state().busy());
+    harness.run_steps(3);
+    // The progress bar names the stage the worker reports.
+    harness.get_by_label_contains("refine  40%");
+    harness.get_by_label("Cancel").click();
+    harness.run_steps(2);
+    assert!(!harness.state().busy(), "Cancel ends the run at once");
+
+    // The worker saw the flag and ended (it would otherwise run on for a minute).
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
+    while harness.state().stopping_runs() > 0 {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the cancelled worker is still running"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+        harness.step();
+    }
+    let after = harness.state().output().expect("a result is still shown");
+    assert_eq!(*after, before, "the previous result stays shown");
+    assert!(
+        matches!(harness.state().marks()[3], StageMark::Stale { .. }),
+        "{:?}",
+        harness.state().marks()
+    );
+}

@@ -4,6 +4,7 @@
 //! stage's result, timings and warnings out. `report` and `eval` measure the result. Imports only `geom`,
 //! `io` data types and `model`: no GPU, no UI, deterministic.
 
+pub mod control;
 pub mod eval;
 pub mod fill;
 pub mod global;
@@ -16,4 +17,5 @@ pub mod place;
 pub mod refine;
 pub mod report;
 
+pub use control::{Cancelled, Control, Progress};
 pub use pipeline::{run, AdaptError, AdaptOptions, Adapted, Method, Prepared, TargetLandmarks};

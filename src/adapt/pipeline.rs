@@ -5,6 +5,7 @@ use std::time::Instant;
 
 use glam::{Mat3, Vec2, Vec3};
 
+use super::control::{Cancelled, Control};
 use super::fill::harmonic_fill;
 use super::global::{global_fit, Affine, GlobalFit};
 use super::keypoints::{check_landmarks, LandmarkError, Landmarks};
@@ -14,7 +15,7 @@ use super::muscles::{adapt_muscles, transform_muscles};
 use super::place::{
     bind_to_skin, follow_skin, loop_centre_and_width, place_behind_loop, Placement,
 };
-use super::refine::{refine, RefineOptions};
+use super::refine::{refine, RefineControl, RefineOptions};
 use super::report::Timings;
 use crate::geom::bvh::MeshBvh;
 use crate::geom::{SurfacePoint, TriMesh};
@@ -94,6 +95,15 @@ pub enum AdaptError {
     /// The scan is unusable.
     #[error("scan: {0}")]
     Scan(String),
+    /// The caller's cancel flag stopped the run.
+    #[error("cancelled")]
+    Cancelled,
+}
+
+impl From<Cancelled> for AdaptError {
+    fn from(_: Cancelled) -> Self {
+        AdaptError::Cancelled
+    }
 }
 
 /// What does not depend on the landmarks: computed once per generic and scan, reused while the user drags.
@@ -174,19 +184,23 @@ pub fn run(
     target: &TargetLandmarks,
     source: Option<[SurfacePoint; 6]>,
     options: &AdaptOptions,
+    control: &Control<'_>,
 ) -> Result<Adapted, AdaptError> {
     let t = Instant::now();
+    control.report(0.0, "prepare");
     let need_bvh =
         options.method == Method::Refined || matches!(target, TargetLandmarks::Points3d(_));
     let prepared = Prepared::new(generic, scan, need_bvh);
     let prepare_ms = ms(t);
-    let mut adapted = run_prepared(&prepared, generic, scan, target, source, options)?;
+    control.check()?;
+    let mut adapted = run_prepared(&prepared, generic, scan, target, source, options, control)?;
     adapted.timings.prepare = prepare_ms;
     adapted.timings.total += prepare_ms;
     Ok(adapted)
 }
 
 /// The pipeline on prepared structures (`timings.prepare` is left 0: the caller owns that cost).
+/// `control` receives progress and can cancel between stages and refinement iterations.
 pub fn run_prepared(
     prepared: &Prepared,
     generic: &FaceModel,
@@ -194,7 +208,14 @@ pub fn run_prepared(
     target: &TargetLandmarks,
     source: Option<[SurfacePoint; 6]>,
     options: &AdaptOptions,
+    control: &Control<'_>,
 ) -> Result<Adapted, AdaptError> {
+    // Fractions of the run at each stage's start: the refinement dominates a refined run, the local
+    // stage a paper one.
+    let (local_end, refine_end) = match options.method {
+        Method::Paper => (0.7, 0.7),
+        Method::Refined => (0.15, 0.9),
+    };
     let mut timings = Timings::default();
     let mut warnings = Vec::new();
     if scan.triangles.is_empty() {
@@ -202,6 +223,8 @@ pub fn run_prepared(
     }
 
     // §3.1: landmark location (Eqs. 1–3).
+    control.check()?;
+    control.report(0.0, "landmarks");
     let t = Instant::now();
     let source_landmarks = match source {
         Some(s) => s,
@@ -242,6 +265,8 @@ pub fn run_prepared(
     timings.landmarks = ms(t);
 
     // §3.2: global adaptation (Eqs. 4–16).
+    control.check()?;
+    control.report(0.02, "global");
     let t = Instant::now();
     let fit = global_fit(&target_keys, &source_keys, options.axis_depth_iod);
     let scan_from_aligned = fit
@@ -262,6 +287,8 @@ pub fn run_prepared(
     timings.global = ms(t);
 
     // §3.3: local adaptation (Eqs. 17–20), then the fill of unmatched vertices.
+    control.check()?;
+    control.report(0.05, "local");
     let t = Instant::now();
     let radius = options.axis_depth_iod * target_keys.iod();
     let chart = CylindricalChart::build(fit.cylinder, radius, &scan_aligned, &scan.triangles);
@@ -297,9 +324,15 @@ pub fn run_prepared(
     timings.local = ms(t);
 
     // Refined mode (beyond the paper).
+    control.check()?;
     let t = Instant::now();
     let refined_aligned = match (options.method, prepared.scan_bvh.as_ref()) {
         (Method::Refined, Some(bvh)) => Some(refine(
+            &RefineControl {
+                control,
+                from: local_end,
+                to: refine_end,
+            },
             &options.refine,
             scan,
             bvh,
@@ -311,7 +344,7 @@ pub fn run_prepared(
             &generic.rig.regions,
             &source_landmarks,
             &target_points.map(|p| fit.aligned_from_scan.point(p)),
-        )),
+        )?),
         (Method::Refined, None) => {
             return Err(AdaptError::Scan(
                 "internal: the refined mode needs the scan's BVH".into(),
@@ -323,6 +356,8 @@ pub fn run_prepared(
     let final_aligned = refined_aligned.as_ref().unwrap_or(&local_aligned);
 
     // §3.4: muscle layer adaptation (Eqs. 21–30), then the parts that ride along.
+    control.check()?;
+    control.report(refine_end, "muscles");
     let t = Instant::now();
     let tris = &generic.skin.triangles;
     let mut muscles = adapt_muscles(
@@ -466,6 +501,7 @@ pub fn run_prepared(
         rig,
         texture: None,
     };
+    control.report(1.0, "done");
     Ok(Adapted {
         model,
         stages,

@@ -21,6 +21,7 @@
 
 use glam::Vec3;
 
+use super::control::{Cancelled, Control};
 use super::fill::conjugate_gradient;
 use super::global::Affine;
 use crate::geom::bvh::MeshBvh;
@@ -64,10 +65,22 @@ impl Default for RefineOptions {
     }
 }
 
+/// The run's cancel flag and progress, and the part of the run's progress (`from..to`) the refinement
+/// spans.
+pub struct RefineControl<'a> {
+    /// The run's control.
+    pub control: &'a Control<'a>,
+    /// Progress when the refinement starts.
+    pub from: f32,
+    /// Progress when it ends.
+    pub to: f32,
+}
+
 /// Refines `local` (the paper's result, aligned frame) onto `scan`. `bvh` is the scan's, in scan
-/// coordinates; `scan_from_aligned` is rigid.
+/// coordinates; `scan_from_aligned` is rigid. Checks `control` before each iteration.
 #[allow(clippy::too_many_arguments)]
 pub fn refine(
+    control: &RefineControl<'_>,
     options: &RefineOptions,
     scan: &TriMesh,
     bvh: &MeshBvh,
@@ -79,7 +92,7 @@ pub fn refine(
     regions: &Regions,
     landmarks: &[SurfacePoint; 6],
     targets: &[Vec3; 6],
-) -> Vec<Vec3> {
+) -> Result<Vec<Vec3>, Cancelled> {
     let n = local.len();
     let aligned_from_scan = scan_from_aligned.inverse().unwrap_or(Affine::IDENTITY);
     let iod = ((targets[2] + targets[3]) * 0.5 - (targets[0] + targets[1]) * 0.5).length();
@@ -111,7 +124,16 @@ pub fn refine(
     let ratio =
         (options.smoothness_end / options.smoothness_start).powf(1.0 / (steps.max(2) - 1) as f32);
     let mut lambda = options.smoothness_start;
-    for _ in 0..steps {
+    let rounds = steps + options.repair_rounds;
+    let report = |round: usize| {
+        let f = round as f32 / rounds.max(1) as f32;
+        control
+            .control
+            .report(control.from + (control.to - control.from) * f, "refine");
+    };
+    for step in 0..steps {
+        control.control.check()?;
+        report(step);
         correspondences(
             scan,
             bvh,
@@ -138,7 +160,9 @@ pub fn refine(
     }
     lambda /= ratio;
     // Fold-over repair: stiffen the structure term around flipped triangles and solve again.
-    for _ in 0..options.repair_rounds {
+    for round in 0..options.repair_rounds {
+        control.control.check()?;
+        report(steps + round);
         let flipped: Vec<usize> = flipped_triangle_ids(triangles, global, &x).collect();
         if flipped.is_empty() {
             break;
@@ -171,7 +195,7 @@ pub fn refine(
             targets,
         );
     }
-    x
+    Ok(x)
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -10,7 +10,7 @@ use glam::{Vec2, Vec3};
 use super::session::{Locator, Pipeline, PipelineOutput, ProgressFn};
 use super::state::MethodChoice;
 use crate::adapt::landmarks::{locate_by_ray, locate_pixels, snap_points};
-use crate::adapt::{AdaptOptions, Method, Prepared, TargetLandmarks};
+use crate::adapt::{AdaptOptions, Control, Method, Prepared, TargetLandmarks};
 use crate::geom::bvh::MeshBvh;
 use crate::geom::TriMesh;
 use crate::model::FaceModel;
@@ -45,7 +45,7 @@ impl Pipeline for AdaptPipeline {
         generic: [Vec3; 6],
         scan: [Vec3; 6],
         progress: ProgressFn<'_>,
-        _cancel: &AtomicBool,
+        cancel: &AtomicBool,
     ) -> Result<PipelineOutput, String> {
         // The generic's six were located on its own skin, so snapping recovers their surface points exactly.
         let source = snap_points(&self.generic_bvh, &generic)
@@ -57,7 +57,6 @@ impl Pipeline for AdaptPipeline {
             },
             ..AdaptOptions::default()
         };
-        progress(0.05);
         let adapted = crate::adapt::pipeline::run_prepared(
             &self.prepared,
             &self.generic,
@@ -65,9 +64,9 @@ impl Pipeline for AdaptPipeline {
             &TargetLandmarks::Points3d(scan),
             Some(source.map(|l| l.surface)),
             &options,
+            &Control::new(cancel, progress),
         )
         .map_err(|e| e.to_string())?;
-        progress(1.0);
         let t = &adapted.timings;
         let local = adapted
             .stages

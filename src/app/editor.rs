@@ -50,6 +50,8 @@ pub struct Editor {
     /// The window's wgpu device, queue and egui renderer, for the 3D view.
     pub(super) render_state: Option<egui_wgpu::RenderState>,
     pub(super) view3d: Viewport3d,
+    /// The stage marks before a background run started, restored if it is cancelled.
+    pub(super) marks_before_run: Option<[StageMark; 4]>,
     /// A file being opened on a worker.
     pub(super) opening: Option<Opening>,
     /// One side of a session opened before the other exists.
@@ -80,6 +82,7 @@ impl Editor {
             recent: Vec::new(),
             render_state: None,
             view3d: Viewport3d::default(),
+            marks_before_run: None,
             opening: None,
             loose: LooseParts::default(),
         };
@@ -213,6 +216,11 @@ impl Editor {
         self.runner.busy()
     }
 
+    /// How many cancelled background runs have not stopped yet.
+    pub fn stopping_runs(&self) -> usize {
+        self.runner.stopping()
+    }
+
     /// Adds a notice to the status bar (and beside the cursor when `at` is given).
     pub(super) fn notify(&mut self, level: Level, text: String, at: Option<Vec2>, time: f64) {
         match level {
@@ -308,6 +316,10 @@ impl Editor {
                 self.finish(result, time);
             }
             MethodChoice::Refined => {
+                // A run replacing a run in flight keeps the marks from before the first.
+                if self.marks_before_run.is_none() {
+                    self.marks_before_run = Some(self.marks.clone());
+                }
                 for mark in self.marks.iter_mut().skip(1) {
                     *mark = StageMark::Running;
                 }
@@ -320,6 +332,10 @@ impl Editor {
     pub(super) fn cancel_run(&mut self, time: f64) {
         if self.runner.busy() {
             self.runner.cancel();
+            // The result still shown is the one before the run: its marks come back, out of date.
+            if let Some(marks) = self.marks_before_run.take() {
+                self.marks = marks;
+            }
             self.inputs_changed();
             self.notify(Level::Info, "pipeline cancelled".into(), None, time);
         }
@@ -327,6 +343,7 @@ impl Editor {
 
     /// Records a pipeline result (or its error) in the stage marks.
     fn finish(&mut self, result: Result<PipelineOutput, String>, time: f64) {
+        self.marks_before_run = None;
         match result {
             Ok(output) => {
                 for (mark, ms) in self.marks.iter_mut().skip(1).zip(output.stage_ms) {
@@ -374,7 +391,7 @@ impl Editor {
         let time = ui.input(|i| i.time);
         self.poll_runner(time);
         self.poll_opening(time);
-        if self.runner.busy() || self.opening.is_some() {
+        if self.runner.busy() || self.runner.stopping() > 0 || self.opening.is_some() {
             ui.ctx().request_repaint();
         }
         self.shortcuts(ui, time);

@@ -98,7 +98,15 @@ impl Editor {
             }
         });
         if self.runner.busy() {
-            ui.add(egui::ProgressBar::new(self.runner.progress()).show_percentage());
+            let progress = self.runner.progress();
+            ui.add(egui::ProgressBar::new(progress.fraction).text(format!(
+                "{}  {:.0}%",
+                progress.stage,
+                progress.fraction * 100.0
+            )));
+        }
+        if self.runner.stopping() > 0 {
+            ui.weak("stopping the cancelled run...");
         }
         ui.separator();
 

@@ -1,26 +1,30 @@
 //! Runs the pipeline: inline for live paper-mode reruns (fast enough for a frame), or on a worker thread
-//! with progress and Cancel for refined mode, so the UI never freezes.
+//! with progress and Cancel for refined mode, so the UI never freezes. Cancel sets the run's flag (the
+//! pipeline stops at its next check, between stages or refinement iterations) and drops its result; the
+//! stopping thread is kept until it has ended.
 
-use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
-use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
 use glam::Vec3;
 
 use super::session::{Pipeline, PipelineOutput};
 use super::state::MethodChoice;
+use crate::adapt::Progress;
 
 /// A pipeline run in flight on a worker thread.
 struct Job {
     handle: JoinHandle<Result<PipelineOutput, String>>,
-    progress: Arc<AtomicU32>,
+    progress: Arc<Mutex<Progress>>,
     cancel: Arc<AtomicBool>,
 }
 
-/// Owns at most one background run.
+/// Owns at most one background run, and the cancelled ones still stopping.
 #[derive(Default)]
 pub struct Runner {
     job: Option<Job>,
+    stopping: Vec<JoinHandle<Result<PipelineOutput, String>>>,
 }
 
 impl Runner {
@@ -35,7 +39,7 @@ impl Runner {
         pipeline.run(method, generic, scan, &|_| {}, &cancel)
     }
 
-    /// Starts a background run, cancelling (and detaching) any run in flight.
+    /// Starts a background run, cancelling any run in flight.
     pub fn start(
         &mut self,
         pipeline: Arc<dyn Pipeline>,
@@ -44,11 +48,14 @@ impl Runner {
         scan: [Vec3; 6],
     ) {
         self.cancel();
-        let progress = Arc::new(AtomicU32::new(0));
+        let progress = Arc::new(Mutex::new(Progress {
+            fraction: 0.0,
+            stage: "starting",
+        }));
         let cancel = Arc::new(AtomicBool::new(false));
         let (p, c) = (progress.clone(), cancel.clone());
         let handle = std::thread::spawn(move || {
-            let report = |f: f32| p.store(f.clamp(0.0, 1.0).to_bits(), Ordering::Relaxed);
+            let report = |now: Progress| *p.lock().unwrap_or_else(|e| e.into_inner()) = now;
             pipeline.run(method, generic, scan, &report, &c)
         });
         self.job = Some(Job {
@@ -63,22 +70,33 @@ impl Runner {
         self.job.is_some()
     }
 
-    /// Progress of the background run, 0..1.
-    pub fn progress(&self) -> f32 {
-        self.job
-            .as_ref()
-            .map_or(0.0, |j| f32::from_bits(j.progress.load(Ordering::Relaxed)))
+    /// How many cancelled runs have not stopped yet.
+    pub fn stopping(&self) -> usize {
+        self.stopping.len()
+    }
+
+    /// Progress of the background run.
+    pub fn progress(&self) -> Progress {
+        self.job.as_ref().map_or(
+            Progress {
+                fraction: 0.0,
+                stage: "idle",
+            },
+            |j| *j.progress.lock().unwrap_or_else(|e| e.into_inner()),
+        )
     }
 
     /// Asks the background run to stop; its result is dropped.
     pub fn cancel(&mut self) {
         if let Some(job) = self.job.take() {
             job.cancel.store(true, Ordering::Relaxed);
+            self.stopping.push(job.handle);
         }
     }
 
-    /// The background run's result once it has finished.
+    /// The background run's result once it has finished; reaps cancelled runs that have stopped.
     pub fn poll(&mut self) -> Option<Result<PipelineOutput, String>> {
+        self.stopping.retain(|h| !h.is_finished());
         if !self.job.as_ref()?.handle.is_finished() {
             return None;
         }

@@ -40,12 +40,12 @@ pub struct PipelineOutput {
     pub model: Option<Arc<crate::model::FaceModel>>,
 }
 
-/// Reports progress (0..1) from the worker.
-pub type ProgressFn<'a> = &'a (dyn Fn(f32) + Sync);
+/// Reports progress (fraction done and the stage running) from the worker.
+pub type ProgressFn<'a> = &'a (dyn Fn(crate::adapt::Progress) + Sync);
 
 /// Adapts the generic to the scan from the twelve landmarks (generic's six, scan's six).
 pub trait Pipeline: Send + Sync {
-    /// Runs all stages; `cancel` set to true asks it to stop early with an error.
+    /// Runs all stages; `cancel` set to true stops it at its next check with an error.
     fn run(
         &self,
         method: MethodChoice,

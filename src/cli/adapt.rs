@@ -107,8 +107,23 @@ pub fn run(args: &AdaptArgs, quiet: bool) -> anyhow::Result<()> {
         method: args.method.into(),
         ..Default::default()
     };
-    let adapted = crate::adapt::run(&generic, &loaded.mesh, &target, None, &options)
-        .with_context(|| format!("cannot adapt to {}", args.scan.display()))?;
+    // The bar follows the stages (and the refinement's iterations); nothing cancels a CLI run.
+    let bar = super::progress::bar(100, "adapt", quiet);
+    let show = |p: crate::adapt::Progress| {
+        bar.set_message(p.stage);
+        bar.set_position((p.fraction * 100.0).round() as u64);
+    };
+    let never = std::sync::atomic::AtomicBool::new(false);
+    let adapted = crate::adapt::run(
+        &generic,
+        &loaded.mesh,
+        &target,
+        None,
+        &options,
+        &crate::adapt::Control::new(&never, &show),
+    )
+    .with_context(|| format!("cannot adapt to {}", args.scan.display()))?;
+    bar.finish_and_clear();
     let bvh = MeshBvh::from_mesh(&loaded.mesh);
     let report = build_report(&adapted, options.method, &bvh, loaded.units.as_deref());
     let mut model = adapted.model;

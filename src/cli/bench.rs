@@ -120,7 +120,13 @@ pub fn run(args: &BenchArgs, quiet: bool) -> anyhow::Result<()> {
                     ..Default::default()
                 };
                 let adapted = crate::adapt::pipeline::run_prepared(
-                    &prepared, &generic, &scan, &target, None, &options,
+                    &prepared,
+                    &generic,
+                    &scan,
+                    &target,
+                    None,
+                    &options,
+                    &crate::adapt::Control::none(),
                 )?;
                 let tm = &adapted.timings;
                 match method {
