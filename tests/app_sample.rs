@@ -7,7 +7,7 @@
 
 use egui::{Event, Modifiers, PointerButton, Pos2};
 use egui_kittest::kittest::Queryable as _;
-use egui_kittest::Harness;
+use egui_kittest::{Harness, SnapshotOptions};
 use facefit::app::state::{Side, StageMark};
 use facefit::app::{build_session, Editor, SessionSource};
 use facefit::io::landmarks::LANDMARK_NAMES;
@@ -30,6 +30,12 @@ fn click(harness: &mut Harness<'_, Editor>, pos: Pos2) {
     });
     harness.step();
     harness.step();
+}
+
+/// Lavapipe renders the same state to the same pixels, run after run and machine to machine (CI runs
+/// a fresh identical one): a per-pixel tolerance far below kittest's default 0.6, and no pixel over it.
+fn tight_snapshot() -> SnapshotOptions {
+    SnapshotOptions::new().threshold(0.1).max_failed_pixels(0)
 }
 
 #[test]
@@ -91,6 +97,13 @@ fn clicks_at_the_true_pixels_recover_the_sample_landmarks_and_reach_the_muscles_
         "marks: {marks:?}; notices: {:?}",
         harness.state().notices()
     );
+    // The committed picture of the Landmarks view with all twelve placed (the loupe sits under the
+    // last click). Wall-clock figures print as dashes so the pixels repeat exactly; after a deliberate
+    // UI change, regenerate with `UPDATE_SNAPSHOTS=1 cargo test --test app_sample` and look at
+    // tests/snapshots/landmarks_view.png before committing it.
+    harness.state_mut().set_stable_display(true);
+    harness.run_steps(2);
+    harness.snapshot_options("landmarks_view", &tight_snapshot());
     let output = harness.state().output().expect("a pipeline result");
     let vertices = harness
         .state()

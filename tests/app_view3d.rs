@@ -6,7 +6,7 @@
 
 use egui::{Event, Modifiers, PointerButton, Pos2};
 use egui_kittest::wgpu::{create_render_state, default_wgpu_setup, WgpuTestRenderer};
-use egui_kittest::Harness;
+use egui_kittest::{Harness, SnapshotOptions};
 use facefit::app::state::ShownStage;
 use facefit::app::viewport::{AdaptedStyle, ScanStyle};
 use facefit::app::{build_session, Editor, SessionSource, Tab};
@@ -60,7 +60,16 @@ fn the_view_shows_the_adapted_face_and_the_stage_selector_changes_it() {
         .with_size([1440.0, 900.0])
         .renderer(WgpuTestRenderer::from_render_state(render_state))
         .build_ui_state(|ui, editor: &mut Editor| editor.ui(ui), editor);
+    harness.state_mut().set_stable_display(true);
     harness.run_steps(3);
+    // The committed picture of the 3D view after adaptation (adapted skin shaded, scan hidden).
+    // Wall-clock figures print as dashes so the pixels repeat exactly; after a deliberate change,
+    // regenerate with `UPDATE_SNAPSHOTS=1 cargo test --test app_view3d` and look at
+    // tests/snapshots/view3d_adapted.png before committing it.
+    harness.snapshot_options(
+        "view3d_adapted",
+        &SnapshotOptions::new().threshold(0.1).max_failed_pixels(0),
+    );
     let muscles = harness.render().expect("the window renders");
     let face = face_pixels(&muscles);
     let area = ((muscles.width() - 360) * (muscles.height() - 210)) as usize;

@@ -50,6 +50,8 @@ pub struct Editor {
     /// The window's wgpu device, queue and egui renderer, for the 3D view.
     pub(super) render_state: Option<egui_wgpu::RenderState>,
     pub(super) view3d: Viewport3d,
+    /// Wall-clock figures (frame, stage and pipeline times) shown as dashes, for pixel-exact snapshots.
+    pub(super) stable_display: bool,
     /// The stage marks before a background run started, restored if it is cancelled.
     pub(super) marks_before_run: Option<[StageMark; 4]>,
     /// A file being opened on a worker.
@@ -82,6 +84,7 @@ impl Editor {
             recent: Vec::new(),
             render_state: None,
             view3d: Viewport3d::default(),
+            stable_display: false,
             marks_before_run: None,
             opening: None,
             loose: LooseParts::default(),
@@ -214,6 +217,22 @@ impl Editor {
     /// True while a background run is in flight.
     pub fn busy(&self) -> bool {
         self.runner.busy()
+    }
+
+    /// Shows wall-clock figures (frame, stage and pipeline times) as dashes, so that two renders of the
+    /// same state are the same pixels (the committed snapshot tests).
+    pub fn set_stable_display(&mut self, on: bool) {
+        self.stable_display = on;
+    }
+
+    /// A wall-clock figure in milliseconds as the panels print it (`"  12.3 ms"`), or dashes in the
+    /// stable display.
+    pub(super) fn ms_text(&self, ms: f64, width: usize) -> String {
+        if self.stable_display {
+            format!("{:>width$} ms", "-")
+        } else {
+            format!("{ms:width$.1} ms")
+        }
     }
 
     /// How many cancelled background runs have not stopped yet.

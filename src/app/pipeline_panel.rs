@@ -59,9 +59,9 @@ impl Editor {
                     }
                     match mark {
                         StageMark::Done { ms } if *stage != Stage::Landmarks => {
-                            ui.monospace(format!("{ms:8.1} ms"))
+                            ui.monospace(self.ms_text(ms, 8))
                         }
-                        StageMark::Stale { ms } => ui.weak(format!("{ms:8.1} ms")),
+                        StageMark::Stale { ms } => ui.weak(self.ms_text(ms, 8)),
                         _ => ui.label(""),
                     };
                     ui.end_row();

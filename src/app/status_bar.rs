@@ -7,7 +7,10 @@ impl Editor {
     /// The bottom bar.
     pub(super) fn status_bar_ui(&mut self, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
-            ui.monospace(format!("frame {:5.1} ms", self.frame_ms));
+            ui.monospace(format!(
+                "frame {}",
+                self.ms_text(f64::from(self.frame_ms), 5)
+            ));
             ui.separator();
             ui.monospace(format!("scan {} triangles", self.session.scan_triangles));
             ui.separator();
@@ -15,7 +18,7 @@ impl Editor {
                 Some(out) => {
                     ui.monospace(format!("adapted {} vertices", out.skin_vertices));
                     ui.separator();
-                    ui.monospace(format!("pipeline {:.1} ms", out.total_ms));
+                    ui.monospace(format!("pipeline {}", self.ms_text(out.total_ms, 1)));
                 }
                 None => {
                     ui.monospace("not adapted yet");
