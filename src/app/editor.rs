@@ -10,6 +10,7 @@ use glam::Vec2;
 
 use super::image_pane::{PaneMapping, PaneView};
 use super::menu::{OpenKind, PathPrompt};
+use super::opening::{LooseParts, Opening};
 use super::runner::Runner;
 use super::session::{PipelineOutput, Session};
 use super::state::{
@@ -49,6 +50,14 @@ pub struct Editor {
     /// The window's wgpu device, queue and egui renderer, for the 3D view.
     pub(super) render_state: Option<egui_wgpu::RenderState>,
     pub(super) view3d: Viewport3d,
+    /// Wall-clock figures (frame, stage and pipeline times) shown as dashes, for pixel-exact snapshots.
+    pub(super) stable_display: bool,
+    /// The stage marks before a background run started, restored if it is cancelled.
+    pub(super) marks_before_run: Option<[StageMark; 4]>,
+    /// A file being opened on a worker.
+    pub(super) opening: Option<Opening>,
+    /// One side of a session opened before the other exists.
+    pub(super) loose: LooseParts,
 }
 
 impl Editor {
@@ -75,13 +84,17 @@ impl Editor {
             recent: Vec::new(),
             render_state: None,
             view3d: Viewport3d::default(),
+            stable_display: false,
+            marks_before_run: None,
+            opening: None,
+            loose: LooseParts::default(),
         };
         editor.apply_generic_preset(0.0);
         editor
     }
 
     /// Places the generic's six where the rig puts them.
-    fn apply_generic_preset(&mut self, time: f64) {
+    pub(super) fn apply_generic_preset(&mut self, time: f64) {
         let preset = self.session.generic_preset;
         for (index, pixel) in preset.iter().enumerate() {
             if let Some(pixel) = pixel {
@@ -110,6 +123,11 @@ impl Editor {
     /// The last pipeline result, if any.
     pub fn output(&self) -> Option<&PipelineOutput> {
         self.output.as_ref()
+    }
+
+    /// Recent files, newest first (what File > Recent files lists).
+    pub fn recent_files(&self) -> &[(OpenKind, PathBuf)] {
+        &self.recent
     }
 
     /// The notices raised so far (newest last).
@@ -199,6 +217,27 @@ impl Editor {
     /// True while a background run is in flight.
     pub fn busy(&self) -> bool {
         self.runner.busy()
+    }
+
+    /// Shows wall-clock figures (frame, stage and pipeline times) as dashes, so that two renders of the
+    /// same state are the same pixels (the committed snapshot tests).
+    pub fn set_stable_display(&mut self, on: bool) {
+        self.stable_display = on;
+    }
+
+    /// A wall-clock figure in milliseconds as the panels print it (`"  12.3 ms"`), or dashes in the
+    /// stable display.
+    pub(super) fn ms_text(&self, ms: f64, width: usize) -> String {
+        if self.stable_display {
+            format!("{:>width$} ms", "-")
+        } else {
+            format!("{ms:width$.1} ms")
+        }
+    }
+
+    /// How many cancelled background runs have not stopped yet.
+    pub fn stopping_runs(&self) -> usize {
+        self.runner.stopping()
     }
 
     /// Adds a notice to the status bar (and beside the cursor when `at` is given).
@@ -296,6 +335,10 @@ impl Editor {
                 self.finish(result, time);
             }
             MethodChoice::Refined => {
+                // A run replacing a run in flight keeps the marks from before the first.
+                if self.marks_before_run.is_none() {
+                    self.marks_before_run = Some(self.marks.clone());
+                }
                 for mark in self.marks.iter_mut().skip(1) {
                     *mark = StageMark::Running;
                 }
@@ -308,6 +351,10 @@ impl Editor {
     pub(super) fn cancel_run(&mut self, time: f64) {
         if self.runner.busy() {
             self.runner.cancel();
+            // The result still shown is the one before the run: its marks come back, out of date.
+            if let Some(marks) = self.marks_before_run.take() {
+                self.marks = marks;
+            }
             self.inputs_changed();
             self.notify(Level::Info, "pipeline cancelled".into(), None, time);
         }
@@ -315,6 +362,7 @@ impl Editor {
 
     /// Records a pipeline result (or its error) in the stage marks.
     fn finish(&mut self, result: Result<PipelineOutput, String>, time: f64) {
+        self.marks_before_run = None;
         match result {
             Ok(output) => {
                 for (mark, ms) in self.marks.iter_mut().skip(1).zip(output.stage_ms) {
@@ -361,7 +409,8 @@ impl Editor {
         self.last_frame = Some(now);
         let time = ui.input(|i| i.time);
         self.poll_runner(time);
-        if self.runner.busy() {
+        self.poll_opening(time);
+        if self.runner.busy() || self.runner.stopping() > 0 || self.opening.is_some() {
             ui.ctx().request_repaint();
         }
         self.shortcuts(ui, time);

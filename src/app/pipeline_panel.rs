@@ -59,9 +59,9 @@ impl Editor {
                     }
                     match mark {
                         StageMark::Done { ms } if *stage != Stage::Landmarks => {
-                            ui.monospace(format!("{ms:8.1} ms"))
+                            ui.monospace(self.ms_text(ms, 8))
                         }
-                        StageMark::Stale { ms } => ui.weak(format!("{ms:8.1} ms")),
+                        StageMark::Stale { ms } => ui.weak(self.ms_text(ms, 8)),
                         _ => ui.label(""),
                     };
                     ui.end_row();
@@ -98,7 +98,15 @@ impl Editor {
             }
         });
         if self.runner.busy() {
-            ui.add(egui::ProgressBar::new(self.runner.progress()).show_percentage());
+            let progress = self.runner.progress();
+            ui.add(egui::ProgressBar::new(progress.fraction).text(format!(
+                "{}  {:.0}%",
+                progress.stage,
+                progress.fraction * 100.0
+            )));
+        }
+        if self.runner.stopping() > 0 {
+            ui.weak("stopping the cancelled run...");
         }
         ui.separator();
 
