@@ -6,7 +6,7 @@
 use std::sync::OnceLock;
 
 use facefit::adapt::pipeline::run_prepared;
-use facefit::adapt::{AdaptOptions, Adapted, Prepared, TargetLandmarks};
+use facefit::adapt::{AdaptOptions, Adapted, Control, Prepared, TargetLandmarks};
 use facefit::geom::quality::flipped_triangles;
 use facefit::io::landmarks::LANDMARK_NAMES;
 use facefit::model::FaceModel;
@@ -78,6 +78,7 @@ fn fit(generic: &FaceModel, scan: &SynthScan, prepared: &Prepared, pixels: [Vec2
         &target,
         None,
         &AdaptOptions::default(),
+        &Control::none(),
     )
     .unwrap()
 }
