@@ -250,3 +250,84 @@ fn cancel_stops_a_refined_run_and_keeps_the_previous_result() {
         harness.state().marks()
     );
 }
+
+fn ctrl(harness: &mut Harness<'_, Editor>, shift: bool) {
+    let modifiers = if shift {
+        Modifiers::COMMAND | Modifiers::SHIFT
+    } else {
+        Modifiers::COMMAND
+    };
+    harness.key_press_modifiers(modifiers, egui::Key::Z);
+    harness.run_steps(2);
+}
+
+#[test]
+fn undo_returns_the_exact_previous_state_and_redo_reapplies_it() {
+    let mut harness = harness();
+    let mut states = vec![harness.state().edit_state()];
+    // Three clicks: three steps.
+    for p in &PIXELS[..3] {
+        let pos = harness
+            .state()
+            .pane_screen_pos(Side::Scan, Vec2::from_array(*p))
+            .expect("pane drawn");
+        click(&mut harness, pos);
+        states.push(harness.state().edit_state());
+    }
+    // A drag of the second marker over many frames: one step.
+    let from = harness
+        .state()
+        .pane_screen_pos(Side::Scan, Vec2::from_array(PIXELS[1]))
+        .expect("pane drawn");
+    harness.event(Event::PointerMoved(from));
+    harness.event(Event::PointerButton {
+        pos: from,
+        button: PointerButton::Primary,
+        pressed: true,
+        modifiers: Modifiers::NONE,
+    });
+    harness.step();
+    for i in 1..=8 {
+        harness.event(Event::PointerMoved(from + egui::vec2(3.0 * i as f32, 2.0)));
+        harness.step();
+    }
+    let to = from + egui::vec2(24.0, 2.0);
+    harness.event(Event::PointerButton {
+        pos: to,
+        button: PointerButton::Primary,
+        pressed: false,
+        modifiers: Modifiers::NONE,
+    });
+    harness.run_steps(2);
+    let dragged = harness.state().edit_state();
+    assert_ne!(
+        dragged.landmarks.scan.picks[1], states[3].landmarks.scan.picks[1],
+        "the drag moved the marker"
+    );
+    states.push(dragged);
+    // A parameter: the method.
+    harness.get_by_label("refined").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().edit_state().method, MethodChoice::Refined);
+    states.push(harness.state().edit_state());
+    assert_eq!(harness.state().undo_depth(), (5, 0));
+
+    for expected in states.iter().rev().skip(1) {
+        ctrl(&mut harness, false);
+        assert_eq!(harness.state().edit_state(), *expected);
+    }
+    // Nothing left to undo: the state stays.
+    ctrl(&mut harness, false);
+    assert_eq!(harness.state().edit_state(), states[0]);
+    for expected in states.iter().skip(1) {
+        ctrl(&mut harness, true);
+        assert_eq!(harness.state().edit_state(), *expected);
+    }
+    // Edit > Undo does the same as Ctrl+Z, and is not itself recorded as an edit.
+    harness.get_by_label("Edit").click();
+    harness.run_steps(2);
+    harness.get_by_label("Undo  (Ctrl+Z)").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().edit_state(), states[4]);
+    assert_eq!(harness.state().undo_depth(), (4, 1));
+}

@@ -8,6 +8,7 @@ use std::time::Instant;
 use egui::TextureHandle;
 use glam::Vec2;
 
+use super::animate::{AnimControls, AnimRuntime, SidePanel};
 use super::image_pane::{PaneMapping, PaneView};
 use super::menu::{OpenKind, PathPrompt};
 use super::opening::{LooseParts, Opening};
@@ -16,6 +17,7 @@ use super::session::{PipelineOutput, Session};
 use super::state::{
     landmark_label, Landmarks, Level, MethodChoice, Notice, Pick, ShownStage, Side, StageMark,
 };
+use super::undo::{EditState, UndoStack};
 use super::viewport::Viewport3d;
 
 /// The central area's tabs.
@@ -54,6 +56,16 @@ pub struct Editor {
     pub(super) stable_display: bool,
     /// The stage marks before a background run started, restored if it is cancelled.
     pub(super) marks_before_run: Option<[StageMark; 4]>,
+    /// What the left panel shows.
+    pub(super) side_panel: SidePanel,
+    /// The Animate panel's values.
+    pub(super) anim: AnimControls,
+    /// The simulation behind the Animate panel.
+    pub(super) anim_runtime: Option<AnimRuntime>,
+    /// Undo / redo of the edits.
+    pub(super) undo: UndoStack<EditState>,
+    /// Set by `undo` / `redo` for the rest of the frame.
+    pub(super) history_moved: bool,
     /// A file being opened on a worker.
     pub(super) opening: Option<Opening>,
     /// One side of a session opened before the other exists.
@@ -86,6 +98,11 @@ impl Editor {
             view3d: Viewport3d::default(),
             stable_display: false,
             marks_before_run: None,
+            side_panel: SidePanel::Pipeline,
+            anim: AnimControls::default(),
+            anim_runtime: None,
+            undo: UndoStack::default(),
+            history_moved: false,
             opening: None,
             loose: LooseParts::default(),
         };
@@ -202,6 +219,19 @@ impl Editor {
     /// Chooses which stage's skin the 3D view shows (as the Pipeline panel's selector does).
     pub fn set_shown(&mut self, stage: ShownStage) {
         self.shown = stage;
+    }
+
+    /// What the left panel shows.
+    pub fn side_panel(&self) -> SidePanel {
+        self.side_panel
+    }
+
+    /// Switches the left panel (Pipeline or Animate); Animate shows its physics in the 3D view.
+    pub fn set_side_panel(&mut self, panel: SidePanel) {
+        self.side_panel = panel;
+        if panel == SidePanel::Animate {
+            self.tab = Tab::View3d;
+        }
     }
 
     /// Switches the adaptation method.
@@ -414,13 +444,31 @@ impl Editor {
             ui.ctx().request_repaint();
         }
         self.shortcuts(ui, time);
+        self.step_animation(ui.ctx(), time);
+        let before = self.edit_state();
 
         egui::Panel::top("menu_bar").show(ui, |ui| self.menu_ui(ui, time));
         egui::Panel::bottom("status_bar").show(ui, |ui| self.status_bar_ui(ui));
         egui::Panel::left("pipeline_panel")
             .default_size(260.0)
             .resizable(true)
-            .show(ui, |ui| self.pipeline_panel_ui(ui, time));
+            .show(ui, |ui| {
+                ui.horizontal(|ui| {
+                    ui.selectable_value(&mut self.side_panel, SidePanel::Pipeline, "Pipeline");
+                    if ui
+                        .selectable_value(&mut self.side_panel, SidePanel::Animate, "Animate")
+                        .clicked()
+                    {
+                        // The physics shows in the 3D view.
+                        self.tab = Tab::View3d;
+                    }
+                });
+                ui.separator();
+                match self.side_panel {
+                    SidePanel::Pipeline => self.pipeline_panel_ui(ui, time),
+                    SidePanel::Animate => self.animate_panel_ui(ui),
+                }
+            });
         egui::CentralPanel::default().show(ui, |ui| {
             ui.horizontal(|ui| {
                 ui.selectable_value(&mut self.tab, Tab::View3d, "3D view");
@@ -434,11 +482,87 @@ impl Editor {
         });
         self.windows_ui(ui.ctx(), time);
         self.cursor_notice_ui(ui.ctx(), time);
+        // A held button is a gesture in progress: its changes become one undo step when it ends.
+        let gesture = ui.input(|i| i.pointer.any_down());
+        // An undo or redo from the Edit menu moved the history itself: not an edit to record.
+        if !std::mem::take(&mut self.history_moved) {
+            let after = self.edit_state();
+            self.undo.observe(&before, &after, gesture);
+        }
+    }
+
+    /// The editable state an undo step restores.
+    pub fn edit_state(&self) -> EditState {
+        EditState {
+            landmarks: self.landmarks,
+            method: self.method,
+            live: self.live,
+            anim: self.anim.clone(),
+        }
+    }
+
+    /// Goes back one edit (Ctrl+Z); false when there is nothing to undo.
+    pub fn undo(&mut self, time: f64) -> bool {
+        let current = self.edit_state();
+        match self.undo.undo(&current) {
+            Some(previous) => {
+                self.restore(previous, time);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Reapplies the edit undone last (Ctrl+Shift+Z); false when there is nothing to redo.
+    pub fn redo(&mut self, time: f64) -> bool {
+        let current = self.edit_state();
+        match self.undo.redo(&current) {
+            Some(next) => {
+                self.restore(next, time);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// How many edits can be undone and redone.
+    pub fn undo_depth(&self) -> (usize, usize) {
+        (self.undo.undo_len(), self.undo.redo_len())
+    }
+
+    /// Puts an undone or redone state back, and (with Live) refits to it.
+    fn restore(&mut self, state: EditState, time: f64) {
+        self.history_moved = true;
+        // Only a change of the fit's inputs refits; an animation slider does not.
+        let refit = self.landmarks != state.landmarks || self.method != state.method;
+        self.landmarks = state.landmarks;
+        self.method = state.method;
+        self.live = state.live;
+        self.anim = state.anim;
+        if !refit {
+            return;
+        }
+        self.inputs_changed();
+        self.after_edit(false, time);
     }
 
     /// Keyboard shortcuts (listed in Help > Shortcuts).
     fn shortcuts(&mut self, ui: &egui::Ui, time: f64) {
         use egui::{Key, Modifiers};
+        // A focused text field keeps Ctrl+Z for its own text.
+        if !ui.ctx().egui_wants_keyboard_input() {
+            let (redo, undo) = ui.input_mut(|i| {
+                // Ctrl+Shift+Z first: Ctrl+Z alone would match it too.
+                let redo = i.consume_key(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z)
+                    || i.consume_key(Modifiers::COMMAND, Key::Y);
+                (redo, i.consume_key(Modifiers::COMMAND, Key::Z))
+            });
+            if redo {
+                self.redo(time);
+            } else if undo {
+                self.undo(time);
+            }
+        }
         let (run, tab3d, tablm, help) = ui.input_mut(|i| {
             (
                 i.consume_key(Modifiers::COMMAND, Key::R),

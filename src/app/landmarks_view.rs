@@ -177,7 +177,7 @@ impl Editor {
     }
 
     /// With Live on: reruns paper mode at once (every drag frame); refined mode only when a drag ends.
-    fn after_edit(&mut self, dragging: bool, time: f64) {
+    pub(super) fn after_edit(&mut self, dragging: bool, time: f64) {
         if !self.live || !self.landmarks.complete() || self.session.pipeline.is_none() {
             return;
         }

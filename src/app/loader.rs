@@ -98,9 +98,18 @@ fn load_generic(dir: &Path) -> Result<(FaceModel, Option<Arc<image::RgbaImage>>)
 /// The sample: the bundled generic (from `generic_dir`) and a synthetic scan of seed 1, made at the
 /// same time on two threads.
 pub fn sample_session(gpu: &GpuContext, generic_dir: &Path) -> Result<Session, String> {
+    sample_session_with(gpu, generic_dir, SAMPLE_TRIANGLES)
+}
+
+/// The sample with a scan of about `triangles` triangles (the editor bench's 120k-triangle scan).
+pub fn sample_session_with(
+    gpu: &GpuContext,
+    generic_dir: &Path,
+    triangles: usize,
+) -> Result<Session, String> {
     let options = SynthOptions {
         seed: SAMPLE_SEED,
-        triangles: SAMPLE_TRIANGLES,
+        triangles,
         ..SynthOptions::default()
     };
     let (generic, synth) = std::thread::scope(|s| {

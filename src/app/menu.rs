@@ -56,8 +56,10 @@ pub struct PathPrompt {
 }
 
 /// The shortcuts Help > Shortcuts lists (keys, what they do).
-pub const SHORTCUTS: [(&str, &str); 7] = [
+pub const SHORTCUTS: [(&str, &str); 9] = [
     ("Ctrl+R", "run the pipeline"),
+    ("Ctrl+Z", "undo the last edit"),
+    ("Ctrl+Shift+Z / Ctrl+Y", "redo"),
     ("Esc", "cancel a running pipeline"),
     ("F1 / F2", "3D view / Landmarks tab"),
     ("F12", "show or hide this list"),
@@ -99,6 +101,21 @@ impl Editor {
                 ui.separator();
                 if ui.button("Quit").clicked() {
                     ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+                }
+            });
+            ui.menu_button("Edit", |ui| {
+                let (undo, redo) = self.undo_depth();
+                if ui
+                    .add_enabled(undo > 0, egui::Button::new("Undo  (Ctrl+Z)"))
+                    .clicked()
+                {
+                    self.undo(time);
+                }
+                if ui
+                    .add_enabled(redo > 0, egui::Button::new("Redo  (Ctrl+Shift+Z)"))
+                    .clicked()
+                {
+                    self.redo(time);
                 }
             });
             ui.menu_button("View", |ui| {

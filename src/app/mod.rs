@@ -5,17 +5,21 @@
 //! `egui_kittest` tests drive the same `Editor`.
 
 pub mod adapt_backend;
+pub mod animate;
 pub mod editor;
+pub mod heatmap;
 pub mod image_pane;
 pub mod landmarks_view;
 pub mod loader;
 pub mod menu;
+pub mod muscle_overlay;
 pub mod opening;
 pub mod pipeline_panel;
 pub mod runner;
 pub mod session;
 pub mod state;
 pub mod status_bar;
+pub mod undo;
 pub mod viewport;
 pub mod window;
 

@@ -191,8 +191,10 @@ impl Editor {
 
     /// Replaces one side of the session and clears what depended on the old one.
     fn apply_opened(&mut self, opened: Opened) {
-        // A background run belongs to the old inputs.
+        // A background run belongs to the old inputs, and so does the history: its landmark pixels
+        // are on the old images.
         self.runner.cancel();
+        self.undo.clear();
         match opened {
             Opened::Scan {
                 part,

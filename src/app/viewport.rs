@@ -10,8 +10,10 @@ use egui::{Color32, Sense};
 use glam::{Vec2, Vec3};
 
 use super::editor::Editor;
+use super::heatmap::FitHeat;
 use super::image_pane::MARKER_COLORS;
 use super::state::ShownStage;
+use crate::geom::bvh::MeshBvh;
 use crate::geom::TriMesh;
 use crate::render::context::msaa_samples;
 use crate::render::scene::BACKGROUND;
@@ -40,6 +42,8 @@ pub enum AdaptedStyle {
     Textured,
     /// Edges only, over whatever is behind.
     Wireframe,
+    /// Coloured by each vertex's distance to the scan (fit quality), with a legend and histogram.
+    Heatmap,
     /// Not drawn.
     Hidden,
 }
@@ -93,6 +97,10 @@ pub struct Viewport3d {
     pub show_landmarks: bool,
     /// A view direction to turn to (and frame) at the next frame.
     pub preset: Option<ViewPreset>,
+    /// The muscle overlay (lines, ellipses, attachment and insertion points).
+    pub show_muscles: bool,
+    /// The overlay drawn over the skin (x-ray) rather than hidden by it.
+    pub muscles_on_top: bool,
     gpu: Option<ViewportGpu>,
     /// The skin mesh for the shown stage, rebuilt when the stage or the result changes.
     skin: Option<(usize, ShownStage, Arc<TriMesh>)>,
@@ -102,6 +110,10 @@ pub struct Viewport3d {
     parts: Option<(usize, Vec<SceneMesh>)>,
     /// Why the view cannot draw, shown in its place.
     problem: Option<String>,
+    /// The scan's BVH for the heatmap, keyed by the scan's address.
+    scan_bvh: Option<(usize, Arc<MeshBvh>)>,
+    /// The heatmap of the shown skin, keyed like `skin`, with the coloured mesh.
+    heat: Option<(usize, Arc<FitHeat>, Arc<TriMesh>)>,
 }
 
 impl Default for Viewport3d {
@@ -113,11 +125,15 @@ impl Default for Viewport3d {
             adapted_style: AdaptedStyle::Wireframe,
             show_landmarks: true,
             preset: None,
+            show_muscles: false,
+            muscles_on_top: true,
             gpu: None,
             skin: None,
             generic_parts: None,
             parts: None,
             problem: None,
+            scan_bvh: None,
+            heat: None,
         }
     }
 }
@@ -125,6 +141,8 @@ impl Default for Viewport3d {
 impl Viewport3d {
     /// Drops what was built for the old scan: the camera frames the new one at the next frame.
     pub fn forget_scan(&mut self) {
+        self.scan_bvh = None;
+        self.heat = None;
         self.camera = None;
         self.skin = None;
         self.parts = None;
@@ -142,6 +160,9 @@ impl Editor {
     /// The skin positions the stage selector shows, with a key that changes when they do.
     fn shown_skin(&self) -> Option<(usize, &[Vec3])> {
         let meshes = self.session.meshes.as_ref()?;
+        if let Some(posed) = self.animated_skin() {
+            return Some(posed);
+        }
         let stage = match self.shown {
             ShownStage::Generic => None,
             ShownStage::Global => Some(0),
@@ -239,10 +260,37 @@ impl Editor {
                     scene.meshes.extend(parts.iter().cloned());
                 }
             }
+            if self.view3d.show_muscles {
+                if let Some((_, skin)) = self.shown_skin() {
+                    let depth = if self.view3d.muscles_on_top {
+                        Depth::OnTop
+                    } else {
+                        Depth::Occluded
+                    };
+                    let contractions: &[f32] = if self.animating() {
+                        &self.anim.contractions
+                    } else {
+                        &[]
+                    };
+                    let (lines, points) =
+                        super::muscle_overlay::muscle_overlay(&model, skin, contractions, depth);
+                    scene.lines.extend(lines);
+                    scene.points.extend(points);
+                }
+            }
         }
+        let heat_mesh = self.heat_mesh(&meshes);
         let view = &self.view3d;
         if let Some((_, _, skin)) = &view.skin {
             let style = match view.adapted_style {
+                AdaptedStyle::Heatmap if heat_mesh.is_some() => MeshStyle {
+                    surface: Surface::VertexColored,
+                    ..MeshStyle::default()
+                },
+                AdaptedStyle::Heatmap => MeshStyle {
+                    surface: Surface::Shaded(ADAPTED_CLAY),
+                    ..MeshStyle::default()
+                },
                 AdaptedStyle::Shaded => MeshStyle {
                     surface: Surface::Shaded(ADAPTED_CLAY),
                     ..MeshStyle::default()
@@ -265,7 +313,8 @@ impl Editor {
                     ..MeshStyle::default()
                 },
             };
-            let mut mesh = SceneMesh::new("adapted skin", skin.clone(), style);
+            let skin = heat_mesh.unwrap_or_else(|| skin.clone());
+            let mut mesh = SceneMesh::new("adapted skin", skin, style);
             if let Some(albedo) = &meshes.generic_albedo {
                 mesh = mesh.with_texture(albedo.clone());
             }
@@ -290,6 +339,132 @@ impl Editor {
             }
         }
         scene
+    }
+
+    /// The shown skin coloured by its distance to the scan, when the heatmap is chosen and the skin is
+    /// in the scan's frame (a stage of a fit, not the generic in its own).
+    fn heat_mesh(&mut self, meshes: &super::session::SessionMeshes) -> Option<Arc<TriMesh>> {
+        if self.view3d.adapted_style != AdaptedStyle::Heatmap || self.shown == ShownStage::Generic {
+            return None;
+        }
+        let (key, _, skin) = self.view3d.skin.clone()?;
+        if let Some((k, _, mesh)) = &self.view3d.heat {
+            if *k == key {
+                return Some(mesh.clone());
+            }
+        }
+        let scan_key = Arc::as_ptr(&meshes.scan) as usize;
+        if self.view3d.scan_bvh.as_ref().map(|(k, _)| *k) != Some(scan_key) {
+            self.view3d.scan_bvh = Some((scan_key, Arc::new(MeshBvh::from_mesh(&meshes.scan))));
+        }
+        let (_, bvh) = self.view3d.scan_bvh.as_ref()?;
+        let iod = self
+            .output
+            .as_ref()
+            .and_then(|o| o.model.as_ref())
+            .and_then(|m| {
+                let eyes = &m.rig.eyes;
+                Some(Vec3::from(eyes.first()?.centre).distance(Vec3::from(eyes.get(1)?.centre)))
+            })
+            .unwrap_or(0.0);
+        let heat = FitHeat::measure(&skin.positions, bvh, iod);
+        let mut colored = (*skin).clone();
+        colored.colors = Some(heat.colors());
+        let colored = Arc::new(colored);
+        self.view3d.heat = Some((key, Arc::new(heat), colored.clone()));
+        Some(colored)
+    }
+
+    /// The heatmap's figures, while it is shown.
+    pub fn fit_heat(&self) -> Option<Arc<FitHeat>> {
+        let (key, _, _) = self.view3d.skin.as_ref()?;
+        match &self.view3d.heat {
+            Some((k, heat, _))
+                if k == key && self.view3d.adapted_style == AdaptedStyle::Heatmap =>
+            {
+                Some(heat.clone())
+            }
+            _ => None,
+        }
+    }
+
+    /// The heatmap's legend (colour bar in scan units and % IOD) and the distance histogram, in the
+    /// view's lower right corner.
+    fn heat_legend_ui(&self, ui: &egui::Ui, rect: egui::Rect) {
+        let Some(heat) = self.fit_heat() else {
+            return;
+        };
+        egui::Area::new(ui.scope_id().with("heat_legend"))
+            .fixed_pos(rect.right_bottom() - egui::vec2(300.0, 230.0))
+            .order(egui::Order::Foreground)
+            .show(ui.ctx(), |ui| {
+                egui::Frame::popup(ui.style()).show(ui, |ui| {
+                    ui.set_width(272.0);
+                    ui.strong("Fit: distance to the scan");
+                    let (bar, _) = ui.allocate_exact_size(egui::vec2(272.0, 14.0), Sense::hover());
+                    let steps = 68;
+                    for i in 0..steps {
+                        let t = i as f32 / (steps - 1) as f32;
+                        let c = super::heatmap::heat_color(t);
+                        let x0 = bar.left() + bar.width() * i as f32 / steps as f32;
+                        let x1 = bar.left() + bar.width() * (i + 1) as f32 / steps as f32;
+                        ui.painter().rect_filled(
+                            egui::Rect::from_x_y_ranges(x0..=x1, bar.y_range()),
+                            0.0,
+                            Color32::from_rgb(
+                                (c.x * 255.0) as u8,
+                                (c.y * 255.0) as u8,
+                                (c.z * 255.0) as u8,
+                            ),
+                        );
+                    }
+                    ui.horizontal(|ui| {
+                        ui.monospace("0");
+                        ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                            ui.monospace(format!(
+                                "{:.2} ({:.1}% IOD)",
+                                heat.scale,
+                                heat.percent_iod(heat.scale)
+                            ));
+                        });
+                    });
+                    ui.monospace(format!(
+                        "mean {:.2} ({:.2}% IOD)  max {:.2}",
+                        heat.mean,
+                        heat.percent_iod(heat.mean),
+                        heat.max
+                    ));
+                    let bin = f64::from(heat.scale) / heat.histogram.len() as f64;
+                    let bars = heat
+                        .histogram
+                        .iter()
+                        .enumerate()
+                        .map(|(i, n)| {
+                            let c = super::heatmap::heat_color(
+                                (i as f32 + 0.5) / heat.histogram.len() as f32,
+                            );
+                            egui_plot::Bar::new((i as f64 + 0.5) * bin, f64::from(*n))
+                                .width(bin * 0.9)
+                                .fill(Color32::from_rgb(
+                                    (c.x * 255.0) as u8,
+                                    (c.y * 255.0) as u8,
+                                    (c.z * 255.0) as u8,
+                                ))
+                        })
+                        .collect();
+                    egui_plot::Plot::new("fit_histogram")
+                        .height(110.0)
+                        .width(272.0)
+                        .allow_zoom(false)
+                        .allow_drag(false)
+                        .allow_scroll(false)
+                        .allow_boxed_zoom(false)
+                        .show_grid(false)
+                        .show(ui, |plot| {
+                            plot.bar_chart(egui_plot::BarChart::new("vertices", bars))
+                        });
+                });
+            });
     }
 
     /// Bounds of what the view frames: the scan, else the shown skin.
@@ -326,6 +501,7 @@ impl Editor {
                     AdaptedStyle::Shaded => "shaded",
                     AdaptedStyle::Textured => "textured",
                     AdaptedStyle::Wireframe => "wireframe",
+                    AdaptedStyle::Heatmap => "fit heatmap",
                     AdaptedStyle::Hidden => "hidden",
                 })
                 .show_ui(ui, |ui| {
@@ -340,12 +516,26 @@ impl Editor {
                         AdaptedStyle::Wireframe,
                         "wireframe",
                     );
+                    ui.selectable_value(
+                        &mut view.adapted_style,
+                        AdaptedStyle::Heatmap,
+                        "fit heatmap",
+                    );
                     ui.selectable_value(&mut view.adapted_style, AdaptedStyle::Hidden, "hidden");
                 })
                 .response
                 .labelled_by(adapted_label.id);
             ui.checkbox(&mut view.show_generic, "Generic");
             ui.checkbox(&mut view.show_landmarks, "Landmarks");
+            ui.checkbox(&mut view.show_muscles, "Muscles")
+                .on_hover_text(
+                "Linear muscles attachment to insertion, sphincter ellipses; colour = activation",
+            );
+            ui.add_enabled(
+                view.show_muscles,
+                egui::Checkbox::new(&mut view.muscles_on_top, "x-ray"),
+            )
+            .on_hover_text("Draw the muscles over the skin instead of hidden by it");
             ui.separator();
             for (label, preset) in [
                 ("Front (1)", ViewPreset::Front),
@@ -414,6 +604,7 @@ impl Editor {
             egui::FontId::proportional(14.0),
             Color32::from_gray(220),
         );
+        self.heat_legend_ui(ui, rect);
     }
 
     /// Draws `scene` into the view's target (made or resized as needed) and returns its egui texture.

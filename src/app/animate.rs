@@ -1,0 +1,437 @@
+//! The Animate panel (issue 7): the expression presets as buttons, a blend slider from the current to a
+//! target expression, the 23 muscle sliders grouped by region with a mirror lock for pairs, jaw and
+//! eyelid sliders, Reset. The physics (`sim::animator::Animator`) runs live in the 3D view on the adapted
+//! model, or on the generic before adaptation.
+//!
+//! `AnimControls` is plain data and part of the undo state; `AnimRuntime` is the simulation built for one
+//! model and is rebuilt when the model changes.
+
+use std::sync::Arc;
+
+use glam::Vec3;
+
+use super::editor::Editor;
+use super::state::{Level, ShownStage};
+use crate::model::FaceModel;
+use crate::sim::animator::{Animator, Controls};
+use crate::sim::expression::{blend, by_name, Expression, EXPRESSION_NAMES};
+
+/// The regions the muscle sliders are grouped by, top of the face first (the rig's `region` values).
+const REGIONS: [&str; 6] = ["brow", "eye", "nose", "cheek", "mouth", "chin"];
+
+/// The Animate panel's values: what the user set, not what the simulation made of it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AnimControls {
+    /// Contraction in [0, 1] per rig muscle, in the rig's order (empty: all relaxed).
+    pub contractions: Vec<f32>,
+    /// Jaw opening, degrees.
+    pub jaw_deg: f32,
+    /// Eyelid closure: 0 as modelled, 1 closed, negative wider open.
+    pub eyelids: f32,
+    /// A slider of one side moves its mirror twin too.
+    pub mirror: bool,
+    /// The expression the blend starts from (an index into `EXPRESSION_NAMES`).
+    pub current: usize,
+    /// The expression the blend goes to.
+    pub target: usize,
+    /// Blend from `current` (0) to `target` (1).
+    pub blend: f32,
+}
+
+impl Default for AnimControls {
+    fn default() -> Self {
+        Self {
+            contractions: Vec::new(),
+            jaw_deg: 0.0,
+            eyelids: 0.0,
+            mirror: true,
+            current: 0,
+            // Fear: the expression beyond the paper's six.
+            target: EXPRESSION_NAMES.len() - 1,
+            blend: 0.0,
+        }
+    }
+}
+
+/// The simulation of one model, and what the panel needs to know about its rig.
+pub struct AnimRuntime {
+    /// The model's address, to notice when the shown model changes.
+    key: usize,
+    /// The simulation; away on the worker while it solves.
+    animator: Option<Animator>,
+    /// A copy at rest that resolves expressions to controls while the simulation is on the worker.
+    resolver: Animator,
+    /// The equilibrium solve in flight.
+    job: Option<std::thread::JoinHandle<(Animator, Vec<Vec3>)>>,
+    /// The controls last given to the animator.
+    applied: Option<Controls>,
+    /// Rig muscle names, in rig order.
+    pub names: Vec<String>,
+    /// Each muscle's region.
+    pub regions: Vec<String>,
+    /// Each muscle's mirror twin, by index.
+    pub mirror: Vec<Option<usize>>,
+    /// The posed skin, model coordinates, with a counter that changes when it does.
+    pub posed: (usize, Arc<Vec<Vec3>>),
+    /// The largest jaw opening of the rig, degrees.
+    pub max_jaw_deg: f32,
+}
+
+impl AnimRuntime {
+    /// Sets up the simulation of `model`.
+    fn new(model: &Arc<FaceModel>) -> Result<Self, String> {
+        let animator =
+            Animator::new(model).map_err(|e| format!("cannot animate the model: {e}"))?;
+        let muscles = &model.rig.muscles;
+        let names: Vec<String> = muscles.iter().map(|m| m.name().to_owned()).collect();
+        let (regions, mirror) = muscles
+            .iter()
+            .map(|m| {
+                let (region, twin) = match m {
+                    crate::io::rig::Muscle::Linear(l) => (&l.region, &l.mirror),
+                    crate::io::rig::Muscle::Sphincter(s) => (&s.region, &s.mirror),
+                };
+                let twin = twin
+                    .as_ref()
+                    .and_then(|t| names.iter().position(|n| n == t));
+                (region.clone(), twin)
+            })
+            .unzip();
+        let posed = Arc::new(animator.skin_positions());
+        Ok(Self {
+            key: Arc::as_ptr(model) as usize,
+            max_jaw_deg: animator.max_jaw_deg(),
+            resolver: animator.clone(),
+            animator: Some(animator),
+            job: None,
+            applied: None,
+            names,
+            regions,
+            mirror,
+            posed: (1, posed),
+        })
+    }
+}
+
+/// A muscle's slider label: the name without the side, which the column says.
+fn short_name(name: &str) -> String {
+    name.trim_end_matches("_left")
+        .trim_end_matches("_right")
+        .replace('_', " ")
+}
+
+impl Editor {
+    /// The model the Animate panel animates: the adapted one once the pipeline has run, else the
+    /// generic.
+    fn animated_model(&self) -> Option<Arc<FaceModel>> {
+        self.output
+            .as_ref()
+            .and_then(|o| o.model.clone())
+            .or_else(|| self.session.meshes.as_ref().map(|m| m.generic.clone()))
+    }
+
+    /// The posed skin to show instead of the stage's, while the Animate panel is open.
+    pub(super) fn animated_skin(&self) -> Option<(usize, &[Vec3])> {
+        if !self.animating() {
+            return None;
+        }
+        let runtime = self.anim_runtime.as_ref()?;
+        let (count, positions) = &runtime.posed;
+        Some((usize::MAX - *count, positions.as_slice()))
+    }
+
+    /// True while the Animate panel drives the 3D view.
+    pub fn animating(&self) -> bool {
+        self.side_panel == SidePanel::Animate
+    }
+
+    /// The Animate panel's values.
+    pub fn anim_controls(&self) -> &AnimControls {
+        &self.anim
+    }
+
+    /// The posed skin positions (model coordinates), once the panel has run the physics.
+    pub fn posed_skin(&self) -> Option<Arc<Vec<Vec3>>> {
+        self.anim_runtime.as_ref().map(|r| r.posed.1.clone())
+    }
+
+    /// Applies the built-in expression `name` as the current one (as its button does).
+    pub fn apply_expression(&mut self, name: &str) {
+        if let Some(index) = EXPRESSION_NAMES.iter().position(|n| *n == name) {
+            self.anim.current = index;
+            self.anim.blend = 0.0;
+            self.set_from_expression();
+        }
+    }
+
+    /// Sets the sliders from the blend of the current and target expressions.
+    fn set_from_expression(&mut self) {
+        let Some(runtime) = self.anim_runtime.as_ref() else {
+            return;
+        };
+        let expr = |i: usize| {
+            EXPRESSION_NAMES
+                .get(i)
+                .and_then(|n| by_name(n))
+                .unwrap_or_default()
+        };
+        let mixed: Expression = blend(
+            &expr(self.anim.current),
+            &expr(self.anim.target),
+            self.anim.blend,
+        );
+        let resolved = runtime.resolver.controls_for(&mixed);
+        match resolved {
+            Ok(controls) => {
+                self.anim.contractions = controls.contractions;
+                self.anim.jaw_deg = controls.jaw_deg;
+                self.anim.eyelids = controls.eyelids;
+            }
+            Err(e) => self.notify(Level::Error, format!("expression: {e}"), None, 0.0),
+        }
+    }
+
+    /// Keeps the simulation in step with the panel: rebuilt for a new model, given changed controls,
+    /// stepped one frame while awake.
+    pub(super) fn step_animation(&mut self, ctx: &egui::Context, time: f64) {
+        if !self.animating() {
+            return;
+        }
+        let Some(model) = self.animated_model() else {
+            return;
+        };
+        let key = Arc::as_ptr(&model) as usize;
+        if self.anim_runtime.as_ref().map(|r| r.key) != Some(key) {
+            match AnimRuntime::new(&model) {
+                Ok(runtime) => {
+                    self.anim.contractions.resize(runtime.names.len(), 0.0);
+                    self.anim_runtime = Some(runtime);
+                }
+                Err(message) => {
+                    self.notify(Level::Error, message, None, time);
+                    self.side_panel = SidePanel::Pipeline;
+                    return;
+                }
+            }
+            self.shown = if self.output.is_some() {
+                ShownStage::Muscles
+            } else {
+                ShownStage::Generic
+            };
+        }
+        let Some(runtime) = self.anim_runtime.as_mut() else {
+            return;
+        };
+        if runtime.job.as_ref().is_some_and(|j| j.is_finished()) {
+            if let Some(job) = runtime.job.take() {
+                match job.join() {
+                    Ok((animator, positions)) => {
+                        runtime.animator = Some(animator);
+                        if positions.iter().all(|p| p.is_finite()) {
+                            let count = runtime.posed.0 + 1;
+                            runtime.posed = (count, Arc::new(positions));
+                        } else {
+                            self.notify(
+                                Level::Error,
+                                "the simulation did not converge for these controls; the face \
+                                 keeps its last pose"
+                                    .into(),
+                                None,
+                                time,
+                            );
+                        }
+                    }
+                    Err(_) => {
+                        self.notify(Level::Error, "the simulation crashed".into(), None, time);
+                        self.anim_runtime = None;
+                        self.side_panel = SidePanel::Pipeline;
+                    }
+                }
+            }
+        }
+        let Some(runtime) = self.anim_runtime.as_mut() else {
+            return;
+        };
+        let mut contractions = self.anim.contractions.clone();
+        contractions.resize(runtime.names.len(), 0.0);
+        let controls = Controls {
+            contractions,
+            jaw_deg: self.anim.jaw_deg,
+            eyelids: self.anim.eyelids,
+        };
+        if runtime.job.is_some() {
+            // Polled next frame; the latest controls start when this solve is done.
+            ctx.request_repaint();
+            return;
+        }
+        if runtime.applied.as_ref() == Some(&controls) {
+            return;
+        }
+        let Some(mut animator) = runtime.animator.take() else {
+            return;
+        };
+        runtime.applied = Some(controls.clone());
+        // The skin brought to rest under the new controls (what `facefit animate` writes), on a
+        // worker: the equilibrium solve takes longer than a frame. (The explicit dynamics of
+        // `Animator::step` diverge on some adapted skins; the equilibrium does not.)
+        runtime.job = Some(std::thread::spawn(move || {
+            animator.set_controls(controls);
+            let report = animator.solve_equilibrium();
+            log::debug!("animation equilibrium: {report:?}");
+            let positions = animator.skin_positions();
+            (animator, positions)
+        }));
+        ctx.request_repaint();
+    }
+
+    /// True while the simulation is posing the face for changed controls.
+    pub fn posing(&self) -> bool {
+        self.anim_runtime.as_ref().is_some_and(|r| r.job.is_some())
+    }
+
+    /// The Animate panel.
+    pub(super) fn animate_panel_ui(&mut self, ui: &mut egui::Ui) {
+        let Some(runtime) = self.anim_runtime.as_ref() else {
+            ui.weak("Open a generic model to animate it.");
+            return;
+        };
+        ui.label(if self.output.is_some() {
+            "Animating the adapted model"
+        } else {
+            "Animating the generic (no fit yet)"
+        });
+        let posing = runtime.job.is_some();
+        ui.horizontal(|ui| {
+            if posing {
+                ui.spinner();
+                ui.weak("posing the face...");
+            } else {
+                ui.weak("pose at rest under these controls");
+            }
+        });
+        ui.add_space(4.0);
+        ui.label("Expression");
+        let mut chosen = None;
+        ui.horizontal_wrapped(|ui| {
+            for (index, name) in EXPRESSION_NAMES.iter().enumerate() {
+                if ui
+                    .selectable_label(self.anim.current == index && self.anim.blend == 0.0, *name)
+                    .clicked()
+                {
+                    chosen = Some(*name);
+                }
+            }
+        });
+        let mut reblend = false;
+        ui.horizontal(|ui| {
+            let label = ui.label("Blend to");
+            egui::ComboBox::from_id_salt("blend_target")
+                .selected_text(
+                    EXPRESSION_NAMES
+                        .get(self.anim.target)
+                        .copied()
+                        .unwrap_or(""),
+                )
+                .show_ui(ui, |ui| {
+                    for (index, name) in EXPRESSION_NAMES.iter().enumerate() {
+                        reblend |= ui
+                            .selectable_value(&mut self.anim.target, index, *name)
+                            .changed();
+                    }
+                })
+                .response
+                .labelled_by(label.id);
+        });
+        reblend |= ui
+            .add(egui::Slider::new(&mut self.anim.blend, 0.0..=1.0).text("blend"))
+            .changed();
+        ui.separator();
+
+        let max_jaw = runtime.max_jaw_deg.max(1.0);
+        ui.add(egui::Slider::new(&mut self.anim.jaw_deg, 0.0..=max_jaw).text("jaw (deg)"));
+        ui.add(egui::Slider::new(&mut self.anim.eyelids, -0.5..=1.0).text("eyelids"));
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut self.anim.mirror, "Mirror lock")
+                .on_hover_text("A slider of one side moves its twin on the other side too");
+            if ui.button("Reset").clicked() {
+                self.anim.contractions.iter_mut().for_each(|c| *c = 0.0);
+                self.anim.jaw_deg = 0.0;
+                self.anim.eyelids = 0.0;
+                self.anim.current = 0;
+                self.anim.blend = 0.0;
+            }
+        });
+        ui.separator();
+
+        let names = runtime.names.clone();
+        let regions = runtime.regions.clone();
+        let mirror = runtime.mirror.clone();
+        let mut moved: Option<(usize, f32)> = None;
+        egui::ScrollArea::vertical()
+            .id_salt("muscle_sliders")
+            .show(ui, |ui| {
+                let others = regions
+                    .iter()
+                    .filter(|r| !REGIONS.contains(&r.as_str()))
+                    .cloned();
+                let mut order: Vec<String> = REGIONS.iter().map(|r| (*r).to_owned()).collect();
+                order.extend(others);
+                order.dedup();
+                for region in order {
+                    let members: Vec<usize> =
+                        (0..names.len()).filter(|&i| regions[i] == region).collect();
+                    if members.is_empty() {
+                        continue;
+                    }
+                    egui::CollapsingHeader::new(format!("{region} ({})", members.len()))
+                        .default_open(true)
+                        .show(ui, |ui| {
+                            for i in members {
+                                let Some(value) = self.anim.contractions.get_mut(i) else {
+                                    continue;
+                                };
+                                let side = if names[i].ends_with("_left") {
+                                    " L"
+                                } else if names[i].ends_with("_right") {
+                                    " R"
+                                } else {
+                                    ""
+                                };
+                                let response = ui
+                                    .add(
+                                        egui::Slider::new(value, 0.0..=1.0)
+                                            .text(format!("{}{side}", short_name(&names[i]))),
+                                    )
+                                    .on_hover_text(&names[i]);
+                                if response.changed() {
+                                    moved = Some((i, *value));
+                                }
+                            }
+                        });
+                }
+            });
+        if let Some((i, value)) = moved {
+            if self.anim.mirror {
+                if let Some(Some(twin)) = mirror.get(i) {
+                    if let Some(slot) = self.anim.contractions.get_mut(*twin) {
+                        *slot = value;
+                    }
+                }
+            }
+        }
+        if let Some(name) = chosen {
+            self.apply_expression(name);
+        } else if reblend {
+            self.set_from_expression();
+        }
+    }
+}
+
+/// What the left panel shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SidePanel {
+    /// The adaptation pipeline.
+    Pipeline,
+    /// Expressions and muscle sliders.
+    Animate,
+}

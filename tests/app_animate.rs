@@ -1,0 +1,161 @@
+//! The Animate panel driven like a user with `egui_kittest` on the bundled generic (before any fit):
+//! an expression button sets the muscle sliders and the physics moves the skin; the mirror lock moves a
+//! muscle's twin; Reset relaxes everything; Ctrl+Z undoes an expression exactly. No GPU needed (the panes
+//! are scripted; the 3D view is not drawn without the window's renderer).
+#![cfg(feature = "gui")]
+
+use std::sync::Arc;
+
+use egui::accesskit::Role;
+use egui::Modifiers;
+use egui_kittest::kittest::Queryable as _;
+use egui_kittest::Harness;
+use facefit::app::animate::SidePanel;
+use facefit::app::{Editor, PaneSource, Session, SessionMeshes};
+use facefit::geom::TriMesh;
+use facefit::model::FaceModel;
+use glam::{Vec2, Vec3};
+
+fn pane(name: &str) -> PaneSource {
+    let image = egui::ColorImage::new([64, 64], vec![egui::Color32::from_gray(120); 64 * 64]);
+    PaneSource {
+        name: name.into(),
+        image: Arc::new(image),
+        locate: Arc::new(|p: Vec2| Ok(Vec3::new(p.x, p.y, 0.0))),
+    }
+}
+
+fn generic() -> FaceModel {
+    facefit::model::folder::load_model(&facefit::app::loader::bundled_generic())
+        .expect("the bundled generic loads")
+}
+
+fn harness() -> Harness<'static, Editor> {
+    let scan = TriMesh {
+        positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+        triangles: vec![[0, 1, 2]],
+        ..Default::default()
+    };
+    let session = Session {
+        generic: Some(pane("generic")),
+        scan: Some(pane("scan")),
+        scan_triangles: 1,
+        meshes: Some(SessionMeshes {
+            generic: Arc::new(generic()),
+            generic_albedo: None,
+            scan: Arc::new(scan),
+            scan_texture: None,
+        }),
+        ..Default::default()
+    };
+    let mut harness = Harness::builder()
+        .with_size([1400.0, 1000.0])
+        .build_ui_state(
+            |ui, editor: &mut Editor| editor.ui(ui),
+            Editor::new(session),
+        );
+    harness.run_steps(2);
+    harness.get_by_label("Animate").click();
+    harness.run_steps(3);
+    harness
+}
+
+fn muscle(model: &FaceModel, name: &str) -> usize {
+    model
+        .rig
+        .muscles
+        .iter()
+        .position(|m| m.name() == name)
+        .expect("the rig has the muscle")
+}
+
+#[test]
+fn an_expression_button_sets_the_sliders_and_the_physics_moves_the_mouth() {
+    let mut harness = harness();
+    let model = generic();
+    assert_eq!(harness.state().anim_controls().contractions.len(), 23);
+    let rest = harness.state().posed_skin().expect("the physics is set up");
+    harness.get_by_label("Animating the generic (no fit yet)");
+
+    harness.get_by_label("happiness").click();
+    harness.run_steps(2);
+    let zyg = muscle(&model, "zygomaticus_major_left");
+    let controls = harness.state().anim_controls().clone();
+    assert!(
+        (controls.contractions[zyg] - 0.9).abs() < 1e-6,
+        "happiness pulls zygomaticus major at 0.9: {:?}",
+        controls.contractions
+    );
+    assert_eq!(controls.jaw_deg, 3.0);
+    // The pose is solved on a worker; the UI keeps drawing meanwhile.
+    let t = std::time::Instant::now();
+    while harness.state().posing() {
+        assert!(t.elapsed().as_secs() < 120, "the pose never arrived");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        harness.step();
+    }
+    harness.run_steps(2);
+    let posed = harness.state().posed_skin().expect("posed");
+    let moved = rest
+        .iter()
+        .zip(posed.iter())
+        .map(|(a, b)| a.distance(*b))
+        .fold(0.0f32, f32::max);
+    let iod = Vec3::from(model.rig.eyes[0].centre).distance(Vec3::from(model.rig.eyes[1].centre));
+    assert!(
+        moved > 0.03 * iod,
+        "the smile moves the skin by {moved} (IOD {iod})"
+    );
+
+    // Reset relaxes every slider.
+    harness.get_by_label("Reset").click();
+    harness.run_steps(2);
+    let reset = harness.state().anim_controls();
+    assert!(reset.contractions.iter().all(|c| *c == 0.0));
+    assert_eq!((reset.jaw_deg, reset.eyelids), (0.0, 0.0));
+}
+
+#[test]
+fn the_mirror_lock_moves_the_twin_and_undo_restores_the_exact_sliders() {
+    let mut harness = harness();
+    let model = generic();
+    let before = harness.state().edit_state();
+    let left = muscle(&model, "zygomaticus_major_left");
+    let right = muscle(&model, "zygomaticus_major_right");
+    harness
+        .get_by_role_and_label(Role::Slider, "zygomaticus major L")
+        .set_value_accesskit(0.5);
+    harness.run_steps(2);
+    let c = &harness.state().anim_controls().contractions;
+    assert_eq!(
+        (c[left], c[right]),
+        (0.5, 0.5),
+        "the mirror lock is on by default"
+    );
+
+    harness.get_by_label("Mirror lock").click();
+    harness.run_steps(2);
+    harness
+        .get_by_role_and_label(Role::Slider, "zygomaticus major L")
+        .set_value_accesskit(0.25);
+    harness.run_steps(2);
+    let c = &harness.state().anim_controls().contractions;
+    assert_eq!((c[left], c[right]), (0.25, 0.5), "unlocked, the twin stays");
+
+    harness.get_by_label("surprise").click();
+    harness.run_steps(2);
+    let surprised = harness.state().edit_state();
+    assert_ne!(surprised, before);
+    // Undo walks back through surprise, the unlocked slider, the lock, the locked slider.
+    for _ in 0..4 {
+        harness.key_press_modifiers(Modifiers::COMMAND, egui::Key::Z);
+        harness.run_steps(2);
+    }
+    assert_eq!(harness.state().edit_state(), before);
+    for _ in 0..4 {
+        harness.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, egui::Key::Z);
+        harness.run_steps(2);
+    }
+    assert_eq!(harness.state().edit_state(), surprised);
+    assert_eq!(harness.state().side_panel(), SidePanel::Animate);
+}

@@ -1,0 +1,120 @@
+//! The editor's part-2 views on the real sample after a fit, rendered through egui-wgpu like the window:
+//! the Animate panel with an expression applied and the muscle overlay on, and the fit-quality heatmap
+//! with its legend and histogram. Committed snapshots (regenerate after a deliberate change with
+//! `UPDATE_SNAPSHOTS=1 cargo test --test app_part2_views`, then look at tests/snapshots/*.png).
+//! Needs a wgpu adapter (lavapipe will do); skipped with a notice without one unless
+//! FACEFIT_REQUIRE_GPU is set.
+#![cfg(feature = "gui")]
+
+use egui_kittest::kittest::Queryable as _;
+use egui_kittest::wgpu::{create_render_state, default_wgpu_setup, WgpuTestRenderer};
+use egui_kittest::{Harness, SnapshotOptions};
+use facefit::app::animate::SidePanel;
+use facefit::app::state::ShownStage;
+use facefit::app::viewport::{AdaptedStyle, ScanStyle};
+use facefit::app::{build_session, Editor, SessionSource, Tab};
+use facefit::render::{gpu_available_or_skip, GpuContext};
+
+/// The sample fitted (paper mode), in a harness that renders with the editor's own device.
+fn fitted() -> Option<Harness<'static, Editor>> {
+    gpu_available_or_skip("app_part2_views").expect("FACEFIT_REQUIRE_GPU is set")?;
+    let render_state = create_render_state(
+        default_wgpu_setup(),
+        egui_wgpu::RendererOptions::PREDICTABLE,
+    );
+    let gpu = GpuContext {
+        adapter: render_state.adapter.clone(),
+        device: render_state.device.clone(),
+        queue: render_state.queue.clone(),
+    };
+    let session = build_session(&gpu, &SessionSource::sample()).expect("the sample opens");
+    let mut editor = Editor::new(session);
+    editor.set_render_state(render_state.clone());
+    editor.set_stable_display(true);
+    editor.place_sample_truth(0.0);
+    editor.run_pipeline(0.0);
+    assert!(editor.reached_muscles(), "{:?}", editor.notices());
+    editor.view3d_mut().scan_style = ScanStyle::Hidden;
+    editor.set_tab(Tab::View3d);
+    Some(
+        Harness::builder()
+            .with_size([1440.0, 900.0])
+            .renderer(WgpuTestRenderer::from_render_state(render_state))
+            .build_ui_state(|ui, editor: &mut Editor| editor.ui(ui), editor),
+    )
+}
+
+fn tight() -> SnapshotOptions {
+    SnapshotOptions::new().threshold(0.1).max_failed_pixels(0)
+}
+
+#[test]
+fn the_animate_panel_poses_the_adapted_face_with_the_muscle_overlay() {
+    let Some(mut harness) = fitted() else { return };
+    harness.state_mut().view3d_mut().adapted_style = AdaptedStyle::Shaded;
+    harness.state_mut().view3d_mut().show_muscles = true;
+    harness.state_mut().set_side_panel(SidePanel::Animate);
+    harness.run_steps(2);
+    harness.get_by_label("Animating the adapted model");
+    let rest = harness.state().posed_skin().expect("the physics runs");
+    let t = std::time::Instant::now();
+    harness.get_by_label("fear").click();
+    harness.run_steps(2);
+    assert!(harness.state().posing(), "the pose is solved on a worker");
+    while harness.state().posing() {
+        assert!(t.elapsed().as_secs() < 120, "the pose never arrived");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        harness.step();
+    }
+    harness.run_steps(2);
+    eprintln!("fear posed in {:.0} ms", t.elapsed().as_secs_f64() * 1e3);
+    let posed = harness.state().posed_skin().expect("posed");
+    assert!(
+        posed.iter().all(|p| p.is_finite()),
+        "{:?}",
+        harness.state().notices().last()
+    );
+    let moved = rest
+        .iter()
+        .zip(posed.iter())
+        .map(|(a, b)| a.distance(*b))
+        .fold(0.0f32, f32::max);
+    assert!(moved > 1.0, "fear moves the adapted skin by {moved} mm");
+    harness.snapshot_options("animate_fear_muscles", &tight());
+}
+
+#[test]
+fn the_heatmap_colours_the_fit_and_its_legend_reads_in_scan_units_and_iod() {
+    let Some(mut harness) = fitted() else { return };
+    harness.state_mut().view3d_mut().adapted_style = AdaptedStyle::Heatmap;
+    harness.run_steps(3);
+    let heat = harness.state().fit_heat().expect("the heatmap is measured");
+    let vertices = harness.state().output().expect("fitted").skin_vertices;
+    assert_eq!(heat.distances.len(), vertices);
+    assert_eq!(heat.histogram.iter().sum::<u32>() as usize, vertices);
+    // Local adaptation brings the skin onto the scan: the final skin lies much closer than the
+    // globally adapted one.
+    let muscles_mean = heat.mean;
+    harness.state_mut().set_shown(ShownStage::Global);
+    harness.run_steps(2);
+    let global = harness
+        .state()
+        .fit_heat()
+        .expect("the global stage's heatmap");
+    eprintln!(
+        "mean distance: global {:.2} ({:.2}% IOD), final {:.2} ({:.2}% IOD)",
+        global.mean,
+        global.percent_iod(global.mean),
+        muscles_mean,
+        heat.percent_iod(muscles_mean)
+    );
+    assert!(
+        muscles_mean < 0.6 * global.mean,
+        "final {muscles_mean} vs global {}",
+        global.mean
+    );
+    harness.state_mut().set_shown(ShownStage::Muscles);
+    harness.run_steps(2);
+    harness.get_by_label("Fit: distance to the scan");
+    harness.snapshot_options("view3d_heatmap", &tight());
+}
