@@ -78,17 +78,21 @@ fn main() {
         pressed: true,
         modifiers: Modifiers::NONE,
     });
+    let mut gpu_ms = Vec::new();
     for i in 0..WARM_UP + FRAMES {
         harness.event(Event::PointerMoved(centre + egui::vec2(i as f32, 0.0)));
         let t = Instant::now();
         harness.step();
         let ui = ms_since(t);
+        wait_idle(&gpu);
+        let drawn = ms_since(t);
         if harness.render().is_err() {
             eprintln!("the window does not render");
             std::process::exit(1);
         }
         if i >= WARM_UP {
             ui_ms.push(ui);
+            gpu_ms.push(drawn);
             frame_ms.push(ms_since(t));
         }
     }
@@ -100,9 +104,11 @@ fn main() {
     });
     harness.step();
     println!(
-        "3D view frame: ui + 3D draw {:.1} ms, with egui paint and GPU finished {:.1} ms",
+        "3D view frame: ui + 3D draw submitted {:.1} ms, 3D draw finished on the GPU {:.1} ms, \
+         with egui paint and window read-back {:.1} ms",
         median_ms(ui_ms),
-        median_ms(frame_ms.clone())
+        median_ms(gpu_ms.clone()),
+        median_ms(frame_ms)
     );
 
     // Landmarks: drag the scan's mouth-left marker; Live reruns the paper pipeline every frame.
@@ -144,8 +150,40 @@ fn main() {
     println!(
         "landmark drag frame (Live, paper): ui {drag:.1} ms, of which the pipeline rerun {pipeline:.1} ms"
     );
+    // egui's paint and the read-back of the window without the 3D view (the Landmarks tab): what
+    // `Harness::render` adds over a real window's present.
+    let mut paint_ms = Vec::new();
+    for i in 0..WARM_UP + FRAMES {
+        let t = Instant::now();
+        if harness.render().is_err() {
+            eprintln!("the window does not render");
+            std::process::exit(1);
+        }
+        if i >= WARM_UP {
+            paint_ms.push(ms_since(t));
+        }
+    }
     println!(
-        "3D view frame + live paper rerun: {:.1} ms",
-        median_ms(frame_ms) + pipeline
+        "egui paint + window read-back alone (Landmarks tab): {:.1} ms",
+        median_ms(paint_ms)
     );
+    println!(
+        "3D view drawn on the GPU + live paper rerun: {:.1} ms",
+        median_ms(gpu_ms) + pipeline
+    );
+}
+
+/// Waits until the GPU has finished all submitted work, polling (a blocking wait can sleep in
+/// coarse ticks on software adapters, which would be measured instead of the work).
+fn wait_idle(ctx: &GpuContext) {
+    let done = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let flag = done.clone();
+    ctx.queue
+        .on_submitted_work_done(move || flag.store(true, std::sync::atomic::Ordering::Release));
+    while !done.load(std::sync::atomic::Ordering::Acquire) {
+        if ctx.device.poll(wgpu::PollType::Poll).is_err() {
+            return;
+        }
+        std::thread::yield_now();
+    }
 }

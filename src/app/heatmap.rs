@@ -131,9 +131,15 @@ mod tests {
         assert!((heat.distances[7] - 0.7).abs() < 1e-5);
         assert!((heat.max - 2.0).abs() < 1e-5);
         assert!(
-            (heat.scale - 1.9).abs() < 1e-5,
-            "95th percentile: {}",
+            (heat.scale - 3.0).abs() < 1e-5,
+            "5% of the IOD: {}",
             heat.scale
+        );
+        let no_iod = FitHeat::measure(&skin, &bvh, 0.0);
+        assert!(
+            (no_iod.scale - 1.9).abs() < 1e-5,
+            "95th percentile: {}",
+            no_iod.scale
         );
         assert_eq!(heat.histogram.iter().sum::<u32>(), 21);
         assert!((heat.percent_iod(0.6) - 1.0).abs() < 1e-5);
