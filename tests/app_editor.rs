@@ -168,3 +168,166 @@ fn run_without_all_landmarks_says_how_many_are_missing() {
     let last = harness.state().notices().last().expect("a notice");
     assert!(last.text.contains("6 missing"), "{}", last.text);
 }
+
+/// Paper mode: the centroid at once. Refined mode: runs until its cancel flag is set (reporting the
+/// refinement stage), then stops with an error, as the real pipeline does between iterations.
+struct WaitsForCancel;
+
+impl Pipeline for WaitsForCancel {
+    fn run(
+        &self,
+        method: MethodChoice,
+        generic: [Vec3; 6],
+        scan: [Vec3; 6],
+        progress: ProgressFn<'_>,
+        cancel: &AtomicBool,
+    ) -> Result<PipelineOutput, String> {
+        if method == MethodChoice::Paper {
+            return Centroid.run(method, generic, scan, progress, cancel);
+        }
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+        while !cancel.load(std::sync::atomic::Ordering::Relaxed) {
+            assert!(
+                std::time::Instant::now() < deadline,
+                "the cancel flag never arrived"
+            );
+            progress(facefit::adapt::Progress {
+                fraction: 0.4,
+                stage: "refine",
+            });
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+        Err("cancelled".into())
+    }
+}
+
+#[test]
+fn cancel_stops_a_refined_run_and_keeps_the_previous_result() {
+    let mut harness = Harness::builder()
+        .with_size([1400.0, 900.0])
+        .build_ui_state(
+            |ui, editor: &mut Editor| editor.ui(ui),
+            Editor::new(Session {
+                pipeline: Some(Arc::new(WaitsForCancel)),
+                ..session()
+            }),
+        );
+    harness.run_steps(3);
+    for (i, p) in PIXELS.iter().enumerate() {
+        harness
+            .state_mut()
+            .place_landmark(Side::Scan, i, Vec2::from_array(*p), 0.0)
+            .expect("placed");
+    }
+    harness.state_mut().run_pipeline(0.0);
+    let before = harness.state().output().expect("the paper result").clone();
+
+    harness.state_mut().set_method(MethodChoice::Refined);
+    harness.state_mut().run_pipeline(0.0);
+    assert!(harness.state().busy());
+    harness.run_steps(3);
+    // The progress bar names the stage the worker reports.
+    harness.get_by_label_contains("refine  40%");
+    harness.get_by_label("Cancel").click();
+    harness.run_steps(2);
+    assert!(!harness.state().busy(), "Cancel ends the run at once");
+
+    // The worker saw the flag and ended (it would otherwise run on for a minute).
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
+    while harness.state().stopping_runs() > 0 {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the cancelled worker is still running"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+        harness.step();
+    }
+    let after = harness.state().output().expect("a result is still shown");
+    assert_eq!(*after, before, "the previous result stays shown");
+    assert!(
+        matches!(harness.state().marks()[3], StageMark::Stale { .. }),
+        "{:?}",
+        harness.state().marks()
+    );
+}
+
+fn ctrl(harness: &mut Harness<'_, Editor>, shift: bool) {
+    let modifiers = if shift {
+        Modifiers::COMMAND | Modifiers::SHIFT
+    } else {
+        Modifiers::COMMAND
+    };
+    harness.key_press_modifiers(modifiers, egui::Key::Z);
+    harness.run_steps(2);
+}
+
+#[test]
+fn undo_returns_the_exact_previous_state_and_redo_reapplies_it() {
+    let mut harness = harness();
+    let mut states = vec![harness.state().edit_state()];
+    // Three clicks: three steps.
+    for p in &PIXELS[..3] {
+        let pos = harness
+            .state()
+            .pane_screen_pos(Side::Scan, Vec2::from_array(*p))
+            .expect("pane drawn");
+        click(&mut harness, pos);
+        states.push(harness.state().edit_state());
+    }
+    // A drag of the second marker over many frames: one step.
+    let from = harness
+        .state()
+        .pane_screen_pos(Side::Scan, Vec2::from_array(PIXELS[1]))
+        .expect("pane drawn");
+    harness.event(Event::PointerMoved(from));
+    harness.event(Event::PointerButton {
+        pos: from,
+        button: PointerButton::Primary,
+        pressed: true,
+        modifiers: Modifiers::NONE,
+    });
+    harness.step();
+    for i in 1..=8 {
+        harness.event(Event::PointerMoved(from + egui::vec2(3.0 * i as f32, 2.0)));
+        harness.step();
+    }
+    let to = from + egui::vec2(24.0, 2.0);
+    harness.event(Event::PointerButton {
+        pos: to,
+        button: PointerButton::Primary,
+        pressed: false,
+        modifiers: Modifiers::NONE,
+    });
+    harness.run_steps(2);
+    let dragged = harness.state().edit_state();
+    assert_ne!(
+        dragged.landmarks.scan.picks[1], states[3].landmarks.scan.picks[1],
+        "the drag moved the marker"
+    );
+    states.push(dragged);
+    // A parameter: the method.
+    harness.get_by_label("refined").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().edit_state().method, MethodChoice::Refined);
+    states.push(harness.state().edit_state());
+    assert_eq!(harness.state().undo_depth(), (5, 0));
+
+    for expected in states.iter().rev().skip(1) {
+        ctrl(&mut harness, false);
+        assert_eq!(harness.state().edit_state(), *expected);
+    }
+    // Nothing left to undo: the state stays.
+    ctrl(&mut harness, false);
+    assert_eq!(harness.state().edit_state(), states[0]);
+    for expected in states.iter().skip(1) {
+        ctrl(&mut harness, true);
+        assert_eq!(harness.state().edit_state(), *expected);
+    }
+    // Edit > Undo does the same as Ctrl+Z, and is not itself recorded as an edit.
+    harness.get_by_label("Edit").click();
+    harness.run_steps(2);
+    harness.get_by_label("Undo  (Ctrl+Z)").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().edit_state(), states[4]);
+    assert_eq!(harness.state().undo_depth(), (4, 1));
+}
