@@ -94,6 +94,7 @@ fuzz_target!(|input: Input| {
         &target,
         None,
         &options,
+        &facefit::adapt::Control::none(),
     );
     match result {
         Ok(adapted) => fit::check_finite(&adapted),

@@ -46,7 +46,14 @@ fuzz_target!(|data: &[u8]| {
     let scene = fit::scene();
     let target = fit::pixel_target(scene.pixels);
     let options = facefit::adapt::AdaptOptions::default();
-    if let Ok(adapted) = facefit::adapt::run(&model, &scene.scan, &target, None, &options) {
+    if let Ok(adapted) = facefit::adapt::run(
+        &model,
+        &scene.scan,
+        &target,
+        None,
+        &options,
+        &facefit::adapt::Control::none(),
+    ) {
         fit::check_finite(&adapted);
     }
 });
