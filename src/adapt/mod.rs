@@ -16,6 +16,7 @@ pub mod pipeline;
 pub mod place;
 pub mod refine;
 pub mod report;
+pub mod spd;
 
 pub use control::{Cancelled, Control, Progress};
 pub use pipeline::{run, AdaptError, AdaptOptions, Adapted, Method, Prepared, TargetLandmarks};

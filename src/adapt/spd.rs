@@ -1,0 +1,207 @@
+//! A symmetric positive definite sparse system whose pattern is fixed once and whose values change
+//! every solve (the refined mode's normal equations): the fill-reducing ordering and symbolic Cholesky
+//! factorisation are computed once, each solve only refactors the values numerically (faer's
+//! supernodal or simplicial `LLᵀ`, chosen by faer from the pattern).
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, SymbolicCholesky, SymmetricOrdering,
+};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use faer::{Conj, MatMut, Par, Side};
+
+/// Why a solve failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SpdError {
+    /// The symbolic analysis or the workspace allocation failed (out of memory).
+    #[error("sparse Cholesky: {0}")]
+    Setup(String),
+    /// The values do not form a positive definite matrix.
+    #[error("sparse Cholesky: the matrix is not positive definite")]
+    NotPositiveDefinite,
+    /// The right-hand side does not have `n × k` entries.
+    #[error("sparse Cholesky: the right-hand side has {got} entries, expected {expected}")]
+    RhsSize {
+        /// Entries given.
+        got: usize,
+        /// `n × k`.
+        expected: usize,
+    },
+}
+
+/// The lower triangle (diagonal included) of an `n × n` SPD matrix in compressed columns, with its
+/// symbolic factorisation.
+pub struct SpdSystem {
+    n: usize,
+    pattern: SymbolicSparseColMat<usize>,
+    symbolic: SymbolicCholesky<usize>,
+    values: Vec<f64>,
+    factor: Vec<f64>,
+    buffer: MemBuffer,
+    rhs_columns: usize,
+}
+
+impl SpdSystem {
+    /// The system with non-zeros at `entries` (`(row, col)` pairs, either order, duplicates allowed;
+    /// the diagonal is always included), solving for `rhs_columns` right-hand sides at once.
+    pub fn new(
+        n: usize,
+        entries: impl IntoIterator<Item = (usize, usize)>,
+        rhs_columns: usize,
+    ) -> Result<Self, SpdError> {
+        let mut columns: Vec<Vec<usize>> = (0..n).map(|i| vec![i]).collect();
+        for (r, c) in entries {
+            let (r, c) = (r.max(c), r.min(c));
+            if r < n {
+                columns[c].push(r);
+            }
+        }
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        let mut row_idx = Vec::new();
+        col_ptr.push(0);
+        for mut rows in columns {
+            rows.sort_unstable();
+            rows.dedup();
+            row_idx.extend(rows);
+            col_ptr.push(row_idx.len());
+        }
+        let nnz = row_idx.len();
+        let pattern = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+        let symbolic = factorize_symbolic_cholesky(
+            pattern.as_ref(),
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            Default::default(),
+        )
+        .map_err(|e| SpdError::Setup(format!("{e:?}")))?;
+        let scratch = symbolic
+            .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
+            .or(symbolic.solve_in_place_scratch::<f64>(rhs_columns, Par::Seq));
+        let buffer = MemBuffer::try_new(scratch).map_err(|e| SpdError::Setup(format!("{e:?}")))?;
+        Ok(Self {
+            n,
+            values: vec![0.0; nnz],
+            factor: vec![0.0; symbolic.len_val()],
+            pattern,
+            symbolic,
+            buffer,
+            rhs_columns,
+        })
+    }
+
+    /// The matrix size.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Where entry `(row, col)` (either order) lives in `values_mut`, if it is in the pattern.
+    pub fn slot(&self, row: usize, col: usize) -> Option<usize> {
+        let (r, c) = (row.max(col), row.min(col));
+        let col_ptr = self.pattern.col_ptr();
+        let start = *col_ptr.get(c)?;
+        let end = *col_ptr.get(c + 1)?;
+        self.pattern.row_idx()[start..end]
+            .binary_search(&r)
+            .ok()
+            .map(|k| start + k)
+    }
+
+    /// The lower triangle's values, in pattern order; set them before `solve`.
+    pub fn values_mut(&mut self) -> &mut [f64] {
+        &mut self.values
+    }
+
+    /// Factors the current values and solves in place for `rhs` (`n × rhs_columns`, column-major).
+    pub fn solve(&mut self, rhs: &mut [f64]) -> Result<(), SpdError> {
+        let expected = self.n * self.rhs_columns;
+        if rhs.len() != expected {
+            return Err(SpdError::RhsSize {
+                got: rhs.len(),
+                expected,
+            });
+        }
+        let matrix = SparseColMatRef::new(self.pattern.as_ref(), &self.values);
+        let llt = self
+            .symbolic
+            .factorize_numeric_llt::<f64>(
+                &mut self.factor,
+                matrix,
+                Side::Lower,
+                Default::default(),
+                Par::Seq,
+                MemStack::new(&mut self.buffer),
+                Default::default(),
+            )
+            .map_err(|_| SpdError::NotPositiveDefinite)?;
+        let rhs = MatMut::from_column_major_slice_mut(rhs, self.n, self.rhs_columns);
+        llt.solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(&mut self.buffer));
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn solves_a_tridiagonal_system_for_two_right_hand_sides_and_refactors_new_values() {
+        // The 1D Laplacian plus identity: [3 -1 0; -1 3 -1; 0 -1 3].
+        let n = 3;
+        let mut system = SpdSystem::new(n, [(0, 1), (2, 1), (1, 0)], 2).unwrap();
+        let set = |s: &mut SpdSystem, d: f64| {
+            for i in 0..n {
+                let k = s.slot(i, i).unwrap();
+                s.values_mut()[k] = d;
+            }
+            for i in 0..n - 1 {
+                let k = s.slot(i + 1, i).unwrap();
+                s.values_mut()[k] = -1.0;
+            }
+        };
+        set(&mut system, 3.0);
+        let x = [1.0, 2.0, 3.0, -1.0, 0.0, 1.0];
+        let mut rhs = [
+            3.0 * x[0] - x[1],
+            -x[0] + 3.0 * x[1] - x[2],
+            -x[1] + 3.0 * x[2],
+            3.0 * x[3] - x[4],
+            -x[3] + 3.0 * x[4] - x[5],
+            -x[4] + 3.0 * x[5],
+        ];
+        system.solve(&mut rhs).unwrap();
+        for (a, b) in rhs.iter().zip(&x) {
+            assert!((a - b).abs() < 1e-12, "{rhs:?}");
+        }
+        // Same pattern, new values: the identity returns the right-hand side.
+        set(&mut system, 1.0);
+        for i in 0..n - 1 {
+            let k = system.slot(i + 1, i).unwrap();
+            system.values_mut()[k] = 0.0;
+        }
+        let mut rhs = x;
+        system.solve(&mut rhs).unwrap();
+        assert_eq!(rhs, x);
+        assert_eq!(system.slot(0, 2), None);
+    }
+
+    #[test]
+    fn an_indefinite_matrix_and_a_wrong_right_hand_side_are_errors_not_panics() {
+        let mut system = SpdSystem::new(2, [(0, 1)], 1).unwrap();
+        let (a, b, c) = (
+            system.slot(0, 0).unwrap(),
+            system.slot(1, 0).unwrap(),
+            system.slot(1, 1).unwrap(),
+        );
+        system.values_mut()[a] = 1.0;
+        system.values_mut()[b] = 2.0;
+        system.values_mut()[c] = 1.0;
+        assert_eq!(
+            system.solve(&mut [1.0, 1.0]),
+            Err(SpdError::NotPositiveDefinite)
+        );
+        assert!(matches!(
+            system.solve(&mut [1.0]),
+            Err(SpdError::RhsSize { .. })
+        ));
+    }
+}
