@@ -17,8 +17,8 @@
 //!
 //!    - `c_i`: the closest scan point to `x_i`, with `w_i = 1`, dropped (`w_i = 0`) as Amberg et al. do
 //!      when it is farther than `max_distance_iod` × IOD, when the scan's normal there disagrees with the
-//!      skin's (`normal_cos_min`), or when it lies on the scan's border (the offset to it leaves the scan
-//!      triangle's normal by more than `border_cos_min`: the query does not project inside the scan);
+//!      skin's (`normal_cos_min`), or, if `border_cos_min` > 0, when it lies on the scan's border (the
+//!      offset to it leaves the scan triangle's normal: the query does not project inside the scan);
 //!      vertices on the eye-opening and mouth loops are masked (`w_i = 0`): behind them lie the eyeball
 //!      and the lips' seam, not skin they should stick to;
 //!    - `L`: the uniform graph Laplacian, so the stiffness is the bending of the displacement from the
@@ -70,24 +70,32 @@ pub struct RefineOptions {
     /// Correspondences whose scan normal makes a cosine below this with the skin normal are dropped.
     pub normal_cos_min: f32,
     /// Correspondences whose offset makes a cosine below this with the scan triangle's normal lie on
-    /// the scan's border and are dropped.
+    /// the scan's border and are dropped (0 turns the test off).
     pub border_cos_min: f32,
+    /// The border test applies to offsets longer than this × IOD: shorter ones are noise and their
+    /// direction says nothing about the border.
+    pub border_offset_iod: f32,
     /// Rounds of fold-over repair at most.
     pub repair_rounds: usize,
 }
 
 impl Default for RefineOptions {
+    /// Chosen on the issue 4 benchmark scans (120k triangles, seeds 1–3; `benches/compare`): more
+    /// and softer steps fit the surface a little closer but let vertices slide along it (three steps
+    /// of one iteration: correspondence 0.118 × IOD; five of two: 0.121), and rejecting border matches
+    /// cost correspondence (0.130 against 0.121), so the border test is off by default.
     fn default() -> Self {
         Self {
-            affine_iterations: 4,
-            steps: 5,
-            iterations_per_step: 2,
+            affine_iterations: 2,
+            steps: 3,
+            iterations_per_step: 1,
             stiffness_start: 300.0,
             stiffness_end: 0.3,
             landmark_weight: 100.0,
-            max_distance_iod: 0.15,
+            max_distance_iod: 0.3,
             normal_cos_min: 0.3,
-            border_cos_min: 0.8,
+            border_cos_min: 0.0,
+            border_offset_iod: 0.02,
             repair_rounds: 6,
         }
     }
@@ -134,6 +142,7 @@ pub fn refine(
         max_distance: options.max_distance_iod * iod,
         normal_cos_min: options.normal_cos_min,
         border_cos_min: options.border_cos_min,
+        border_offset: options.border_offset_iod * iod,
         last_hit: vec![None; n],
     };
     let landmark_weight = options.landmark_weight as f64;
@@ -272,6 +281,7 @@ struct Matcher<'a> {
     max_distance: f32,
     normal_cos_min: f32,
     border_cos_min: f32,
+    border_offset: f32,
     /// Each vertex's closest scan point of the previous pass (scan frame), if it had one: the surface
     /// is no farther from the vertex's new position than that point, which bounds the next search.
     last_hit: Vec<Option<Vec3>>,
@@ -289,8 +299,6 @@ impl Matcher<'_> {
                 normals[v as usize] += n;
             }
         }
-        // Offsets shorter than this are noise: their direction says nothing about the border.
-        let tiny = self.max_distance * 0.01;
         for i in 0..x.len() {
             weights[i] = 0.0;
             closest[i] = x[i];
@@ -318,7 +326,9 @@ impl Matcher<'_> {
             let point = self.aligned_from_scan.point(hit.point);
             let offset = x[i] - point;
             let length = offset.length();
-            if length > tiny && offset.dot(scan_normal).abs() < self.border_cos_min * length {
+            if length > self.border_offset
+                && offset.dot(scan_normal).abs() < self.border_cos_min * length
+            {
                 continue;
             }
             weights[i] = 1.0;
