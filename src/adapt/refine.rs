@@ -506,8 +506,8 @@ impl<'a> Normal<'a> {
         let n = self.system.n();
         let values = self.system.values_mut();
         values.fill(0.0);
-        for i in 0..n {
-            let s = alpha * stiffness[i];
+        for (i, &stiff) in stiffness.iter().enumerate().take(n) {
+            let s = alpha * stiff;
             for &(slot, coef) in &self.lap_terms[self.lap_offsets[i]..self.lap_offsets[i + 1]] {
                 if let Some(v) = values.get_mut(slot as usize) {
                     *v += s * coef;
