@@ -3,23 +3,115 @@
 //! (scan load, acceleration structures, landmarks, global, local, muscles, refined iterations, one
 //! simulation frame; medians of repeated runs; peak memory), at 15k, 60k, 120k, 480k and 1.9M triangles.
 //! Pass sizes to measure fewer: `cargo bench --no-default-features --bench adapt -- 15000 120000`.
+//!
+//! `-- --paper 120000 [--repeats N]`: the paper mode alone, `adapt::run` called the way `facefit adapt`
+//! calls it (prepare included) on the loaded scan, many times, with per-stage medians and minima.
+//! The machine this runs on is usually shared, so the minimum is the steadier figure for an A/B
+//! comparison; a loop of only the paper pipeline is also what a profiler (`perf record`) should see.
 
+use std::time::Instant;
+
+use facefit::adapt::{AdaptOptions, Control};
 use facefit::cli::bench::{run, BenchArgs};
+use facefit::synth::{Pose, SynthOptions, Units};
 
 fn main() -> anyhow::Result<()> {
-    // `cargo bench` passes `--bench`; every other argument is a scan size in triangles.
-    let sizes: Vec<usize> = std::env::args()
-        .skip(1)
-        .filter_map(|a| a.parse().ok())
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    // `cargo bench` passes `--bench`; every other bare argument is a scan size in triangles.
+    let value_of = |flag: &str| -> Option<usize> {
+        let i = args.iter().position(|a| a == flag)?;
+        args.get(i + 1)?.parse().ok()
+    };
+    let sizes: Vec<usize> = args
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| *i == 0 || args[i - 1] != "--repeats")
+        .filter_map(|(_, a)| a.parse().ok())
         .collect();
-    let mut args = BenchArgs {
+    if args.iter().any(|a| a == "--paper") {
+        let repeats = value_of("--repeats").unwrap_or(41).max(1);
+        let sizes = if sizes.is_empty() {
+            vec![120_000]
+        } else {
+            sizes
+        };
+        return paper_only(&sizes, repeats);
+    }
+    let mut bench = BenchArgs {
         triangles: vec![15_000, 60_000, 120_000, 480_000, 1_900_000],
         repeats: 7,
         generic: facefit::cli::adapt::default_generic(),
         json: false,
     };
     if !sizes.is_empty() {
-        args.triangles = sizes;
+        bench.triangles = sizes;
     }
-    run(&args, true)
+    run(&bench, true)
+}
+
+/// The paper mode alone on the issue 4 benchmark scan (seed 1, 0.05 mm noise, holes, random pose).
+fn paper_only(sizes: &[usize], repeats: usize) -> anyhow::Result<()> {
+    let generic = facefit::model::folder::load_model(&facefit::cli::adapt::default_generic())?;
+    let charts = facefit::synth::GenericCharts::of_bundled_generic();
+    println!(
+        "{:>10} {:>17} {:>17} {:>17} {:>17} {:>17} {:>17}",
+        "triangles", "prepare", "landmarks", "global", "local", "muscles", "total"
+    );
+    for &triangles in sizes {
+        let synth = facefit::synth::generate_with(
+            &charts,
+            &SynthOptions {
+                seed: 1,
+                triangles,
+                noise_mm: 0.05,
+                holes: true,
+                pose: Pose::Random,
+                units: Units::Mm,
+                ..Default::default()
+            },
+        );
+        // Through the OBJ file, as `facefit adapt` and `facefit bench` see the scan.
+        let dir = std::env::temp_dir().join(format!("facefit-bench-paper-{}", std::process::id()));
+        std::fs::create_dir_all(&dir)?;
+        facefit::synth::write_scan(&dir, &synth)?;
+        let scan = facefit::io::mesh::load_mesh(&dir.join("scan.obj"))?.mesh;
+        let target =
+            facefit::cli::adapt::target_landmarks(&synth.landmarks, &dir.join("landmarks.json"))?;
+        let _ = std::fs::remove_dir_all(&dir);
+        let mut stages: [Vec<f64>; 6] = Default::default();
+        for _ in 0..repeats {
+            let t = Instant::now();
+            let adapted = facefit::adapt::run(
+                &generic,
+                &scan,
+                &target,
+                None,
+                &AdaptOptions::default(),
+                &Control::none(),
+            )?;
+            let wall = t.elapsed().as_secs_f64() * 1e3;
+            let tm = &adapted.timings;
+            for (s, v) in stages.iter_mut().zip([
+                tm.prepare,
+                tm.landmarks,
+                tm.global,
+                tm.local,
+                tm.muscles,
+                wall,
+            ]) {
+                s.push(v);
+            }
+            std::hint::black_box(adapted);
+        }
+        let cells: Vec<String> = stages
+            .into_iter()
+            .map(|mut v| {
+                v.sort_by(f64::total_cmp);
+                format!("{:>8.2} ({:>6.2})", v[v.len() / 2], v[0])
+            })
+            .collect();
+        println!("{:>10} {}", scan.triangles.len(), cells.join(" "));
+    }
+    println!("(milliseconds: median (minimum) of {repeats} runs, one thread; total = the wall time of adapt::run)");
+    Ok(())
 }

@@ -119,6 +119,7 @@ fn model() -> FaceModel {
         teeth_lower: TriMesh::default(),
         rig,
         texture: None,
+        bindings: Default::default(),
     }
 }
 

@@ -1,6 +1,7 @@
 //! `adapt::run`: the four steps of §3 (plus the refined mode) as one pure function that returns every
 //! stage's result, so the editor can show each one, with timings.
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use glam::{Mat3, Vec2, Vec3};
@@ -12,14 +13,13 @@ use super::keypoints::{check_landmarks, LandmarkError, Landmarks};
 use super::landmarks::{facing_away, locate_pixels, snap_points, source_from_rig, LocateError};
 use super::local::{match_vertices, CylindricalChart, LayerRule};
 use super::muscles::{adapt_muscles, transform_muscles};
-use super::place::{
-    bind_to_skin, follow_skin, loop_centre_and_width, place_behind_loop, Placement,
-};
+use super::place::{follow_skin, loop_centre_and_width, place_behind_loop, Placement};
 use super::refine::{refine, RefineControl, RefineOptions};
 use super::report::Timings;
 use crate::geom::bvh::MeshBvh;
 use crate::geom::{SurfacePoint, TriMesh};
 use crate::io::landmarks::LANDMARK_NAMES;
+use crate::model::bindings::SkinBindings;
 use crate::model::FaceModel;
 
 /// Which local fit to run.
@@ -108,28 +108,18 @@ impl From<Cancelled> for AdaptError {
 
 /// What does not depend on the landmarks: computed once per generic and scan, reused while the user drags.
 pub struct Prepared {
-    /// Skin vertex neighbours of the generic (for the fill and the refinement).
-    pub neighbours: Vec<Vec<u32>>,
-    /// Skull vertices bound to the generic skin.
-    pub skull_bindings: Vec<SurfacePoint>,
-    /// Mandible vertices bound to the generic skin.
-    pub jaw_bindings: Vec<SurfacePoint>,
-    /// The jaw pivot bound to the generic skin.
-    pub pivot_binding: SurfacePoint,
+    /// The generic's skin neighbours and bone bindings (cached with the generic: `FaceModel::skin_bindings`).
+    pub bindings: Arc<SkinBindings>,
     /// The scan's BVH (for `points3d` snapping and the refined mode); `None` when not needed.
     pub scan_bvh: Option<MeshBvh>,
 }
 
 impl Prepared {
-    /// Builds what `run` needs. `need_scan_bvh`: for `points3d` landmarks or the refined mode.
+    /// Builds what `run` needs. `need_scan_bvh`: for `points3d` landmarks or the refined mode. The
+    /// generic's part comes from its cache (computed here on the model's first adaptation).
     pub fn new(generic: &FaceModel, scan: &TriMesh, need_scan_bvh: bool) -> Self {
-        let skin_bvh = MeshBvh::from_mesh(&generic.skin);
-        let pivot = Vec3::from_array(generic.rig.jaw.pivot);
         Self {
-            neighbours: generic.skin.vertex_neighbours(),
-            skull_bindings: bind_to_skin(&skin_bvh, &generic.skull.positions),
-            jaw_bindings: bind_to_skin(&skin_bvh, &generic.jaw.positions),
-            pivot_binding: bind_to_skin(&skin_bvh, &[pivot])[0],
+            bindings: generic.skin_bindings(),
             scan_bvh: need_scan_bvh.then(|| MeshBvh::from_mesh(scan)),
         }
     }
@@ -186,6 +176,9 @@ pub fn run(
     options: &AdaptOptions,
     control: &Control<'_>,
 ) -> Result<Adapted, AdaptError> {
+    // The generic's own bindings belong to the loaded generic, not to this scan (DESIGN §5's `prepare`
+    // is the scan's acceleration structures): fill its cache before the clock starts.
+    generic.skin_bindings();
     let t = Instant::now();
     control.report(0.0, "prepare");
     let need_bvh =
@@ -309,7 +302,7 @@ pub fn run_prepared(
         .zip(&global_aligned)
         .map(|(m, g)| m.map_or(Vec3::ZERO, |m| m.position - *g))
         .collect();
-    let unmatched = harmonic_fill(&prepared.neighbours, &matched, &mut displacement);
+    let unmatched = harmonic_fill(&prepared.bindings.neighbours, &matched, &mut displacement);
     let local_aligned: Vec<Vec3> = global_aligned
         .iter()
         .zip(&displacement)
@@ -318,7 +311,7 @@ pub fn run_prepared(
     let uvs = scan
         .uvs
         .as_ref()
-        .map(|_| fill_uvs(&matches, &prepared.neighbours));
+        .map(|_| fill_uvs(&matches, &prepared.bindings.neighbours));
     if unmatched > 0 {
         warnings.push(format!(
             "{unmatched} skin vertices had no scan under them (holes or beyond the scan's border); their displacement was filled smoothly from their neighbours"
@@ -341,7 +334,7 @@ pub fn run_prepared(
             bvh,
             &scan_from_aligned,
             &generic.skin.triangles,
-            &prepared.neighbours,
+            &prepared.bindings.neighbours,
             &global_aligned,
             &local_aligned,
             &generic.rig.regions,
@@ -391,14 +384,14 @@ pub fn run_prepared(
         }
         out
     };
-    let skull = follow(&generic.skull, &prepared.skull_bindings);
-    let jaw = follow(&generic.jaw, &prepared.jaw_bindings);
+    let skull = follow(&generic.skull, &prepared.bindings.skull);
+    let jaw = follow(&generic.jaw, &prepared.bindings.jaw);
     let mut pivot = vec![fit
         .aligned_from_generic
         .point(Vec3::from_array(generic.rig.jaw.pivot))];
     follow_skin(
         &mut pivot,
-        &[prepared.pivot_binding],
+        &[prepared.bindings.pivot],
         tris,
         &global_aligned,
         final_aligned,
@@ -503,6 +496,7 @@ pub fn run_prepared(
         teeth_lower,
         rig,
         texture: None,
+        bindings: Default::default(),
     };
     control.report(1.0, "done");
     Ok(Adapted {

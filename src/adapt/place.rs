@@ -1,29 +1,12 @@
 //! What rides along with the skin: the skull and the mandible follow the skin's local displacement (each
-//! vertex keeps its offset to the nearest skin point, as Eq. 26 does for muscle attachments), and the eyes
+//! vertex keeps its offset to the nearest skin point, `model::bindings`, as Eq. 26 does for muscle
+//! attachments), and the eyes
 //! and teeth, which the paper moves globally and tunes by hand, are auto-placed behind the adapted eye
 //! openings and lips (the paper's future work, §4).
 
 use glam::Vec3;
 
-use crate::geom::bvh::MeshBvh;
 use crate::geom::{SurfacePoint, TriMesh};
-
-/// For each vertex of a mesh under the skin, the nearest skin point (computed once on the generic).
-pub fn bind_to_skin(skin_bvh: &MeshBvh, points: &[Vec3]) -> Vec<SurfacePoint> {
-    points
-        .iter()
-        .map(|&p| match skin_bvh.closest_point(p) {
-            Some(c) => SurfacePoint {
-                triangle: c.triangle,
-                bary: c.bary,
-            },
-            None => SurfacePoint {
-                triangle: 0,
-                bary: [1.0, 0.0, 0.0],
-            },
-        })
-        .collect()
-}
 
 /// Moves globally transformed points by the skin displacement at their bound skin points.
 pub fn follow_skin(

@@ -2,8 +2,11 @@
 
 use std::path::PathBuf;
 
+use std::sync::Arc;
+
 use crate::geom::TriMesh;
 use crate::io::rig::Rig;
+use crate::model::bindings::{BindingCache, SkinBindings};
 
 /// A control model: the meshes of a model folder plus its rig.
 ///
@@ -28,4 +31,19 @@ pub struct FaceModel {
     pub rig: Rig,
     /// The skin's texture image, if any (the generic's albedo, or the scan's reflectance image).
     pub texture: Option<PathBuf>,
+    /// The skull's and jaw's bindings to the skin, computed on first use (`skin_bindings`).
+    pub bindings: BindingCache,
+}
+
+impl FaceModel {
+    /// The skin neighbours and the skull, jaw and pivot bound to the skin, which every adaptation of
+    /// this model needs: computed on the first call, then reused while the meshes stay the same.
+    pub fn skin_bindings(&self) -> Arc<SkinBindings> {
+        self.bindings.get(
+            &self.skin,
+            &self.skull,
+            &self.jaw,
+            glam::Vec3::from_array(self.rig.jaw.pivot),
+        )
+    }
 }

@@ -190,6 +190,7 @@ pub fn load_model(dir: &Path) -> Result<FaceModel, ModelError> {
         teeth_lower,
         rig,
         texture: Some(dir.join("albedo.png")),
+        bindings: Default::default(),
     })
 }
 

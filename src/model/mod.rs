@@ -1,6 +1,7 @@
 //! The control model (paper §2, Fig. 3): skin, skull, jaw, muscles, eyes, teeth and the rig; the
 //! procedural builder of the bundled generic; loading and validating model folders (DESIGN §4).
 
+pub mod bindings;
 pub mod build;
 pub mod face;
 pub mod folder;

@@ -259,6 +259,7 @@ pub fn face_n(n: usize) -> FaceModel {
         teeth_lower: tri(-45.0),
         rig,
         texture: None,
+        bindings: Default::default(),
     }
 }
 

@@ -147,6 +147,7 @@ pub fn build_generic() -> GenericBuild {
             teeth_lower,
             rig,
             texture: None,
+            bindings: Default::default(),
         },
         skin_chart: layout.chart,
         albedo,
