@@ -10,13 +10,22 @@
 //! wherever nothing occludes the face, and the exact answer for the generic's own surface; `Outermost`
 //! stays available. Vertices with no scan under them are *unmatched*; `fill` gives them a smooth
 //! displacement from their matched neighbours.
+//!
+//! Point location streams the scan once. There are a few thousand generic vertices and up to millions
+//! of scan triangles, so the generic vertices' chart positions are binned in a grid and each scan
+//! triangle asks that grid which of them its 2D box covers, then tests those few for containment: no
+//! structure over the scan is built (a grid over 120k scan triangles cost more than the rest of the paper
+//! mode), and the only buffer the size of the scan is its projected vertices. Containment follows
+//! `geom::chart2d` exactly (f64 edge functions with a tolerance of 1e-6 × the chart's extent, collinear
+//! triangles skipped), so a vertex on a shared edge sees every triangle that shares it, and ties go to
+//! the lowest-numbered triangle.
 
-use glam::{Vec2, Vec3};
+use glam::{DVec2, Vec2, Vec3};
 
+use super::global::Affine;
 use crate::geom::bary::{interpolate2, interpolate3};
-use crate::geom::chart2d::Chart2d;
 use crate::geom::cylinder::Cylinder;
-use crate::geom::SurfacePoint;
+use crate::geom::{SurfacePoint, TriMesh};
 
 /// With `LayerRule::Nearest`, a vertex whose nearest scan layer is radially farther than this × the
 /// chart's reference radius (`axis_depth_iod` × IOD, so 0.2 is about 0.27 IOD) from its globally adapted
@@ -44,130 +53,516 @@ pub struct ScanMatch {
     pub uv: Option<Vec2>,
 }
 
-/// The cylindrical chart of a scan in the aligned frame: Eq. 17 for every scan vertex, with `u` scaled
-/// by a reference radius so the chart's two axes are both lengths (isotropic cells for point location).
-pub struct CylindricalChart {
-    /// The cylinder.
-    pub cylinder: Cylinder,
-    /// Multiplies `u` (radians) into a length.
-    pub radius: f32,
-    /// The projected scan vertices.
-    pub points: Vec<Vec2>,
-    /// Scan triangles kept in the chart (those not spanning the seam behind the head).
-    pub triangle_ids: Vec<u32>,
-    /// Point location over `points` / kept triangles.
-    pub locator: Chart2d,
-}
-
-impl CylindricalChart {
-    /// Projects `scan_aligned` and builds the point locator.
-    pub fn build(
-        cylinder: Cylinder,
-        radius: f32,
-        scan_aligned: &[Vec3],
-        triangles: &[[u32; 3]],
-    ) -> Self {
-        let points: Vec<Vec2> = scan_aligned
-            .iter()
-            .map(|&p| project_scaled(&cylinder, radius, p))
-            .collect();
-        // A triangle whose corners straddle u = ±π (behind the head) would span the whole chart.
-        let seam = std::f32::consts::PI * radius;
-        let mut kept = Vec::with_capacity(triangles.len());
-        let mut triangle_ids = Vec::with_capacity(triangles.len());
-        for (t, tri) in triangles.iter().enumerate() {
-            let us = tri.map(|i| points[i as usize].x);
-            let span = us.iter().copied().fold(f32::MIN, f32::max)
-                - us.iter().copied().fold(f32::MAX, f32::min);
-            if span < seam {
-                kept.push(*tri);
-                triangle_ids.push(t as u32);
-            }
-        }
-        let locator = Chart2d::build(&points, &kept);
-        Self {
-            cylinder,
-            radius,
-            points,
-            triangle_ids,
-            locator,
-        }
-    }
-
-    /// The chart position of a point (Eq. 17, `u` scaled by `radius`).
-    pub fn project(&self, p: Vec3) -> Vec2 {
-        project_scaled(&self.cylinder, self.radius, p)
-    }
-}
-
+/// Chart position of a point (Eq. 17), `u` scaled by `radius` so both chart axes are lengths.
 #[inline]
 fn project_scaled(cylinder: &Cylinder, radius: f32, p: Vec3) -> Vec2 {
     let uv = cylinder.project(p);
     Vec2::new(uv.x * radius, uv.y)
 }
 
-/// Eqs. 17–20 for every generic vertex (positions in the aligned frame). `None` = unmatched.
+/// How far outside a triangle, relative to the chart's extent, a point still counts as on its edge
+/// (`geom::chart2d`'s value: a few f32 ulps, enough for an edge midpoint rounded to f32).
+const RELATIVE_TOLERANCE: f64 = 1e-6;
+
+/// A triangle whose height is below this fraction of its longest edge is degenerate and never matched
+/// (`geom::chart2d`'s value).
+const DEGENERATE_SHAPE: f64 = 1e-6;
+
+/// Eqs. 17–20 for every generic vertex. `generic_aligned` and the cylinder are in the aligned frame of
+/// §3.2, the scan in its own (`aligned_from_scan` maps it); `radius` scales the chart's `u` into a
+/// length. `None` = unmatched.
 pub fn match_vertices(
-    chart: &CylindricalChart,
+    cylinder: &Cylinder,
+    radius: f32,
+    aligned_from_scan: &Affine,
+    scan: &TriMesh,
     generic_aligned: &[Vec3],
-    scan_aligned: &[Vec3],
-    scan_triangles: &[[u32; 3]],
-    scan_uvs: Option<&[Vec2]>,
     rule: LayerRule,
 ) -> Vec<Option<ScanMatch>> {
-    let axis = chart.cylinder.axis_point;
+    let axis = cylinder.axis_point;
     let radius_of = |p: Vec3| {
         let d = p - axis;
         (d.x * d.x + d.z * d.z).sqrt()
     };
-    generic_aligned
+    // Eq. 17 for the scan: its vertices in the chart, and the chart's extent for the tolerance.
+    let points: Vec<Vec2> = scan
+        .positions
         .iter()
-        .map(|&p| {
-            let q = chart.project(p);
-            let own = radius_of(p);
-            let mut best: Option<(f32, ScanMatch)> = None;
-            chart.locator.for_each_hit(q, |hit| {
-                let t = chart.triangle_ids[hit.triangle as usize];
-                let [a, b, c] = scan_triangles[t as usize];
-                // Eq. 19.
-                let position = interpolate3(
-                    hit.bary,
-                    scan_aligned[a as usize],
-                    scan_aligned[b as usize],
-                    scan_aligned[c as usize],
-                );
-                // A score to maximise: the radius itself, or closeness to the vertex's own radius.
-                let score = match rule {
-                    LayerRule::Outermost => radius_of(position),
-                    LayerRule::Nearest => -(radius_of(position) - own).abs(),
-                };
-                if best.is_none_or(|(r, _)| score > r) {
-                    // Eq. 20.
-                    let uv = scan_uvs.map(|uvs| {
-                        interpolate2(hit.bary, uvs[a as usize], uvs[b as usize], uvs[c as usize])
-                    });
-                    best = Some((
-                        score,
-                        ScanMatch {
+        .map(|&p| project_scaled(cylinder, radius, aligned_from_scan.point(p)))
+        .collect();
+    let tolerance = chart_extent(&points) * RELATIVE_TOLERANCE;
+    let queries: Vec<Vec2> = generic_aligned
+        .iter()
+        .map(|&p| project_scaled(cylinder, radius, p))
+        .collect();
+    let grid = QueryGrid::new(&queries);
+    let own: Vec<f32> = generic_aligned.iter().map(|&p| radius_of(p)).collect();
+
+    // A triangle whose corners straddle u = ±π (behind the head) would span the whole chart.
+    let seam = std::f32::consts::PI * radius;
+    let mut best: Vec<Option<Best>> = vec![None; queries.len()];
+    for (t, &tri) in scan.triangles.iter().enumerate() {
+        let [Some(&a), Some(&b), Some(&c)] = tri.map(|i| points.get(i as usize)) else {
+            continue;
+        };
+        let span = a.x.max(b.x).max(c.x) - a.x.min(b.x).min(c.x);
+        // Non-finite corners make the span NaN, which skips the triangle too.
+        if span.is_nan() || span >= seam {
+            continue;
+        }
+        let (lo, hi) = (a.min(b).min(c).as_dvec2(), a.max(b).max(c).as_dvec2());
+        let Some([x0, x1, y0, y1]) = grid.cells_of(lo - tolerance, hi + tolerance) else {
+            continue;
+        };
+        // Built on the first query in the box: most triangles have none.
+        let mut shape: Option<Option<ChartTri>> = None;
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                for &(q, slot) in grid.cell(x, y) {
+                    let qd = q.as_dvec2();
+                    if qd.x < lo.x - tolerance
+                        || qd.y < lo.y - tolerance
+                        || qd.x > hi.x + tolerance
+                        || qd.y > hi.y + tolerance
+                    {
+                        continue;
+                    }
+                    let Some(ct) = shape
+                        .get_or_insert_with(|| ChartTri::new([a, b, c], tri, tolerance))
+                        .as_ref()
+                    else {
+                        break;
+                    };
+                    let Some(bary) = ct.contains(qd) else {
+                        continue;
+                    };
+                    let i = slot as usize;
+                    // Eq. 19.
+                    let position = interpolate3(
+                        bary,
+                        aligned_from_scan.point(scan.positions[tri[0] as usize]),
+                        aligned_from_scan.point(scan.positions[tri[1] as usize]),
+                        aligned_from_scan.point(scan.positions[tri[2] as usize]),
+                    );
+                    // A score to maximise: the radius itself, or closeness to the vertex's own radius.
+                    let score = match rule {
+                        LayerRule::Outermost => radius_of(position),
+                        LayerRule::Nearest => -(radius_of(position) - own[i]).abs(),
+                    };
+                    if best[i].is_none_or(|b| score > b.score) {
+                        best[i] = Some(Best {
+                            score,
                             surface: SurfacePoint {
-                                triangle: t,
-                                bary: hit.bary,
+                                triangle: t as u32,
+                                bary,
                             },
                             position,
-                            uv,
-                        },
-                    ));
+                        });
+                    }
                 }
-            });
-            match rule {
-                // No layer near the vertex: the ray's layers are all another part of the face (the
-                // neck under the jaw), and which of them is "nearest" flips with the slightest change
-                // of the landmarks. Such a vertex is left to the fill, which is continuous.
-                LayerRule::Nearest => best
-                    .filter(|(score, _)| -*score <= MAX_LAYER_GAP * chart.radius)
-                    .map(|(_, m)| m),
-                LayerRule::Outermost => best.map(|(_, m)| m),
             }
+        }
+    }
+    best.into_iter()
+        .map(|b| {
+            let b = b?;
+            // No layer near the vertex: the ray's layers are all another part of the face (the neck
+            // under the jaw), and which of them is "nearest" flips with the slightest change of the
+            // landmarks. Such a vertex is left to the fill, which is continuous.
+            if rule == LayerRule::Nearest && -b.score > MAX_LAYER_GAP * radius {
+                return None;
+            }
+            // Eq. 20.
+            let uv = scan.uvs.as_deref().map(|uvs| {
+                let [i, j, k] = scan.triangles[b.surface.triangle as usize];
+                let at = |v: u32| uvs.get(v as usize).copied().unwrap_or(Vec2::ZERO);
+                interpolate2(b.surface.bary, at(i), at(j), at(k))
+            });
+            Some(ScanMatch {
+                surface: b.surface,
+                position: b.position,
+                uv,
+            })
         })
         .collect()
+}
+
+/// The best layer found so far for one generic vertex.
+#[derive(Clone, Copy)]
+struct Best {
+    score: f32,
+    surface: SurfacePoint,
+    position: Vec3,
+}
+
+/// Largest side of the bounding box of the finite chart points (0 for none).
+fn chart_extent(points: &[Vec2]) -> f64 {
+    let mut lo = Vec2::splat(f32::INFINITY);
+    let mut hi = Vec2::splat(f32::NEG_INFINITY);
+    for p in points.iter().filter(|p| p.is_finite()) {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    if lo.x > hi.x {
+        0.0
+    } else {
+        (hi - lo).as_dvec2().max_element()
+    }
+}
+
+/// The generic vertices' chart positions binned in a uniform grid over their bounding box, about one per
+/// cell; each entry is `(position, vertex index)`, sorted by cell.
+struct QueryGrid {
+    origin: DVec2,
+    inv_cell: DVec2,
+    nx: usize,
+    ny: usize,
+    cell_start: Vec<u32>,
+    entries: Vec<(Vec2, u32)>,
+}
+
+impl QueryGrid {
+    fn new(queries: &[Vec2]) -> Self {
+        let finite: Vec<(Vec2, u32)> = queries
+            .iter()
+            .enumerate()
+            .filter(|(_, q)| q.is_finite())
+            .map(|(i, &q)| (q, i as u32))
+            .collect();
+        let mut lo = DVec2::splat(f64::INFINITY);
+        let mut hi = DVec2::splat(f64::NEG_INFINITY);
+        for (q, _) in &finite {
+            lo = lo.min(q.as_dvec2());
+            hi = hi.max(q.as_dvec2());
+        }
+        if finite.is_empty() {
+            (lo, hi) = (DVec2::ZERO, DVec2::ZERO);
+        }
+        let size = (hi - lo).max(DVec2::splat(1e-9));
+        let n = finite.len().max(1) as f64;
+        let nx = ((n * size.x / size.y).sqrt().ceil() as usize).clamp(1, 1024);
+        let ny = ((n / nx as f64).ceil() as usize).clamp(1, 1024);
+        // The last row and column end exactly at `hi`; a point there falls in them (clamped below).
+        let inv_cell = DVec2::new(nx as f64 / size.x, ny as f64 / size.y);
+        let mut grid = Self {
+            origin: lo,
+            inv_cell,
+            nx,
+            ny,
+            cell_start: vec![0; nx * ny + 1],
+            entries: Vec::with_capacity(finite.len()),
+        };
+        let cells: Vec<usize> = finite
+            .iter()
+            .map(|(q, _)| {
+                let g = (q.as_dvec2() - grid.origin) * grid.inv_cell;
+                grid.clamp_y(g.y) * nx + grid.clamp_x(g.x)
+            })
+            .collect();
+        for &c in &cells {
+            grid.cell_start[c + 1] += 1;
+        }
+        for i in 0..nx * ny {
+            grid.cell_start[i + 1] += grid.cell_start[i];
+        }
+        let mut cursor: Vec<u32> = grid.cell_start[..nx * ny].to_vec();
+        grid.entries = vec![(Vec2::ZERO, 0); finite.len()];
+        for (&c, &e) in cells.iter().zip(&finite) {
+            grid.entries[cursor[c] as usize] = e;
+            cursor[c] += 1;
+        }
+        grid
+    }
+
+    fn clamp_x(&self, g: f64) -> usize {
+        (g.max(0.0) as usize).min(self.nx - 1)
+    }
+
+    fn clamp_y(&self, g: f64) -> usize {
+        (g.max(0.0) as usize).min(self.ny - 1)
+    }
+
+    /// The inclusive cell range `[x0, x1, y0, y1]` a box overlaps, or `None` when it misses the grid
+    /// (or is not finite).
+    #[inline]
+    fn cells_of(&self, lo: DVec2, hi: DVec2) -> Option<[usize; 4]> {
+        if self.entries.is_empty() {
+            return None;
+        }
+        let g0 = (lo - self.origin) * self.inv_cell;
+        let g1 = (hi - self.origin) * self.inv_cell;
+        // Written so that NaN fails every comparison and skips the triangle.
+        let inside = g1.x >= 0.0 && g1.y >= 0.0 && g0.x <= self.nx as f64 && g0.y <= self.ny as f64;
+        if !inside {
+            return None;
+        }
+        Some([
+            self.clamp_x(g0.x),
+            self.clamp_x(g1.x),
+            self.clamp_y(g0.y),
+            self.clamp_y(g1.y),
+        ])
+    }
+
+    #[inline]
+    fn cell(&self, x: usize, y: usize) -> &[(Vec2, u32)] {
+        let c = y * self.nx + x;
+        &self.entries[self.cell_start[c] as usize..self.cell_start[c + 1] as usize]
+    }
+}
+
+/// One scan triangle in the chart, set up for `geom::chart2d`'s containment test.
+struct ChartTri {
+    corners: [DVec2; 3],
+    /// `1 / det` where `det = (b-a)×(c-a)`; its sign is the triangle's orientation.
+    inv_det: f64,
+    /// For each corner, `tolerance × |opposite edge|`, signed to the orientation.
+    slack: [f64; 3],
+}
+
+impl ChartTri {
+    /// `None` for a triangle the chart skips (repeated index, non-finite or collinear corners).
+    fn new(corners: [Vec2; 3], tri: [u32; 3], tolerance: f64) -> Option<Self> {
+        let [i, j, k] = tri;
+        if i == j || j == k || i == k || !corners.iter().all(|c| c.is_finite()) {
+            return None;
+        }
+        let [a, b, c] = corners.map(|p| p.as_dvec2());
+        let det = (b - a).perp_dot(c - a);
+        let longest2 = (b - a)
+            .length_squared()
+            .max((c - b).length_squared())
+            .max((a - c).length_squared());
+        // det = longest edge × height, so this compares height / longest edge with DEGENERATE_SHAPE.
+        if det == 0.0 || det.abs() <= DEGENERATE_SHAPE * longest2 {
+            return None;
+        }
+        let sign = det.signum();
+        // Rounded through f32 as `geom::chart2d` stores it, so both give the same answers.
+        let slack = |e: f64| f64::from((tolerance * e * sign) as f32);
+        Some(Self {
+            corners: [a, b, c],
+            inv_det: 1.0 / det,
+            slack: [
+                slack((c - b).length()),
+                slack((a - c).length()),
+                slack((b - a).length()),
+            ],
+        })
+    }
+
+    /// Barycentric weights of `q` if it is inside or within the tolerance of the triangle (clamped onto
+    /// it, summing to 1).
+    #[inline]
+    fn contains(&self, q: DVec2) -> Option<[f32; 3]> {
+        let [a, b, c] = self.corners;
+        // Edge functions: twice the signed area of the sub-triangle opposite each corner, so that
+        // `e_i / det` is the barycentric weight of corner i.
+        let e = [
+            (c - b).perp_dot(q - b),
+            (a - c).perp_dot(q - c),
+            (b - a).perp_dot(q - a),
+        ];
+        let positive = self.inv_det > 0.0;
+        let outside = |e: f64, slack: f64| if positive { e < -slack } else { e > -slack };
+        if (0..3).any(|i| outside(e[i], self.slack[i])) {
+            return None;
+        }
+        let w = e.map(|e| (e * self.inv_det).max(0.0));
+        let sum = w[0] + w[1] + w[2];
+        Some(if sum > 0.0 {
+            w.map(|w| (w / sum) as f32)
+        } else {
+            [1.0 / 3.0; 3]
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::chart2d::Chart2d;
+
+    /// Two closed tubes about the y axis (radii about 100 and 60 mm), 48 × 20 quads each, wound to face
+    /// out: a scan with a seam behind the head and two layers under every chart point.
+    fn tubes() -> TriMesh {
+        let (nu, nv) = (48u32, 20u32);
+        let mut positions = Vec::new();
+        let mut triangles = Vec::new();
+        for r0 in [100.0f32, 60.0] {
+            let base = positions.len() as u32;
+            for j in 0..=nv {
+                for i in 0..nu {
+                    let u = i as f32 / nu as f32 * std::f32::consts::TAU;
+                    let y = j as f32 * 6.0 - 60.0;
+                    let r = r0 + 5.0 * (3.0 * u).sin() + 3.0 * (y / 10.0).cos();
+                    positions.push(Vec3::new(r * u.sin(), y, r * u.cos()));
+                }
+            }
+            for j in 0..nv {
+                for i in 0..nu {
+                    let a = base + j * nu + i;
+                    let b = base + j * nu + (i + 1) % nu;
+                    triangles.push([a, b, a + nu]);
+                    triangles.push([b, b + nu, a + nu]);
+                }
+            }
+        }
+        TriMesh::new(positions, triangles)
+    }
+
+    /// The matching as it was with a `Chart2d` over the whole projected scan (the reference).
+    fn reference(
+        cylinder: &Cylinder,
+        radius: f32,
+        scan: &TriMesh,
+        generic: &[Vec3],
+        rule: LayerRule,
+    ) -> Vec<Option<(u32, [f32; 3])>> {
+        let points: Vec<Vec2> = scan
+            .positions
+            .iter()
+            .map(|&p| project_scaled(cylinder, radius, p))
+            .collect();
+        let seam = std::f32::consts::PI * radius;
+        let (mut kept, mut ids) = (Vec::new(), Vec::new());
+        for (t, tri) in scan.triangles.iter().enumerate() {
+            let us = tri.map(|i| points[i as usize].x);
+            let span = us.iter().copied().fold(f32::MIN, f32::max)
+                - us.iter().copied().fold(f32::MAX, f32::min);
+            if span < seam {
+                kept.push(*tri);
+                ids.push(t as u32);
+            }
+        }
+        let chart = Chart2d::build(&points, &kept);
+        let radius_of = |p: Vec3| {
+            let d = p - cylinder.axis_point;
+            (d.x * d.x + d.z * d.z).sqrt()
+        };
+        generic
+            .iter()
+            .map(|&p| {
+                let own = radius_of(p);
+                let mut best: Option<(f32, u32, [f32; 3])> = None;
+                chart.for_each_hit(project_scaled(cylinder, radius, p), |hit| {
+                    let t = ids[hit.triangle as usize];
+                    let [a, b, c] = scan.triangles[t as usize].map(|i| scan.positions[i as usize]);
+                    let r = radius_of(interpolate3(hit.bary, a, b, c));
+                    let score = match rule {
+                        LayerRule::Outermost => r,
+                        LayerRule::Nearest => -(r - own).abs(),
+                    };
+                    if best.is_none_or(|(s, _, _)| score > s) {
+                        best = Some((score, t, hit.bary));
+                    }
+                });
+                best.filter(|(s, _, _)| {
+                    rule == LayerRule::Outermost || -s <= MAX_LAYER_GAP * radius
+                })
+                .map(|(_, t, b)| (t, b))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn streaming_the_scan_finds_what_a_chart_over_the_scan_finds() {
+        let scan = tubes();
+        let cylinder = Cylinder {
+            axis_point: Vec3::ZERO,
+        };
+        let radius = 90.0;
+        // Random points between and beyond the layers, the scan's own vertices (on six triangles each)
+        // and edge midpoints (on two), and points above and below the scan (on none).
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut unit = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let mut generic = Vec::new();
+        for _ in 0..400 {
+            let u = unit() * std::f32::consts::TAU;
+            let r = 40.0 + 80.0 * unit();
+            generic.push(Vec3::new(r * u.sin(), unit() * 140.0 - 70.0, r * u.cos()));
+        }
+        generic.extend(scan.positions.iter().step_by(7).copied());
+        for t in scan.triangles.iter().step_by(11) {
+            generic.push((scan.positions[t[0] as usize] + scan.positions[t[1] as usize]) * 0.5);
+        }
+        for rule in [LayerRule::Nearest, LayerRule::Outermost] {
+            let got = match_vertices(&cylinder, radius, &Affine::IDENTITY, &scan, &generic, rule);
+            let want = reference(&cylinder, radius, &scan, &generic, rule);
+            let mut matched = 0;
+            for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+                assert_eq!(
+                    g.map(|m| (m.surface.triangle, m.surface.bary)),
+                    *w,
+                    "{rule:?} vertex {i}"
+                );
+                if let Some(m) = g {
+                    let [a, b, c] = scan.corners(m.surface.triangle as usize);
+                    assert!(m.position.distance(interpolate3(m.surface.bary, a, b, c)) < 1e-4);
+                    matched += 1;
+                }
+            }
+            // Most points are matched (all but those beyond the scan's height or, for the nearest
+            // rule, too far from either layer).
+            assert!(matched > generic.len() / 2, "{rule:?}: {matched}");
+        }
+    }
+
+    #[test]
+    fn a_scan_in_metres_and_turned_matches_like_the_aligned_one() {
+        let aligned = tubes();
+        // The scan as delivered: in metres and turned; `aligned_from_scan` undoes both.
+        let turn = glam::DQuat::from_axis_angle(glam::DVec3::new(1.0, 2.0, 3.0).normalize(), 0.7);
+        let aligned_from_scan = Affine {
+            linear: glam::DMat3::from_quat(turn.inverse()) * 1000.0,
+            translation: glam::DVec3::ZERO,
+        };
+        let mut scan = aligned.clone();
+        for p in &mut scan.positions {
+            *p = (glam::DMat3::from_quat(turn) * p.as_dvec3() * 1e-3).as_vec3();
+        }
+        // Texture coordinates that say where on the aligned scan they are.
+        scan.uvs = Some(
+            aligned
+                .positions
+                .iter()
+                .map(|p| Vec2::new(p.x, p.y))
+                .collect(),
+        );
+        let cylinder = Cylinder {
+            axis_point: Vec3::ZERO,
+        };
+        // Each scan vertex pushed 1 % out from the axis: the radial ray leads back to it.
+        let generic: Vec<Vec3> = aligned
+            .positions
+            .iter()
+            .map(|p| Vec3::new(p.x * 1.01, p.y, p.z * 1.01))
+            .collect();
+        let got = match_vertices(
+            &cylinder,
+            90.0,
+            &aligned_from_scan,
+            &scan,
+            &generic,
+            LayerRule::Nearest,
+        );
+        for ((g, m), want) in generic.iter().zip(&got).zip(&aligned.positions) {
+            let m = m.unwrap_or_else(|| panic!("{g} unmatched"));
+            assert!(
+                m.position.distance(*want) < 1e-3,
+                "{} vs {want}",
+                m.position
+            );
+            let uv = m.uv.unwrap();
+            assert!(
+                (uv - Vec2::new(want.x, want.y)).length() < 1e-3,
+                "{uv} vs {want}"
+            );
+        }
+    }
 }

@@ -11,7 +11,7 @@ use super::fill::harmonic_fill;
 use super::global::{global_fit, Affine, GlobalFit};
 use super::keypoints::{check_landmarks, LandmarkError, Landmarks};
 use super::landmarks::{facing_away, locate_pixels, snap_points, source_from_rig, LocateError};
-use super::local::{match_vertices, CylindricalChart, LayerRule};
+use super::local::{match_vertices, LayerRule};
 use super::muscles::{adapt_muscles, transform_muscles};
 use super::place::{follow_skin, loop_centre_and_width, place_behind_loop, Placement};
 use super::refine::{refine, RefineControl, RefineOptions};
@@ -269,11 +269,6 @@ pub fn run_prepared(
         .aligned_from_scan
         .inverse()
         .ok_or_else(|| AdaptError::Scan("the landmarks give a singular alignment".into()))?;
-    let scan_aligned: Vec<Vec3> = scan
-        .positions
-        .iter()
-        .map(|&p| fit.aligned_from_scan.point(p))
-        .collect();
     let global_aligned: Vec<Vec3> = generic
         .skin
         .positions
@@ -287,13 +282,13 @@ pub fn run_prepared(
     control.report(0.05, "local");
     let t = Instant::now();
     let radius = options.axis_depth_iod * target_keys.iod();
-    let chart = CylindricalChart::build(fit.cylinder, radius, &scan_aligned, &scan.triangles);
+    // The scan enters the aligned frame inside the matching, which reads each scan vertex once.
     let matches = match_vertices(
-        &chart,
+        &fit.cylinder,
+        radius,
+        &fit.aligned_from_scan,
+        scan,
         &global_aligned,
-        &scan_aligned,
-        &scan.triangles,
-        scan.uvs.as_deref(),
         options.layer_rule,
     );
     let matched: Vec<bool> = matches.iter().map(Option::is_some).collect();
