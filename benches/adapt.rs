@@ -6,8 +6,9 @@
 //!
 //! `-- --paper 120000 [--repeats N]`: the paper mode alone, `adapt::run` called the way `facefit adapt`
 //! calls it (prepare included) on the loaded scan, many times, with per-stage medians and minima.
-//! The machine this runs on is usually shared, so the minimum is the steadier figure for an A/B
-//! comparison; a loop of only the paper pipeline is also what a profiler (`perf record`) should see.
+//! The machine this runs on is usually shared, so the wall-clock minimum and the `cpu` column (this
+//! thread's CPU time for the whole call, `CLOCK_THREAD_CPUTIME_ID`, which other processes' load does not
+//! inflate) are the steadier figures for an A/B comparison.
 
 use std::time::Instant;
 
@@ -54,8 +55,8 @@ fn paper_only(sizes: &[usize], repeats: usize) -> anyhow::Result<()> {
     let generic = facefit::model::folder::load_model(&facefit::cli::adapt::default_generic())?;
     let charts = facefit::synth::GenericCharts::of_bundled_generic();
     println!(
-        "{:>10} {:>17} {:>17} {:>17} {:>17} {:>17} {:>17}",
-        "triangles", "prepare", "landmarks", "global", "local", "muscles", "total"
+        "{:>10} {:>17} {:>17} {:>17} {:>17} {:>17} {:>17} {:>17}",
+        "triangles", "prepare", "landmarks", "global", "local", "muscles", "total", "cpu"
     );
     for &triangles in sizes {
         let synth = facefit::synth::generate_with(
@@ -78,8 +79,9 @@ fn paper_only(sizes: &[usize], repeats: usize) -> anyhow::Result<()> {
         let target =
             facefit::cli::adapt::target_landmarks(&synth.landmarks, &dir.join("landmarks.json"))?;
         let _ = std::fs::remove_dir_all(&dir);
-        let mut stages: [Vec<f64>; 6] = Default::default();
+        let mut stages: [Vec<f64>; 7] = Default::default();
         for _ in 0..repeats {
+            let cpu = thread_cpu_ms();
             let t = Instant::now();
             let adapted = facefit::adapt::run(
                 &generic,
@@ -90,6 +92,7 @@ fn paper_only(sizes: &[usize], repeats: usize) -> anyhow::Result<()> {
                 &Control::none(),
             )?;
             let wall = t.elapsed().as_secs_f64() * 1e3;
+            let cpu = thread_cpu_ms() - cpu;
             let tm = &adapted.timings;
             for (s, v) in stages.iter_mut().zip([
                 tm.prepare,
@@ -98,6 +101,7 @@ fn paper_only(sizes: &[usize], repeats: usize) -> anyhow::Result<()> {
                 tm.local,
                 tm.muscles,
                 wall,
+                cpu,
             ]) {
                 s.push(v);
             }
@@ -112,6 +116,26 @@ fn paper_only(sizes: &[usize], repeats: usize) -> anyhow::Result<()> {
             .collect();
         println!("{:>10} {}", scan.triangles.len(), cells.join(" "));
     }
-    println!("(milliseconds: median (minimum) of {repeats} runs, one thread; total = the wall time of adapt::run)");
+    println!("(milliseconds: median (minimum) of {repeats} runs, one thread; total = the wall time of adapt::run, cpu its CPU time)");
     Ok(())
+}
+
+/// This thread's CPU time in milliseconds (`clock_gettime(CLOCK_THREAD_CPUTIME_ID)`; Linux).
+fn thread_cpu_ms() -> f64 {
+    #[repr(C)]
+    struct Timespec {
+        sec: i64,
+        nsec: i64,
+    }
+    extern "C" {
+        fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
+    }
+    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+    let mut ts = Timespec { sec: 0, nsec: 0 };
+    // SAFETY: `ts` is a valid, writable timespec (two 64-bit fields on 64-bit Linux) for the call.
+    let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    if rc != 0 {
+        return f64::NAN;
+    }
+    ts.sec as f64 * 1e3 + ts.nsec as f64 * 1e-6
 }
