@@ -7,7 +7,7 @@ use std::time::Instant;
 use glam::{Mat3, Vec2, Vec3};
 
 use super::control::{Cancelled, Control};
-use super::fill::harmonic_fill;
+use super::fill::{harmonic_fill, HarmonicFill};
 use super::global::{global_fit, Affine, GlobalFit};
 use super::keypoints::{check_landmarks, LandmarkError, Landmarks};
 use super::landmarks::{facing_away, locate_pixels, snap_points, source_from_rig, LocateError};
@@ -297,7 +297,10 @@ pub fn run_prepared(
         .zip(&global_aligned)
         .map(|(m, g)| m.map_or(Vec3::ZERO, |m| m.position - *g))
         .collect();
-    let unmatched = harmonic_fill(&prepared.bindings.neighbours, &matched, &mut displacement);
+    let neighbours = &prepared.bindings.neighbours;
+    let fill = HarmonicFill::new(neighbours, &matched);
+    fill.apply(neighbours, &mut displacement);
+    let unmatched = fill.unknown_count();
     let local_aligned: Vec<Vec3> = global_aligned
         .iter()
         .zip(&displacement)
@@ -306,7 +309,7 @@ pub fn run_prepared(
     let uvs = scan
         .uvs
         .as_ref()
-        .map(|_| fill_uvs(&matches, &prepared.bindings.neighbours));
+        .map(|_| fill_uvs(&matches, neighbours, &matched, &fill));
     if unmatched > 0 {
         warnings.push(format!(
             "{unmatched} skin vertices had no scan under them (holes or beyond the scan's border); their displacement was filled smoothly from their neighbours"
@@ -507,8 +510,14 @@ fn rotation_part(fit: &GlobalFit) -> Mat3 {
     (glam::DMat3::from_diagonal(fit.scale.recip()) * fit.aligned_from_generic.linear).as_mat3()
 }
 
-/// Eq. 20's texture coordinates for matched vertices, harmonically filled for the rest.
-fn fill_uvs(matches: &[Option<super::local::ScanMatch>], neighbours: &[Vec<u32>]) -> Vec<Vec2> {
+/// Eq. 20's texture coordinates for matched vertices, harmonically filled for the rest (with the
+/// displacement's factored system when the same vertices are known, as they are for a scan with UVs).
+fn fill_uvs(
+    matches: &[Option<super::local::ScanMatch>],
+    neighbours: &[Vec<u32>],
+    matched: &[bool],
+    matched_fill: &HarmonicFill,
+) -> Vec<Vec2> {
     let known: Vec<bool> = matches
         .iter()
         .map(|m| m.and_then(|m| m.uv).is_some())
@@ -517,7 +526,11 @@ fn fill_uvs(matches: &[Option<super::local::ScanMatch>], neighbours: &[Vec<u32>]
         .iter()
         .map(|m| m.and_then(|m| m.uv).map_or(Vec3::ZERO, |uv| uv.extend(0.0)))
         .collect();
-    harmonic_fill(neighbours, &known, &mut uv3);
+    if known == matched {
+        matched_fill.apply(neighbours, &mut uv3);
+    } else {
+        harmonic_fill(neighbours, &known, &mut uv3);
+    }
     uv3.iter().map(|p| p.truncate()).collect()
 }
 
