@@ -12,8 +12,9 @@
 //! displacement from their matched neighbours.
 //!
 //! Point location streams the scan once. There are a few thousand generic vertices and up to millions
-//! of scan triangles, so the generic vertices' chart positions are binned in a grid and each scan
-//! triangle asks that grid which of them its 2D box covers, then tests those few for containment: no
+//! of scan triangles, so the generic vertices' chart positions are binned in a grid, each scan vertex
+//! is given its cell, and each scan triangle reads the cells its corners span (mostly empty ones) and tests
+//! the few vertices listed there for containment: no
 //! structure over the scan is built (a grid over 120k scan triangles cost more than the rest of the paper
 //! mode), and the only buffer the size of the scan is its projected vertices. Containment follows
 //! `geom::chart2d` exactly (f64 edge functions with a tolerance of 1e-6 × the chart's extent, collinear
@@ -95,25 +96,38 @@ pub fn match_vertices(
         .iter()
         .map(|&p| project_scaled(cylinder, radius, p))
         .collect();
-    let grid = QueryGrid::new(&queries);
+    let grid = QueryGrid::new(&queries, tolerance);
+    // Each scan vertex's grid cell, so a triangle finds the cells its box covers from three loads.
+    let cells: Vec<[i32; 2]> = points.iter().map(|&p| grid.cell_of(p)).collect();
     let own: Vec<f32> = generic_aligned.iter().map(|&p| radius_of(p)).collect();
 
     // A triangle whose corners straddle u = ±π (behind the head) would span the whole chart.
     let seam = std::f32::consts::PI * radius;
     let mut best: Vec<Option<Best>> = vec![None; queries.len()];
     for (t, &tri) in scan.triangles.iter().enumerate() {
-        let [Some(&a), Some(&b), Some(&c)] = tri.map(|i| points.get(i as usize)) else {
+        let [Some(&ca), Some(&cb), Some(&cc)] = tri.map(|i| cells.get(i as usize)) else {
             continue;
         };
+        // The cells of the corners bound the cells of the box: queries within the tolerance of a
+        // cell's border are listed in the neighbouring cell too (`QueryGrid::new`).
+        let x0 = ca[0].min(cb[0]).min(cc[0]).max(0);
+        let x1 = ca[0].max(cb[0]).max(cc[0]).min(grid.nx as i32 - 1);
+        let y0 = ca[1].min(cb[1]).min(cc[1]).max(0);
+        let y1 = ca[1].max(cb[1]).max(cc[1]).min(grid.ny as i32 - 1);
+        if x0 > x1 || y0 > y1 {
+            continue;
+        }
+        let (x0, x1, y0, y1) = (x0 as usize, x1 as usize, y0 as usize, y1 as usize);
+        if (y0..=y1).all(|y| grid.row_is_empty(y, x0, x1)) {
+            continue;
+        }
+        let [a, b, c] = tri.map(|i| points[i as usize]);
         let span = a.x.max(b.x).max(c.x) - a.x.min(b.x).min(c.x);
         // Non-finite corners make the span NaN, which skips the triangle too.
         if span.is_nan() || span >= seam {
             continue;
         }
         let (lo, hi) = (a.min(b).min(c).as_dvec2(), a.max(b).max(c).as_dvec2());
-        let Some([x0, x1, y0, y1]) = grid.cells_of(lo - tolerance, hi + tolerance) else {
-            continue;
-        };
         // Built on the first query in the box: most triangles have none.
         let mut shape: Option<Option<ChartTri>> = None;
         for y in y0..=y1 {
@@ -210,8 +224,10 @@ fn chart_extent(points: &[Vec2]) -> f64 {
     }
 }
 
-/// The generic vertices' chart positions binned in a uniform grid over their bounding box, about one per
-/// cell; each entry is `(position, vertex index)`, sorted by cell.
+/// The generic vertices' chart positions binned in a uniform grid over their bounding box, a few cells
+/// per vertex so most scan triangles find their cells empty; each entry is `(position, vertex index)`,
+/// sorted by cell. A vertex within the tolerance of a cell's border is listed in the cells across it as
+/// well, so a triangle need only look at the cells its corners fall in.
 struct QueryGrid {
     origin: DVec2,
     inv_cell: DVec2,
@@ -221,8 +237,11 @@ struct QueryGrid {
     entries: Vec<(Vec2, u32)>,
 }
 
+/// Grid cells per generic vertex.
+const CELLS_PER_QUERY: f64 = 4.0;
+
 impl QueryGrid {
-    fn new(queries: &[Vec2]) -> Self {
+    fn new(queries: &[Vec2], tolerance: f64) -> Self {
         let finite: Vec<(Vec2, u32)> = queries
             .iter()
             .enumerate()
@@ -238,10 +257,12 @@ impl QueryGrid {
         if finite.is_empty() {
             (lo, hi) = (DVec2::ZERO, DVec2::ZERO);
         }
+        // Grown by the tolerance, so every point within it of a vertex has a cell of its own.
+        let (lo, hi) = (lo - tolerance, hi + tolerance);
         let size = (hi - lo).max(DVec2::splat(1e-9));
-        let n = finite.len().max(1) as f64;
-        let nx = ((n * size.x / size.y).sqrt().ceil() as usize).clamp(1, 1024);
-        let ny = ((n / nx as f64).ceil() as usize).clamp(1, 1024);
+        let n = finite.len().max(1) as f64 * CELLS_PER_QUERY;
+        let nx = ((n * size.x / size.y).sqrt().ceil() as usize).clamp(1, 2048);
+        let ny = ((n / nx as f64).ceil() as usize).clamp(1, 2048);
         // The last row and column end exactly at `hi`; a point there falls in them (clamped below).
         let inv_cell = DVec2::new(nx as f64 / size.x, ny as f64 / size.y);
         let mut grid = Self {
@@ -250,24 +271,28 @@ impl QueryGrid {
             nx,
             ny,
             cell_start: vec![0; nx * ny + 1],
-            entries: Vec::with_capacity(finite.len()),
+            entries: Vec::new(),
         };
-        let cells: Vec<usize> = finite
+        // Every cell within the tolerance of each vertex: usually one, two or four.
+        let listed: Vec<(usize, (Vec2, u32))> = finite
             .iter()
-            .map(|(q, _)| {
-                let g = (q.as_dvec2() - grid.origin) * grid.inv_cell;
-                grid.clamp_y(g.y) * nx + grid.clamp_x(g.x)
+            .flat_map(|&(q, i)| {
+                let g0 = (q.as_dvec2() - tolerance - grid.origin) * grid.inv_cell;
+                let g1 = (q.as_dvec2() + tolerance - grid.origin) * grid.inv_cell;
+                let (x0, x1) = (grid.clamp_x(g0.x), grid.clamp_x(g1.x));
+                let (y0, y1) = (grid.clamp_y(g0.y), grid.clamp_y(g1.y));
+                (y0..=y1).flat_map(move |y| (x0..=x1).map(move |x| (y * nx + x, (q, i))))
             })
             .collect();
-        for &c in &cells {
+        for &(c, _) in &listed {
             grid.cell_start[c + 1] += 1;
         }
         for i in 0..nx * ny {
             grid.cell_start[i + 1] += grid.cell_start[i];
         }
         let mut cursor: Vec<u32> = grid.cell_start[..nx * ny].to_vec();
-        grid.entries = vec![(Vec2::ZERO, 0); finite.len()];
-        for (&c, &e) in cells.iter().zip(&finite) {
+        grid.entries = vec![(Vec2::ZERO, 0); listed.len()];
+        for &(c, e) in &listed {
             grid.entries[cursor[c] as usize] = e;
             cursor[c] += 1;
         }
@@ -282,26 +307,22 @@ impl QueryGrid {
         (g.max(0.0) as usize).min(self.ny - 1)
     }
 
-    /// The inclusive cell range `[x0, x1, y0, y1]` a box overlaps, or `None` when it misses the grid
-    /// (or is not finite).
+    /// The cell of a point as `[x, y]`, each clamped to `-1..=n` (−1 and n: beyond that side of the
+    /// grid); a non-finite point gets `[-1, -1]`.
     #[inline]
-    fn cells_of(&self, lo: DVec2, hi: DVec2) -> Option<[usize; 4]> {
-        if self.entries.is_empty() {
-            return None;
+    fn cell_of(&self, p: Vec2) -> [i32; 2] {
+        if !p.is_finite() {
+            return [-1, -1];
         }
-        let g0 = (lo - self.origin) * self.inv_cell;
-        let g1 = (hi - self.origin) * self.inv_cell;
-        // Written so that NaN fails every comparison and skips the triangle.
-        let inside = g1.x >= 0.0 && g1.y >= 0.0 && g0.x <= self.nx as f64 && g0.y <= self.ny as f64;
-        if !inside {
-            return None;
-        }
-        Some([
-            self.clamp_x(g0.x),
-            self.clamp_x(g1.x),
-            self.clamp_y(g0.y),
-            self.clamp_y(g1.y),
-        ])
+        let g = (p.as_dvec2() - self.origin) * self.inv_cell;
+        let c = |g: f64, n: usize| g.floor().clamp(-1.0, n as f64) as i32;
+        [c(g.x, self.nx), c(g.y, self.ny)]
+    }
+
+    /// Whether cells `x0..=x1` of row `y` are all empty.
+    #[inline]
+    fn row_is_empty(&self, y: usize, x0: usize, x1: usize) -> bool {
+        self.cell_start[y * self.nx + x0] == self.cell_start[y * self.nx + x1 + 1]
     }
 
     #[inline]
