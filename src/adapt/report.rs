@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 /// + muscles; file I/O and the quality metrics below are outside it.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Timings {
-    /// Acceleration structures for this scan (and the generic's skin bindings).
+    /// Acceleration structures for this scan (the generic's own bindings are cached with the model).
     pub prepare: f64,
     /// §3.1.
     pub landmarks: f64,

@@ -35,7 +35,7 @@ pub struct SizeTimings {
     pub triangles: usize,
     /// Loading the scan's OBJ file.
     pub scan_load: f64,
-    /// Acceleration structures (the generic's skin bindings; the scan BVH for the refined mode).
+    /// Acceleration structures for the scan (its BVH in the refined mode); the generic's bindings are cached with the model.
     pub prepare_paper: f64,
     /// The same with the scan's BVH (refined mode).
     pub prepare_refined: f64,
