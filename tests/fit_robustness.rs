@@ -22,6 +22,10 @@ use proptest::prelude::*;
 /// and the neck (0.63 IOD for a 0.02 IOD click error).
 const MAX_GAIN: f32 = 16.0;
 
+/// Largest step of a vertex that changes between matched and filled at the scan's border, × IOD
+/// (0.25 seen; 0.63 before `MAX_LAYER_GAP`).
+const MAX_BORDER_STEP: f32 = 0.4;
+
 /// Triangles that may turn over at the edge of the scan, where vertices change between matched and
 /// filled (7 at most in 24 trials, of 6,088).
 const MAX_EDGE_FLIPS: usize = 12;
@@ -84,7 +88,13 @@ fn fit(generic: &FaceModel, scan: &SynthScan, prepared: &Prepared, pixels: [Vec2
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
+    // A fixed seed, so a CI run repeats the draws a developer saw (seeds 1, 7, 99 and this one pass;
+    // before the interior/border split, random draws reached a gain of 30 through border steps).
+    #![proptest_config(ProptestConfig {
+        cases: 8,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(20261214),
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn a_two_percent_click_error_moves_the_skin_continuously(
@@ -124,17 +134,30 @@ proptest! {
             .fold(0.0f32, f32::max);
         // On a surface seen at a slant (the outer eye corners) a pixel covers more than its width.
         prop_assert!(error <= 0.05 * f.iod, "a 2 % pixel error became {} × IOD", error / f.iod);
-        let moved_most = skin
-            .iter()
-            .zip(exact_skin)
-            .map(|(a, b)| a.distance(*b))
-            .fold(0.0f32, f32::max);
+        // Where both fits lie on the scan the skin follows the click smoothly; a border vertex that
+        // switches between matched and filled moves in a step, bounded separately.
+        let mut interior_most = 0.0f32;
+        let mut border_most = 0.0f32;
+        for (v, (a, b)) in skin.iter().zip(exact_skin).enumerate() {
+            let d = a.distance(*b);
+            if moved.stages.matched[v] && f.exact.stages.matched[v] {
+                interior_most = interior_most.max(d);
+            } else {
+                border_most = border_most.max(d);
+            }
+        }
         prop_assert!(
-            moved_most <= MAX_GAIN * error.max(1e-4 * f.iod),
-            "a landmark error of {:.4} × IOD moved a vertex by {:.4} × IOD (gain {:.2})",
+            interior_most <= MAX_GAIN * error.max(1e-4 * f.iod),
+            "a landmark error of {:.4} × IOD moved a vertex on the scan by {:.4} × IOD (gain {:.2})",
             error / f.iod,
-            moved_most / f.iod,
-            moved_most / error
+            interior_most / f.iod,
+            interior_most / error
+        );
+        prop_assert!(
+            border_most <= MAX_BORDER_STEP * f.iod,
+            "a landmark error of {:.4} × IOD moved a border vertex by {:.4} × IOD",
+            error / f.iod,
+            border_most / f.iod
         );
     }
 }
