@@ -10,6 +10,7 @@
 //! thread's CPU time for the whole call, `CLOCK_THREAD_CPUTIME_ID`, which other processes' load does not
 //! inflate) are the steadier figures for an A/B comparison.
 
+mod common;
 use std::time::Instant;
 
 use facefit::adapt::{AdaptOptions, Control};
@@ -120,22 +121,7 @@ fn paper_only(sizes: &[usize], repeats: usize) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// This thread's CPU time in milliseconds (`clock_gettime(CLOCK_THREAD_CPUTIME_ID)`; Linux).
+/// This thread's CPU time in milliseconds (NaN where the platform has no thread clock).
 fn thread_cpu_ms() -> f64 {
-    #[repr(C)]
-    struct Timespec {
-        sec: i64,
-        nsec: i64,
-    }
-    extern "C" {
-        fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
-    }
-    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
-    let mut ts = Timespec { sec: 0, nsec: 0 };
-    // SAFETY: `ts` is a valid, writable timespec (two 64-bit fields on 64-bit Linux) for the call.
-    let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    if rc != 0 {
-        return f64::NAN;
-    }
-    ts.sec as f64 * 1e3 + ts.nsec as f64 * 1e-6
+    common::thread_cpu_time().map_or(f64::NAN, |t| t.as_secs_f64() * 1e3)
 }
