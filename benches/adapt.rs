@@ -14,8 +14,7 @@ mod common;
 use std::time::Instant;
 
 use facefit::adapt::{AdaptOptions, Control};
-use facefit::cli::bench::{run, BenchArgs};
-use facefit::synth::{Pose, SynthOptions, Units};
+use facefit::cli::bench::{bench_scan, run, BenchArgs};
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -60,18 +59,7 @@ fn paper_only(sizes: &[usize], repeats: usize) -> anyhow::Result<()> {
         "triangles", "prepare", "landmarks", "global", "local", "muscles", "total", "cpu"
     );
     for &triangles in sizes {
-        let synth = facefit::synth::generate_with(
-            &charts,
-            &SynthOptions {
-                seed: 1,
-                triangles,
-                noise_mm: 0.05,
-                holes: true,
-                pose: Pose::Random,
-                units: Units::Mm,
-                ..Default::default()
-            },
-        );
+        let synth = bench_scan(&charts, triangles);
         // Through the OBJ file, as `facefit adapt` and `facefit bench` see the scan.
         let dir = std::env::temp_dir().join(format!("facefit-bench-paper-{}", std::process::id()));
         std::fs::create_dir_all(&dir)?;

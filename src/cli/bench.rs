@@ -7,7 +7,7 @@ use anyhow::Context as _;
 use serde::Serialize;
 
 use crate::adapt::{AdaptOptions, Method, Prepared};
-use crate::synth::{Pose, SynthOptions, Units};
+use crate::synth::{GenericCharts, Pose, SynthOptions, SynthScan, Units};
 
 /// Arguments of `facefit bench`.
 #[derive(Debug, clap::Args)]
@@ -80,7 +80,10 @@ pub fn peak_rss_mib() -> f64 {
 pub fn run(args: &BenchArgs, quiet: bool) -> anyhow::Result<()> {
     let generic = crate::model::folder::load_model(&args.generic)
         .with_context(|| format!("cannot load the generic model {}", args.generic.display()))?;
-    let charts = crate::synth::GenericCharts::of_bundled_generic();
+    // The generic's own bindings belong to the loaded model, not to a scan's `prepare` (as in
+    // `adapt::run`): fill the cache before anything is timed.
+    generic.skin_bindings();
+    let charts = GenericCharts::of_bundled_generic();
     let dir = tempfile_dir()?;
     let repeats = args.repeats.max(1);
     let bar = super::progress::bar(
@@ -90,18 +93,7 @@ pub fn run(args: &BenchArgs, quiet: bool) -> anyhow::Result<()> {
     );
     let mut rows = Vec::new();
     for &triangles in &args.triangles {
-        let synth = crate::synth::generate_with(
-            &charts,
-            &SynthOptions {
-                seed: 1,
-                triangles,
-                noise_mm: 0.05,
-                holes: true,
-                pose: Pose::Random,
-                units: Units::Mm,
-                ..Default::default()
-            },
-        );
+        let synth = bench_scan(&charts, triangles);
         crate::synth::write_scan(&dir, &synth)?;
         let scan_path = dir.join("scan.obj");
         let target = super::adapt::target_landmarks(&synth.landmarks, &dir.join("landmarks.json"))?;
@@ -224,6 +216,23 @@ impl Samples {
             peak_rss_mib: peak_rss_mib(),
         }
     }
+}
+
+/// The scan every benchmark fits: person 1 at `triangles`, 0.05 mm noise, holes, a random pose, in
+/// millimetres (the issue 4 benchmark scan), so `facefit bench` and `cargo bench` time the same work.
+pub fn bench_scan(charts: &GenericCharts, triangles: usize) -> SynthScan {
+    crate::synth::generate_with(
+        charts,
+        &SynthOptions {
+            seed: 1,
+            triangles,
+            noise_mm: 0.05,
+            holes: true,
+            pose: Pose::Random,
+            units: Units::Mm,
+            ..Default::default()
+        },
+    )
 }
 
 fn ms(t: Instant) -> f64 {
