@@ -3,12 +3,15 @@
 
 For seeds 1-5: `facefit synth --seed S --triangles 120000 --noise 0.05 --holes --pose random`, then `facefit adapt`
 in paper and refined mode with the exact target landmarks of landmarks.json, then `facefit eval` against truth.json.
-Prints a Markdown table (seed x mode x eval figures and timings) and a summary.
+Prints a Markdown table (seed x mode x eval figures and timings) and a summary. A third row per seed, "truth",
+scores the generic skin placed exactly on its truth.json correspondences: the floor of surface_rms_iod that the
+generic's resolution allows (its chordal error against the dense truth surface), which no fit of this skin reaches.
 
     cargo build --release && python3 scripts/accuracy.py [--seeds 1 2 3 4 5] [--out docs/ACCURACY.md]
 """
 import argparse
 import os
+import shutil
 import statistics
 import sys
 import tempfile
@@ -32,12 +35,18 @@ def main():
                 report, _ = facefit_cli.adapt(scan, method, out)
                 ev = facefit_cli.evaluate(out, scan)
                 rows.append(dict(seed=seed, method=method, report=report, eval=ev))
+            floor = os.path.join(tmp, f"fit{seed}-truth")
+            place_on_truth(os.path.join(tmp, f"fit{seed}-paper"), os.path.join(scan, "truth.json"), floor)
+            rows.append(dict(seed=seed, method="truth", report=None, eval=facefit_cli.evaluate(floor, scan)))
     lines = [
         "| seed | mode | surface_rms_iod | correspondence_rms_iod | correspondence_max_iod | flipped | unmatched | insertion off skin (× IOD) | total ms |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for r in rows:
         rep, ev = r["report"], r["eval"]
+        if rep is None:
+            lines.append(f"| {r['seed']} | truth (floor) | {ev['surface_rms_iod']:.5f} | 0 | 0 | | | | |")
+            continue
         lines.append(
             f"| {r['seed']} | {r['method']} | {ev['surface_rms_iod']:.5f} | {ev['correspondence_rms_iod']:.4f} | "
             f"{ev['correspondence_max_iod']:.4f} | {rep['flipped_triangles']} | {rep['unmatched_vertices']} | "
@@ -52,12 +61,35 @@ def main():
             f"(max {max(r['eval']['correspondence_rms_iod'] for r in sel):.4f}), flipped total "
             f"{sum(r['report']['flipped_triangles'] for r in sel)}, total time median "
             f"{statistics.median(r['report']['timings_ms']['total'] for r in sel):.1f} ms")
+    floors = [r["eval"]["surface_rms_iod"] for r in rows if r["method"] == "truth"]
+    summary.append(f"- truth (floor): surface_rms_iod mean {statistics.mean(floors):.5f} (min {min(floors):.5f})")
     text = "\n".join(lines) + "\n\nSummary:\n" + "\n".join(summary) + "\n"
     print(text)
     if a.out:
-        header = open(a.out).read().split("<!-- table -->")[0] if os.path.exists(a.out) else ""
+        old = open(a.out).read() if os.path.exists(a.out) else ""
+        header = old.split("<!-- table -->")[0]
+        footer = old.split("<!-- /table -->")[1] if "<!-- /table -->" in old else "\n"
         with open(a.out, "w") as f:
-            f.write(header + "<!-- table -->\n" + text)
+            f.write(header + "<!-- table -->\n" + text + "<!-- /table -->" + footer)
+
+
+def place_on_truth(fit_dir, truth_json, out):
+    """Copies the model folder FIT_DIR to OUT with skin.obj's vertices moved onto their truth correspondences."""
+    import json
+    shutil.rmtree(out, ignore_errors=True)
+    shutil.copytree(fit_dir, out)
+    with open(truth_json) as f:
+        truth = json.load(f)["correspondence"]
+    skin = os.path.join(out, "skin.obj")
+    with open(skin) as f:
+        lines = f.readlines()
+    i = 0
+    for k, line in enumerate(lines):
+        if line.startswith("v "):
+            lines[k] = "v %.6f %.6f %.6f\n" % tuple(truth[i])
+            i += 1
+    with open(skin, "w") as f:
+        f.writelines(lines)
 
 
 if __name__ == "__main__":

@@ -13,7 +13,9 @@ use super::keypoints::{check_landmarks, LandmarkError, Landmarks};
 use super::landmarks::{facing_away, locate_pixels, snap_points, source_from_rig, LocateError};
 use super::local::{match_vertices, LayerRule};
 use super::muscles::{adapt_muscles, transform_muscles};
-use super::place::{follow_skin, loop_centre_and_width, place_behind_loop, Placement};
+use super::place::{
+    follow_skin, lid_clearance, loop_centre_and_width, place_behind_loop, Placement,
+};
 use super::refine::{refine, RefineControl, RefineOptions};
 use super::report::Timings;
 use crate::geom::bvh::MeshBvh;
@@ -534,7 +536,15 @@ fn fill_uvs(
     uv3.iter().map(|p| p.truncate()).collect()
 }
 
-/// Places both eyeballs behind the adapted eye openings; returns the eyes mesh (scan frame), the rig's
+/// Moving an eyeball back by less than this fraction of its radius to clear the lids is not reported.
+const LID_CLEARANCE_REPORTED: f32 = 0.05;
+
+/// The gap, as a fraction of the eyeball's radius, that auto-placement leaves between the eyeball and the
+/// skin in front of it, so the lids' triangles (not only their vertices) cover it. The generic's own lids
+/// clear its eyeballs by 5.7 %, so the generic fitted to itself keeps its eyes where they are.
+const LID_MARGIN: f32 = 0.02;
+
+/// Places both eyeballs behind the adapted eye openings, then back until the lids cover them; returns the eyes mesh (scan frame), the rig's
 /// eyes and the right eye's vertex count.
 fn place_eyes(
     generic: &FaceModel,
@@ -553,7 +563,7 @@ fn place_eyes(
             _ => (&regions.eye_loop_left, split..eyes.positions.len()),
         };
         let centre = Vec3::from_array(eye.centre);
-        let Some(p) = place_behind_loop(
+        let Some(mut p) = place_behind_loop(
             loop_vertices,
             centre,
             &generic.skin.positions,
@@ -566,6 +576,28 @@ fn place_eyes(
             ));
             continue;
         };
+        // The lids were fitted to the scan, the eyeball only to the opening: move it back until the
+        // skin in front of it (the lids, over a closed or hooded eye) covers it with a small margin
+        // (`lid_clearance`), at most by its radius.
+        let radius = eye.radius * p.scale;
+        let back = (rotation * Vec3::NEG_Z).normalize_or_zero();
+        let shift = lid_clearance(
+            p.point(centre),
+            radius * (1.0 + LID_MARGIN),
+            back,
+            skin_aligned,
+        );
+        if shift > 0.0 {
+            let shift = shift.min(radius);
+            p.centre_new += back * shift;
+            if shift > LID_CLEARANCE_REPORTED * radius {
+                warnings.push(format!(
+                    "the {} eyeball was moved back by {:.2} x its radius so that the eyelids cover it",
+                    eye.name,
+                    shift / radius
+                ));
+            }
+        }
         for q in &mut eyes.positions[range.clone()] {
             *q = scan_from_aligned.point(p.point(*q));
         }

@@ -96,6 +96,29 @@ pub fn place_behind_loop(
     })
 }
 
+/// How far an eyeball (centre `centre`, radius `radius`) must move along the unit direction `back` (into
+/// the head) so that none of the skin points `lids` lies inside it: the largest root `t ≥ 0` of
+/// `|v − (c + t·back)| = r` over the points `v` in front of the centre (`(v − c)·back < 0`; moving back
+/// frees those). Points beside or behind the centre are not counted: moving back cannot clear them.
+///
+/// The eyelids are fitted to the scan while the eyeball is placed from the eye opening alone, so on a
+/// face whose lids sit closer to the eye than the generic's (closed or hooded eyes) the eyeball pokes
+/// through the lower lid: this is the shift that makes the lids cover it again.
+pub fn lid_clearance(centre: Vec3, radius: f32, back: Vec3, lids: &[Vec3]) -> f32 {
+    lids.iter()
+        .map(|&v| {
+            let w = v - centre;
+            let wb = w.dot(back);
+            let inside = radius * radius - w.length_squared();
+            if wb >= 0.0 || inside <= 0.0 {
+                0.0
+            } else {
+                wb + (wb * wb + inside).sqrt()
+            }
+        })
+        .fold(0.0, f32::max)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -123,5 +146,27 @@ mod tests {
         // Loop centre (0, 5/3, 0) → (100, 2.5, 0); the offset (0, -5/3, -12) scales by 1.5.
         let c = p.point(Vec3::new(0.0, 0.0, -12.0));
         assert!(c.distance(Vec3::new(100.0, 0.0, -18.0)) < 1e-4, "{c}");
+    }
+
+    #[test]
+    fn an_eyeball_moves_back_just_far_enough_to_clear_its_lids() {
+        let back = Vec3::NEG_Z;
+        // A lid point 2 mm in front of the centre of a 12 mm eyeball: 10 mm inside it.
+        let lids = [Vec3::new(0.0, 0.0, 2.0), Vec3::new(0.0, 20.0, 0.0)];
+        let t = lid_clearance(Vec3::ZERO, 12.0, back, &lids);
+        assert!((t - 10.0).abs() < 1e-5, "{t}");
+        // An off-axis point: after the shift it lies on the sphere.
+        let v = Vec3::new(6.0, 0.0, 5.0);
+        let t = lid_clearance(Vec3::ZERO, 12.0, back, &[v]);
+        assert!(((v - back * t).length() - 12.0).abs() < 1e-4);
+        // Lids already outside, or beside the centre, ask for nothing.
+        assert_eq!(
+            lid_clearance(Vec3::ZERO, 12.0, back, &[Vec3::new(0.0, 0.0, 13.0)]),
+            0.0
+        );
+        assert_eq!(
+            lid_clearance(Vec3::ZERO, 12.0, back, &[Vec3::new(0.0, 3.0, -1.0)]),
+            0.0
+        );
     }
 }
