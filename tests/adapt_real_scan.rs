@@ -74,7 +74,10 @@ fn the_lee_perry_smith_scan_fits_with_its_eyes_covered_and_no_fold_in_refined_mo
                 eye.name
             );
         }
+        let clipping = facefit::model::tune::clipping(&adapted.model);
+        println!("{method:?}: clipping {:?}", clipping.messages());
         if method == Method::Refined {
+            assert!(clipping.parts.is_empty(), "{:?}", clipping.messages());
             assert_eq!(report.flipped_triangles, 0, "refined mode leaves no fold");
             for (name, r) in &report.landmark_residuals_iod {
                 assert!(*r < 0.002, "landmark {name} is {r} x IOD off its target");

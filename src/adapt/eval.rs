@@ -1,13 +1,14 @@
 //! Accuracy of an adapted model against ground truth (`facefit eval`, DESIGN §5). Every figure is
 //! recomputed from the adapted skin and rig, and divided by the truth's IOD.
 
-use std::collections::{BTreeMap, HashSet};
+use std::collections::BTreeMap;
 
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
 use super::keypoints::KeyPoints;
 use crate::geom::bvh::MeshBvh;
+use crate::geom::quality::boundary_edges;
 use crate::geom::TriMesh;
 use crate::io::landmarks::LANDMARK_NAMES;
 use crate::io::rig::Rig;
@@ -150,21 +151,6 @@ pub fn surface_distances(skin: &TriMesh, points: &[Vec3]) -> Vec<f64> {
             let hit = bvh.closest_point(p)?;
             (!on_boundary(hit.triangle as usize, hit.bary)).then_some(hit.distance as f64)
         })
-        .collect()
-}
-
-/// Edges used by exactly one triangle.
-pub fn boundary_edges(triangles: &[[u32; 3]]) -> HashSet<(u32, u32)> {
-    let mut count: std::collections::HashMap<(u32, u32), u32> = Default::default();
-    for &[a, b, c] in triangles {
-        for (x, y) in [(a, b), (b, c), (c, a)] {
-            *count.entry((x.min(y), x.max(y))).or_default() += 1;
-        }
-    }
-    count
-        .into_iter()
-        .filter(|&(_, n)| n == 1)
-        .map(|(e, _)| e)
         .collect()
 }
 

@@ -124,9 +124,7 @@ impl Editor {
     /// The model the Animate panel animates: the adapted one once the pipeline has run, else the
     /// generic.
     fn animated_model(&self) -> Option<Arc<FaceModel>> {
-        self.output
-            .as_ref()
-            .and_then(|o| o.model.clone())
+        self.adapted_model()
             .or_else(|| self.session.meshes.as_ref().map(|m| m.generic.clone()))
     }
 
@@ -434,4 +432,6 @@ pub enum SidePanel {
     Pipeline,
     /// Expressions and muscle sliders.
     Animate,
+    /// Eye and teeth fine-tuning.
+    Tune,
 }

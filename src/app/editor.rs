@@ -17,8 +17,10 @@ use super::session::{PipelineOutput, Session};
 use super::state::{
     landmark_label, Landmarks, Level, MethodChoice, Notice, Pick, ShownStage, Side, StageMark,
 };
+use super::tune_panel::{TunePanel, TunedModel};
 use super::undo::{EditState, UndoStack};
 use super::viewport::Viewport3d;
+use crate::model::tune::Tuning;
 
 /// The central area's tabs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -70,6 +72,12 @@ pub struct Editor {
     pub(super) opening: Option<Opening>,
     /// One side of a session opened before the other exists.
     pub(super) loose: LooseParts,
+    /// The Tune panel's eye and teeth edits.
+    pub(super) tuning: Tuning,
+    /// The Tune panel's part choice and mirror lock.
+    pub(super) tune_panel: TunePanel,
+    /// The pipeline's model with `tuning` applied, and its clipping check.
+    pub(super) tuned: Option<TunedModel>,
 }
 
 impl Editor {
@@ -105,6 +113,9 @@ impl Editor {
             history_moved: false,
             opening: None,
             loose: LooseParts::default(),
+            tuning: Tuning::default(),
+            tune_panel: TunePanel::default(),
+            tuned: None,
         };
         editor.apply_generic_preset(0.0);
         editor
@@ -440,6 +451,7 @@ impl Editor {
         let time = ui.input(|i| i.time);
         self.poll_runner(time);
         self.poll_opening(time);
+        self.refresh_tuned();
         if self.runner.busy() || self.runner.stopping() > 0 || self.opening.is_some() {
             ui.ctx().request_repaint();
         }
@@ -462,11 +474,18 @@ impl Editor {
                         // The physics shows in the 3D view.
                         self.tab = Tab::View3d;
                     }
+                    if ui
+                        .selectable_value(&mut self.side_panel, SidePanel::Tune, "Tune")
+                        .clicked()
+                    {
+                        self.tab = Tab::View3d;
+                    }
                 });
                 ui.separator();
                 match self.side_panel {
                     SidePanel::Pipeline => self.pipeline_panel_ui(ui, time),
                     SidePanel::Animate => self.animate_panel_ui(ui),
+                    SidePanel::Tune => self.tune_panel_ui(ui),
                 }
             });
         egui::CentralPanel::default().show(ui, |ui| {
@@ -498,6 +517,7 @@ impl Editor {
             method: self.method,
             live: self.live,
             anim: self.anim.clone(),
+            tuning: self.tuning,
         }
     }
 
@@ -539,6 +559,8 @@ impl Editor {
         self.method = state.method;
         self.live = state.live;
         self.anim = state.anim;
+        self.tuning = state.tuning;
+        self.refresh_tuned();
         if !refit {
             return;
         }

@@ -20,6 +20,8 @@ pub struct EditState {
     pub live: bool,
     /// The Animate panel's sliders and expression choices.
     pub anim: AnimControls,
+    /// The Tune panel's eye and teeth edits.
+    pub tuning: crate::model::tune::Tuning,
 }
 
 /// The undo and redo stacks.

@@ -238,7 +238,7 @@ impl Editor {
         // Eyes and teeth: the generic's before a run, the adapted model's after the muscle stage.
         let parts_model = match (self.shown, &self.output) {
             (ShownStage::Generic, _) => Some(meshes.generic.clone()),
-            (ShownStage::Muscles, Some(out)) => out.model.clone(),
+            (ShownStage::Muscles, Some(_)) => self.adapted_model(),
             _ => None,
         };
         if let Some(model) = parts_model {

@@ -64,6 +64,21 @@ pub struct Topology {
     pub boundary_loops: Vec<Vec<u32>>,
 }
 
+/// Edges used by exactly one triangle, as `(min, max)` vertex pairs.
+pub fn boundary_edges(triangles: &[[u32; 3]]) -> std::collections::HashSet<(u32, u32)> {
+    let mut count: std::collections::HashMap<(u32, u32), u32> = Default::default();
+    for &[a, b, c] in triangles {
+        for (x, y) in [(a, b), (b, c), (c, a)] {
+            *count.entry((x.min(y), x.max(y))).or_default() += 1;
+        }
+    }
+    count
+        .into_iter()
+        .filter(|&(_, n)| n == 1)
+        .map(|(e, _)| e)
+        .collect()
+}
+
 /// The topology of `triangles` over `vertex_count` vertices. Triangles with an index out of range are
 /// ignored, as are the zero-length edges of triangles with a repeated index.
 pub fn topology(triangles: &[[u32; 3]], vertex_count: usize) -> Topology {

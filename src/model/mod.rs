@@ -6,6 +6,7 @@ pub mod build;
 pub mod face;
 pub mod folder;
 pub mod shape;
+pub mod tune;
 
 pub use build::{build_generic, GenericBuild};
 pub use face::FaceModel;

@@ -1,0 +1,444 @@
+//! Fine-tuning of the rigid parts (issue 7's Tune panel): the user's translate / rotate / scale of each
+//! eyeball and teeth row on top of where adaptation auto-placed them (`adapt::place`), and the clipping
+//! check that says when an eyeball pokes through the lids or the teeth through the lips.
+//!
+//! Edits are expressed in the *face frame* of the model, not in the scan's coordinates: x from the right
+//! eye centre to the left, y up (from the mouth to the eyes, made orthogonal to x), z forward out of the
+//! face, with translations in millimetres (`rig.mm_per_unit`). So "1 mm forward" means the same on a
+//! scan in metres or turned by 30°, and mirroring an edit between the eyes is negating x.
+//!
+//! Plain data with serde: the `.facefit` project stores it (DESIGN §4, "eye/teeth tuning").
+
+use glam::{EulerRot, Mat3, Quat, Vec3};
+use serde::{Deserialize, Serialize};
+
+use super::FaceModel;
+use crate::geom::bvh::MeshBvh;
+use crate::geom::TriMesh;
+
+/// A part the Tune panel moves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Part {
+    /// The subject's right eyeball.
+    RightEye,
+    /// The subject's left eyeball.
+    LeftEye,
+    /// The upper teeth row (fixed to the skull).
+    UpperTeeth,
+    /// The lower teeth row (rides on the jaw).
+    LowerTeeth,
+}
+
+impl Part {
+    /// Every part, in the panel's order.
+    pub const ALL: [Part; 4] = [
+        Part::RightEye,
+        Part::LeftEye,
+        Part::UpperTeeth,
+        Part::LowerTeeth,
+    ];
+
+    /// The panel's label.
+    pub fn label(self) -> &'static str {
+        match self {
+            Part::RightEye => "Right eye",
+            Part::LeftEye => "Left eye",
+            Part::UpperTeeth => "Upper teeth",
+            Part::LowerTeeth => "Lower teeth",
+        }
+    }
+
+    /// The other eye (teeth have no twin).
+    pub fn twin(self) -> Option<Part> {
+        match self {
+            Part::RightEye => Some(Part::LeftEye),
+            Part::LeftEye => Some(Part::RightEye),
+            _ => None,
+        }
+    }
+}
+
+/// One part's edit in the face frame (module docs), applied about the part's pivot (an eyeball's centre,
+/// a teeth row's centroid): scale, then rotate, then translate.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct PartTune {
+    /// Translation, millimetres, face frame.
+    pub translate_mm: [f32; 3],
+    /// Rotation about the face frame's x, y, z axes (in that order), degrees.
+    pub rotate_deg: [f32; 3],
+    /// Uniform scale about the pivot.
+    pub scale: f32,
+}
+
+impl Default for PartTune {
+    fn default() -> Self {
+        Self {
+            translate_mm: [0.0; 3],
+            rotate_deg: [0.0; 3],
+            scale: 1.0,
+        }
+    }
+}
+
+impl PartTune {
+    /// Whether this edit leaves the part where it is.
+    pub fn is_identity(&self) -> bool {
+        *self == Self::default()
+    }
+
+    /// The same edit seen in a mirror through the face's sagittal plane (x ↦ −x): x translation negated,
+    /// rotations about y and z negated.
+    pub fn mirrored(&self) -> Self {
+        let [tx, ty, tz] = self.translate_mm;
+        let [rx, ry, rz] = self.rotate_deg;
+        Self {
+            translate_mm: [-tx, ty, tz],
+            rotate_deg: [rx, -ry, -rz],
+            scale: self.scale,
+        }
+    }
+
+    /// Whether every number is finite and the scale positive (a project file may say otherwise).
+    pub fn is_valid(&self) -> bool {
+        self.translate_mm
+            .iter()
+            .chain(&self.rotate_deg)
+            .all(|v| v.is_finite())
+            && self.scale.is_finite()
+            && self.scale > 0.0
+    }
+}
+
+/// The edits of all four parts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Tuning {
+    /// The subject's right eyeball.
+    pub right_eye: PartTune,
+    /// The subject's left eyeball.
+    pub left_eye: PartTune,
+    /// The upper teeth row.
+    pub upper_teeth: PartTune,
+    /// The lower teeth row.
+    pub lower_teeth: PartTune,
+}
+
+impl Tuning {
+    /// One part's edit.
+    pub fn get(&self, part: Part) -> &PartTune {
+        match part {
+            Part::RightEye => &self.right_eye,
+            Part::LeftEye => &self.left_eye,
+            Part::UpperTeeth => &self.upper_teeth,
+            Part::LowerTeeth => &self.lower_teeth,
+        }
+    }
+
+    /// One part's edit, to change.
+    pub fn get_mut(&mut self, part: Part) -> &mut PartTune {
+        match part {
+            Part::RightEye => &mut self.right_eye,
+            Part::LeftEye => &mut self.left_eye,
+            Part::UpperTeeth => &mut self.upper_teeth,
+            Part::LowerTeeth => &mut self.lower_teeth,
+        }
+    }
+
+    /// Whether no part is edited.
+    pub fn is_identity(&self) -> bool {
+        Part::ALL.iter().all(|&p| self.get(p).is_identity())
+    }
+
+    /// Checks every part's numbers (`PartTune::is_valid`); the message names the part.
+    pub fn check(&self) -> Result<(), String> {
+        for part in Part::ALL {
+            if !self.get(part).is_valid() {
+                return Err(format!(
+                    "the {} tuning has a non-finite value or a scale that is not positive",
+                    part.label().to_lowercase()
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The angle between the direction from the mouth centre to the eye centres and the vertical, on the
+/// bundled generic (its mouth corners are 11.8 % of that distance in front of its eye centres): the
+/// face frame turns by it so that y is the generic's own vertical.
+const MOUTH_TO_EYES_TILT_RAD: f32 = 0.1177;
+
+/// The face frame of a model (module docs): its rotation (columns x, y, z in model coordinates) and the
+/// millimetres per model unit. `None` when the landmarks do not span a frame.
+pub fn face_frame(model: &FaceModel) -> Option<(Mat3, f32)> {
+    let lm = |name: &str| {
+        model
+            .rig
+            .landmarks
+            .get(name)
+            .filter(|sp| (sp.triangle as usize) < model.skin.triangles.len())
+            .map(|sp| sp.position(&model.skin.positions, &model.skin.triangles))
+    };
+    let right = (lm("right_eye_outer")? + lm("right_eye_inner")?) * 0.5;
+    let left = (lm("left_eye_outer")? + lm("left_eye_inner")?) * 0.5;
+    let mouth = (lm("mouth_right")? + lm("mouth_left")?) * 0.5;
+    let x = (left - right).normalize_or_zero();
+    let up = (right + left) * 0.5 - mouth;
+    let tilted = (up - x * up.dot(x)).normalize_or_zero();
+    // The mouth sits in front of the eyes: turn the mouth-to-eyes direction back to the vertical.
+    let (sin, cos) = MOUTH_TO_EYES_TILT_RAD.sin_cos();
+    let y = tilted * cos + x.cross(tilted) * sin;
+    let z = x.cross(y);
+    let mm = model.rig.mm_per_unit;
+    (x != Vec3::ZERO && y != Vec3::ZERO && mm.is_finite() && mm > 0.0)
+        .then_some((Mat3::from_cols(x, y, z), mm))
+}
+
+/// The model with `tuning` applied to its eyeballs (mesh and `rig.eyes`) and teeth rows. Parts whose
+/// edit is the identity, and every part when the model has no face frame, are left as they are.
+pub fn apply(model: &FaceModel, tuning: &Tuning) -> FaceModel {
+    let mut out = model.clone();
+    let Some((frame, mm_per_unit)) = face_frame(model) else {
+        return out;
+    };
+    let split = (model.right_eye_vertices as usize).min(model.eyes.positions.len());
+    for part in Part::ALL {
+        let edit = tuning.get(part);
+        if edit.is_identity() || !edit.is_valid() {
+            continue;
+        }
+        let (mesh, range): (&mut TriMesh, std::ops::Range<usize>) = match part {
+            Part::RightEye => (&mut out.eyes, 0..split),
+            Part::LeftEye => (&mut out.eyes, split..model.eyes.positions.len()),
+            Part::UpperTeeth => {
+                let n = out.teeth_upper.positions.len();
+                (&mut out.teeth_upper, 0..n)
+            }
+            Part::LowerTeeth => {
+                let n = out.teeth_lower.positions.len();
+                (&mut out.teeth_lower, 0..n)
+            }
+        };
+        let eye = match part {
+            Part::RightEye => out.rig.eyes.iter_mut().find(|e| e.name == "right"),
+            Part::LeftEye => out.rig.eyes.iter_mut().find(|e| e.name == "left"),
+            _ => None,
+        };
+        let pivot = match &eye {
+            Some(e) => Vec3::from_array(e.centre),
+            None => centroid(&mesh.positions[range.clone()]),
+        };
+        let [rx, ry, rz] = edit.rotate_deg.map(f32::to_radians);
+        // Rotation about the face axes, expressed in model coordinates.
+        let local = Mat3::from_quat(Quat::from_euler(EulerRot::ZYX, rz, ry, rx));
+        let rotation = frame * local * frame.transpose();
+        let shift = frame * Vec3::from_array(edit.translate_mm) / mm_per_unit;
+        let map = |p: Vec3| pivot + shift + rotation * ((p - pivot) * edit.scale);
+        for p in &mut mesh.positions[range.clone()] {
+            *p = map(*p);
+        }
+        if let Some(normals) = &mut mesh.normals {
+            for n in &mut normals[range] {
+                *n = (rotation * *n).normalize_or_zero();
+            }
+        }
+        if let Some(e) = eye {
+            e.centre = map(pivot).to_array();
+            e.radius *= edit.scale;
+        }
+    }
+    out
+}
+
+fn centroid(points: &[Vec3]) -> Vec3 {
+    if points.is_empty() {
+        return Vec3::ZERO;
+    }
+    points.iter().copied().sum::<Vec3>() / points.len() as f32
+}
+
+/// What the clipping check found, per part: how deep the part pokes through the skin, in millimetres.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Clipping {
+    /// Each part that pokes through, with its depth (mm), in `Part::ALL` order.
+    pub parts: Vec<(Part, f32)>,
+}
+
+impl Clipping {
+    /// One line per part for the panel ("Left eye pokes 1.2 mm through the eyelids").
+    pub fn messages(&self) -> Vec<String> {
+        self.parts
+            .iter()
+            .map(|&(part, mm)| {
+                let through = match part {
+                    Part::RightEye | Part::LeftEye => "the eyelids",
+                    _ => "the lips",
+                };
+                format!("{} pokes {mm:.1} mm through {through}", part.label())
+            })
+            .collect()
+    }
+}
+
+/// Depths below this (mm) are not reported: the generic's own lids rest this close to its eyeballs.
+pub const CLIPPING_TOLERANCE_MM: f32 = 0.1;
+
+/// The clipping check: a part clips where one of its vertices lies outside the skin (on the side the
+/// skin's normals face) while being inside the skin's outline — the eyeball or a tooth showing through
+/// closed lids or lips. Depth is the largest such distance. Vertices whose closest skin point is on the
+/// skin's border (eye openings, the mouth slit) are behind an opening, not through the skin.
+pub fn clipping(model: &FaceModel) -> Clipping {
+    let skin = &model.skin;
+    let Some((_, mm_per_unit)) = face_frame(model) else {
+        return Clipping::default();
+    };
+    let bvh = MeshBvh::from_mesh(skin);
+    let boundary = crate::geom::quality::boundary_edges(&skin.triangles);
+    let split = (model.right_eye_vertices as usize).min(model.eyes.positions.len());
+    let mut out = Clipping::default();
+    for part in Part::ALL {
+        let points: &[Vec3] = match part {
+            Part::RightEye => &model.eyes.positions[..split],
+            Part::LeftEye => &model.eyes.positions[split..],
+            Part::UpperTeeth => &model.teeth_upper.positions,
+            Part::LowerTeeth => &model.teeth_lower.positions,
+        };
+        let mut depth = 0.0f32;
+        for &p in points {
+            let Some(hit) = bvh.closest_point(p) else {
+                continue;
+            };
+            let t = hit.triangle as usize;
+            let tri = skin.triangles[t];
+            let on_border = (0..3).any(|k| {
+                let (a, b) = (tri[(k + 1) % 3], tri[(k + 2) % 3]);
+                hit.bary[k] <= 1e-4 && boundary.contains(&(a.min(b), a.max(b)))
+            });
+            if on_border {
+                continue;
+            }
+            let [a, b, c] = tri.map(|i| skin.positions[i as usize]);
+            if (p - hit.point).dot((b - a).cross(c - a)) > 0.0 {
+                depth = depth.max(hit.distance * mm_per_unit);
+            }
+        }
+        if depth > CLIPPING_TOLERANCE_MM {
+            out.parts.push((part, depth));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn generic() -> FaceModel {
+        crate::model::folder::load_model(std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/assets/generic"
+        )))
+        .unwrap()
+    }
+
+    #[test]
+    fn the_face_frame_of_the_generic_is_its_own_axes_in_millimetres() {
+        let (frame, mm) = face_frame(&generic()).unwrap();
+        assert!((frame.x_axis - Vec3::X).length() < 1e-3, "{frame}");
+        assert!((frame.y_axis - Vec3::Y).length() < 1e-3, "{frame}");
+        assert!((frame.z_axis - Vec3::Z).length() < 1e-3, "{frame}");
+        assert_eq!(mm, 1.0);
+    }
+
+    #[test]
+    fn moving_an_eye_moves_its_mesh_and_rig_centre_and_nothing_else() {
+        let g = generic();
+        let mut t = Tuning::default();
+        t.left_eye.translate_mm = [0.0, 0.0, 2.0];
+        t.left_eye.scale = 1.1;
+        let tuned = apply(&g, &t);
+        let split = g.right_eye_vertices as usize;
+        assert_eq!(tuned.eyes.positions[..split], g.eyes.positions[..split]);
+        let left = tuned.rig.eyes.iter().find(|e| e.name == "left").unwrap();
+        let before = g.rig.eyes.iter().find(|e| e.name == "left").unwrap();
+        let moved = Vec3::from_array(left.centre) - Vec3::from_array(before.centre);
+        assert!(
+            (moved - Vec3::new(0.0, 0.0, 2.0)).length() < 1e-3,
+            "{moved}"
+        );
+        assert!((left.radius - before.radius * 1.1).abs() < 1e-5);
+        // Every left-eye vertex keeps its distance to the centre, scaled.
+        let c0 = Vec3::from_array(before.centre);
+        let c1 = Vec3::from_array(left.centre);
+        for (p, q) in g.eyes.positions[split..]
+            .iter()
+            .zip(&tuned.eyes.positions[split..])
+        {
+            assert!(((*q - c1).length() - (*p - c0).length() * 1.1).abs() < 1e-4);
+        }
+        assert_eq!(tuned.teeth_upper, g.teeth_upper);
+        assert_eq!(tuned.skin, g.skin);
+    }
+
+    #[test]
+    fn a_mirrored_edit_moves_the_other_eye_as_its_mirror_image() {
+        let g = generic();
+        let mut t = Tuning::default();
+        t.right_eye = PartTune {
+            translate_mm: [1.5, -0.5, 0.8],
+            rotate_deg: [4.0, 10.0, -6.0],
+            scale: 0.95,
+        };
+        t.left_eye = t.right_eye.mirrored();
+        let tuned = apply(&g, &t);
+        let split = g.right_eye_vertices as usize;
+        // The generic's eyes are mirror images (x ↦ −x), vertex for vertex in some order: compare the
+        // mirrored right eye with the left eye as point sets (nearest distance).
+        let right: Vec<Vec3> = tuned.eyes.positions[..split]
+            .iter()
+            .map(|p| Vec3::new(-p.x, p.y, p.z))
+            .collect();
+        let left = &tuned.eyes.positions[split..];
+        let worst = right
+            .iter()
+            .map(|p| left.iter().map(|q| p.distance(*q)).fold(f32::MAX, f32::min))
+            .fold(0.0, f32::max);
+        assert!(worst < 1e-3, "mirror mismatch {worst} mm");
+    }
+
+    #[test]
+    fn the_generic_does_not_clip_and_an_eye_pushed_forward_does() {
+        let g = generic();
+        assert_eq!(clipping(&g), Clipping::default());
+        let mut t = Tuning::default();
+        t.right_eye.translate_mm = [0.0, -3.0, 4.0];
+        let c = clipping(&apply(&g, &t));
+        assert_eq!(c.parts.len(), 1, "{c:?}");
+        assert_eq!(c.parts[0].0, Part::RightEye);
+        assert!(c.parts[0].1 > 0.5, "{c:?}");
+        assert!(c.messages()[0].starts_with("Right eye pokes"));
+        let mut t = Tuning::default();
+        t.lower_teeth.translate_mm = [0.0, 0.0, 12.0];
+        let c = clipping(&apply(&g, &t));
+        assert!(c.parts.iter().any(|&(p, _)| p == Part::LowerTeeth), "{c:?}");
+    }
+
+    #[test]
+    fn bad_numbers_from_a_project_are_refused_with_the_part_named() {
+        let mut t = Tuning::default();
+        t.upper_teeth.scale = 0.0;
+        assert!(t.check().unwrap_err().contains("upper teeth"));
+        t.upper_teeth.scale = 1.0;
+        t.left_eye.rotate_deg[1] = f32::NAN;
+        assert!(t.check().unwrap_err().contains("left eye"));
+        let json = serde_json::to_string(&Tuning::default()).unwrap();
+        let back: Tuning = serde_json::from_str(&json).unwrap();
+        assert!(back.is_identity());
+        // Fields a later version adds, or an older one lacks, do not break reading.
+        let partial: Tuning = serde_json::from_str(r#"{"left_eye": {"scale": 1.2}}"#).unwrap();
+        assert_eq!(partial.left_eye.scale, 1.2);
+        assert_eq!(partial.left_eye.translate_mm, [0.0; 3]);
+    }
+}
