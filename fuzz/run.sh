@@ -14,7 +14,7 @@ seconds=${1:-60}
 shift || true
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
-    targets=(obj ply gltf landmarks script rig pipeline)
+    targets=(obj ply gltf landmarks project script rig pipeline)
 fi
 jobs=${FUZZ_JOBS:-1}
 parallel=""
@@ -26,7 +26,7 @@ dict_for() {
     case "$1" in
         obj | ply) echo "-dict=mesh.dict" ;;
         gltf) echo "-dict=gltf.dict" ;;
-        landmarks | script | rig) echo "-dict=json.dict" ;;
+        landmarks | project | script | rig) echo "-dict=json.dict" ;;
         *) echo "" ;;
     esac
 }

@@ -33,17 +33,19 @@ fn run_editor(
     started: std::time::Instant,
 ) -> anyhow::Result<()> {
     use facefit::app::SessionSource;
+    let project = edit.as_ref().and_then(|e| e.project.clone());
     let source = match edit {
         Some(facefit::cli::edit::EditArgs {
             scan: Some(scan),
             texture,
             generic,
+            ..
         }) => SessionSource::Scan {
             scan,
             texture,
             generic,
         },
-        Some(facefit::cli::edit::EditArgs { generic, .. }) => SessionSource::Sample { generic },
+        Some(facefit::cli::edit::EditArgs { generic, .. }) => SessionSource::sample_on(generic),
         None => SessionSource::sample(),
     };
     facefit::app::run(
@@ -53,6 +55,7 @@ fn run_editor(
             // Where `--smoke-test` also saves the Landmarks tab (the docs' screenshot).
             smoke_landmarks: std::env::var_os("FACEFIT_SMOKE_LANDMARKS").map(Into::into),
             started: Some(started),
+            project,
         },
     )
 }

@@ -55,6 +55,7 @@ impl Pipeline for Centroid {
             skin_vertices: 1,
             stage_positions: [Arc::new(vec![c]), Arc::new(vec![c]), Arc::new(vec![c])],
             model: None,
+            adapted: None,
         })
     }
 }

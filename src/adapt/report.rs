@@ -199,3 +199,45 @@ pub fn build_report(
         warnings,
     }
 }
+/// `adapted.model` as facefit writes it: its rig records the scan's unit from `report` (DESIGN §2).
+pub fn model_with_units(adapted: &super::Adapted, report: &Report) -> crate::model::FaceModel {
+    let mut model = adapted.model.clone();
+    model.rig.units = report.units.clone();
+    model.rig.mm_per_unit = report.mm_per_unit as f32;
+    model.rig.mm_per_unit_estimated = report.mm_per_unit_estimated;
+    model
+}
+
+/// Writes the adapted model folder (DESIGN §4) with its `report.json`: the output of `facefit adapt`
+/// and of the editor's File > Export. The folder carries the scan's `texture` as its albedo (the UVs
+/// of Eq. 20 map into it); a scan without one keeps the generic's albedo chart and image.
+pub fn write_adapted_folder(
+    out: &std::path::Path,
+    adapted: &super::Adapted,
+    report: &Report,
+    texture: Option<&image::RgbaImage>,
+    generic: &crate::model::FaceModel,
+) -> anyhow::Result<Vec<std::path::PathBuf>> {
+    use anyhow::Context as _;
+    let mut model = model_with_units(adapted, report);
+    let albedo = match texture {
+        Some(t) => image::DynamicImage::ImageRgba8(t.clone()).to_rgb8(),
+        None => {
+            model.skin.uvs = generic.skin.uvs.clone();
+            let path = generic
+                .texture
+                .as_ref()
+                .context("neither the scan nor the generic model has a texture to write as albedo.png")?;
+            image::DynamicImage::ImageRgba8(crate::io::image::load_image(path)?).to_rgb8()
+        }
+    };
+    let mut written = crate::model::folder::save_model(out, &model, &albedo)
+        .with_context(|| format!("cannot write {}", out.display()))?;
+    let report_path = out.join("report.json");
+    let json = serde_json::to_string_pretty(report)?;
+    crate::io::atomic::write_atomic_bytes(&report_path, json.as_bytes())
+        .with_context(|| format!("cannot write {}", report_path.display()))?;
+    written.push(report_path);
+    Ok(written)
+}
+

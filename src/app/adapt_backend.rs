@@ -82,7 +82,8 @@ impl Pipeline for AdaptPipeline {
                 Arc::new(local),
                 Arc::new(adapted.model.skin.positions.clone()),
             ],
-            model: Some(Arc::new(adapted.model)),
+            model: Some(Arc::new(adapted.model.clone())),
+            adapted: Some(Arc::new(adapted)),
         })
     }
 }

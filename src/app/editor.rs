@@ -10,8 +10,10 @@ use glam::Vec2;
 
 use super::animate::{AnimControls, AnimRuntime, SidePanel};
 use super::image_pane::{PaneMapping, PaneView};
-use super::menu::{OpenKind, PathPrompt};
+use super::export::ExportJob;
+use super::menu::{OpenKind, PathPrompt, SavePrompt};
 use super::opening::{LooseParts, Opening};
+use super::project::ProjectState;
 use super::runner::Runner;
 use super::session::{PipelineOutput, Session};
 use super::state::{
@@ -70,6 +72,12 @@ pub struct Editor {
     pub(super) opening: Option<Opening>,
     /// One side of a session opened before the other exists.
     pub(super) loose: LooseParts,
+    /// The project file, autosave, recovery and close state.
+    pub(super) project: ProjectState,
+    /// The save prompt (Save As, Export, Save screenshot).
+    pub(super) save_prompt: Option<SavePrompt>,
+    /// An export in flight.
+    pub(super) export: Option<ExportJob>,
 }
 
 impl Editor {
@@ -105,8 +113,13 @@ impl Editor {
             history_moved: false,
             opening: None,
             loose: LooseParts::default(),
+            project: ProjectState::default(),
+            save_prompt: None,
+            export: None,
         };
         editor.apply_generic_preset(0.0);
+        // A new session has nothing unsaved.
+        editor.mark_saved();
         editor
     }
 
@@ -440,8 +453,16 @@ impl Editor {
         let time = ui.input(|i| i.time);
         self.poll_runner(time);
         self.poll_opening(time);
-        if self.runner.busy() || self.runner.stopping() > 0 || self.opening.is_some() {
+        self.poll_export(time);
+        if self.runner.busy()
+            || self.runner.stopping() > 0
+            || self.opening.is_some()
+            || self.export.is_some()
+        {
             ui.ctx().request_repaint();
+        }
+        if ui.input(|i| i.viewport().close_requested()) {
+            self.request_close(ui.ctx());
         }
         self.shortcuts(ui, time);
         self.step_animation(ui.ctx(), time);
@@ -481,6 +502,8 @@ impl Editor {
             }
         });
         self.windows_ui(ui.ctx(), time);
+        self.save_prompt_ui(ui.ctx(), time);
+        self.project_modals_ui(ui.ctx(), time);
         self.cursor_notice_ui(ui.ctx(), time);
         // A held button is a gesture in progress: its changes become one undo step when it ends.
         let gesture = ui.input(|i| i.pointer.any_down());
@@ -488,6 +511,13 @@ impl Editor {
         if !std::mem::take(&mut self.history_moved) {
             let after = self.edit_state();
             self.undo.observe(&before, &after, gesture);
+        }
+        self.autosave_tick(time);
+        self.update_title(ui.ctx());
+        // The autosave clock runs on input time: keep frames coming while there is work to keep.
+        if self.dirty() {
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_secs_f64(super::project::AUTOSAVE_SECONDS));
         }
     }
 
@@ -562,6 +592,21 @@ impl Editor {
             } else if undo {
                 self.undo(time);
             }
+        }
+        let (save_as, save, open) = ui.input_mut(|i| {
+            (
+                i.consume_key(Modifiers::COMMAND | Modifiers::SHIFT, Key::S),
+                i.consume_key(Modifiers::COMMAND, Key::S),
+                i.consume_key(Modifiers::COMMAND, Key::O),
+            )
+        });
+        if save_as {
+            self.save_as_prompt();
+        } else if save {
+            self.save(time);
+        }
+        if open {
+            self.open_prompt(super::menu::OpenKind::Project);
         }
         let (run, tab3d, tablm, help) = ui.input_mut(|i| {
             (

@@ -10,7 +10,7 @@ use std::time::Instant;
 use glam::{Vec2, Vec3};
 
 use super::adapt_backend::{ray_locator, reflectance_locator, AdaptPipeline};
-use super::session::{PaneSource, Pipeline, SampleTruth, Session, SessionMeshes};
+use super::session::{PaneSource, Pipeline, SampleTruth, ScanOrigin, Session, SessionMeshes};
 use crate::geom::TriMesh;
 use crate::io::landmarks::LANDMARK_NAMES;
 use crate::io::mesh::TextureSource;
@@ -32,10 +32,14 @@ pub const SAMPLE_SEED: u64 = 1;
 /// What the editor opens on.
 #[derive(Clone, Debug, PartialEq)]
 pub enum SessionSource {
-    /// The sample: a synthetic scan of seed 1, and the generic model folder (normally the bundled one).
+    /// The sample: a synthetic scan, and the generic model folder (normally the bundled one).
     Sample {
         /// The generic model folder.
         generic: PathBuf,
+        /// The person's seed (`SAMPLE_SEED` for the bundled sample).
+        seed: u64,
+        /// About this many triangles (`SAMPLE_TRIANGLES` for the bundled sample).
+        triangles: usize,
     },
     /// A user's scan.
     Scan {
@@ -56,8 +60,15 @@ pub fn bundled_generic() -> PathBuf {
 impl SessionSource {
     /// The sample on the bundled generic.
     pub fn sample() -> Self {
+        Self::sample_on(bundled_generic())
+    }
+
+    /// The bundled sample on the generic model folder `generic`.
+    pub fn sample_on(generic: PathBuf) -> Self {
         Self::Sample {
-            generic: bundled_generic(),
+            generic,
+            seed: SAMPLE_SEED,
+            triangles: SAMPLE_TRIANGLES,
         }
     }
 }
@@ -66,7 +77,11 @@ impl SessionSource {
 pub fn build_session(gpu: &GpuContext, source: &SessionSource) -> Result<Session, String> {
     let started = Instant::now();
     let session = match source {
-        SessionSource::Sample { generic } => sample_session(gpu, generic),
+        SessionSource::Sample {
+            generic,
+            seed,
+            triangles,
+        } => sample_session_seeded(gpu, generic, *seed, *triangles),
         SessionSource::Scan {
             scan,
             texture,
@@ -107,8 +122,19 @@ pub fn sample_session_with(
     generic_dir: &Path,
     triangles: usize,
 ) -> Result<Session, String> {
+    sample_session_seeded(gpu, generic_dir, SAMPLE_SEED, triangles)
+}
+
+/// A synthetic scan of person `seed` with about `triangles` triangles on the generic in `generic_dir`
+/// (what a project on the sample reopens).
+pub fn sample_session_seeded(
+    gpu: &GpuContext,
+    generic_dir: &Path,
+    seed: u64,
+    triangles: usize,
+) -> Result<Session, String> {
     let options = SynthOptions {
-        seed: SAMPLE_SEED,
+        seed,
         triangles,
         ..SynthOptions::default()
     };
@@ -143,14 +169,22 @@ pub fn sample_session_with(
         points,
         iod: truth.iod().unwrap_or(0.0),
     };
-    let generic = generic_part(gpu, generic, albedo, "bundled generic".to_owned())?;
-    let scan = scan_part(
+    let generic = generic_part(
+        gpu,
+        generic,
+        albedo,
+        "bundled generic".to_owned(),
+        generic_dir,
+    )?;
+    let mut scan = scan_part(
         synth.scan,
         reflectance,
-        format!("sample (synthetic, seed {SAMPLE_SEED})"),
+        format!("sample (synthetic, seed {seed})"),
     );
+    scan.units = Some(options.units.symbol().to_owned());
     let mut session = assemble_parts(generic, scan);
     session.truth = Some(sample_truth);
+    session.scan_origin = Some(ScanOrigin::Sample { seed, triangles });
     Ok(session)
 }
 
@@ -163,7 +197,12 @@ pub fn scan_session(
 ) -> Result<Session, String> {
     let scan = load_scan(scan_path, texture)?;
     let generic = load_generic_part(gpu, generic_dir)?;
-    Ok(assemble_parts(generic, scan))
+    let mut session = assemble_parts(generic, scan);
+    session.scan_origin = Some(ScanOrigin::File {
+        path: scan_path.to_path_buf(),
+        texture: texture.map(Path::to_path_buf),
+    });
+    Ok(session)
 }
 
 /// The scan side of a session, read from files (no GPU needed, so it can load on a worker thread).
@@ -175,6 +214,8 @@ pub struct ScanPart {
     pub mesh: Arc<TriMesh>,
     /// The reflectance image, for the 3D view's textured scan.
     pub texture: Arc<image::RgbaImage>,
+    /// The unit the scan file names, if any.
+    pub units: Option<String>,
 }
 
 /// The generic side of a session: the model, its albedo, its rendered landmark image with the rig's
@@ -189,6 +230,8 @@ pub struct GenericPart {
     pub pane: PaneSource,
     /// The rig's six, as pixels on the landmark image.
     pub preset: [Option<Vec2>; 6],
+    /// The folder it was loaded from.
+    pub dir: PathBuf,
 }
 
 /// Reads the scan `scan_path` (OBJ, PLY, glTF/GLB) with its reflectance image: `texture`, else the image
@@ -227,7 +270,9 @@ pub fn load_scan(scan_path: &Path, texture: Option<&Path>) -> Result<ScanPart, S
         }
     };
     let name = file_name(scan_path);
-    Ok(scan_part(loaded.mesh, image.to_rgba8(), name))
+    let mut part = scan_part(loaded.mesh, image.to_rgba8(), name);
+    part.units = loaded.units;
+    Ok(part)
 }
 
 /// The scan side from a mesh and its reflectance image.
@@ -243,6 +288,7 @@ fn scan_part(scan: TriMesh, reflectance: image::RgbaImage, name: String) -> Scan
         },
         mesh,
         texture,
+        units: None,
     }
 }
 
@@ -261,6 +307,7 @@ pub fn load_reflectance(scan: &Arc<TriMesh>, path: &Path) -> Result<ScanPart, St
         },
         mesh: scan.clone(),
         texture,
+        units: None,
     })
 }
 
@@ -272,7 +319,7 @@ pub fn load_generic_part(gpu: &GpuContext, dir: &Path) -> Result<GenericPart, St
     } else {
         file_name(dir)
     };
-    generic_part(gpu, model, albedo, name)
+    generic_part(gpu, model, albedo, name, dir)
 }
 
 /// The generic side: renders the landmark image and places the rig's six on it.
@@ -281,6 +328,7 @@ fn generic_part(
     generic: FaceModel,
     albedo: Option<Arc<image::RgbaImage>>,
     name: String,
+    dir: &Path,
 ) -> Result<GenericPart, String> {
     let generic = Arc::new(generic);
     let (generic_image, camera) =
@@ -309,6 +357,7 @@ fn generic_part(
         albedo,
         pane,
         preset,
+        dir: dir.to_path_buf(),
     })
 }
 
@@ -334,6 +383,9 @@ pub fn assemble_parts(generic: GenericPart, scan: ScanPart) -> Session {
             scan_texture: Some(scan.texture),
         }),
         truth: None,
+        scan_origin: None,
+        generic_dir: Some(generic.dir),
+        scan_units: scan.units,
     }
 }
 

@@ -4,10 +4,14 @@
 use std::path::PathBuf;
 
 use super::editor::{Editor, Tab};
+use super::export::ExportKind;
+use super::state::Level;
 
 /// What a file is opened as.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum OpenKind {
+    /// A `.facefit` project (DESIGN section 4): replaces the whole session and its edits.
+    Project,
     /// A scan mesh (OBJ, PLY, glTF/GLB) with the texture it names: replaces the scan side.
     Scan,
     /// The scan's reflectance image (PNG or JPEG): the right landmark pane.
@@ -18,11 +22,17 @@ pub enum OpenKind {
 
 impl OpenKind {
     /// The kinds in menu order.
-    pub const ALL: [OpenKind; 3] = [OpenKind::Scan, OpenKind::Reflectance, OpenKind::Generic];
+    pub const ALL: [OpenKind; 4] = [
+        OpenKind::Project,
+        OpenKind::Scan,
+        OpenKind::Reflectance,
+        OpenKind::Generic,
+    ];
 
     /// The menu item's text.
     pub fn label(self) -> &'static str {
         match self {
+            OpenKind::Project => "Open project...  (Ctrl+O)",
             OpenKind::Scan => "Open scan...",
             OpenKind::Reflectance => "Open reflectance image...",
             OpenKind::Generic => "Open generic model folder...",
@@ -33,6 +43,9 @@ impl OpenKind {
     fn browse(self) -> Option<PathBuf> {
         let dialog = rfd::FileDialog::new();
         match self {
+            OpenKind::Project => dialog
+                .add_filter("facefit project", &["facefit"])
+                .pick_file(),
             OpenKind::Scan => dialog
                 .add_filter("scan mesh", &["obj", "ply", "gltf", "glb"])
                 .pick_file(),
@@ -55,8 +68,69 @@ pub struct PathPrompt {
     pub texture: String,
 }
 
+/// What a path typed into the save prompt is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SaveKind {
+    /// File > Save As: the `.facefit` project.
+    Project,
+    /// File > Export > Adapted model folder: OBJ + MTL + texture + rig.json + report.json.
+    ExportFolder,
+    /// File > Export > glTF binary: one `.glb` with the expressions as morph targets.
+    ExportGlb,
+    /// File > Save screenshot: the 3D view as PNG.
+    Screenshot,
+}
+
+impl SaveKind {
+    /// The prompt's title.
+    pub fn title(self) -> &'static str {
+        match self {
+            SaveKind::Project => "Save project as",
+            SaveKind::ExportFolder => "Export adapted model folder",
+            SaveKind::ExportGlb => "Export glTF binary (.glb)",
+            SaveKind::Screenshot => "Save screenshot (PNG)",
+        }
+    }
+
+    /// The system dialog for this kind.
+    fn browse(self) -> Option<PathBuf> {
+        let dialog = rfd::FileDialog::new();
+        match self {
+            SaveKind::Project => dialog.add_filter("facefit project", &["facefit"]).save_file(),
+            SaveKind::ExportFolder => dialog.pick_folder(),
+            SaveKind::ExportGlb => dialog.add_filter("glTF binary", &["glb"]).save_file(),
+            SaveKind::Screenshot => dialog.add_filter("PNG image", &["png"]).save_file(),
+        }
+    }
+}
+
+/// The save prompt's state: a typed path (and, for a screenshot, its scale).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SavePrompt {
+    /// What is saved.
+    pub kind: SaveKind,
+    /// The typed path.
+    pub text: String,
+    /// Screenshots: twice the view's size.
+    pub double: bool,
+}
+
+impl SavePrompt {
+    /// A prompt for `kind` with `text` typed in.
+    pub fn new(kind: SaveKind, text: String) -> Self {
+        Self {
+            kind,
+            text,
+            double: false,
+        }
+    }
+}
+
 /// The shortcuts Help > Shortcuts lists (keys, what they do).
-pub const SHORTCUTS: [(&str, &str); 9] = [
+pub const SHORTCUTS: [(&str, &str); 12] = [
+    ("Ctrl+S", "save the project"),
+    ("Ctrl+Shift+S", "save the project as"),
+    ("Ctrl+O", "open a project"),
     ("Ctrl+R", "run the pipeline"),
     ("Ctrl+Z", "undo the last edit"),
     ("Ctrl+Shift+Z / Ctrl+Y", "redo"),
@@ -81,11 +155,16 @@ impl Editor {
             ui.menu_button("File", |ui| {
                 for kind in OpenKind::ALL {
                     if ui.button(kind.label()).clicked() {
-                        self.prompt = Some(PathPrompt {
-                            kind,
-                            text: String::new(),
-                            texture: String::new(),
-                        });
+                        self.open_prompt(kind);
+                    }
+                    if kind == OpenKind::Project {
+                        if ui.button("Save project  (Ctrl+S)").clicked() {
+                            self.save(time);
+                        }
+                        if ui.button("Save project as...  (Ctrl+Shift+S)").clicked() {
+                            self.save_as_prompt();
+                        }
+                        ui.separator();
                     }
                 }
                 ui.menu_button("Recent files", |ui| {
@@ -98,6 +177,26 @@ impl Editor {
                         }
                     }
                 });
+                ui.separator();
+                ui.menu_button("Export", |ui| {
+                    let ready = self.output.as_ref().is_some_and(|o| o.adapted.is_some());
+                    let busy = self.exporting().is_some();
+                    for (kind, label) in [
+                        (SaveKind::ExportFolder, "Adapted model folder (OBJ + rig.json)..."),
+                        (SaveKind::ExportGlb, "glTF binary (.glb)..."),
+                    ] {
+                        if ui
+                            .add_enabled(ready && !busy, egui::Button::new(label))
+                            .on_disabled_hover_text("run the pipeline first (one export at a time)")
+                            .clicked()
+                        {
+                            self.save_prompt = Some(SavePrompt::new(kind, String::new()));
+                        }
+                    }
+                });
+                if ui.button("Save screenshot...").clicked() {
+                    self.save_prompt = Some(SavePrompt::new(SaveKind::Screenshot, String::new()));
+                }
                 ui.separator();
                 if ui.button("Quit").clicked() {
                     ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
@@ -206,6 +305,76 @@ impl Editor {
         }
         if keep {
             self.prompt = Some(prompt);
+        }
+    }
+
+    /// Opens the open-file prompt for `kind` (File > Open..., Ctrl+O).
+    pub fn open_prompt(&mut self, kind: OpenKind) {
+        self.prompt = Some(PathPrompt {
+            kind,
+            text: String::new(),
+            texture: String::new(),
+        });
+    }
+
+    /// The save prompt (Save As, Export, Save screenshot).
+    pub(super) fn save_prompt_ui(&mut self, ctx: &egui::Context, time: f64) {
+        let Some(mut prompt) = self.save_prompt.take() else {
+            return;
+        };
+        let mut keep = true;
+        let mut chosen: Option<PathBuf> = None;
+        egui::Window::new(prompt.kind.title())
+            .collapsible(false)
+            .resizable(false)
+            .show(ctx, |ui| {
+                let label = ui.label(match prompt.kind {
+                    SaveKind::ExportFolder => "Folder:",
+                    _ => "Path:",
+                });
+                let edit = ui
+                    .add(egui::TextEdit::singleline(&mut prompt.text).desired_width(420.0))
+                    .labelled_by(label.id);
+                let entered = edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+                if prompt.kind == SaveKind::Screenshot {
+                    ui.checkbox(&mut prompt.double, "2x the view's size");
+                }
+                ui.horizontal(|ui| {
+                    if ui.button("Save").clicked() || entered {
+                        chosen = Some(PathBuf::from(prompt.text.trim()));
+                    }
+                    if ui.button("Browse...").clicked() {
+                        if let Some(path) = prompt.kind.browse() {
+                            chosen = Some(path);
+                        }
+                    }
+                    if ui.button("Cancel").clicked() {
+                        keep = false;
+                        self.project.close_after_save = false;
+                    }
+                });
+            });
+        if let Some(path) = chosen.filter(|p| !p.as_os_str().is_empty()) {
+            keep = false;
+            let result = match prompt.kind {
+                SaveKind::Project => self.save_project(&path, time).map(|()| {
+                    if std::mem::take(&mut self.project.close_after_save) {
+                        self.close_now(ctx);
+                    }
+                }),
+                SaveKind::ExportFolder => self.start_export(ExportKind::Folder, &path),
+                SaveKind::ExportGlb => self.start_export(ExportKind::Glb, &path),
+                SaveKind::Screenshot => {
+                    let scale = if prompt.double { 2 } else { 1 };
+                    self.save_screenshot(&path, scale, time).map(|_| ())
+                }
+            };
+            if let Err(message) = result {
+                self.notify(Level::Error, message, None, time);
+            }
+        }
+        if keep {
+            self.save_prompt = Some(prompt);
         }
     }
 }

@@ -1,5 +1,6 @@
-//! The eframe/egui editor (issue 6): the Pipeline panel, the Landmarks view with guided picking on the
-//! generic's rendered landmark image and the scan's reflectance image, the 3D view and the status bar.
+//! The eframe/egui editor (issues 6 and 7): the Pipeline panel, the Landmarks view with guided picking on
+//! the generic's rendered landmark image and the scan's reflectance image, the 3D view, the Animate
+//! panel, undo, projects with autosave and recovery, export and the status bar.
 //!
 //! `Editor` holds the state and draws a whole frame into a `Ui`; `run` opens it in a window; the
 //! `egui_kittest` tests drive the same `Editor`.
@@ -7,6 +8,7 @@
 pub mod adapt_backend;
 pub mod animate;
 pub mod editor;
+pub mod export;
 pub mod heatmap;
 pub mod image_pane;
 pub mod landmarks_view;
@@ -15,6 +17,7 @@ pub mod menu;
 pub mod muscle_overlay;
 pub mod opening;
 pub mod pipeline_panel;
+pub mod project;
 pub mod runner;
 pub mod session;
 pub mod state;

@@ -9,10 +9,11 @@ use std::thread::JoinHandle;
 
 use super::editor::Editor;
 use super::loader::{
-    load_generic_part, load_reflectance, load_scan, prepare_pipeline, GenericPart, ScanPart,
+    build_session, load_generic_part, load_reflectance, load_scan, prepare_pipeline, GenericPart,
+    ScanPart,
 };
 use super::menu::OpenKind;
-use super::session::{Pipeline, SessionMeshes};
+use super::session::{Pipeline, ScanOrigin, Session, SessionMeshes};
 use super::state::{Level, ShownStage, StageMark};
 use crate::render::GpuContext;
 
@@ -27,6 +28,13 @@ pub enum Opened {
         pipeline: Option<Arc<dyn Pipeline>>,
         /// True when only the reflectance image changed (the mesh, and so the pipeline, is the same).
         reflectance_only: bool,
+    },
+    /// A project (or recovery file) and the whole session it names.
+    Project {
+        /// The project as read.
+        project: Box<crate::io::project::ProjectFile>,
+        /// The session built from its files.
+        session: Session,
     },
     /// A new generic model, and the pipeline on it when a scan is loaded.
     Generic {
@@ -43,6 +51,10 @@ pub struct Opening {
     pub kind: OpenKind,
     /// The file or folder.
     pub path: PathBuf,
+    /// The reflectance image opened with a scan.
+    texture: Option<PathBuf>,
+    /// A recovery file opened as a project: the project keeps its name and the changes stay unsaved.
+    recovery: bool,
     handle: JoinHandle<Result<Opened, String>>,
 }
 
@@ -57,8 +69,28 @@ impl Opening {
     /// Starts reading `path` as `kind` (with the reflectance image `texture` for a scan).
     fn start(kind: OpenKind, path: &Path, texture: Option<PathBuf>, current: Current) -> Self {
         let file = path.to_path_buf();
+        let scan_texture = texture.clone();
         let handle = std::thread::spawn(move || -> Result<Opened, String> {
             match kind {
+                OpenKind::Project => {
+                    let project =
+                        crate::io::project::ProjectFile::load(&file).map_err(|e| e.to_string())?;
+                    let gpu = current.gpu.ok_or_else(|| {
+                        format!(
+                            "{}: opening a project needs the window's GPU (the generic's landmark \
+                             image is rendered)",
+                            file.display()
+                        )
+                    })?;
+                    let dir = file.parent().unwrap_or(Path::new(""));
+                    let source = super::project::project_source(&project, dir);
+                    let session = build_session(&gpu, &source)
+                        .map_err(|m| format!("{}: {m}", file.display()))?;
+                    Ok(Opened::Project {
+                        project: Box::new(project),
+                        session,
+                    })
+                }
                 OpenKind::Scan => {
                     let part = load_scan(&file, texture.as_deref())?;
                     let pipeline = current.generic.map(|g| prepare_pipeline(&g, &part.mesh));
@@ -98,6 +130,8 @@ impl Opening {
         Self {
             kind,
             path: path.to_path_buf(),
+            texture: scan_texture,
+            recovery: false,
             handle,
         }
     }
@@ -142,13 +176,28 @@ impl Editor {
         self.open_file_with(kind, path, None, time);
     }
 
+    /// Opens the project (or, with `recovery`, the recovery file) `path` on a worker.
+    pub(super) fn open_project_file(&mut self, path: &Path, recovery: bool, time: f64) {
+        self.open_file_with(OpenKind::Project, path, None, time);
+        if let Some(job) = self.opening.as_mut().filter(|j| j.path == path) {
+            job.recovery = recovery;
+        }
+    }
+
+    /// Puts `path` first in Recent files.
+    pub(super) fn add_recent(&mut self, kind: OpenKind, path: &Path) {
+        self.recent.retain(|(_, p)| p != path);
+        self.recent.insert(0, (kind, path.to_path_buf()));
+        self.recent.truncate(8);
+    }
+
     /// The file an open in flight is reading.
     pub fn opening(&self) -> Option<&Path> {
         self.opening.as_ref().map(|o| o.path.as_path())
     }
 
     /// The window's GPU, for rendering a new generic's landmark image.
-    fn gpu_context(&self) -> Option<GpuContext> {
+    pub(super) fn gpu_context(&self) -> Option<GpuContext> {
         self.render_state.as_ref().map(|rs| GpuContext {
             adapter: rs.adapter.clone(),
             device: rs.device.clone(),
@@ -173,11 +222,19 @@ impl Editor {
             .join()
             .unwrap_or_else(|_| Err(format!("{}: the loader crashed", job.path.display())));
         match result {
+            Ok(Opened::Project { project, session }) => {
+                match self.apply_project(&job.path, &project, session, job.recovery, time) {
+                    Ok(()) => {
+                        let what = if job.recovery { "restored" } else { "opened" };
+                        let text = format!("{what} {}", job.path.display());
+                        self.notify(Level::Info, text, None, time);
+                    }
+                    Err(message) => self.notify(Level::Error, message, None, time),
+                }
+            }
             Ok(opened) => {
-                self.apply_opened(opened);
-                self.recent.retain(|(_, p)| p != &job.path);
-                self.recent.insert(0, (job.kind, job.path.clone()));
-                self.recent.truncate(8);
+                self.apply_opened(opened, &job);
+                self.add_recent(job.kind, &job.path);
                 self.notify(
                     Level::Info,
                     format!("opened {}", job.path.display()),
@@ -190,7 +247,7 @@ impl Editor {
     }
 
     /// Replaces one side of the session and clears what depended on the old one.
-    fn apply_opened(&mut self, opened: Opened) {
+    fn apply_opened(&mut self, opened: Opened, job: &Opening) {
         // A background run belongs to the old inputs, and so does the history: its landmark pixels
         // are on the old images.
         self.runner.cancel();
@@ -211,7 +268,22 @@ impl Editor {
                 } else {
                     self.loose.scan = Some(part);
                 }
-                if !reflectance_only {
+                if reflectance_only {
+                    // A file scan records its new reflectance image; the sample makes its own, so a
+                    // project cannot name this one.
+                    self.session.scan_origin = match self.session.scan_origin.take() {
+                        Some(ScanOrigin::File { path, .. }) => Some(ScanOrigin::File {
+                            path,
+                            texture: Some(job.path.clone()),
+                        }),
+                        _ => None,
+                    };
+                } else {
+                    self.session.scan_origin = Some(ScanOrigin::File {
+                        path: job.path.clone(),
+                        texture: job.texture.clone(),
+                    });
+                    self.session.scan_units = part.units.clone();
                     self.session.pipeline = pipeline;
                     self.session.truth = None;
                     self.output = None;
@@ -221,7 +293,9 @@ impl Editor {
                 self.views[1] = Default::default();
                 self.landmarks.scan = Default::default();
             }
+            Opened::Project { .. } => {}
             Opened::Generic { part, pipeline } => {
+                self.session.generic_dir = Some(part.dir.clone());
                 self.session.generic = Some(part.pane.clone());
                 self.session.generic_preset = part.preset;
                 self.session.pipeline = pipeline;

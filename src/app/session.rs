@@ -38,6 +38,9 @@ pub struct PipelineOutput {
     /// The adapted control model (skin, eyes, teeth, rig), in scan coordinates, when the pipeline
     /// builds one.
     pub model: Option<Arc<crate::model::FaceModel>>,
+    /// The whole adaptation (stages, timings, warnings) behind `model`, for File > Export's
+    /// `report.json`, when the pipeline is the real one.
+    pub adapted: Option<Arc<crate::adapt::Adapted>>,
 }
 
 /// Reports progress (fraction done and the stage running) from the worker.
@@ -73,6 +76,31 @@ pub struct Session {
     pub meshes: Option<SessionMeshes>,
     /// The exact landmarks of a synthetic sample (the smoke test places them; tests check against them).
     pub truth: Option<SampleTruth>,
+    /// Where the scan came from, for the project file; `None` for a scripted session.
+    pub scan_origin: Option<ScanOrigin>,
+    /// The generic model folder, for the project file; `None` for a scripted session.
+    pub generic_dir: Option<std::path::PathBuf>,
+    /// The unit the scan file names (`report.json`'s `units`), if it names one.
+    pub scan_units: Option<String>,
+}
+
+/// Where a session's scan came from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ScanOrigin {
+    /// A mesh file, with its reflectance image when that is not the texture the file names.
+    File {
+        /// The scan mesh.
+        path: std::path::PathBuf,
+        /// The reflectance image given beside it.
+        texture: Option<std::path::PathBuf>,
+    },
+    /// The synthetic sample.
+    Sample {
+        /// The person's seed.
+        seed: u64,
+        /// About this many triangles.
+        triangles: usize,
+    },
 }
 
 /// The geometry behind a session, for the 3D view.

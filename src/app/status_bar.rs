@@ -31,6 +31,11 @@ impl Editor {
                 ui.label(format!("loading {}...", path.display()));
                 ui.separator();
             }
+            if let Some(text) = self.export_progress_text() {
+                ui.spinner();
+                ui.label(text);
+                ui.separator();
+            }
             if let Some(notice) = self.notices.last() {
                 let color = match notice.level {
                     Level::Info => ui.visuals().text_color(),

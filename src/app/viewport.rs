@@ -114,6 +114,8 @@ pub struct Viewport3d {
     scan_bvh: Option<(usize, Arc<MeshBvh>)>,
     /// The heatmap of the shown skin, keyed like `skin`, with the coloured mesh.
     heat: Option<(usize, Arc<FitHeat>, Arc<TriMesh>)>,
+    /// The view's size in pixels at its last frame (what File > Save screenshot renders at).
+    pub(super) last_size: Option<(u32, u32)>,
 }
 
 impl Default for Viewport3d {
@@ -134,6 +136,7 @@ impl Default for Viewport3d {
             problem: None,
             scan_bvh: None,
             heat: None,
+            last_size: None,
         }
     }
 }
@@ -179,7 +182,7 @@ impl Editor {
     }
 
     /// This frame's scene.
-    fn build_scene(&mut self) -> Scene {
+    pub(super) fn build_scene(&mut self) -> Scene {
         let mut scene = Scene {
             background: BACKGROUND,
             ..Scene::default()
@@ -580,6 +583,7 @@ impl Editor {
             camera.frame(bounds);
         }
         navigate(ui, &response, camera, bounds, rect, ppp, size);
+        self.view3d.last_size = Some(size);
         let camera = *camera;
         let scene = self.build_scene();
         match self.draw_view(&render_state, &scene, &camera, size) {

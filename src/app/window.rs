@@ -23,6 +23,8 @@ pub struct EditorOptions {
     pub smoke_landmarks: Option<PathBuf>,
     /// When the process started, to log how long the editor took to become ready.
     pub started: Option<std::time::Instant>,
+    /// `--project P`: a project to open once the window is up.
+    pub project: Option<PathBuf>,
 }
 
 /// A screenshot's outcome, set by egui's screenshot callback.
@@ -189,6 +191,7 @@ pub fn run(source: SessionSource, options: EditorOptions) -> anyhow::Result<()> 
     };
     let app_outcome = outcome.clone();
     let started = options.started;
+    let project = options.project.clone();
     eframe::run_native(
         "facefit",
         native,
@@ -214,6 +217,13 @@ pub fn run(source: SessionSource, options: EditorOptions) -> anyhow::Result<()> 
             };
             if let Some(state) = cc.wgpu_render_state.clone() {
                 editor.set_render_state(state);
+            }
+            // The smoke test is a scripted run: no project, no recovery offer.
+            if smoke.is_none() {
+                if let Some(path) = &project {
+                    editor.open_project(path, 0.0);
+                }
+                editor.check_recovery(project.as_deref());
             }
             Ok(Box::new(EditorApp {
                 editor,

@@ -131,31 +131,19 @@ pub fn run(args: &AdaptArgs, quiet: bool) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let bvh = MeshBvh::from_mesh(&loaded.mesh);
     let report = build_report(&adapted, options.method, &bvh, loaded.units.as_deref());
-    let mut model = adapted.model;
-    model.rig.units = report.units.clone();
-    model.rig.mm_per_unit = report.mm_per_unit as f32;
-    model.rig.mm_per_unit_estimated = report.mm_per_unit_estimated;
-    // The adapted folder carries the scan's texture as its albedo (the UVs of Eq. 20 map into it); a scan
-    // without one keeps the generic's albedo chart and image.
+    // The adapted folder carries the scan's texture as its albedo; `write_adapted_folder` says why.
     let texture = match (&args.texture, &loaded.texture) {
         (Some(t), _) => Some(crate::io::image::load_image(t)?),
         (None, Some(source)) => Some(crate::io::image::load_texture(source)?),
         (None, None) => None,
     };
-    let albedo = match texture {
-        Some(t) => image::DynamicImage::ImageRgba8(t).to_rgb8(),
-        None => {
-            model.skin.uvs = generic.skin.uvs.clone();
-            let path = args.generic.join("albedo.png");
-            image::DynamicImage::ImageRgba8(crate::io::image::load_image(&path)?).to_rgb8()
-        }
-    };
-    crate::model::folder::save_model(&args.out, &model, &albedo)
-        .with_context(|| format!("cannot write {}", args.out.display()))?;
-    let report_path = args.out.join("report.json");
-    let json = serde_json::to_string_pretty(&report)?;
-    crate::io::atomic::write_atomic_bytes(&report_path, json.as_bytes())
-        .with_context(|| format!("cannot write {}", report_path.display()))?;
+    crate::adapt::report::write_adapted_folder(
+        &args.out,
+        &adapted,
+        &report,
+        texture.as_ref(),
+        &generic,
+    )?;
     for w in &report.warnings {
         log::warn!("{w}");
     }

@@ -1,4 +1,4 @@
-//! `facefit edit [--scan F] [--texture IMG] [--generic DIR]`: the editor's arguments. The binary opens
+//! `facefit edit [--scan F] [--texture IMG] [--generic DIR] [--project P]`: the editor's arguments. The binary opens
 //! the editor with them (the headless CLI never imports the editor); without `--scan` it opens the
 //! bundled sample.
 
@@ -18,4 +18,7 @@ pub struct EditArgs {
     /// The generic model folder.
     #[arg(long, default_value_os_t = super::adapt::default_generic())]
     pub generic: PathBuf,
+    /// A `.facefit` project to open (it names its own scan and generic; the sample shows meanwhile).
+    #[arg(long, conflicts_with = "scan")]
+    pub project: Option<PathBuf>,
 }

@@ -11,6 +11,7 @@ pub mod mesh;
 pub mod obj;
 pub mod obj_write;
 pub mod ply;
+pub mod project;
 pub mod rig;
 
 pub use atomic::write_atomic;

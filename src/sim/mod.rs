@@ -6,9 +6,10 @@
 //! - [`muscle`]: linear and sphincter muscle force fields; [`pose`]: jaw and eyelids;
 //! - [`expression`]: expressions and blending; [`script`]: keyframed animation scripts;
 //! - [`animator`]: a model wired up and driven by all of the above;
-//! - [`compare`]: comparing displacement fields across faces (DESIGN §7).
+//! - [`compare`]: comparing displacement fields across faces (DESIGN §7);
+//! - [`gltf_export`]: a model with its shapes baked, as glTF 2.0 (`facefit export`, the editor's Export).
 //!
-//! Imports only `geom`, `io`'s plain rig types and `model`; no GPU, no UI, no global state; every
+//! Imports only `geom`, `io`'s plain rig types and its glTF writer, and `model`; no GPU, no UI, no global state; every
 //! result is deterministic.
 
 pub mod anchor;
@@ -17,6 +18,7 @@ pub mod bake;
 pub mod compare;
 pub mod error;
 pub mod expression;
+pub mod gltf_export;
 pub mod law;
 pub mod muscle;
 pub mod pose;

@@ -1,0 +1,238 @@
+//! File > Export and File > Save screenshot.
+//!
+//! Export writes the adapted model on a worker thread, with the status bar showing what it is doing:
+//! - the model folder of DESIGN §4 (OBJ + MTL + the scan's texture + rig.json + report.json) through
+//!   `adapt::report::write_adapted_folder`, the code `facefit adapt` writes its output with;
+//! - a glTF binary with the expressions baked as morph targets through `sim::gltf_export::export_glb`,
+//!   what `facefit export` uses (seconds: one equilibrium solve per expression).
+//!
+//! The screenshot renders the 3D view's scene with its camera offscreen at the view's size or twice
+//! it, and writes a PNG (atomically, like every file facefit writes).
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+
+use super::editor::Editor;
+use super::state::{Level, MethodChoice, StageMark};
+use crate::adapt::report::{build_report, model_with_units, write_adapted_folder};
+use crate::adapt::Method;
+use crate::geom::bvh::MeshBvh;
+use crate::sim::bake::ShapeSet;
+use crate::sim::gltf_export::{export_glb, png_image, texture_image};
+
+/// What File > Export writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExportKind {
+    /// The adapted model folder.
+    Folder,
+    /// One `.glb` file.
+    Glb,
+}
+
+/// An export in flight.
+pub struct ExportJob {
+    /// What is written.
+    pub kind: ExportKind,
+    /// Where.
+    pub path: PathBuf,
+    /// Shapes baked so far and in all (GLB); zeros while there is nothing to count.
+    done: Arc<AtomicUsize>,
+    total: Arc<AtomicUsize>,
+    handle: JoinHandle<Result<String, String>>,
+}
+
+impl Editor {
+    /// Starts exporting the adapted model to `path` on a worker. Refused (with the reason) without a
+    /// current result, or while another export runs.
+    pub fn start_export(&mut self, kind: ExportKind, path: &Path) -> Result<(), String> {
+        if let Some(job) = &self.export {
+            return Err(format!(
+                "still exporting {}; wait for it to finish",
+                job.path.display()
+            ));
+        }
+        let adapted = self
+            .output
+            .as_ref()
+            .and_then(|o| o.adapted.clone())
+            .ok_or("nothing to export yet: place the twelve landmarks and run the pipeline")?;
+        if !matches!(self.marks[3], StageMark::Done { .. }) {
+            return Err(
+                "the fit is out of date with the landmarks: run the pipeline (Ctrl+R) before \
+                 exporting"
+                    .into(),
+            );
+        }
+        let meshes = self
+            .session
+            .meshes
+            .clone()
+            .ok_or("the session has no meshes to export")?;
+        let method = match self.method {
+            MethodChoice::Paper => Method::Paper,
+            MethodChoice::Refined => Method::Refined,
+        };
+        let units = self.session.scan_units.clone();
+        let path = match kind {
+            ExportKind::Folder => path.to_path_buf(),
+            ExportKind::Glb if path.extension().is_none() => path.with_extension("glb"),
+            ExportKind::Glb => path.to_path_buf(),
+        };
+        if kind == ExportKind::Glb && path.is_dir() {
+            return Err(format!(
+                "{} is a folder; the glTF export writes one file (e.g. face.glb)",
+                path.display()
+            ));
+        }
+        if kind == ExportKind::Folder && path.is_file() {
+            return Err(format!(
+                "{} is a file; the model export writes a folder",
+                path.display()
+            ));
+        }
+        let done = Arc::new(AtomicUsize::new(0));
+        let total = Arc::new(AtomicUsize::new(0));
+        let (worker_done, worker_total) = (done.clone(), total.clone());
+        let out = path.clone();
+        let handle = std::thread::spawn(move || -> Result<String, String> {
+            let fail = |e: anyhow::Error| format!("cannot export to {}: {e:#}", out.display());
+            let bvh = MeshBvh::from_mesh(&meshes.scan);
+            let report = build_report(&adapted, method, &bvh, units.as_deref());
+            let texture = meshes.scan_texture.as_deref();
+            match kind {
+                ExportKind::Folder => {
+                    let written =
+                        write_adapted_folder(&out, &adapted, &report, texture, &meshes.generic)
+                            .map_err(fail)?;
+                    Ok(format!(
+                        "exported {} files to {}",
+                        written.len(),
+                        out.display()
+                    ))
+                }
+                ExportKind::Glb => {
+                    let mut model = model_with_units(&adapted, &report);
+                    // As in the folder: the skin's UVs map into the scan's texture, or without one
+                    // the generic's chart and albedo.
+                    let image = match texture {
+                        Some(t) => Some(png_image(t).map_err(fail)?),
+                        None => {
+                            model.skin.uvs = meshes.generic.skin.uvs.clone();
+                            texture_image(&meshes.generic).map_err(fail)?
+                        }
+                    };
+                    let on_shape = |count: usize| {
+                        worker_total.store(count, Ordering::Relaxed);
+                        worker_done.fetch_add(1, Ordering::Relaxed);
+                    };
+                    let summary =
+                        export_glb(&out, &model, ShapeSet::Expressions, image, None, &on_shape)
+                            .map_err(fail)?;
+                    let mut text = format!(
+                        "exported {}: {} morph targets",
+                        out.display(),
+                        summary.targets
+                    );
+                    if !summary.unconverged.is_empty() {
+                        text.push_str(&format!(
+                            " ({} did not fully converge)",
+                            summary.unconverged.join(", ")
+                        ));
+                    }
+                    Ok(text)
+                }
+            }
+        });
+        log::info!("exporting {}", path.display());
+        self.export = Some(ExportJob {
+            kind,
+            path,
+            done,
+            total,
+            handle,
+        });
+        Ok(())
+    }
+
+    /// The export in flight, if any.
+    pub fn exporting(&self) -> Option<&Path> {
+        self.export.as_ref().map(|j| j.path.as_path())
+    }
+
+    /// The status bar's line for the export in flight.
+    pub(super) fn export_progress_text(&self) -> Option<String> {
+        let job = self.export.as_ref()?;
+        let (done, total) = (
+            job.done.load(Ordering::Relaxed),
+            job.total.load(Ordering::Relaxed),
+        );
+        Some(match job.kind {
+            ExportKind::Glb if total > 0 => format!(
+                "exporting {}: baking expression {}/{total}...",
+                job.path.display(),
+                (done + 1).min(total)
+            ),
+            _ => format!("exporting {}...", job.path.display()),
+        })
+    }
+
+    /// Applies a finished export; called every frame.
+    pub(super) fn poll_export(&mut self, time: f64) {
+        if !self.export.as_ref().is_some_and(|j| j.handle.is_finished()) {
+            return;
+        }
+        let Some(job) = self.export.take() else {
+            return;
+        };
+        match job.handle.join() {
+            Ok(Ok(text)) => self.notify(Level::Info, text, None, time),
+            Ok(Err(message)) => self.notify(Level::Error, message, None, time),
+            Err(_) => self.notify(
+                Level::Error,
+                format!("{}: the export crashed", job.path.display()),
+                None,
+                time,
+            ),
+        }
+    }
+
+    /// Renders the 3D view as it was last shown, at its size times `scale`, to the PNG `path`.
+    /// Returns the image's size.
+    pub fn save_screenshot(
+        &mut self,
+        path: &Path,
+        scale: u32,
+        time: f64,
+    ) -> Result<(u32, u32), String> {
+        let path = if path.extension().is_none() {
+            path.with_extension("png")
+        } else {
+            path.to_path_buf()
+        };
+        let gpu = self
+            .gpu_context()
+            .ok_or("a screenshot needs the window's GPU renderer")?;
+        let (Some((w, h)), Some(camera)) = (self.view3d.last_size, self.view3d.camera) else {
+            return Err("show the 3D view (F1) before saving a screenshot of it".into());
+        };
+        let size = (w * scale.max(1), h * scale.max(1));
+        let scene = self.build_scene();
+        let image = crate::render::offscreen::render_to_image(&gpu, &scene, &camera, size)
+            .map_err(|e| format!("{}: cannot render the screenshot: {e}", path.display()))?;
+        let mut png = Vec::new();
+        image
+            .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+            .map_err(|e| format!("{}: cannot encode PNG: {e}", path.display()))?;
+        crate::io::atomic::write_atomic_bytes(&path, &png)
+            .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
+        self.notify(
+            Level::Info,
+            format!("saved {} ({} x {})", path.display(), size.0, size.1),
+            None,
+            time,
+        );
+        Ok(size)
+    }
+}

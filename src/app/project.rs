@@ -1,0 +1,727 @@
+//! Projects (File > Save, Save As, Open project), the autosave to a recovery file and the offer to
+//! restore it, and the warning before closing with unsaved changes.
+//!
+//! A project (`io::project`, DESIGN §4) records where the scan and the generic come from and the user's
+//! edits (`EditState`): both landmark sets, the method, Live and the Animate panel. Opening one
+//! rebuilds the session from its files on a worker, puts the edits back and reruns the fit, so the
+//! result is the one that was saved.
+//!
+//! **Dirty** means the edits or the files differ from what was last saved or opened; the title shows
+//! it with a `*`. **Autosave**: while dirty, the editor writes the project to a recovery file once a
+//! minute (only when something changed since the last one):
+//! - beside the project, `NAME.facefit.recovery`, once the project has been saved;
+//! - before that, `untitled.facefit.recovery` in the platform data folder (`$XDG_DATA_HOME/facefit`,
+//!   else `~/.local/share/facefit`; `%LOCALAPPDATA%\facefit` on Windows; `~/Library/Application
+//!   Support/facefit` on macOS). DESIGN §4 names no place, so this is the choice.
+//!
+//! A clean save removes it, and so does closing the window (after Save or Discard). One left behind
+//! means the editor did not close: at the next start, when it is newer than its project (or there is
+//! no project), a modal offers to restore it.
+
+use std::path::{Path, PathBuf};
+
+use glam::{Vec2, Vec3};
+
+use super::animate::AnimControls;
+use super::editor::Editor;
+use super::menu::{OpenKind, SaveKind, SavePrompt};
+use super::session::{ScanOrigin, Session};
+use super::state::{Landmarks, LandmarkSet, Level, MethodChoice, Pick, ShownStage, StageMark};
+use super::undo::EditState;
+use crate::io::landmarks::LANDMARK_NAMES;
+use crate::io::project::{
+    relative_to, resolve, AnimationRecord, PickRecord, ProjectFile, ProjectLandmarks,
+    ProjectMethod, SampleScan, ScanSource, PROJECT_EXTENSION, PROJECT_FORMAT,
+};
+use crate::sim::expression::EXPRESSION_NAMES;
+
+/// Seconds between autosaves while there are unsaved changes.
+pub const AUTOSAVE_SECONDS: f64 = 60.0;
+
+/// What a project restores and dirtiness compares: the edits and where the two sides come from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Baseline {
+    edits: EditState,
+    scan: Option<ScanOrigin>,
+    generic: Option<PathBuf>,
+}
+
+/// The project, autosave and close state of an editor.
+#[derive(Debug)]
+pub struct ProjectState {
+    /// The project file, once saved or opened.
+    pub path: Option<PathBuf>,
+    /// What was last saved or opened (`None`: never matches, as after a restore from recovery).
+    saved: Option<Baseline>,
+    /// The folder of the untitled recovery file.
+    data_dir: PathBuf,
+    /// Input time of the last autosave check.
+    last_autosave: f64,
+    /// What the last recovery file holds, so an unchanged state is not written again.
+    autosaved: Option<Baseline>,
+    /// A recovery file to offer at start.
+    pub(super) offer: Option<PathBuf>,
+    /// The close-with-unsaved-changes modal is open.
+    pub(super) close_dialog: bool,
+    /// The next close request may go through.
+    close_allowed: bool,
+    /// Close the window once the Save As that the close modal started has succeeded.
+    pub(super) close_after_save: bool,
+    /// The title last sent to the window.
+    title_sent: String,
+}
+
+impl Default for ProjectState {
+    fn default() -> Self {
+        Self {
+            path: None,
+            saved: None,
+            data_dir: default_data_dir(),
+            last_autosave: 0.0,
+            autosaved: None,
+            offer: None,
+            close_dialog: false,
+            close_allowed: false,
+            close_after_save: false,
+            title_sent: String::new(),
+        }
+    }
+}
+
+/// The platform's folder for facefit's own files (see the module doc).
+pub fn default_data_dir() -> PathBuf {
+    let env = |key: &str| std::env::var_os(key).filter(|v| !v.is_empty()).map(PathBuf::from);
+    let base = if cfg!(windows) {
+        env("LOCALAPPDATA")
+    } else if cfg!(target_os = "macos") {
+        env("HOME").map(|h| h.join("Library/Application Support"))
+    } else {
+        env("XDG_DATA_HOME").or_else(|| env("HOME").map(|h| h.join(".local/share")))
+    };
+    base.unwrap_or_else(std::env::temp_dir).join("facefit")
+}
+
+/// The recovery file of the project at `project` (beside it), or of an untitled session (in `data_dir`).
+pub fn recovery_path(project: Option<&Path>, data_dir: &Path) -> PathBuf {
+    match project {
+        Some(p) => {
+            let name = p
+                .file_name()
+                .map_or_else(|| "project".into(), |n| n.to_string_lossy().into_owned());
+            p.with_file_name(format!("{name}.recovery"))
+        }
+        None => data_dir.join(format!("untitled.{PROJECT_EXTENSION}.recovery")),
+    }
+}
+
+/// True when the autosave of `last` seconds ago is due again at `now`.
+pub fn autosave_due(last: f64, now: f64) -> bool {
+    now - last >= AUTOSAVE_SECONDS
+}
+
+impl Editor {
+    /// The state a project holds, for dirtiness.
+    fn baseline(&self) -> Baseline {
+        Baseline {
+            edits: self.edit_state(),
+            scan: self.session.scan_origin.clone(),
+            generic: self.session.generic_dir.clone(),
+        }
+    }
+
+    /// Takes the current state as the saved one (a new editor, a save, an open).
+    pub(super) fn mark_saved(&mut self) {
+        self.project.saved = Some(self.baseline());
+    }
+
+    /// True when there are changes since the project was last saved or opened.
+    pub fn dirty(&self) -> bool {
+        self.project.saved.as_ref() != Some(&self.baseline())
+    }
+
+    /// The project file, once saved or opened.
+    pub fn project_path(&self) -> Option<&Path> {
+        self.project.path.as_deref()
+    }
+
+    /// The window title: the project's name (or "untitled") and `*` when there are unsaved changes.
+    pub fn title(&self) -> String {
+        let name = self
+            .project
+            .path
+            .as_ref()
+            .and_then(|p| p.file_name())
+            .map_or_else(|| "untitled".into(), |n| n.to_string_lossy().into_owned());
+        let star = if self.dirty() { " *" } else { "" };
+        format!("facefit - {name}{star}")
+    }
+
+    /// Sends the title to the window when it changed.
+    pub(super) fn update_title(&mut self, ctx: &egui::Context) {
+        let title = self.title();
+        if title != self.project.title_sent {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
+            self.project.title_sent = title;
+        }
+    }
+
+    /// Where the untitled recovery file goes (the platform data folder by default; tests use their own).
+    pub fn set_data_dir(&mut self, dir: PathBuf) {
+        self.project.data_dir = dir;
+    }
+
+    /// The recovery file for the current project (or the untitled one).
+    pub fn recovery_path(&self) -> PathBuf {
+        recovery_path(self.project.path.as_deref(), &self.project.data_dir)
+    }
+
+    /// The project document of the current state, with paths relative to `dir` where they lie inside it.
+    pub fn project_document(&self, dir: &Path) -> Result<ProjectFile, String> {
+        let scan = match &self.session.scan_origin {
+            Some(ScanOrigin::File { path, texture }) => ScanSource {
+                path: Some(relative_to(dir, path)),
+                texture: texture.as_deref().map(|t| relative_to(dir, t)),
+                sample: None,
+            },
+            Some(ScanOrigin::Sample { seed, triangles }) => ScanSource {
+                path: None,
+                texture: None,
+                sample: Some(SampleScan {
+                    seed: *seed,
+                    triangles: *triangles,
+                }),
+            },
+            None => {
+                return Err("the scan was not opened from a file (or its reflectance image was \
+                            replaced on the sample), so a project cannot say where it is; open \
+                            the scan with File > Open scan first"
+                    .into())
+            }
+        };
+        let generic = self.session.generic_dir.as_deref().ok_or_else(|| {
+            "the generic model was not opened from a folder; open it with File > Open generic \
+             model folder first"
+                .to_owned()
+        })?;
+        let state = self.edit_state();
+        let set = |set: &LandmarkSet| {
+            set.picks
+                .iter()
+                .zip(LANDMARK_NAMES)
+                .filter_map(|(pick, name)| {
+                    pick.map(|p| {
+                        (
+                            name.to_owned(),
+                            PickRecord {
+                                pixel: p.pixel.to_array(),
+                                point: p.point.to_array(),
+                            },
+                        )
+                    })
+                })
+                .collect()
+        };
+        let animation = animation_record(&state.anim, &self.rig_muscle_names())?;
+        Ok(ProjectFile {
+            format: PROJECT_FORMAT.into(),
+            scan,
+            generic: relative_to(dir, generic),
+            landmarks: ProjectLandmarks {
+                generic: set(&state.landmarks.generic),
+                scan: set(&state.landmarks.scan),
+            },
+            method: match state.method {
+                MethodChoice::Paper => ProjectMethod::Paper,
+                MethodChoice::Refined => ProjectMethod::Refined,
+            },
+            live: state.live,
+            animation,
+        })
+    }
+
+    /// The generic rig's muscle names, in rig order (the order of the Animate panel's values).
+    fn rig_muscle_names(&self) -> Vec<String> {
+        self.session.meshes.as_ref().map_or_else(Vec::new, |m| {
+            m.generic
+                .rig
+                .muscles
+                .iter()
+                .map(|m| m.name().to_owned())
+                .collect()
+        })
+    }
+
+    /// Opens the project `path` on a worker (File > Open project, Ctrl+O, `--project`).
+    pub fn open_project(&mut self, path: &Path, time: f64) {
+        self.open_project_file(path, false, time);
+    }
+
+    /// Writes the project to `path` (atomically) and makes it the editor's project.
+    pub fn save_project(&mut self, path: &Path, time: f64) -> Result<(), String> {
+        let path = with_project_extension(path);
+        let dir = path.parent().unwrap_or(Path::new(""));
+        let document = self
+            .project_document(dir)
+            .map_err(|m| format!("cannot save {}: {m}", path.display()))?;
+        document.save(&path).map_err(|e| e.to_string())?;
+        // The recovery of the old name (or the untitled one) and of the new one are both out of date.
+        self.remove_recovery();
+        self.project.path = Some(path.clone());
+        self.remove_recovery();
+        self.mark_saved();
+        self.add_recent(OpenKind::Project, &path);
+        self.notify(Level::Info, format!("saved {}", path.display()), None, time);
+        Ok(())
+    }
+
+    /// File > Save (Ctrl+S): to the project's file, or Save As for an untitled one.
+    pub fn save(&mut self, time: f64) {
+        match self.project.path.clone() {
+            Some(path) => {
+                if let Err(message) = self.save_project(&path, time) {
+                    self.notify(Level::Error, message, None, time);
+                }
+            }
+            None => self.save_as_prompt(),
+        }
+    }
+
+    /// File > Save As (Ctrl+Shift+S): asks for the file.
+    pub fn save_as_prompt(&mut self) {
+        let text = self
+            .project
+            .path
+            .as_ref()
+            .map(|p| p.display().to_string())
+            .unwrap_or_default();
+        self.save_prompt = Some(SavePrompt::new(SaveKind::Project, text));
+    }
+
+    /// Writes the recovery file now (the autosave's work); returns where.
+    pub fn write_recovery(&mut self) -> Result<PathBuf, String> {
+        let path = self.recovery_path();
+        let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
+        std::fs::create_dir_all(&dir)
+            .map_err(|e| format!("{}: cannot create the folder: {e}", dir.display()))?;
+        let document = self
+            .project_document(&dir)
+            .map_err(|m| format!("autosave to {}: {m}", path.display()))?;
+        document.save(&path).map_err(|e| e.to_string())?;
+        self.project.autosaved = Some(self.baseline());
+        log::info!("autosaved to {}", path.display());
+        Ok(path)
+    }
+
+    /// Removes this editor's recovery file (after a clean save or exit); a missing one is fine.
+    fn remove_recovery(&mut self) {
+        let path = self.recovery_path();
+        if path.exists() {
+            if let Err(e) = std::fs::remove_file(&path) {
+                log::warn!("{}: cannot remove the recovery file: {e}", path.display());
+            }
+        }
+        self.project.autosaved = None;
+    }
+
+    /// Once a minute while dirty: writes the recovery file if the state changed since the last one.
+    pub(super) fn autosave_tick(&mut self, time: f64) {
+        if !autosave_due(self.project.last_autosave, time) {
+            return;
+        }
+        self.project.last_autosave = time;
+        if !self.dirty() || self.project.autosaved.as_ref() == Some(&self.baseline()) {
+            return;
+        }
+        if let Err(message) = self.write_recovery() {
+            // A scripted session has nothing to record; a real failure is worth a line in the log.
+            log::warn!("{message}");
+        }
+    }
+
+    /// At start, for the editor opened on `project` (or untitled): offers to restore a recovery file
+    /// left by a session that did not close, when it is newer than its project (or there is no
+    /// project). Returns the file offered.
+    pub fn check_recovery(&mut self, project: Option<&Path>) -> Option<PathBuf> {
+        let recovery = recovery_path(project, &self.project.data_dir);
+        let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
+        let found = modified(&recovery)?;
+        let newer = match project {
+            Some(project) => modified(project).is_none_or(|p| found > p),
+            None => true,
+        };
+        if newer {
+            self.project.offer = Some(recovery.clone());
+            Some(recovery)
+        } else {
+            None
+        }
+    }
+
+    /// The recovery file offered at start, while the offer is open.
+    pub fn recovery_offer(&self) -> Option<&Path> {
+        self.project.offer.as_deref()
+    }
+
+    /// Restores the offered recovery file: opens it like a project, keeping the project's name, with
+    /// the changes unsaved.
+    pub fn restore_recovery(&mut self, time: f64) {
+        if let Some(path) = self.project.offer.take() {
+            self.open_project_file(&path, true, time);
+        }
+    }
+
+    /// Declines the offer and removes the recovery file.
+    pub fn discard_recovery(&mut self) {
+        if let Some(path) = self.project.offer.take() {
+            if let Err(e) = std::fs::remove_file(&path) {
+                log::warn!("{}: cannot remove: {e}", path.display());
+            }
+        }
+    }
+
+    /// Applies an opened project (or recovery file): the new session, then the recorded edits, then the
+    /// fit rerun. A project that does not fit the session it names (an unknown muscle or expression)
+    /// leaves the editor as it was.
+    pub(super) fn apply_project(
+        &mut self,
+        path: &Path,
+        project: &ProjectFile,
+        session: Session,
+        recovery: bool,
+        time: f64,
+    ) -> Result<(), String> {
+        let names: Vec<String> = session.meshes.as_ref().map_or_else(Vec::new, |m| {
+            m.generic
+                .rig
+                .muscles
+                .iter()
+                .map(|m| m.name().to_owned())
+                .collect()
+        });
+        let edits = edit_state_of(project, &names).map_err(|m| format!("{}: {m}", path.display()))?;
+        self.replace_session(session);
+        self.landmarks = edits.landmarks;
+        self.method = edits.method;
+        self.live = edits.live;
+        self.anim = edits.anim;
+        self.inputs_changed();
+        if !recovery {
+            self.project.path = Some(path.to_path_buf());
+            self.mark_saved();
+            self.add_recent(OpenKind::Project, path);
+        } else {
+            // The restored work is not in the project file: it stays unsaved (and autosaved).
+            self.project.saved = None;
+            self.project.autosaved = Some(self.baseline());
+        }
+        if self.landmarks.complete() {
+            self.run_pipeline(time);
+        }
+        Ok(())
+    }
+
+    /// Puts a whole new session in place of the old one; everything computed from the old goes.
+    fn replace_session(&mut self, session: Session) {
+        self.runner.cancel();
+        self.undo.clear();
+        self.session = session;
+        self.landmarks = Landmarks::default();
+        self.views = Default::default();
+        self.mappings = [None, None];
+        self.textures = [None, None];
+        self.output = None;
+        self.marks = std::array::from_fn(|_| StageMark::Pending);
+        self.marks_before_run = None;
+        self.shown = ShownStage::Generic;
+        self.view3d.forget_scan();
+        self.view3d.forget_generic();
+        self.view3d.camera = None;
+        self.anim_runtime = None;
+        self.loose = Default::default();
+    }
+
+    /// A close request from the window: goes through when there is nothing to lose, else it is held
+    /// and the Save / Discard / Cancel modal opens.
+    pub fn request_close(&mut self, ctx: &egui::Context) {
+        if self.project.close_allowed || !self.dirty() {
+            self.project.close_allowed = true;
+            if self.project.autosaved.is_some() {
+                self.remove_recovery();
+            }
+            return;
+        }
+        ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
+        self.project.close_dialog = true;
+    }
+
+    /// True once the window may close (nothing unsaved, or the user chose Save or Discard).
+    pub fn close_allowed(&self) -> bool {
+        self.project.close_allowed
+    }
+
+    /// True while the close-with-unsaved-changes modal is open.
+    pub fn close_dialog_open(&self) -> bool {
+        self.project.close_dialog
+    }
+
+    /// Lets the window close and closes it.
+    pub(super) fn close_now(&mut self, ctx: &egui::Context) {
+        self.project.close_dialog = false;
+        self.project.close_allowed = true;
+        ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+    }
+
+    /// The modals: the recovery offer and the close warning.
+    pub(super) fn project_modals_ui(&mut self, ctx: &egui::Context, time: f64) {
+        if let Some(path) = self.project.offer.clone() {
+            let busy = self.opening.is_some();
+            egui::Modal::new(egui::Id::new("recovery_offer")).show(ctx, |ui| {
+                ui.heading("Restore unsaved work?");
+                ui.label(
+                    "facefit did not close normally last time. It kept the unsaved work in",
+                );
+                ui.monospace(path.display().to_string());
+                ui.add_space(6.0);
+                ui.horizontal(|ui| {
+                    if ui
+                        .add_enabled(!busy, egui::Button::new("Restore"))
+                        .on_disabled_hover_text("wait for the project to finish opening")
+                        .clicked()
+                    {
+                        self.restore_recovery(time);
+                    }
+                    if ui.button("Discard").clicked() {
+                        self.discard_recovery();
+                    }
+                });
+            });
+        }
+        if self.project.close_dialog {
+            let name = self
+                .project
+                .path
+                .as_ref()
+                .and_then(|p| p.file_name())
+                .map_or_else(|| "the untitled project".into(), |n| n.to_string_lossy().into_owned());
+            egui::Modal::new(egui::Id::new("close_unsaved")).show(ctx, |ui| {
+                ui.heading("Unsaved changes");
+                ui.label(format!("Save the changes to {name} before closing?"));
+                ui.add_space(6.0);
+                ui.horizontal(|ui| {
+                    if ui.button("Save").clicked() {
+                        match self.project.path.clone() {
+                            Some(path) => match self.save_project(&path, time) {
+                                Ok(()) => self.close_now(ctx),
+                                Err(message) => {
+                                    self.project.close_dialog = false;
+                                    self.notify(Level::Error, message, None, time);
+                                }
+                            },
+                            None => {
+                                self.project.close_dialog = false;
+                                self.project.close_after_save = true;
+                                self.save_as_prompt();
+                            }
+                        }
+                    }
+                    if ui.button("Discard").clicked() {
+                        self.remove_recovery();
+                        self.close_now(ctx);
+                    }
+                    if ui.button("Cancel").clicked() {
+                        self.project.close_dialog = false;
+                    }
+                });
+            });
+        }
+    }
+}
+
+/// The Animate panel's values as a project records them, on a rig with the muscles `names`.
+fn animation_record(a: &AnimControls, names: &[String]) -> Result<AnimationRecord, String> {
+    if a.contractions.len() > names.len() {
+        return Err(format!(
+            "the Animate panel has {} muscle values but the generic's rig {} muscles",
+            a.contractions.len(),
+            names.len()
+        ));
+    }
+    Ok(AnimationRecord {
+        contractions: names.iter().cloned().zip(a.contractions.iter().copied()).collect(),
+        jaw_deg: a.jaw_deg,
+        eyelids: a.eyelids,
+        mirror: a.mirror,
+        current: expression_name(a.current)?,
+        target: expression_name(a.target)?,
+        blend: a.blend,
+    })
+}
+
+/// The Animate panel's values from a project's record, on a rig with the muscles `names`.
+fn anim_controls_of(a: &AnimationRecord, names: &[String]) -> Result<AnimControls, String> {
+    if let Some(unknown) = a.contractions.keys().find(|k| !names.contains(k)) {
+        return Err(format!(
+            "animation.contractions: the generic's rig has no muscle {unknown:?}"
+        ));
+    }
+    // Never touched stays empty (the panel fills it from the rig when it first shows).
+    let contractions = if a.contractions.is_empty() {
+        Vec::new()
+    } else {
+        names
+            .iter()
+            .map(|n| a.contractions.get(n).copied().unwrap_or(0.0))
+            .collect()
+    };
+    let expression = |key: &str, name: &str| {
+        EXPRESSION_NAMES.iter().position(|e| *e == name).ok_or_else(|| {
+            format!(
+                "animation.{key}: unknown expression {name:?}; the expressions are {}",
+                EXPRESSION_NAMES.join(", ")
+            )
+        })
+    };
+    Ok(AnimControls {
+        contractions,
+        jaw_deg: a.jaw_deg,
+        eyelids: a.eyelids,
+        mirror: a.mirror,
+        current: expression("current", &a.current)?,
+        target: expression("target", &a.target)?,
+        blend: a.blend,
+    })
+}
+
+/// The edits a project records, on a session whose generic rig has the muscles `names`.
+fn edit_state_of(project: &ProjectFile, names: &[String]) -> Result<EditState, String> {
+    let set = |records: &std::collections::BTreeMap<String, PickRecord>| {
+        let mut set = LandmarkSet::default();
+        for (slot, name) in set.picks.iter_mut().zip(LANDMARK_NAMES) {
+            *slot = records.get(name).map(|r| Pick {
+                pixel: Vec2::from_array(r.pixel),
+                point: Vec3::from_array(r.point),
+            });
+        }
+        set
+    };
+    Ok(EditState {
+        landmarks: Landmarks {
+            generic: set(&project.landmarks.generic),
+            scan: set(&project.landmarks.scan),
+        },
+        method: match project.method {
+            ProjectMethod::Paper => MethodChoice::Paper,
+            ProjectMethod::Refined => MethodChoice::Refined,
+        },
+        live: project.live,
+        anim: anim_controls_of(&project.animation, names)?,
+    })
+}
+
+/// The name of expression `index`.
+fn expression_name(index: usize) -> Result<String, String> {
+    EXPRESSION_NAMES
+        .get(index)
+        .map(|n| (*n).to_owned())
+        .ok_or_else(|| format!("there is no expression {index}"))
+}
+
+/// `path` with the `.facefit` extension when it has none.
+fn with_project_extension(path: &Path) -> PathBuf {
+    if path.extension().is_some() {
+        path.to_path_buf()
+    } else {
+        path.with_extension(PROJECT_EXTENSION)
+    }
+}
+
+/// The session a project names, resolved against the folder `dir` of its file.
+pub fn project_source(project: &ProjectFile, dir: &Path) -> super::SessionSource {
+    let generic = resolve(dir, &project.generic);
+    match (&project.scan.path, project.scan.sample) {
+        (Some(scan), _) => super::SessionSource::Scan {
+            scan: resolve(dir, scan),
+            texture: project.scan.texture.as_deref().map(|t| resolve(dir, t)),
+            generic,
+        },
+        (None, sample) => {
+            let sample = sample.unwrap_or(SampleScan {
+                seed: super::loader::SAMPLE_SEED,
+                triangles: super::loader::SAMPLE_TRIANGLES,
+            });
+            super::SessionSource::Sample {
+                generic,
+                seed: sample.seed,
+                triangles: sample.triangles,
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn recovery_files_sit_beside_the_project_or_in_the_data_folder() {
+        let data = Path::new("/data/facefit");
+        assert_eq!(
+            recovery_path(Some(Path::new("/faces/anna.facefit")), data),
+            Path::new("/faces/anna.facefit.recovery")
+        );
+        assert_eq!(
+            recovery_path(None, data),
+            Path::new("/data/facefit/untitled.facefit.recovery")
+        );
+    }
+
+    #[test]
+    fn animation_controls_round_trip_by_muscle_name() {
+        let names: Vec<String> = ["a_left", "a_right", "b"].map(String::from).to_vec();
+        let anim = AnimControls {
+            contractions: vec![0.25, 0.0, 1.0],
+            jaw_deg: 7.5,
+            eyelids: -0.25,
+            mirror: false,
+            current: 2,
+            target: 5,
+            blend: 0.375,
+        };
+        let record = animation_record(&anim, &names).unwrap();
+        assert_eq!(record.contractions["b"], 1.0);
+        assert_eq!(record.current, EXPRESSION_NAMES[2]);
+        assert_eq!(anim_controls_of(&record, &names).unwrap(), anim);
+        // Untouched sliders stay untouched.
+        let untouched = AnimControls::default();
+        let record = animation_record(&untouched, &names).unwrap();
+        assert!(record.contractions.is_empty());
+        assert_eq!(anim_controls_of(&record, &names).unwrap(), untouched);
+        // A muscle the rig does not have is named.
+        let mut record = animation_record(&anim, &names).unwrap();
+        record.contractions.insert("zygomatic".into(), 0.5);
+        let err = anim_controls_of(&record, &names).unwrap_err();
+        assert!(err.contains("zygomatic"), "{err}");
+        record.contractions.remove("zygomatic");
+        record.target = "boredom".into();
+        assert!(anim_controls_of(&record, &names).unwrap_err().contains("boredom"));
+    }
+
+    #[test]
+    fn autosave_waits_a_minute() {
+        assert!(!autosave_due(0.0, 59.9));
+        assert!(autosave_due(0.0, 60.0));
+        assert!(autosave_due(100.0, 170.0));
+    }
+
+    #[test]
+    fn a_project_without_an_extension_gets_one() {
+        assert_eq!(
+            with_project_extension(Path::new("/a/anna")),
+            Path::new("/a/anna.facefit")
+        );
+        assert_eq!(
+            with_project_extension(Path::new("/a/anna.json")),
+            Path::new("/a/anna.json")
+        );
+    }
+}
