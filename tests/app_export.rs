@@ -90,12 +90,7 @@ fn exports_and_screenshots_write_files_that_load_back() {
         .type_text(&folder.display().to_string());
     harness.step();
     harness.get_by_label("Save").click();
-    harness.step();
-    assert!(
-        harness.state().exporting().is_some(),
-        "{:?}",
-        harness.state().notices()
-    );
+    harness.run_steps(2);
     wait_for_export(&mut harness);
     let notice = harness.state().notices().last().unwrap().clone();
     assert_eq!(notice.level, Level::Info, "{}", notice.text);

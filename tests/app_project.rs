@@ -18,7 +18,7 @@ use std::time::{Duration, Instant};
 
 use egui::{ViewportEvent, ViewportId};
 use egui_kittest::kittest::Queryable as _;
-use egui_kittest::wgpu::{create_render_state, default_wgpu_setup};
+use egui_kittest::wgpu::{create_render_state, default_wgpu_setup, WgpuTestRenderer};
 use egui_kittest::Harness;
 use facefit::app::loader::bundled_generic;
 use facefit::app::state::{Level, Side};
@@ -323,8 +323,19 @@ fn the_recovery_file_restores_the_work_after_a_simulated_crash() {
     // The next start offers it; Restore puts the work back.
     let mut editor = empty_editor(Some(&rs), dir.path());
     assert_eq!(editor.check_recovery(None), Some(recovery.clone()));
-    let mut harness = harness_of(editor);
+    let mut harness = Harness::builder()
+        .with_size([1400.0, 900.0])
+        .renderer(WgpuTestRenderer::from_render_state(rs.clone()))
+        .build_ui_state(|ui, editor: &mut Editor| editor.ui(ui), editor);
+    harness.run_steps(2);
     harness.get_by_label("Restore unsaved work?");
+    // To look at the offer: FACEFIT_SHOT_DIR=DIR writes the window as DIR/recovery-offer.png.
+    if let Some(out) = std::env::var_os("FACEFIT_SHOT_DIR") {
+        let image = harness.render().expect("the window renders");
+        image
+            .save(Path::new(&out).join("recovery-offer.png"))
+            .expect("the picture is saved");
+    }
     harness.get_by_label("Restore").click();
     harness.step();
     wait_for_open(&mut harness);

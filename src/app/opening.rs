@@ -214,30 +214,36 @@ impl Editor {
         {
             return;
         }
-        let Some(job) = self.opening.take() else {
+        let Some(Opening {
+            kind,
+            path,
+            texture,
+            recovery,
+            handle,
+        }) = self.opening.take()
+        else {
             return;
         };
-        let result = job
-            .handle
+        let result = handle
             .join()
-            .unwrap_or_else(|_| Err(format!("{}: the loader crashed", job.path.display())));
+            .unwrap_or_else(|_| Err(format!("{}: the loader crashed", path.display())));
         match result {
             Ok(Opened::Project { project, session }) => {
-                match self.apply_project(&job.path, &project, session, job.recovery, time) {
+                match self.apply_project(&path, &project, session, recovery, time) {
                     Ok(()) => {
-                        let what = if job.recovery { "restored" } else { "opened" };
-                        let text = format!("{what} {}", job.path.display());
+                        let what = if recovery { "restored" } else { "opened" };
+                        let text = format!("{what} {}", path.display());
                         self.notify(Level::Info, text, None, time);
                     }
                     Err(message) => self.notify(Level::Error, message, None, time),
                 }
             }
             Ok(opened) => {
-                self.apply_opened(opened, &job);
-                self.add_recent(job.kind, &job.path);
+                self.apply_opened(opened, &path, texture);
+                self.add_recent(kind, &path);
                 self.notify(
                     Level::Info,
-                    format!("opened {}", job.path.display()),
+                    format!("opened {}", path.display()),
                     None,
                     time,
                 );
@@ -247,7 +253,7 @@ impl Editor {
     }
 
     /// Replaces one side of the session and clears what depended on the old one.
-    fn apply_opened(&mut self, opened: Opened, job: &Opening) {
+    fn apply_opened(&mut self, opened: Opened, path: &Path, texture: Option<PathBuf>) {
         // A background run belongs to the old inputs, and so does the history: its landmark pixels
         // are on the old images.
         self.runner.cancel();
@@ -260,6 +266,9 @@ impl Editor {
             } => {
                 self.session.scan = Some(part.pane.clone());
                 self.session.scan_triangles = part.mesh.triangles.len();
+                if !reflectance_only {
+                    self.session.scan_units = part.units.clone();
+                }
                 if let Some(meshes) = self.session.meshes.as_mut() {
                     meshes.scan = part.mesh.clone();
                     meshes.scan_texture = Some(part.texture.clone());
@@ -272,18 +281,17 @@ impl Editor {
                     // A file scan records its new reflectance image; the sample makes its own, so a
                     // project cannot name this one.
                     self.session.scan_origin = match self.session.scan_origin.take() {
-                        Some(ScanOrigin::File { path, .. }) => Some(ScanOrigin::File {
-                            path,
-                            texture: Some(job.path.clone()),
+                        Some(ScanOrigin::File { path: scan, .. }) => Some(ScanOrigin::File {
+                            path: scan,
+                            texture: Some(path.to_path_buf()),
                         }),
                         _ => None,
                     };
                 } else {
                     self.session.scan_origin = Some(ScanOrigin::File {
-                        path: job.path.clone(),
-                        texture: job.texture.clone(),
+                        path: path.to_path_buf(),
+                        texture,
                     });
-                    self.session.scan_units = part.units.clone();
                     self.session.pipeline = pipeline;
                     self.session.truth = None;
                     self.output = None;

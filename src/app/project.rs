@@ -204,7 +204,7 @@ impl Editor {
                 .to_owned()
         })?;
         let state = self.edit_state();
-        let set = |set: &LandmarkSet| {
+        let set = |set: &LandmarkSet| -> std::collections::BTreeMap<String, PickRecord> {
             set.picks
                 .iter()
                 .zip(LANDMARK_NAMES)
@@ -475,7 +475,7 @@ impl Editor {
     pub(super) fn project_modals_ui(&mut self, ctx: &egui::Context, time: f64) {
         if let Some(path) = self.project.offer.clone() {
             let busy = self.opening.is_some();
-            egui::Modal::new(egui::Id::new("recovery_offer")).show(ctx, |ui| {
+            egui::Modal::new(egui::Id::unique("recovery_offer")).show(ctx, |ui| {
                 ui.heading("Restore unsaved work?");
                 ui.label(
                     "facefit did not close normally last time. It kept the unsaved work in",
@@ -503,7 +503,7 @@ impl Editor {
                 .as_ref()
                 .and_then(|p| p.file_name())
                 .map_or_else(|| "the untitled project".into(), |n| n.to_string_lossy().into_owned());
-            egui::Modal::new(egui::Id::new("close_unsaved")).show(ctx, |ui| {
+            egui::Modal::new(egui::Id::unique("close_unsaved")).show(ctx, |ui| {
                 ui.heading("Unsaved changes");
                 ui.label(format!("Save the changes to {name} before closing?"));
                 ui.add_space(6.0);
