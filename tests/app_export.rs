@@ -104,7 +104,10 @@ fn exports_and_screenshots_write_files_that_load_back() {
         .zip(&fitted.skin.positions)
         .map(|(a, b)| a.distance(*b))
         .fold(0.0f32, f32::max);
-    assert!(max_moved < 1e-3, "the written skin is the fitted one ({max_moved})");
+    assert!(
+        max_moved < 1e-3,
+        "the written skin is the fitted one ({max_moved})"
+    );
     assert_eq!(model.rig.units, "mm", "the sample is in millimetres");
     let report: Report = serde_json::from_str(
         &std::fs::read_to_string(folder.join("report.json")).expect("report.json is written"),
@@ -143,7 +146,11 @@ fn exports_and_screenshots_write_files_that_load_back() {
             .count(),
         fitted.skin.positions.len()
     );
-    assert_eq!(document.images().count(), 1, "the scan's texture is embedded");
+    assert_eq!(
+        document.images().count(),
+        1,
+        "the scan's texture is embedded"
+    );
     // And facefit's own loader reads it back.
     facefit::io::mesh::load_mesh(&glb).expect("facefit loads the GLB");
 
@@ -161,7 +168,10 @@ fn exports_and_screenshots_write_files_that_load_back() {
     assert_eq!(size2, (2 * w, 2 * h));
     let shot = image::open(&one).expect("the PNG loads").to_rgba8();
     assert_eq!(shot.dimensions(), (w, h));
-    assert_eq!(image::open(&two).unwrap().to_rgba8().dimensions(), (2 * w, 2 * h));
+    assert_eq!(
+        image::open(&two).unwrap().to_rgba8().dimensions(),
+        (2 * w, 2 * h)
+    );
     assert!(w > 400 && h > 300, "the view's size: {w} x {h}");
     // The face is in it: a good share of the pixels differ from the background's corner.
     let corner = shot.get_pixel(2, 2).0;

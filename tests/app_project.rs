@@ -102,7 +102,10 @@ fn empty_editor(rs: Option<&egui_wgpu::RenderState>, data: &Path) -> Editor {
 /// The fields a project restores, and the fit they lead to, are the same in `a` and `b`.
 fn assert_same_work(a: &Editor, b: &Editor) {
     let (sa, sb) = (a.edit_state(), b.edit_state());
-    assert_eq!(sa.landmarks.generic, sb.landmarks.generic, "generic landmarks");
+    assert_eq!(
+        sa.landmarks.generic, sb.landmarks.generic,
+        "generic landmarks"
+    );
     assert_eq!(sa.landmarks.scan, sb.landmarks.scan, "scan landmarks");
     assert_eq!(sa.method, sb.method, "method");
     assert_eq!(sa.live, sb.live, "live");
@@ -176,14 +179,19 @@ fn a_saved_project_reopens_field_by_field_and_refits_to_the_same_result() {
     second.run_steps(2);
     second.get_by_label("Path:").focus();
     second.step();
-    second.get_by_label("Path:").type_text(&path.display().to_string());
+    second
+        .get_by_label("Path:")
+        .type_text(&path.display().to_string());
     second.step();
     second.get_by_label("Open").click();
     second.step();
     wait_for_open(&mut second);
     assert_same_work(first.state(), second.state());
     assert_eq!(second.state().project_path(), Some(path.as_path()));
-    assert!(!second.state().dirty(), "a project just opened has nothing unsaved");
+    assert!(
+        !second.state().dirty(),
+        "a project just opened has nothing unsaved"
+    );
     assert_eq!(second.state().title(), "facefit - anna.facefit");
     second.get_by_label_contains("opened");
 
@@ -234,7 +242,11 @@ fn bad_project_files_name_the_file_and_the_problem_and_change_nothing() {
     editor.set_data_dir(dir.path().to_path_buf());
     let mut harness = harness_of(editor);
     let cases = [
-        ("truncated.facefit", "{\n  \"format\": \"facefit-project/1\",\n  \"scan\": {", "line 3"),
+        (
+            "truncated.facefit",
+            "{\n  \"format\": \"facefit-project/1\",\n  \"scan\": {",
+            "line 3",
+        ),
         (
             "newer.facefit",
             r#"{"format": "facefit-project/2", "whatever": []}"#,
@@ -279,13 +291,19 @@ fn bad_project_files_name_the_file_and_the_problem_and_change_nothing() {
         .open_project(&dir.path().join("absent.facefit"), 0.0);
     wait_for_open(&mut harness);
     let notice = harness.state().notices().last().unwrap().text.clone();
-    assert!(notice.contains("absent.facefit") && notice.contains("cannot read"), "{notice}");
+    assert!(
+        notice.contains("absent.facefit") && notice.contains("cannot read"),
+        "{notice}"
+    );
     // A scripted session cannot say where its files are: Save refuses with the reason.
     let err = harness
         .state_mut()
         .save_project(&dir.path().join("x.facefit"), 0.0)
         .unwrap_err();
-    assert!(err.contains("x.facefit") && err.contains("not opened from a file"), "{err}");
+    assert!(
+        err.contains("x.facefit") && err.contains("not opened from a file"),
+        "{err}"
+    );
     assert!(!dir.path().join("x.facefit").exists());
 }
 
@@ -312,7 +330,11 @@ fn the_recovery_file_restores_the_work_after_a_simulated_crash() {
     assert!(!recovery.exists(), "the autosave waits a minute");
     harness.input_mut().time = Some(61.0);
     harness.step();
-    assert!(recovery.exists(), "the autosave wrote {}", recovery.display());
+    assert!(
+        recovery.exists(),
+        "the autosave wrote {}",
+        recovery.display()
+    );
     // The crash: the editor goes without saving or closing.
     let crashed = harness.state().edit_state();
     let crashed_fit = harness.state().output().unwrap().stage_positions.clone();

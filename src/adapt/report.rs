@@ -224,10 +224,9 @@ pub fn write_adapted_folder(
         Some(t) => image::DynamicImage::ImageRgba8(t.clone()).to_rgb8(),
         None => {
             model.skin.uvs = generic.skin.uvs.clone();
-            let path = generic
-                .texture
-                .as_ref()
-                .context("neither the scan nor the generic model has a texture to write as albedo.png")?;
+            let path = generic.texture.as_ref().context(
+                "neither the scan nor the generic model has a texture to write as albedo.png",
+            )?;
             image::DynamicImage::ImageRgba8(crate::io::image::load_image(path)?).to_rgb8()
         }
     };
@@ -240,4 +239,3 @@ pub fn write_adapted_folder(
     written.push(report_path);
     Ok(written)
 }
-

@@ -9,8 +9,8 @@ use egui::TextureHandle;
 use glam::Vec2;
 
 use super::animate::{AnimControls, AnimRuntime, SidePanel};
-use super::image_pane::{PaneMapping, PaneView};
 use super::export::ExportJob;
+use super::image_pane::{PaneMapping, PaneView};
 use super::menu::{OpenKind, PathPrompt, SavePrompt};
 use super::opening::{LooseParts, Opening};
 use super::project::ProjectState;
@@ -517,7 +517,9 @@ impl Editor {
         // The autosave clock runs on input time: keep frames coming while there is work to keep.
         if self.dirty() {
             ui.ctx()
-                .request_repaint_after(std::time::Duration::from_secs_f64(super::project::AUTOSAVE_SECONDS));
+                .request_repaint_after(std::time::Duration::from_secs_f64(
+                    super::project::AUTOSAVE_SECONDS,
+                ));
         }
     }
 

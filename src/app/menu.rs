@@ -96,7 +96,9 @@ impl SaveKind {
     fn browse(self) -> Option<PathBuf> {
         let dialog = rfd::FileDialog::new();
         match self {
-            SaveKind::Project => dialog.add_filter("facefit project", &["facefit"]).save_file(),
+            SaveKind::Project => dialog
+                .add_filter("facefit project", &["facefit"])
+                .save_file(),
             SaveKind::ExportFolder => dialog.pick_folder(),
             SaveKind::ExportGlb => dialog.add_filter("glTF binary", &["glb"]).save_file(),
             SaveKind::Screenshot => dialog.add_filter("PNG image", &["png"]).save_file(),
@@ -182,7 +184,10 @@ impl Editor {
                     let ready = self.output.as_ref().is_some_and(|o| o.adapted.is_some());
                     let busy = self.exporting().is_some();
                     for (kind, label) in [
-                        (SaveKind::ExportFolder, "Adapted model folder (OBJ + rig.json)..."),
+                        (
+                            SaveKind::ExportFolder,
+                            "Adapted model folder (OBJ + rig.json)...",
+                        ),
                         (SaveKind::ExportGlb, "glTF binary (.glb)..."),
                     ] {
                         if ui

@@ -26,7 +26,7 @@ use super::animate::AnimControls;
 use super::editor::Editor;
 use super::menu::{OpenKind, SaveKind, SavePrompt};
 use super::session::{ScanOrigin, Session};
-use super::state::{Landmarks, LandmarkSet, Level, MethodChoice, Pick, ShownStage, StageMark};
+use super::state::{LandmarkSet, Landmarks, Level, MethodChoice, Pick, ShownStage, StageMark};
 use super::undo::EditState;
 use crate::io::landmarks::LANDMARK_NAMES;
 use crate::io::project::{
@@ -90,7 +90,11 @@ impl Default for ProjectState {
 
 /// The platform's folder for facefit's own files (see the module doc).
 pub fn default_data_dir() -> PathBuf {
-    let env = |key: &str| std::env::var_os(key).filter(|v| !v.is_empty()).map(PathBuf::from);
+    let env = |key: &str| {
+        std::env::var_os(key)
+            .filter(|v| !v.is_empty())
+            .map(PathBuf::from)
+    };
     let base = if cfg!(windows) {
         env("LOCALAPPDATA")
     } else if cfg!(target_os = "macos") {
@@ -192,10 +196,12 @@ impl Editor {
                 }),
             },
             None => {
-                return Err("the scan was not opened from a file (or its reflectance image was \
+                return Err(
+                    "the scan was not opened from a file (or its reflectance image was \
                             replaced on the sample), so a project cannot say where it is; open \
                             the scan with File > Open scan first"
-                    .into())
+                        .into(),
+                )
             }
         };
         let generic = self.session.generic_dir.as_deref().ok_or_else(|| {
@@ -398,7 +404,8 @@ impl Editor {
                 .map(|m| m.name().to_owned())
                 .collect()
         });
-        let edits = edit_state_of(project, &names).map_err(|m| format!("{}: {m}", path.display()))?;
+        let edits =
+            edit_state_of(project, &names).map_err(|m| format!("{}: {m}", path.display()))?;
         self.replace_session(session);
         self.landmarks = edits.landmarks;
         self.method = edits.method;
@@ -477,9 +484,7 @@ impl Editor {
             let busy = self.opening.is_some();
             egui::Modal::new(egui::Id::unique("recovery_offer")).show(ctx, |ui| {
                 ui.heading("Restore unsaved work?");
-                ui.label(
-                    "facefit did not close normally last time. It kept the unsaved work in",
-                );
+                ui.label("facefit did not close normally last time. It kept the unsaved work in");
                 ui.monospace(path.display().to_string());
                 ui.add_space(6.0);
                 ui.horizontal(|ui| {
@@ -502,7 +507,10 @@ impl Editor {
                 .path
                 .as_ref()
                 .and_then(|p| p.file_name())
-                .map_or_else(|| "the untitled project".into(), |n| n.to_string_lossy().into_owned());
+                .map_or_else(
+                    || "the untitled project".into(),
+                    |n| n.to_string_lossy().into_owned(),
+                );
             egui::Modal::new(egui::Id::unique("close_unsaved")).show(ctx, |ui| {
                 ui.heading("Unsaved changes");
                 ui.label(format!("Save the changes to {name} before closing?"));
@@ -547,7 +555,11 @@ fn animation_record(a: &AnimControls, names: &[String]) -> Result<AnimationRecor
         ));
     }
     Ok(AnimationRecord {
-        contractions: names.iter().cloned().zip(a.contractions.iter().copied()).collect(),
+        contractions: names
+            .iter()
+            .cloned()
+            .zip(a.contractions.iter().copied())
+            .collect(),
         jaw_deg: a.jaw_deg,
         eyelids: a.eyelids,
         mirror: a.mirror,
@@ -574,12 +586,15 @@ fn anim_controls_of(a: &AnimationRecord, names: &[String]) -> Result<AnimControl
             .collect()
     };
     let expression = |key: &str, name: &str| {
-        EXPRESSION_NAMES.iter().position(|e| *e == name).ok_or_else(|| {
-            format!(
-                "animation.{key}: unknown expression {name:?}; the expressions are {}",
-                EXPRESSION_NAMES.join(", ")
-            )
-        })
+        EXPRESSION_NAMES
+            .iter()
+            .position(|e| *e == name)
+            .ok_or_else(|| {
+                format!(
+                    "animation.{key}: unknown expression {name:?}; the expressions are {}",
+                    EXPRESSION_NAMES.join(", ")
+                )
+            })
     };
     Ok(AnimControls {
         contractions,
@@ -703,7 +718,9 @@ mod tests {
         assert!(err.contains("zygomatic"), "{err}");
         record.contractions.remove("zygomatic");
         record.target = "boredom".into();
-        assert!(anim_controls_of(&record, &names).unwrap_err().contains("boredom"));
+        assert!(anim_controls_of(&record, &names)
+            .unwrap_err()
+            .contains("boredom"));
     }
 
     #[test]

@@ -118,4 +118,3 @@ pub fn run(args: &ExportArgs, quiet: bool) -> anyhow::Result<()> {
     }
     Ok(())
 }
-

@@ -217,7 +217,9 @@ impl ProjectFile {
             ));
         }
         if self.generic.trim().is_empty() {
-            return Err(ProjectProblem::content("\"generic\" (the model folder) is empty"));
+            return Err(ProjectProblem::content(
+                "\"generic\" (the model folder) is empty",
+            ));
         }
         for (side, set) in [
             ("generic", &self.landmarks.generic),
@@ -378,7 +380,10 @@ mod tests {
             ProjectFile::parse(r#"{"format": "facefit-project/7", "scan": 3}"#).unwrap_err();
         assert!(problem.message.contains("newer facefit"), "{problem:?}");
         let problem = ProjectFile::parse(r#"{"format": "facefit-rig/1"}"#).unwrap_err();
-        assert!(problem.message.contains("not a facefit project"), "{problem:?}");
+        assert!(
+            problem.message.contains("not a facefit project"),
+            "{problem:?}"
+        );
     }
 
     #[test]
@@ -388,7 +393,10 @@ mod tests {
             let mut p = project.clone();
             edit(&mut p);
             let problem = ProjectFile::parse(&p.to_json()).unwrap_err();
-            assert!(problem.message.contains(expect), "{problem:?} lacks {expect:?}");
+            assert!(
+                problem.message.contains(expect),
+                "{problem:?} lacks {expect:?}"
+            );
         };
         bad(&|p| p.scan.path = None, "neither");
         bad(
@@ -422,9 +430,21 @@ mod tests {
     #[test]
     fn paths_inside_the_project_folder_are_written_relative() {
         let dir = Path::new("/work/faces");
-        assert_eq!(relative_to(dir, Path::new("/work/faces/a/scan.obj")), "a/scan.obj");
-        assert_eq!(relative_to(dir, Path::new("/other/scan.obj")), "/other/scan.obj");
-        assert_eq!(resolve(dir, "a/scan.obj"), Path::new("/work/faces/a/scan.obj"));
-        assert_eq!(resolve(dir, "/other/scan.obj"), Path::new("/other/scan.obj"));
+        assert_eq!(
+            relative_to(dir, Path::new("/work/faces/a/scan.obj")),
+            "a/scan.obj"
+        );
+        assert_eq!(
+            relative_to(dir, Path::new("/other/scan.obj")),
+            "/other/scan.obj"
+        );
+        assert_eq!(
+            resolve(dir, "a/scan.obj"),
+            Path::new("/work/faces/a/scan.obj")
+        );
+        assert_eq!(
+            resolve(dir, "/other/scan.obj"),
+            Path::new("/other/scan.obj")
+        );
     }
 }
