@@ -117,6 +117,28 @@ fn exports_and_screenshots_write_files_that_load_back() {
     assert!(folder.join("skin.mtl").exists() && folder.join("albedo.png").exists());
     image::open(folder.join("albedo.png")).expect("the texture loads");
 
+    // A folder export onto a file is refused up front; one the worker cannot write names the path.
+    let file = dir.path().join("a-file.txt");
+    std::fs::write(&file, "x").unwrap();
+    let err = harness
+        .state_mut()
+        .start_export(ExportKind::Folder, &file)
+        .unwrap_err();
+    assert!(err.contains("a-file.txt") && err.contains("is a file"), "{err}");
+    harness
+        .state_mut()
+        .start_export(ExportKind::Folder, &file.join("under"))
+        .expect("the export starts");
+    harness.step();
+    wait_for_export(&mut harness);
+    let notice = harness.state().notices().last().unwrap().clone();
+    assert_eq!(notice.level, Level::Error, "{}", notice.text);
+    assert!(
+        notice.text.contains("a-file.txt/under") && !notice.text.contains('\n'),
+        "{}",
+        notice.text
+    );
+
     // The GLB (expressions baked as morph targets).
     let glb = dir.path().join("anna.glb");
     harness

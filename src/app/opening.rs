@@ -34,7 +34,7 @@ pub enum Opened {
         /// The project as read.
         project: Box<crate::io::project::ProjectFile>,
         /// The session built from its files.
-        session: Session,
+        session: Box<Session>,
     },
     /// A new generic model, and the pipeline on it when a scan is loaded.
     Generic {
@@ -88,7 +88,7 @@ impl Opening {
                         .map_err(|m| format!("{}: {m}", file.display()))?;
                     Ok(Opened::Project {
                         project: Box::new(project),
-                        session,
+                        session: Box::new(session),
                     })
                 }
                 OpenKind::Scan => {
@@ -229,7 +229,7 @@ impl Editor {
             .unwrap_or_else(|_| Err(format!("{}: the loader crashed", path.display())));
         match result {
             Ok(Opened::Project { project, session }) => {
-                match self.apply_project(&path, &project, session, recovery, time) {
+                match self.apply_project(&path, &project, *session, recovery, time) {
                     Ok(()) => {
                         let what = if recovery { "restored" } else { "opened" };
                         let text = format!("{what} {}", path.display());
