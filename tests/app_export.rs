@@ -124,7 +124,10 @@ fn exports_and_screenshots_write_files_that_load_back() {
         .state_mut()
         .start_export(ExportKind::Folder, &file)
         .unwrap_err();
-    assert!(err.contains("a-file.txt") && err.contains("is a file"), "{err}");
+    assert!(
+        err.contains("a-file.txt") && err.contains("is a file"),
+        "{err}"
+    );
     harness
         .state_mut()
         .start_export(ExportKind::Folder, &file.join("under"))

@@ -378,6 +378,21 @@ fn the_recovery_file_restores_the_work_after_a_simulated_crash() {
     let mut later = empty_editor(None, dir.path());
     assert_eq!(later.check_recovery(Some(&project)), None);
     assert_eq!(later.check_recovery(None), None);
+    // Closing with a change: the modal's Save writes the project, then lets the window close.
+    harness.state_mut().apply_expression("happiness");
+    assert!(harness.state().dirty());
+    request_close(&mut harness);
+    assert!(harness.state().close_dialog_open());
+    harness.get_by_label("Save").click();
+    harness.run_steps(2);
+    assert!(
+        harness.state().close_allowed(),
+        "{:?}",
+        harness.state().notices()
+    );
+    assert!(!harness.state().dirty());
+    let text = std::fs::read_to_string(&project).unwrap();
+    assert!(text.contains("\"current\": \"happiness\""), "{text}");
 }
 
 /// Sends the window's close request (the title bar's close button) and steps one frame.

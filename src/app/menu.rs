@@ -362,11 +362,14 @@ impl Editor {
         if let Some(path) = chosen.filter(|p| !p.as_os_str().is_empty()) {
             keep = false;
             let result = match prompt.kind {
-                SaveKind::Project => self.save_project(&path, time).map(|()| {
-                    if std::mem::take(&mut self.project.close_after_save) {
+                SaveKind::Project => {
+                    let saved = self.save_project(&path, time);
+                    // The close modal's Save closes the window once the file is written, and only then.
+                    if std::mem::take(&mut self.project.close_after_save) && saved.is_ok() {
                         self.close_now(ctx);
                     }
-                }),
+                    saved
+                }
                 SaveKind::ExportFolder => self.start_export(ExportKind::Folder, &path),
                 SaveKind::ExportGlb => self.start_export(ExportKind::Glb, &path),
                 SaveKind::Screenshot => {
