@@ -301,6 +301,7 @@ impl Editor {
                 self.views[1] = Default::default();
                 self.landmarks.scan = Default::default();
             }
+            // A project replaces the whole session: `poll_opening` gives it to `apply_project`.
             Opened::Project { .. } => {}
             Opened::Generic { part, pipeline } => {
                 self.session.generic_dir = Some(part.dir.clone());
