@@ -118,3 +118,61 @@ fn the_heatmap_colours_the_fit_and_its_legend_reads_in_scan_units_and_iod() {
     harness.get_by_label("Fit: distance to the scan");
     harness.snapshot_options("view3d_heatmap", &tight());
 }
+
+#[test]
+fn the_tune_panel_moves_an_eye_warns_when_it_clips_and_undo_puts_it_back() {
+    use facefit::model::tune::Part;
+    let Some(mut harness) = fitted() else { return };
+    harness.state_mut().view3d_mut().adapted_style = AdaptedStyle::Shaded;
+    harness.state_mut().set_side_panel(SidePanel::Tune);
+    harness.run_steps(3);
+    harness.get_by_label("Tune eyes and teeth");
+    // Auto-placement leaves the sample's eyes and teeth behind the skin.
+    harness.get_by_label("Nothing pokes through the skin.");
+    let placed = harness.state().adapted_model().expect("fitted");
+    let before = harness.state().edit_state();
+
+    // The left eye pushed 3 mm forward (an edit as the fields make it), mirrored to the right eye.
+    harness.get_by_label("Left eye").click();
+    harness.run_steps(1);
+    let mut tuning = *harness.state().tuning();
+    tuning.left_eye.translate_mm = [0.0, 0.0, 3.0];
+    harness.state_mut().set_tuning(tuning);
+    harness.run_steps(2);
+    harness
+        .get_by_label("Copy mirrored to the right eye")
+        .click();
+    harness.run_steps(2);
+    let tuned = harness.state().adapted_model().expect("fitted");
+    let centre = |m: &facefit::model::FaceModel, name: &str| {
+        glam::Vec3::from_array(m.rig.eyes.iter().find(|e| e.name == name).unwrap().centre)
+    };
+    let mm = placed.rig.mm_per_unit;
+    for eye in ["left", "right"] {
+        let moved = (centre(&tuned, eye) - centre(&placed, eye)).length() * mm;
+        assert!((moved - 3.0).abs() < 1e-3, "the {eye} eye moved {moved} mm");
+    }
+    let clipping = harness.state().clipping().expect("checked").clone();
+    let parts: Vec<Part> = clipping.parts.iter().map(|(p, _)| *p).collect();
+    assert_eq!(
+        parts,
+        [Part::RightEye, Part::LeftEye],
+        "{:?}",
+        clipping.messages()
+    );
+    harness.get_by_label(&clipping.messages()[1]);
+    harness.snapshot_options("tune_eye", &tight());
+
+    // Undo walks back the mirror copy and the move, to the exact state before.
+    assert!(harness.state_mut().undo(0.0));
+    assert!(harness.state_mut().undo(0.0));
+    harness.run_steps(2);
+    assert_eq!(harness.state().edit_state(), before);
+    assert_eq!(harness.state().adapted_model().unwrap().eyes, placed.eyes);
+    // Auto-place puts one part back; the others keep their edits.
+    harness.state_mut().set_tuning(tuning);
+    harness.run_steps(1);
+    harness.get_by_label("Auto-place").click();
+    harness.run_steps(2);
+    assert!(harness.state().tuning().left_eye.is_identity());
+}

@@ -9,9 +9,11 @@ use egui::TextureHandle;
 use glam::Vec2;
 
 use super::animate::{AnimControls, AnimRuntime, SidePanel};
+use super::export::ExportJob;
 use super::image_pane::{PaneMapping, PaneView};
-use super::menu::{OpenKind, PathPrompt};
+use super::menu::{OpenKind, PathPrompt, SavePrompt};
 use super::opening::{LooseParts, Opening};
+use super::project::ProjectState;
 use super::runner::Runner;
 use super::session::{PipelineOutput, Session};
 use super::state::{
@@ -78,6 +80,12 @@ pub struct Editor {
     pub(super) tune_panel: TunePanel,
     /// The pipeline's model with `tuning` applied, and its clipping check.
     pub(super) tuned: Option<TunedModel>,
+    /// The project file, autosave, recovery and close state.
+    pub(super) project: ProjectState,
+    /// The save prompt (Save As, Export, Save screenshot).
+    pub(super) save_prompt: Option<SavePrompt>,
+    /// An export in flight.
+    pub(super) export: Option<ExportJob>,
 }
 
 impl Editor {
@@ -116,8 +124,13 @@ impl Editor {
             tuning: Tuning::default(),
             tune_panel: TunePanel::default(),
             tuned: None,
+            project: ProjectState::default(),
+            save_prompt: None,
+            export: None,
         };
         editor.apply_generic_preset(0.0);
+        // A new session has nothing unsaved.
+        editor.mark_saved();
         editor
     }
 
@@ -452,8 +465,16 @@ impl Editor {
         self.poll_runner(time);
         self.poll_opening(time);
         self.refresh_tuned();
-        if self.runner.busy() || self.runner.stopping() > 0 || self.opening.is_some() {
+        self.poll_export(time);
+        if self.runner.busy()
+            || self.runner.stopping() > 0
+            || self.opening.is_some()
+            || self.export.is_some()
+        {
             ui.ctx().request_repaint();
+        }
+        if ui.input(|i| i.viewport().close_requested()) {
+            self.request_close(ui.ctx());
         }
         self.shortcuts(ui, time);
         self.step_animation(ui.ctx(), time);
@@ -500,6 +521,8 @@ impl Editor {
             }
         });
         self.windows_ui(ui.ctx(), time);
+        self.save_prompt_ui(ui.ctx(), time);
+        self.project_modals_ui(ui.ctx(), time);
         self.cursor_notice_ui(ui.ctx(), time);
         // A held button is a gesture in progress: its changes become one undo step when it ends.
         let gesture = ui.input(|i| i.pointer.any_down());
@@ -507,6 +530,15 @@ impl Editor {
         if !std::mem::take(&mut self.history_moved) {
             let after = self.edit_state();
             self.undo.observe(&before, &after, gesture);
+        }
+        self.autosave_tick(time);
+        self.update_title(ui.ctx());
+        // The autosave clock runs on input time: keep frames coming while there is work to keep.
+        if self.dirty() {
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_secs_f64(
+                    super::project::AUTOSAVE_SECONDS,
+                ));
         }
     }
 
@@ -584,6 +616,21 @@ impl Editor {
             } else if undo {
                 self.undo(time);
             }
+        }
+        let (save_as, save, open) = ui.input_mut(|i| {
+            (
+                i.consume_key(Modifiers::COMMAND | Modifiers::SHIFT, Key::S),
+                i.consume_key(Modifiers::COMMAND, Key::S),
+                i.consume_key(Modifiers::COMMAND, Key::O),
+            )
+        });
+        if save_as {
+            self.save_as_prompt();
+        } else if save {
+            self.save(time);
+        }
+        if open {
+            self.open_prompt(super::menu::OpenKind::Project);
         }
         let (run, tab3d, tablm, help) = ui.input_mut(|i| {
             (

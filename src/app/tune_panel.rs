@@ -73,8 +73,11 @@ impl Editor {
 
     /// Replaces the eye and teeth edits (an undoable edit, like one made in the panel).
     pub fn set_tuning(&mut self, tuning: Tuning) {
+        let before = self.edit_state();
         self.tuning = tuning;
         self.refresh_tuned();
+        let after = self.edit_state();
+        self.undo.observe(&before, &after, false);
     }
 
     /// Rebuilds the tuned model when the pipeline's model or the tuning changed.
@@ -193,7 +196,9 @@ impl Editor {
                 .on_hover_text("Every eye and teeth row back to where adaptation placed it")
                 .clicked()
             {
-                self.set_tuning(Tuning::default());
+                // Recorded for undo by the frame, like every panel edit.
+                self.tuning = Tuning::default();
+                self.refresh_tuned();
             }
         });
         ui.separator();

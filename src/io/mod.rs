@@ -11,7 +11,9 @@ pub mod mesh;
 pub mod obj;
 pub mod obj_write;
 pub mod ply;
+pub mod project;
 pub mod rig;
+pub mod tuning;
 
 pub use atomic::write_atomic;
 pub use error::{FileError, Location};
