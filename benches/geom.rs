@@ -124,7 +124,31 @@ fn report(what: &str, (cpu, wall): (Duration, Duration), target_ms: Option<f64>)
         Some(target) => format!("target ≤ {target} ms: OVER"),
         None => String::new(),
     };
-    println!("{what:<48} {ms:>9.3} ms cpu {wall_ms:>9.3} ms wall   {verdict}");
+    println!("{what:<62} {ms:>9.3} ms cpu {wall_ms:>9.3} ms wall   {verdict}");
+}
+
+/// The two ways of asking for 10k closest points, both against the ≤ 10 ms target: the batch call
+/// (what callers with many points use) and one `closest_point` call per point (what a caller with one
+/// point at a time gets).
+fn closest_point_rows(bvh: &MeshBvh, what: &str, points: &[Vec3]) {
+    let t = median(21, || {
+        black_box(bvh.closest_points(black_box(points)));
+    });
+    report(
+        &format!("10k closest_points (batch), {what}"),
+        t,
+        Some(10.0),
+    );
+    let t = median(21, || {
+        for &p in points {
+            black_box(bvh.closest_point(black_box(p)));
+        }
+    });
+    report(
+        &format!("10k closest_point (one by one), {what}"),
+        t,
+        Some(10.0),
+    );
 }
 
 fn main() {
@@ -165,50 +189,22 @@ fn main() {
         })
         .collect();
 
-    let t = median(21, || {
-        for &p in &near {
-            black_box(bvh.closest_point(black_box(p)));
-        }
-    });
-    report(
-        "10k closest_point, within 5 mm, random order",
-        t,
-        Some(10.0),
-    );
-    let t = median(21, || {
-        for &p in &near_1mm {
-            black_box(bvh.closest_point(black_box(p)));
-        }
-    });
-    report(
-        "10k closest_point, within 1 mm, random order",
-        t,
-        Some(10.0),
-    );
-    let t = median(21, || {
-        for &p in &on_surface {
-            black_box(bvh.closest_point(black_box(p)));
-        }
-    });
-    report(
-        "10k closest_point, on the surface, random order",
-        t,
-        Some(10.0),
-    );
-    // The same kind of points in the order of the mesh's vertices, as when fitting a generic model's
-    // vertices one after another: neighbouring queries reuse the cache.
+    // The coherent set: the same kind of points in the order of the mesh's vertices, as when fitting a
+    // generic model's vertices one after another (neighbouring queries reuse the cache).
     let coherent: Vec<Vec3> = positions
         .iter()
         .step_by(6)
         .take(10_000)
         .map(|&p| p * (1.0 + (rng.next_f32() - 0.5) * 0.1))
         .collect();
-    let t = median(21, || {
-        for &p in &coherent {
-            black_box(bvh.closest_point(black_box(p)));
-        }
-    });
-    report("10k closest_point, within 5 mm, mesh order", t, Some(10.0));
+    for (what, points) in [
+        ("within 5 mm, random order", &near),
+        ("within 1 mm, random order", &near_1mm),
+        ("on the surface, random order", &on_surface),
+        ("within 5 mm, mesh order", &coherent),
+    ] {
+        closest_point_rows(&bvh, what, points);
+    }
     let t = median(21, || {
         for &p in &anywhere {
             black_box(bvh.closest_point(black_box(p)));
@@ -245,15 +241,10 @@ fn main() {
     let (face_near, face_on) = (off_face(5.0), off_face(0.0));
     println!("synthetic face scan: {} triangles", scan.triangles.len());
     for (what, points) in [
-        ("face: 10k closest_point, within 5 mm, random", &face_near),
-        ("face: 10k closest_point, on the surface, random", &face_on),
+        ("face, within 5 mm, random", &face_near),
+        ("face, on the surface, random", &face_on),
     ] {
-        let t = median(21, || {
-            for &p in points {
-                black_box(face.closest_point(black_box(p)));
-            }
-        });
-        report(what, t, Some(10.0));
+        closest_point_rows(&face, what, points);
     }
 
     // Rays from outside toward the centre, as when projecting onto a scan along normals.

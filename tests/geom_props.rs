@@ -269,6 +269,31 @@ proptest! {
     }
 
     #[test]
+    fn bvh_batch_closest_points_equal_single_queries_on_soups(
+        (positions, triangles) in soup(),
+        queries in prop::collection::vec(batch_query(), 0..40),
+    ) {
+        check_batch(&positions, &triangles, &queries)?;
+    }
+
+    #[test]
+    fn bvh_batch_closest_points_equal_single_queries_on_sheets(
+        (points, triangles) in grid_chart(),
+        heights in prop::collection::vec(prop_oneof![Just(0.0f32), -0.5f32..0.5], 81),
+        queries in prop::collection::vec(batch_query(), 0..40),
+    ) {
+        // A sheet (flat where the heights are zero) with queries on and above its vertices: many exact
+        // ties between the triangles of a fan, the case where seeding from the previous answer could
+        // change which triangle wins.
+        let positions: Vec<Vec3> = points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| Vec3::new(p.x, p.y, heights[i % heights.len()]))
+            .collect();
+        check_batch(&positions, &triangles, &queries)?;
+    }
+
+    #[test]
     fn bvh_vertical_rays_through_vertices_and_edges_never_slip_through(
         (points, triangles) in grid_chart(),
         heights in prop::collection::vec(-0.5f32..0.5, 81),
@@ -319,6 +344,78 @@ proptest! {
         let points: Vec<Vec2> = positions.iter().map(|p| Vec2::new(p.x + 10.0, p.y + 10.0)).collect();
         check_chart(&points, &triangles, &queries)?;
     }
+}
+
+/// A point for the batch closest-point tests: free, on or above a vertex, or not finite; with its bound.
+#[derive(Clone, Debug)]
+enum BatchQuery {
+    Free(Vec3, f32),
+    AboveVertex(usize, f32, f32),
+    NotFinite,
+}
+
+fn batch_query() -> impl Strategy<Value = BatchQuery> {
+    let bound = prop_oneof![Just(f32::INFINITY), 0.0f32..6.0, Just(-1.0), Just(f32::NAN)];
+    prop_oneof![
+        4 => (vec3(), bound.clone()).prop_map(|(p, b)| BatchQuery::Free(p, b)),
+        4 => (any::<usize>(), prop_oneof![Just(0.0f32), -2.0f32..2.0], bound)
+            .prop_map(|(v, h, b)| BatchQuery::AboveVertex(v, h, b)),
+        1 => Just(BatchQuery::NotFinite),
+    ]
+}
+
+/// `closest_points` and `closest_points_within` give exactly what one `closest_point(_within)` call per
+/// point gives, in the caller's order, and the distances are brute force's.
+fn check_batch(
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    queries: &[BatchQuery],
+) -> Result<(), TestCaseError> {
+    let bvh = MeshBvh::build(positions, triangles);
+    let (points, bounds): (Vec<Vec3>, Vec<f32>) = queries
+        .iter()
+        .map(|q| match *q {
+            BatchQuery::Free(p, b) => (p, b),
+            BatchQuery::AboveVertex(v, h, b) => (positions[v % positions.len()] + Vec3::Z * h, b),
+            BatchQuery::NotFinite => (Vec3::new(f32::NAN, 0.0, f32::INFINITY), f32::INFINITY),
+        })
+        .unzip();
+    let all = bvh.closest_points(&points);
+    let within = bvh.closest_points_within(&points, |i| bounds[i]);
+    prop_assert_eq!(all.len(), points.len());
+    prop_assert_eq!(within.len(), points.len());
+    for (i, &p) in points.iter().enumerate() {
+        prop_assert_eq!(
+            all[i],
+            bvh.closest_point(p),
+            "closest_points[{}] at {}",
+            i,
+            p
+        );
+        prop_assert_eq!(
+            within[i],
+            bvh.closest_point_within(p, bounds[i]),
+            "closest_points_within[{}] at {} within {}",
+            i,
+            p,
+            bounds[i]
+        );
+        let want = triangles
+            .iter()
+            .filter_map(|&tri| bvh_usable(positions, tri))
+            .map(|corners| brute_distance(p.as_dvec3(), corners))
+            .fold(f64::INFINITY, f64::min);
+        match all[i] {
+            None => prop_assert!(!p.is_finite() || want.is_infinite()),
+            Some(cp) => prop_assert!(
+                (cp.distance as f64 - want).abs() <= 1e-4,
+                "{} vs {}",
+                cp.distance,
+                want
+            ),
+        }
+    }
+    Ok(())
 }
 
 /// Every triangle within half the tolerance of `p` is reported, none beyond twice it, each exactly once

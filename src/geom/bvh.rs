@@ -140,6 +140,9 @@ impl Node4 {
     }
 }
 
+/// A closest-point walk's best so far: primitive slot, nearest point on that triangle, barycentrics.
+type Candidate = (usize, Vec3A, [f32; 3]);
+
 /// A child reached by a walk: where it points and how near it is (squared distance or ray entry).
 #[derive(Clone, Copy, Debug, Default)]
 struct Child {
@@ -491,19 +494,103 @@ impl MeshBvh {
     /// otherwise. A small `max_distance` prunes most of the tree, so this is the fast way to ask "is
     /// there surface near here". Ties in distance go to the lower triangle index.
     pub fn closest_point_within(&self, p: Vec3, max_distance: f32) -> Option<ClosestPoint> {
-        if self.nodes.is_empty() || !p.is_finite() || max_distance.is_nan() || max_distance < 0.0 {
+        let q = Vec3A::from(p);
+        let bound = Self::bound_d2(p, max_distance)?;
+        if self.nodes.is_empty() {
             return None;
         }
-        let q = Vec3A::from(p);
-        let qs = [Vec4::splat(q.x), Vec4::splat(q.y), Vec4::splat(q.z)];
-        let mut best_d2 = if max_distance.is_finite() {
+        let best = self.closest_walk(q, bound, None);
+        best.map(|c| self.closest_result(q, c))
+    }
+
+    /// [`closest_point`](Self::closest_point) for many points at once, in the caller's order; the same
+    /// answers, exactly (ties included), and faster for many points.
+    pub fn closest_points(&self, points: &[Vec3]) -> Vec<Option<ClosestPoint>> {
+        self.closest_points_within(points, |_| f32::INFINITY)
+    }
+
+    /// [`closest_point_within`](Self::closest_point_within) for many points at once: `points[i]` with
+    /// the bound `max_distance(i)`, answers in the caller's order and exactly those of the one-point
+    /// call (ties included).
+    ///
+    /// Why it is faster: a single query over a large tree waits on memory (a random query costs about
+    /// 2.5 times a repeated one; `benches/geom.rs`). Here the points are visited in Morton (Z-curve)
+    /// order of their positions, so consecutive walks read the nodes and triangles the walk before left
+    /// in the cache, and each walk starts with the distance to the previous point's triangle as its
+    /// bound: an exact upper bound (that triangle is on the surface) that is usually the answer or close
+    /// to it, so the walk prunes from its first node instead of after it has found a near triangle.
+    pub fn closest_points_within(
+        &self,
+        points: &[Vec3],
+        max_distance: impl Fn(usize) -> f32,
+    ) -> Vec<Option<ClosestPoint>> {
+        let mut out = vec![None; points.len()];
+        if self.nodes.is_empty() {
+            return out;
+        }
+        // The previous walk's best candidate (a primitive slot).
+        let mut previous: Option<usize> = None;
+        for i in morton_order(points) {
+            let p = points[i];
+            let Some(bound) = Self::bound_d2(p, max_distance(i)) else {
+                continue;
+            };
+            let q = Vec3A::from(p);
+            // Seeding with a real triangle keeps the answer exact: the walk returns the least
+            // (distance, triangle index) whatever candidate it starts from, as long as the seed's
+            // distance is measured as the walk would measure it.
+            let seed = previous.and_then(|slot| {
+                let (point, bary) = closest_on_triangle(q, &self.prim_corners[slot]);
+                let d2 = (point - q).length_squared();
+                (d2 < bound).then_some(((slot, point, bary), d2))
+            });
+            let best = match seed {
+                Some((candidate, d2)) => self.closest_walk(q, d2, Some(candidate)),
+                None => self.closest_walk(q, bound, None),
+            };
+            if let Some(c) = best {
+                previous = Some(c.0);
+                out[i] = Some(self.closest_result(q, c));
+            }
+        }
+        out
+    }
+
+    /// The squared search bound for a closest-point query at `p` within `max_distance` (inclusive);
+    /// `None` for a query that has no answer (non-finite `p`, NaN or negative `max_distance`).
+    fn bound_d2(p: Vec3, max_distance: f32) -> Option<f32> {
+        if !p.is_finite() || max_distance.is_nan() || max_distance < 0.0 {
+            return None;
+        }
+        Some(if max_distance.is_finite() {
             // Inclusive bound; squaring may round below the true square, so step one ulp up.
             (max_distance * max_distance).next_up()
         } else {
             f32::INFINITY
-        };
-        let mut best: Option<(usize, Vec3A, [f32; 3])> = None;
+        })
+    }
 
+    fn closest_result(&self, q: Vec3A, (slot, point, bary): Candidate) -> ClosestPoint {
+        ClosestPoint {
+            triangle: self.prim_triangle[slot],
+            bary,
+            point: point.into(),
+            distance: (point - q).length(),
+        }
+    }
+
+    /// Depth-first search for the triangle nearest to `q`, nearer boxes first, pruning boxes farther
+    /// than the best so far. Starts from `best` at squared distance `best_d2` (or from nothing closer
+    /// than `best_d2`) and returns the least (squared distance, triangle index) found below that
+    /// bound, so a seed only speeds the search up and never changes its answer.
+    #[inline(always)]
+    fn closest_walk(
+        &self,
+        q: Vec3A,
+        mut best_d2: f32,
+        mut best: Option<Candidate>,
+    ) -> Option<Candidate> {
+        let qs = [Vec4::splat(q.x), Vec4::splat(q.y), Vec4::splat(q.z)];
         let nodes = &self.nodes;
         let mut stack = WalkStack::new();
         stack.push(Child {
@@ -554,13 +641,7 @@ impl MeshBvh {
             }
             push_nearest_last(&mut stack, &mut found, n);
         }
-
-        best.map(|(slot, point, bary)| ClosestPoint {
-            triangle: self.prim_triangle[slot],
-            bary,
-            point: point.into(),
-            distance: (point - q).length(),
-        })
+        best
     }
 
     /// Depth-first walk of the boxes the ray passes through within `[0, limit()]`, nearer child first,
@@ -704,6 +785,43 @@ impl RayQuery {
         }
         Some((t, [1.0 - u - v, u, v]))
     }
+}
+
+/// Indices of `points` in Morton (Z-curve) order of their positions over the finite points' bounding
+/// box, 10 bits per axis; non-finite points go last. Points close in the order are close in space, so
+/// walks taken in this order share the tree nodes they read.
+fn morton_order(points: &[Vec3]) -> Vec<usize> {
+    let Some((lo, hi)) = finite_bounds(points) else {
+        return (0..points.len()).collect();
+    };
+    let scale = Vec3::splat(1023.0) / (hi - lo).max(Vec3::splat(f32::MIN_POSITIVE));
+    let mut keys: Vec<u64> = points
+        .iter()
+        .enumerate()
+        .map(|(i, &p)| {
+            let code = if p.is_finite() {
+                let c = ((p - lo) * scale).clamp(Vec3::ZERO, Vec3::splat(1023.0));
+                spread_bits(c.x as u32)
+                    | spread_bits(c.y as u32) << 1
+                    | spread_bits(c.z as u32) << 2
+            } else {
+                u32::MAX
+            };
+            (code as u64) << 32 | i as u64
+        })
+        .collect();
+    keys.sort_unstable();
+    keys.into_iter().map(|k| k as u32 as usize).collect()
+}
+
+/// The low 10 bits of `v` spread to every third bit (bit `k` to bit `3k`), for a 30-bit Morton code.
+fn spread_bits(v: u32) -> u32 {
+    let mut x = v & 0x3ff;
+    x = (x | x << 16) & 0x0300_00ff;
+    x = (x | x << 8) & 0x0300_f00f;
+    x = (x | x << 4) & 0x030c_30c3;
+    x = (x | x << 2) & 0x0924_9249;
+    x
 }
 
 /// The corners of a triangle the queries can use, or `None` for one to skip.
