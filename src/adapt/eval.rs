@@ -144,12 +144,11 @@ pub fn surface_distances(skin: &TriMesh, points: &[Vec3]) -> Vec<f64> {
             bary[k] <= EPS && boundary.contains(&(a.min(b), a.max(b)))
         })
     };
-    points
-        .iter()
-        .filter_map(|&p| {
-            let hit = bvh.closest_point(p)?;
-            (!on_boundary(hit.triangle as usize, hit.bary)).then_some(hit.distance as f64)
-        })
+    bvh.closest_points(points)
+        .into_iter()
+        .flatten()
+        .filter(|hit| !on_boundary(hit.triangle as usize, hit.bary))
+        .map(|hit| hit.distance as f64)
         .collect()
 }
 

@@ -299,19 +299,26 @@ impl Matcher<'_> {
                 normals[v as usize] += n;
             }
         }
-        for i in 0..x.len() {
+        let queries: Vec<Vec3> = x.iter().map(|&p| self.scan_from_aligned.point(p)).collect();
+        // One batch call for all vertices: it orders the queries so that neighbouring walks share the
+        // cache (`MeshBvh::closest_points_within`). Masked vertices get no search (a negative bound).
+        let hits = self.bvh.closest_points_within(&queries, |i| {
+            if self.masked[i] {
+                return -1.0;
+            }
+            self.last_hit[i].map_or(self.max_distance, |h| {
+                // A hair over the distance to the old point, so that point itself is still found.
+                self.max_distance
+                    .min(queries[i].distance(h) * (1.0 + 1e-4) + 1e-6)
+            })
+        });
+        for (i, hit) in hits.into_iter().enumerate() {
             weights[i] = 0.0;
             closest[i] = x[i];
             if self.masked[i] {
                 continue;
             }
-            let query = self.scan_from_aligned.point(x[i]);
-            let bound = self.last_hit[i].map_or(self.max_distance, |h| {
-                // A hair over the distance to the old point, so that point itself is still found.
-                self.max_distance
-                    .min(query.distance(h) * (1.0 + 1e-4) + 1e-6)
-            });
-            let Some(hit) = self.bvh.closest_point_within(query, bound) else {
+            let Some(hit) = hit else {
                 self.last_hit[i] = None;
                 continue;
             };

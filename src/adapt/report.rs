@@ -143,9 +143,11 @@ pub fn build_report(
     let iod = super::keypoints::KeyPoints::from_landmarks(&stages.target_points).iod() as f64;
     let (units, mm_per_unit, estimated) = scan_units(units, iod);
     let surface = DistanceStats::of(
-        skin.positions
-            .iter()
-            .filter_map(|&p| scan_bvh.closest_point(p).map(|c| c.distance as f64)),
+        scan_bvh
+            .closest_points(&skin.positions)
+            .into_iter()
+            .flatten()
+            .map(|c| c.distance as f64),
     );
     let mut landmark_residuals = BTreeMap::new();
     let mut landmark_residuals_iod = BTreeMap::new();

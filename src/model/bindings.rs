@@ -45,9 +45,10 @@ impl SkinBindings {
 /// For each point, the nearest point of the skin (the first corner of triangle 0 for an empty skin,
 /// which `adapt` never sees: it needs the skin's landmarks first).
 pub fn bind_to_skin(skin_bvh: &MeshBvh, points: &[Vec3]) -> Vec<SurfacePoint> {
-    points
-        .iter()
-        .map(|&p| match skin_bvh.closest_point(p) {
+    skin_bvh
+        .closest_points(points)
+        .into_iter()
+        .map(|hit| match hit {
             Some(c) => SurfacePoint {
                 triangle: c.triangle,
                 bary: c.bary,

@@ -11,13 +11,11 @@ use crate::geom::TriMesh;
 /// no usable triangle (the caller then falls back to the skin normal).
 pub fn closest_skull_points(points: &[DVec3], skull: &TriMesh) -> Vec<DVec3> {
     let bvh = MeshBvh::from_mesh(skull);
-    points
-        .iter()
-        .map(|&p| {
-            bvh.closest_point(p.as_vec3())
-                .map(|hit| hit.point.as_dvec3())
-                .unwrap_or(p)
-        })
+    let queries: Vec<_> = points.iter().map(|p| p.as_vec3()).collect();
+    bvh.closest_points(&queries)
+        .into_iter()
+        .zip(points)
+        .map(|(hit, &p)| hit.map(|hit| hit.point.as_dvec3()).unwrap_or(p))
         .collect()
 }
 
