@@ -129,7 +129,9 @@ fn report(what: &str, (cpu, wall): (Duration, Duration), target_ms: Option<f64>)
 
 /// The two ways of asking for 10k closest points, both against the ≤ 10 ms target: the batch call
 /// (what callers with many points use) and one `closest_point` call per point (what a caller with one
-/// point at a time gets).
+/// point at a time gets). A third row measures the floor the batch call approaches: 10k queries that
+/// find everything they read in the cache (1,250 of the points, each asked 8 times in a row), so what
+/// is left is the walk's own work.
 fn closest_point_rows(bvh: &MeshBvh, what: &str, points: &[Vec3]) {
     let t = median(21, || {
         black_box(bvh.closest_points(black_box(points)));
@@ -148,6 +150,17 @@ fn closest_point_rows(bvh: &MeshBvh, what: &str, points: &[Vec3]) {
         &format!("10k closest_point (one by one), {what}"),
         t,
         Some(10.0),
+    );
+    let hot: Vec<Vec3> = points.iter().take(1_250).flat_map(|&p| [p; 8]).collect();
+    let t = median(21, || {
+        for &p in &hot {
+            black_box(bvh.closest_point(black_box(p)));
+        }
+    });
+    report(
+        "  cache-hot floor (1,250 points, each 8× in a row)",
+        t,
+        None,
     );
 }
 

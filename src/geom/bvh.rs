@@ -130,6 +130,16 @@ impl Node4 {
         d2
     }
 
+    /// Bit `i` set where child slot `i` holds something.
+    #[inline(always)]
+    fn occupied(&self) -> u32 {
+        let mut m = 0;
+        for (i, &index) in self.index.iter().enumerate() {
+            m |= ((index != NO_CHILD) as u32) << i;
+        }
+        m
+    }
+
     #[inline(always)]
     fn child(&self, i: usize, key: f32) -> Child {
         Child {
@@ -622,12 +632,18 @@ impl MeshBvh {
             let Some(node) = nodes.get(child.index as usize) else {
                 continue;
             };
-            let d2 = node.box_distances2(&qs).to_array();
+            let d2v = node.box_distances2(&qs);
+            // The children to visit as a bit mask, without a branch per child: which of them pass is
+            // close to random, and mispredicted branches are a good part of a walk's time.
+            let mut mask = d2v.cmple(Vec4::splat(best_d2)).bitmask() & node.occupied();
+            let d2 = d2v.to_array();
             let mut found = [Child::default(); WIDTH];
             let mut n = 0;
-            for (i, &d) in d2.iter().enumerate() {
-                if d <= best_d2 && node.index[i] != NO_CHILD {
-                    let c = node.child(i, d);
+            while mask != 0 {
+                let i = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                {
+                    let c = node.child(i, d2[i]);
                     if c.count > 0 {
                         if let Some(t) = self.prim_corners.get(c.index as usize) {
                             prefetch(t);
