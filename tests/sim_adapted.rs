@@ -86,3 +86,99 @@ fn an_expression_moves_the_adapted_face_like_the_generic_in_iod_units() {
         worst.0 * 100.0
     );
 }
+
+/// The generic adapted to a synthetic scan with the paper's method (the CLI's default): along
+/// the chin the cylindrical projection leaves sliver triangles (shape quality down to 0.02, the
+/// generic's are all ≥ 0.39).
+fn adapted_paper(generic: &FaceModel) -> FaceModel {
+    let scan = facefit::synth::generate(&facefit::synth::SynthOptions {
+        seed: 1,
+        triangles: 60_000,
+        ..Default::default()
+    });
+    let image = scan.landmarks.image.as_ref().unwrap();
+    let target = TargetLandmarks::Pixels {
+        pixels: LANDMARK_NAMES.map(|n| glam::Vec2::from_array(scan.landmarks.pixels[n])),
+        image_size: (image.width, image.height),
+    };
+    adapt::run(
+        generic,
+        &scan.scan,
+        &target,
+        None,
+        &AdaptOptions::default(),
+        &adapt::Control::none(),
+    )
+    .unwrap()
+    .model
+}
+
+/// Frame-by-frame playback (`Animator::step`) of an adapted model stays finite and settles on the
+/// equilibrium `solve_equilibrium` finds. It used to blow up within a few frames of any expression
+/// that opens the jaw: the anti-inversion barrier on the slivers, and its stiffness, went as
+/// `1 / A₀` (see `sim::skin::SLIVER_QUALITY` and `Skin::explicit_step_limit`).
+#[test]
+fn playback_of_an_adapted_model_is_finite_and_settles_on_the_equilibrium() {
+    let model = adapted_paper(&generic());
+    for expression in ["surprise", "happiness"] {
+        let mut a = Animator::new(&model).unwrap();
+        a.set_expression(&require(expression).unwrap()).unwrap();
+        let mut statics = a.clone();
+        let report = statics.solve_equilibrium();
+        assert!(report.converged, "{expression}: {report:?}");
+        let iod = a.iod();
+        let apart = |p: &[Vec3], q: &[Vec3]| {
+            p.iter()
+                .zip(q)
+                .map(|(p, q)| p.distance(*q))
+                .fold(0.0f32, f32::max)
+                / iod
+        };
+        let (mut early, mut early_speed) = (0.0, 0.0);
+        for frame in 1..=300 {
+            a.step(1.0 / 60.0);
+            assert!(
+                a.skin_positions().iter().all(|p| p.is_finite()),
+                "{expression}: not finite after frame {frame}"
+            );
+            if frame == 30 {
+                early = apart(&a.skin_positions(), &statics.skin_positions());
+                early_speed = a.skin().mean_speed();
+            }
+        }
+        let late = apart(&a.skin_positions(), &statics.skin_positions());
+        let rms = (a
+            .skin_positions()
+            .iter()
+            .zip(statics.skin_positions())
+            .map(|(p, q)| p.distance_squared(q))
+            .sum::<f32>()
+            / model.skin.positions.len() as f32)
+            .sqrt()
+            / iod;
+        let late_speed = a.skin().mean_speed();
+        // Where the dynamics came to rest is an equilibrium: Newton from there stays put.
+        let mut settled = a.clone();
+        settled.solve_equilibrium();
+        let residual = apart(&a.skin_positions(), &settled.skin_positions());
+        println!(
+            "{expression}: from the equilibrium {early:.2e} IOD at 0.5 s, {late:.2e} at 5 s (RMS \
+             {rms:.2e}); mean \
+             speed {early_speed:.2e} -> {late_speed:.2e} IOD/s; Newton from there moves it \
+             {residual:.2e} IOD; {} substeps in the last frame",
+            a.skin().last_substeps()
+        );
+        assert!(
+            late_speed < 2e-3 * early_speed && residual < 1e-3,
+            "{expression}: not at rest after 5 s (speed {early_speed} -> {late_speed} IOD/s, \
+             {residual} IOD from an equilibrium)"
+        );
+        // The slivers along the chin can settle in a neighbouring minimum of the one Newton finds
+        // from rest (surprise 0.6 mm, happiness 1.4 mm at the worst vertex), but over the face the
+        // two agree to a thousandth of the IOD or so (0.03 and 0.09 mm RMS).
+        assert!(
+            late < 0.03 && late < early && rms < 2e-3,
+            "{expression}: {early} IOD from the equilibrium at 0.5 s, {late} at 5 s (RMS {rms})"
+        );
+    }
+}

@@ -41,6 +41,14 @@
 //!   leaves the equilibrium alone). Counting those in the explicit limit, as a first version did,
 //!   shrank the substep tenfold on the generic's small triangles for forces that are zero at rest.
 //!   Each substep is one pass over the springs, which is what makes a 60 Hz frame cheap.
+//!   What stays explicit beyond `K₀` — an active barrier's curvature beyond its Gauss–Newton part,
+//!   the transverse stiffness of a spring stretched past ~48 %, a pull near its pole, and on
+//!   slivers the barrier's whole curvature, whose linearisation does not hold over a substep —
+//!   shortens that substep (`Skin::explicit_step_limit`, down to 1/256 of the soft one): on the
+//!   generic a frame stays at 4–5 substeps, on a paper-method adapted model (slivers of quality
+//!   0.02 along the chin) it takes up to ~35 while barriers there are active. The barrier itself
+//!   measures area in edge units on slivers (`SLIVER_QUALITY`), which is what keeps a slipping
+//!   sliver from reading as an inversion.
 //! - [`Skin::solve_equilibrium`] minimises `E` directly with Newton's method: each iteration solves
 //!   `H d = f` by block-Jacobi-preconditioned conjugate gradients; should compressed springs
 //!   make `H` indefinite (CG meets negative curvature), a Levenberg–Marquardt shift `μ·diag(H)` is
@@ -122,9 +130,38 @@ pub struct SkinParams {
 const CG_TOLERANCE_MIN: f64 = 1e-4;
 const CG_TOLERANCE_MAX: f64 = 0.1;
 
+/// A pull's stiffness across its direction below this fraction of `m ω_max²` is left out of
+/// `Skin::explicit_step_limit` (it is covered by the safety margin of the substep).
+const PULL_STIFFNESS_NEGLIGIBLE: f64 = 0.05;
+
+/// `step` shortens a substep for explicit stiffness (see `Skin::explicit_step_limit`) down to
+/// `substep_s` over this at most, so a badly degenerate mesh slows playback but cannot stall it.
+const MAX_SUBSTEP_SPLIT: f64 = 256.0;
+
 /// A triangle whose area, measured along its rest normal, falls below this fraction of its rest
 /// area is pushed back by a quadratic barrier: the sheet may crumple but not turn inside out.
 pub const AREA_FLOOR: f64 = 0.25;
+
+/// The barrier measures lost area in units of `max(A₀, SLIVER_QUALITY · A_eq)`, `A_eq` the area of
+/// the equilateral triangle with the same mean squared edge (`√3/4 · mean l²`), i.e. in units of
+/// its rest area `A₀` unless the triangle's shape quality `A₀ / A_eq` is below this. A sliver's rest
+/// area is a tiny number next to its edges: an apex slipping sideways by its altitude (0.05 mm on
+/// the quality-0.02 triangles a cylindrical adaptation leaves under the chin) reads as a whole
+/// inversion, and the barrier's force and curvature, which go as `1 / A₀`, throw the sheet apart in
+/// playback. In edge units the barrier acts on slivers as on well-shaped triangles. Every triangle of
+/// the generic has quality ≥ 0.39, so on it the barrier is the plain rest-area one.
+pub const SLIVER_QUALITY: f64 = 0.3;
+
+/// What the anti-inversion barrier needs of one triangle's rest shape.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct TriangleRest {
+    /// Unit rest normal (zero for a degenerate triangle, which gets no barrier).
+    normal: DVec3,
+    /// Rest area `A₀`.
+    area: f64,
+    /// The area unit of the barrier, `max(A₀, SLIVER_QUALITY · A_eq)` (see `SLIVER_QUALITY`).
+    unit: f64,
+}
 
 impl Default for SkinParams {
     fn default() -> Self {
@@ -181,8 +218,29 @@ impl Spring {
 enum StiffTerm {
     /// A spring in its stiff phase: the slope beyond the soft one, along the unit `u` from i to j.
     Spring { i: u32, j: u32, u: DVec3, c: f64 },
-    /// An active anti-inversion barrier: its curvature and the area gradient at each corner.
+    /// An active anti-inversion barrier: its Gauss–Newton curvature and the area gradient at
+    /// each corner.
     Barrier { t: [u32; 3], g: [DVec3; 3], c: f64 },
+}
+
+/// What one force evaluation of `Skin::step` meets beyond the soft stiffness its substep is sized
+/// for: the terms it takes implicitly, and the stiffness it must take explicitly (which shortens
+/// the substep, see `Skin::explicit_step_limit`).
+#[derive(Clone, Debug, Default)]
+struct StepTerms {
+    implicit: Vec<StiffTerm>,
+    /// `(vertex, stiffness)`: a Gershgorin row-sum contribution to the explicit stiffness at
+    /// `vertex` beyond what `stability_limit_s` covers.
+    explicit: Vec<(u32, f64)>,
+    /// Per-vertex sums of `explicit`, all zero between calls.
+    row: Vec<f64>,
+}
+
+impl StepTerms {
+    fn clear(&mut self) {
+        self.implicit.clear();
+        self.explicit.clear();
+    }
 }
 
 /// A muscle force on one vertex: constant `magnitude` toward `toward`, optionally only its part
@@ -222,12 +280,13 @@ pub struct Skin {
     target: Vec<DVec3>,
     tissue_normal: Vec<DVec3>,
     pulls: Vec<Pull>,
-    /// Rest unit normal and rest area per triangle (for the anti-inversion barrier).
-    triangle_rest: Vec<(DVec3, f64)>,
+    /// Rest shape per triangle, for the anti-inversion barrier.
+    triangle_rest: Vec<TriangleRest>,
     substep_s: f64,
     /// Scratch of `step` (kept so the step loop does not allocate): forces and stiff terms.
     scratch_f: Vec<DVec3>,
-    scratch_stiff: Vec<StiffTerm>,
+    scratch_terms: StepTerms,
+    last_substeps: usize,
 }
 
 /// What `Skin::solve_equilibrium` did.
@@ -352,10 +411,19 @@ impl Skin {
             .triangles
             .iter()
             .map(|&[a, b, c]| {
-                let n = (rest[b as usize] - rest[a as usize])
-                    .cross(rest[c as usize] - rest[a as usize]);
+                let (pa, pb, pc) = (rest[a as usize], rest[b as usize], rest[c as usize]);
+                let n = (pb - pa).cross(pc - pa);
                 let area = 0.5 * n.length();
-                (n.normalize_or_zero(), area)
+                let mean_sq_edge = ((pb - pa).length_squared()
+                    + (pc - pb).length_squared()
+                    + (pa - pc).length_squared())
+                    / 3.0;
+                let equilateral = 3f64.sqrt() / 4.0 * mean_sq_edge;
+                TriangleRest {
+                    normal: n.normalize_or_zero(),
+                    area,
+                    unit: area.max(SLIVER_QUALITY * equilateral),
+                }
             })
             .collect();
         let mut skin_state = Self {
@@ -377,7 +445,11 @@ impl Skin {
             triangle_rest,
             substep_s: 0.0,
             scratch_f: vec![DVec3::ZERO; n],
-            scratch_stiff: Vec::new(),
+            scratch_terms: StepTerms {
+                row: vec![0.0; n],
+                ..StepTerms::default()
+            },
+            last_substeps: 0,
         };
         skin_state.substep_s = skin_state.stability_limit_s() * params.step_safety;
         Ok(skin_state)
@@ -554,63 +626,119 @@ impl Skin {
         }
     }
 
-    /// Advances the dynamics by `dt` seconds in substeps no longer than `substep_s`.
+    /// Advances the dynamics by `dt` seconds in substeps no longer than `substep_s`, shorter
+    /// where the state meets stiffness they do not cover (see `explicit_step_limit`).
     pub fn step(&mut self, dt: f64) {
         if !(dt.is_finite() && dt > 0.0) {
             return;
         }
         let substeps = (dt / self.substep_s).ceil().max(1.0) as usize;
-        let h = dt / substeps as f64;
-        let h2 = h * h;
+        let h_soft = dt / substeps as f64;
         let mut f = std::mem::take(&mut self.scratch_f);
-        let mut stiff = std::mem::take(&mut self.scratch_stiff);
+        let mut terms = std::mem::take(&mut self.scratch_terms);
         f.resize(self.x.len(), DVec3::ZERO);
-        let damp = 1.0 / (1.0 + h * self.params.damping_per_s);
-        for _ in 0..substeps {
+        terms.row.resize(self.x.len(), 0.0);
+        let mut remaining = dt;
+        let mut taken = 0usize;
+        while remaining > 1e-9 * dt {
             f.iter_mut().for_each(|f| *f = DVec3::ZERO);
-            stiff.clear();
-            self.accumulate_forces_and_stiff(&self.x, &mut f, Some(&mut stiff));
-            // The explicit velocity, kept in `f`: y = v + h f / m.
-            for ((y, v), m) in f.iter_mut().zip(&self.v).zip(&self.mass) {
-                *y = *v + *y * (h / m);
+            terms.clear();
+            self.accumulate_forces_and_stiff(&self.x, &mut f, Some(&mut terms));
+            let h_limit = self.explicit_step_limit(&mut terms);
+            // The last substep takes what is left; a substep a hair short of the remainder would
+            // leave a sliver of a step behind.
+            let mut h = h_soft.min(h_limit).max(h_soft / MAX_SUBSTEP_SPLIT);
+            if h >= remaining * (1.0 - 1e-9) {
+                h = remaining;
             }
-            // The stiffness the step does not resolve explicitly, implicitly: each term
-            // `c w wᵀ` turns y into (M + h² c w wᵀ)⁻¹ M y (Sherman–Morrison), the linearised
-            // backward-Euler velocity for that term. Each such map shrinks y's M-norm, so any
-            // number of them in any order keeps the step stable; none moves the equilibrium.
-            for term in &stiff {
-                match *term {
-                    StiffTerm::Spring { i, j, u, c } => {
-                        let (i, j) = (i as usize, j as usize);
-                        let (wi, wj) = (1.0 / self.mass[i], 1.0 / self.mass[j]);
-                        let beta = h2 * c / (1.0 + h2 * c * (wi + wj));
-                        let s = beta * u.dot(f[j] - f[i]);
-                        f[i] += u * (s * wi);
-                        f[j] -= u * (s * wj);
+            self.substep(h, &mut f, &terms.implicit);
+            remaining -= h;
+            taken += 1;
+        }
+        self.last_substeps = taken;
+        self.scratch_f = f;
+        self.scratch_terms = terms;
+    }
+
+    /// The substeps the last `step` took.
+    pub fn last_substeps(&self) -> usize {
+        self.last_substeps
+    }
+
+    /// The longest stable substep, seconds, given the explicit stiffness in `terms` beyond the
+    /// soft stiffness `substep_s` is sized for (infinite when there is none). With
+    /// `λ_extra = max_v Σ k / m_v` over those row sums, the symplectic-Euler limit becomes
+    /// `h² (ω_max² + λ_extra) < (2 · step_safety)²`. The terms (see `accumulate_forces_and_stiff`):
+    /// - an active barrier's curvature beyond its Gauss–Newton part, `coef · ∇²a` (the area is
+    ///   quadratic in the corners; `∇²a` couples each corner to the other two by `½ [n₀]×`, a row
+    ///   sum of `coef`). `coef` grows as `δ / √A₀`, so on a sliver triangle (rest area far below its
+    ///   edges' square, as the cylindrical adaptation leaves along the chin) a small motion makes
+    ///   it many times `ω_max²`;
+    /// - a spring stretched far into its stiff phase: its transverse (geometric) stiffness
+    ///   `T / l` exceeds the soft `k / l₀` past about 48 % strain (row sum twice the excess);
+    /// - a muscle pull close to its pole: `magnitude / distance` across the pull.
+    ///
+    /// Taking those explicitly at the soft substep is what made playback of such models blow up.
+    fn explicit_step_limit(&self, terms: &mut StepTerms) -> f64 {
+        if terms.explicit.is_empty() {
+            return f64::INFINITY;
+        }
+        for &(v, k) in &terms.explicit {
+            terms.row[v as usize] += k;
+        }
+        let mut lambda = 0.0f64;
+        for &(v, _) in &terms.explicit {
+            let v = v as usize;
+            lambda = lambda.max(terms.row[v] / self.mass[v]);
+            terms.row[v] = 0.0;
+        }
+        let omega_soft = 2.0 * self.params.step_safety / self.substep_s;
+        2.0 * self.params.step_safety / (omega_soft * omega_soft + lambda).sqrt()
+    }
+
+    /// One semi-implicit Euler substep of length `h` from the forces `f` at the current positions
+    /// and the stiff terms met there.
+    fn substep(&mut self, h: f64, f: &mut [DVec3], stiff: &[StiffTerm]) {
+        let h2 = h * h;
+        let damp = 1.0 / (1.0 + h * self.params.damping_per_s);
+        // The explicit velocity, kept in `f`: y = v + h f / m.
+        for ((y, v), m) in f.iter_mut().zip(&self.v).zip(&self.mass) {
+            *y = *v + *y * (h / m);
+        }
+        // The stiffness the step does not resolve explicitly, implicitly: each term
+        // `c w wᵀ` turns y into (M + h² c w wᵀ)⁻¹ M y (Sherman–Morrison), the linearised
+        // backward-Euler velocity for that term. Each such map shrinks y's M-norm, so any
+        // number of them in any order keeps the step stable; none moves the equilibrium.
+        for term in stiff {
+            match *term {
+                StiffTerm::Spring { i, j, u, c } => {
+                    let (i, j) = (i as usize, j as usize);
+                    let (wi, wj) = (1.0 / self.mass[i], 1.0 / self.mass[j]);
+                    let beta = h2 * c / (1.0 + h2 * c * (wi + wj));
+                    let s = beta * u.dot(f[j] - f[i]);
+                    f[i] += u * (s * wi);
+                    f[j] -= u * (s * wj);
+                }
+                StiffTerm::Barrier { t, g, c } => {
+                    let mut s = 0.0;
+                    let mut q = 0.0;
+                    for (k, g) in t.iter().zip(&g) {
+                        let k = *k as usize;
+                        s += g.dot(f[k]);
+                        q += g.length_squared() / self.mass[k];
                     }
-                    StiffTerm::Barrier { t, g, c } => {
-                        let mut s = 0.0;
-                        let mut q = 0.0;
-                        for (k, g) in t.iter().zip(&g) {
-                            let k = *k as usize;
-                            s += g.dot(f[k]);
-                            q += g.length_squared() / self.mass[k];
-                        }
-                        let s = s * h2 * c / (1.0 + h2 * c * q);
-                        for (k, g) in t.iter().zip(&g) {
-                            let k = *k as usize;
-                            f[k] -= *g * (s / self.mass[k]);
-                        }
+                    let s = s * h2 * c / (1.0 + h2 * c * q);
+                    for (k, g) in t.iter().zip(&g) {
+                        let k = *k as usize;
+                        f[k] -= *g * (s / self.mass[k]);
                     }
                 }
             }
-            for ((x, v), y) in self.x.iter_mut().zip(&mut self.v).zip(&f) {
-                *v = *y * damp;
-                *x += *v * h;
-            }
         }
-        self.scratch_f = f;
-        self.scratch_stiff = stiff;
+        for ((x, v), y) in self.x.iter_mut().zip(&mut self.v).zip(f.iter()) {
+            *v = *y * damp;
+            *x += *v * h;
+        }
     }
 
     /// Minimises the energy from the current positions (Newton + PCG, see the module doc) and
@@ -754,7 +882,7 @@ impl Skin {
         &self,
         x: &[DVec3],
         f: &mut [DVec3],
-        mut stiff: Option<&mut Vec<StiffTerm>>,
+        mut terms: Option<&mut StepTerms>,
     ) {
         let edge = self.params.edge;
         let soft = edge.soft_slope();
@@ -770,15 +898,20 @@ impl Skin {
             let force = d * (edge.tension(strain) / l);
             f[i] += force;
             f[j] -= force;
-            if let Some(stiff) = stiff.as_deref_mut() {
+            if let Some(terms) = terms.as_deref_mut() {
                 let excess = edge.slope(strain) - soft;
                 if excess > 0.0 {
-                    stiff.push(StiffTerm::Spring {
+                    terms.implicit.push(StiffTerm::Spring {
                         i: s.i,
                         j: s.j,
                         u: d / l,
                         c: excess * s.inv_rest,
                     });
+                    let transverse = edge.tension(strain) / l - soft * s.inv_rest;
+                    if transverse > 0.0 {
+                        terms.explicit.push((s.i, 2.0 * transverse));
+                        terms.explicit.push((s.j, 2.0 * transverse));
+                    }
                 }
             }
         }
@@ -801,61 +934,78 @@ impl Skin {
             let along = n * off.dot(n);
             f[k] -= along * kn + (off - along) * kt;
         }
+        let omega_soft = 2.0 * self.params.step_safety / self.substep_s;
+        let pull_reference = omega_soft * omega_soft;
         for p in &self.pulls {
             let k = p.vertex as usize;
             let dir = pull_vector(p, x[k]);
             let len = dir.length();
             if len > 1e-9 {
                 f[k] += dir * (p.magnitude / len);
+                if let Some(terms) = terms.as_deref_mut() {
+                    // Only where it matters: most pulls are far from their pole.
+                    let across = p.magnitude / len;
+                    if across > PULL_STIFFNESS_NEGLIGIBLE * self.mass[k] * pull_reference {
+                        terms.explicit.push((p.vertex, across));
+                    }
+                }
             }
         }
-        for (t, &(n0, area)) in self.triangles.iter().zip(&self.triangle_rest) {
-            if let Some((coef, g)) = self.barrier(t, n0, area, x) {
+        for (t, r) in self.triangles.iter().zip(&self.triangle_rest) {
+            if let Some((coef, g, _)) = self.barrier(t, r, x) {
                 for (k, g) in t.iter().zip(g) {
                     f[*k as usize] += g * coef;
                 }
-                if let Some(stiff) = stiff.as_deref_mut() {
-                    stiff.push(StiffTerm::Barrier {
-                        t: *t,
-                        g,
-                        c: self.barrier_curvature(area),
-                    });
+                if let Some(terms) = terms.as_deref_mut() {
+                    let c = self.barrier_curvature(r.unit);
+                    terms.implicit.push(StiffTerm::Barrier { t: *t, g, c });
+                    if r.unit > r.area {
+                        let g_sum: f64 = g.iter().map(|g| g.length()).sum();
+                        for (&k, g) in t.iter().zip(&g) {
+                            terms.explicit.push((k, coef + c * g.length() * g_sum));
+                        }
+                    } else {
+                        for &k in t {
+                            terms.explicit.push((k, coef));
+                        }
+                    }
                 }
             }
         }
     }
 
-    /// d²E/da² of an active barrier on a triangle of rest area `area`.
+    /// d²E/da² of an active barrier on a triangle of barrier area unit `unit`.
     #[inline]
-    fn barrier_curvature(&self, area: f64) -> f64 {
-        2.0 * self.params.area_barrier_stiffness * area.sqrt() / (area * area)
+    fn barrier_curvature(&self, unit: f64) -> f64 {
+        2.0 * self.params.area_barrier_stiffness * unit.sqrt() / (unit * unit)
     }
 
-    /// The anti-inversion barrier of one triangle, when active: `E = k √A₀ δ²` with
-    /// `δ = AREA_FLOOR − a/A₀` and `a` the area along the rest normal. Returns `−dE/da` and
-    /// `da/dx` for the three corners.
+    /// The anti-inversion barrier of one triangle, when active: `E = k √U δ²` with
+    /// `δ = (A₀ − a) / U − (1 − AREA_FLOOR)`, `a` the area along the rest normal and `U` the area
+    /// unit (`A₀`, where this is `AREA_FLOOR − a / A₀`, but for slivers, see `SLIVER_QUALITY`). Returns `−dE/da`, `da/dx` for the three
+    /// corners, and `δ`.
     #[inline(always)]
     fn barrier(
         &self,
         t: &[u32; 3],
-        n0: DVec3,
-        area: f64,
+        rest: &TriangleRest,
         x: &[DVec3],
-    ) -> Option<(f64, [DVec3; 3])> {
-        if area <= 0.0 {
+    ) -> Option<(f64, [DVec3; 3], f64)> {
+        if rest.area <= 0.0 {
             return None;
         }
+        let n0 = rest.normal;
         let (a, b, c) = (x[t[0] as usize], x[t[1] as usize], x[t[2] as usize]);
         let signed = 0.5 * n0.dot((b - a).cross(c - a));
-        let delta = AREA_FLOOR - signed / area;
+        let delta = (rest.area - signed) / rest.unit - (1.0 - AREA_FLOOR);
         if delta <= 0.0 {
             return None;
         }
         let gb = 0.5 * (c - a).cross(n0);
         let gc = 0.5 * n0.cross(b - a);
         let ga = -(gb + gc);
-        let coef = 2.0 * self.params.area_barrier_stiffness * area.sqrt() * delta / area;
-        Some((coef, [ga, gb, gc]))
+        let coef = 2.0 * self.params.area_barrier_stiffness * delta / rest.unit.sqrt();
+        Some((coef, [ga, gb, gc], delta))
     }
 
     /// The energy at `x`.
@@ -875,11 +1025,9 @@ impl Skin {
         for p in &self.pulls {
             e += p.magnitude * pull_vector(p, x[p.vertex as usize]).length();
         }
-        for (t, &(n0, area)) in self.triangles.iter().zip(&self.triangle_rest) {
-            if let Some((coef, _)) = self.barrier(t, n0, area, x) {
-                // coef = 2 k √A₀ δ / A₀, so k √A₀ δ² = coef · δ · A₀ / 2.
-                let delta = coef * area / (2.0 * self.params.area_barrier_stiffness * area.sqrt());
-                e += self.params.area_barrier_stiffness * area.sqrt() * delta * delta;
+        for (t, r) in self.triangles.iter().zip(&self.triangle_rest) {
+            if let Some((_, _, delta)) = self.barrier(t, r, x) {
+                e += self.params.area_barrier_stiffness * r.unit.sqrt() * delta * delta;
             }
         }
         e
@@ -930,9 +1078,9 @@ impl Skin {
         }
         // The barrier's Gauss–Newton curvature `c g gᵀ` over the triangle's three corners.
         h.cross.clear();
-        for (t, &(n0, area)) in self.triangles.iter().zip(&self.triangle_rest) {
-            if let Some((_, g)) = self.barrier(t, n0, area, x) {
-                let curvature = self.barrier_curvature(area);
+        for (t, r) in self.triangles.iter().zip(&self.triangle_rest) {
+            if let Some((_, g, _)) = self.barrier(t, r, x) {
+                let curvature = self.barrier_curvature(r.unit);
                 for a in 0..3 {
                     h.diag[t[a] as usize] += outer(g[a], g[a]) * curvature;
                     for b in a + 1..3 {
