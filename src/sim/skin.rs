@@ -671,9 +671,9 @@ impl Skin {
     /// `h² (ω_max² + λ_extra) < (2 · step_safety)²`. The terms (see `accumulate_forces_and_stiff`):
     /// - an active barrier's curvature beyond its Gauss–Newton part, `coef · ∇²a` (the area is
     ///   quadratic in the corners; `∇²a` couples each corner to the other two by `½ [n₀]×`, a row
-    ///   sum of `coef`). `coef` grows as `δ / √A₀`, so on a sliver triangle (rest area far below its
-    ///   edges' square, as the cylindrical adaptation leaves along the chin) a small motion makes
-    ///   it many times `ω_max²`;
+    ///   sum of `coef`). `coef` grows as `δ / √U`, many times `ω_max²` on small triangles pressed
+    ///   hard; on a sliver (see `SLIVER_QUALITY`) also the Gauss–Newton part `c g gᵀ` (row sums
+    ///   `c |g_k| Σ|g|`), whose linearisation does not hold there over a substep;
     /// - a spring stretched far into its stiff phase: its transverse (geometric) stiffness
     ///   `T / l` exceeds the soft `k / l₀` past about 48 % strain (row sum twice the excess);
     /// - a muscle pull close to its pole: `magnitude / distance` across the pull.
@@ -959,6 +959,12 @@ impl Skin {
                 if let Some(terms) = terms.as_deref_mut() {
                     let c = self.barrier_curvature(r.unit);
                     terms.implicit.push(StiffTerm::Barrier { t: *t, g, c });
+                    // On a sliver the area gradient turns over within a substep (the apex crosses
+                    // its base line by moving its tiny altitude), so the linearised implicit term
+                    // above does not hold: measured on a paper-method adapted model, playback
+                    // stayed in motion (3 mm a frame after 5 s) unless the Gauss–Newton part is
+                    // also counted here; elsewhere it is not needed and would quadruple the
+                    // generic's substeps under expressions that press triangles.
                     if r.unit > r.area {
                         let g_sum: f64 = g.iter().map(|g| g.length()).sum();
                         for (&k, g) in t.iter().zip(&g) {
