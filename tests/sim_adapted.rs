@@ -64,8 +64,8 @@ fn displacement(model: &FaceModel, expression: &str) -> (Vec<Vec3>, f32) {
 }
 
 #[test]
-#[ignore = "not met yet: happiness 22 %, anger 35 %, disgust 21 %, sadness 18 % (surprise, shouting \
-            and fear 9-10 %); run with --ignored to see the figures"]
+#[ignore = "not met yet: happiness 23 %, anger 33 %, sadness 21 %, disgust 20 % (surprise, shouting \
+            and fear 12 %); run with --ignored to see the figures"]
 fn an_expression_moves_the_adapted_face_like_the_generic_in_iod_units() {
     let g = generic();
     let m = adapted(&g);
