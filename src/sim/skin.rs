@@ -757,6 +757,12 @@ impl Skin {
             converged: false,
         };
         let mut energy = self.energy(&self.x);
+        if !energy.is_finite() {
+            // A state already blown up (non-finite positions) is no minimum: say so rather than
+            // let the line search's "no decrease possible" report it as converged.
+            report.residual_force = f64::INFINITY;
+            return report;
+        }
         let mut shift = 0.0f64;
         let mut first_norm = None;
         for iteration in 0..self.params.max_newton_iterations {
@@ -1368,6 +1374,16 @@ mod tests {
             "pulled upward, moved {:?}",
             a.x[40] - a.rest[40]
         );
+    }
+
+    #[test]
+    fn a_blown_up_state_is_not_reported_as_converged() {
+        let mut s = skin();
+        let mut p = s.positions();
+        p[40] = Vec3::splat(f32::NAN);
+        s.set_positions(&p);
+        let report = s.solve_equilibrium();
+        assert!(!report.converged, "{report:?}");
     }
 
     #[test]
