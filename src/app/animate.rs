@@ -270,8 +270,8 @@ impl Editor {
         };
         runtime.applied = Some(controls.clone());
         // The skin brought to rest under the new controls (what `facefit animate` writes), on a
-        // worker: the equilibrium solve takes longer than a frame. (The explicit dynamics of
-        // `Animator::step` diverge on some adapted skins; the equilibrium does not.)
+        // worker: the equilibrium solve takes longer than a frame, and shows the pose the slider
+        // asks for at once rather than the skin's approach to it.
         runtime.job = Some(std::thread::spawn(move || {
             animator.set_controls(controls);
             let report = animator.solve_equilibrium();

@@ -29,9 +29,10 @@ pub struct FitHeat {
 impl FitHeat {
     /// Measures `skin` (positions in scan coordinates) against the scan's `bvh`.
     pub fn measure(skin: &[Vec3], bvh: &MeshBvh, iod: f32) -> Self {
-        let distances: Vec<f32> = skin
-            .iter()
-            .map(|&p| bvh.closest_point(p).map_or(f32::INFINITY, |c| c.distance))
+        let distances: Vec<f32> = bvh
+            .closest_points(skin)
+            .into_iter()
+            .map(|c| c.map_or(f32::INFINITY, |c| c.distance))
             .collect();
         let mut finite: Vec<f32> = distances
             .iter()
