@@ -15,7 +15,7 @@ if [ ! -x "$here/.venv/bin/python" ]; then
 fi
 # One core for every method: facefit's pipeline is single-threaded; pin numpy/scipy's BLAS pools the same way.
 export OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1
-export FACEFIT="$root/target/release/facefit"
+export FACEFIT="${CARGO_TARGET_DIR:-$root/target}/release/facefit"
 doc=()
 if [[ " $* " != *" --quick "* ]]; then
     # The full run also measures facefit's per-stage table (15k to 1.9M triangles) for docs/PERFORMANCE.md.

@@ -1,5 +1,6 @@
 //! Fit quality (issue 7): the adapted skin coloured by each vertex's distance to the scan, with the
-//! legend's scale in scan units and in % of the IOD, and the distance histogram.
+//! legend's scale in scan units and in % of the IOD, the distance histogram, the face areas that fit
+//! worst, and the unmatched vertices (grey) and flipped triangles (magenta) drawn over the colours.
 
 use glam::Vec3;
 
@@ -24,6 +25,88 @@ pub struct FitHeat {
     pub mean: f32,
     /// Largest distance, scan units.
     pub max: f32,
+    /// What else the legend lists and the colours mark (empty for the global stage).
+    pub issues: FitIssues,
+}
+
+/// Where a fit went wrong beyond its distance: from the adaptation's stages.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FitIssues {
+    /// Skin vertices with no scan under them (§3.3), filled from their neighbours.
+    pub unmatched: Vec<u32>,
+    /// Triangles whose normal turned more than 90° from the global stage (DESIGN §5).
+    pub flipped: Vec<u32>,
+    /// The face areas by mean distance to the scan, worst first: (area, mean distance in scan units,
+    /// unmatched vertices in it). Matched vertices lie on the scan by Eq. 19, so in paper mode an area
+    /// is far where the scan does not cover it.
+    pub worst_areas: Vec<(&'static str, f32, usize)>,
+}
+
+/// Grey: a vertex the scan does not cover.
+const UNMATCHED_COLOR: Vec3 = Vec3::new(0.45, 0.45, 0.45);
+/// Magenta: a corner of a flipped triangle.
+const FLIPPED_COLOR: Vec3 = Vec3::new(0.95, 0.10, 0.85);
+
+/// The face area of a generic skin vertex at `p` (the generic's own frame: millimetres, Y up, face
+/// toward +Z, eye centres at `eyes_mid`, `iod` apart). The bands follow the generic's features in IOD
+/// units: the eyes' row within 0.25 IOD below and 0.4 above the eye centres, the mouth 0.73–1.3 below.
+pub fn face_area(p: Vec3, eyes_mid: Vec3, iod: f32) -> &'static str {
+    let q = (p - eyes_mid) / iod.max(f32::MIN_POSITIVE);
+    if q.x.abs() > 0.73 || q.z < -0.33 {
+        return "side of the head";
+    }
+    match q.y {
+        y if y > 0.4 => "forehead",
+        y if y > -0.25 => "eyes",
+        y if y > -0.73 && q.x.abs() < 0.25 => "nose",
+        y if y > -0.73 => "cheeks",
+        y if y > -1.3 => "mouth",
+        _ => "chin and jaw",
+    }
+}
+
+impl FitIssues {
+    /// The issues of a fitted skin: `matched` per vertex, `flipped` triangle ids, and `distances` per
+    /// vertex grouped by the face areas of the generic's positions.
+    pub fn of(
+        matched: &[bool],
+        flipped: Vec<u32>,
+        distances: &[f32],
+        generic: &[Vec3],
+        eyes: (Vec3, Vec3),
+    ) -> Self {
+        let unmatched: Vec<u32> = (0..matched.len() as u32)
+            .filter(|&i| !matched[i as usize])
+            .collect();
+        let (mid, iod) = ((eyes.0 + eyes.1) * 0.5, eyes.0.distance(eyes.1));
+        // (area, sum of distances, vertices, unmatched vertices)
+        let mut sums: Vec<(&'static str, f64, usize, usize)> = Vec::new();
+        for (i, (&d, &p)) in distances.iter().zip(generic).enumerate() {
+            if !d.is_finite() {
+                continue;
+            }
+            let area = face_area(p, mid, iod);
+            let unmatched = usize::from(!matched.get(i).copied().unwrap_or(true));
+            match sums.iter_mut().find(|s| s.0 == area) {
+                Some(s) => {
+                    s.1 += f64::from(d);
+                    s.2 += 1;
+                    s.3 += unmatched;
+                }
+                None => sums.push((area, f64::from(d), 1, unmatched)),
+            }
+        }
+        let mut worst_areas: Vec<(&'static str, f32, usize)> = sums
+            .into_iter()
+            .map(|(a, sum, n, u)| (a, (sum / n as f64) as f32, u))
+            .collect();
+        worst_areas.sort_by(|a, b| b.1.total_cmp(&a.1));
+        Self {
+            unmatched,
+            flipped,
+            worst_areas,
+        }
+    }
 }
 
 impl FitHeat {
@@ -67,15 +150,31 @@ impl FitHeat {
             iod,
             scale,
             histogram,
+            issues: FitIssues::default(),
         }
     }
 
-    /// The vertex colours (linear RGB) of the heatmap.
-    pub fn colors(&self) -> Vec<Vec3> {
-        self.distances
+    /// The vertex colours (linear RGB) of the heatmap: by distance, unmatched vertices grey, the
+    /// corners of flipped triangles magenta.
+    pub fn colors(&self, triangles: &[[u32; 3]]) -> Vec<Vec3> {
+        let mut colors: Vec<Vec3> = self
+            .distances
             .iter()
             .map(|d| heat_color(d / self.scale))
-            .collect()
+            .collect();
+        for &v in &self.issues.unmatched {
+            if let Some(c) = colors.get_mut(v as usize) {
+                *c = UNMATCHED_COLOR;
+            }
+        }
+        for &t in &self.issues.flipped {
+            for &v in triangles.get(t as usize).into_iter().flatten() {
+                if let Some(c) = colors.get_mut(v as usize) {
+                    *c = FLIPPED_COLOR;
+                }
+            }
+        }
+        colors
     }
 
     /// `d` scan units as a percentage of the IOD.
@@ -144,8 +243,59 @@ mod tests {
         );
         assert_eq!(heat.histogram.iter().sum::<u32>(), 21);
         assert!((heat.percent_iod(0.6) - 1.0).abs() < 1e-5);
-        let colors = heat.colors();
+        let colors = heat.colors(&[]);
         assert!(colors[0].z > colors[0].x, "on the scan: blue");
         assert!(colors[20].x > colors[20].z, "far: red");
+    }
+
+    #[test]
+    fn the_issues_list_the_worst_area_first_and_mark_unmatched_and_flipped_vertices() {
+        let eyes = (Vec3::new(-30.0, 0.0, 0.0), Vec3::new(30.0, 0.0, 0.0));
+        // A forehead vertex, a nose vertex, a chin vertex (unmatched) and a cheek vertex.
+        let generic = [
+            Vec3::new(0.0, 40.0, 10.0),
+            Vec3::new(0.0, -30.0, 30.0),
+            Vec3::new(0.0, -100.0, 10.0),
+            Vec3::new(30.0, -30.0, 10.0),
+        ];
+        assert_eq!(face_area(generic[0], Vec3::ZERO, 60.0), "forehead");
+        assert_eq!(face_area(generic[1], Vec3::ZERO, 60.0), "nose");
+        assert_eq!(face_area(generic[2], Vec3::ZERO, 60.0), "chin and jaw");
+        assert_eq!(face_area(generic[3], Vec3::ZERO, 60.0), "cheeks");
+        assert_eq!(
+            face_area(Vec3::new(70.0, 0.0, -40.0), Vec3::ZERO, 60.0),
+            "side of the head"
+        );
+        let matched = [true, true, false, true];
+        let distances = [0.1, 2.0, 9.0, 0.5];
+        let issues = FitIssues::of(&matched, vec![0], &distances, &generic, eyes);
+        assert_eq!(issues.unmatched, [2]);
+        let names: Vec<(&str, usize)> = issues
+            .worst_areas
+            .iter()
+            .map(|(a, _, u)| (*a, *u))
+            .collect();
+        assert_eq!(
+            names,
+            [
+                ("chin and jaw", 1),
+                ("nose", 0),
+                ("cheeks", 0),
+                ("forehead", 0)
+            ]
+        );
+        let heat = FitHeat {
+            distances: distances.to_vec(),
+            iod: 60.0,
+            scale: 3.0,
+            histogram: [0; HISTOGRAM_BINS],
+            mean: 0.0,
+            max: 9.0,
+            issues,
+        };
+        let colors = heat.colors(&[[0, 1, 3]]);
+        assert_eq!(colors[2], UNMATCHED_COLOR);
+        assert_eq!(colors[0], FLIPPED_COLOR);
+        assert_eq!(colors[3], FLIPPED_COLOR);
     }
 }

@@ -268,22 +268,17 @@ impl Editor {
             .collapsible(false)
             .resizable(false)
             .show(ctx, |ui| {
-                let label = ui.label(match prompt.kind {
+                let label = match prompt.kind {
                     OpenKind::Generic => "Folder:",
                     _ => "Path:",
-                });
-                let edit = ui
-                    .add(egui::TextEdit::singleline(&mut prompt.text).desired_width(420.0))
-                    .labelled_by(label.id);
-                let mut entered =
-                    edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+                };
+                let mut entered = path_field(ui, label, &mut prompt.text);
                 if prompt.kind == OpenKind::Scan {
-                    let label = ui.label("Reflectance image (empty: the texture the scan names):");
-                    let texture = ui
-                        .add(egui::TextEdit::singleline(&mut prompt.texture).desired_width(420.0))
-                        .labelled_by(label.id);
-                    entered |=
-                        texture.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+                    entered |= path_field(
+                        ui,
+                        "Reflectance image (empty: the texture the scan names):",
+                        &mut prompt.texture,
+                    );
                 }
                 ui.horizontal(|ui| {
                     if ui.button("Open").clicked() || entered {
@@ -333,14 +328,11 @@ impl Editor {
             .collapsible(false)
             .resizable(false)
             .show(ctx, |ui| {
-                let label = ui.label(match prompt.kind {
+                let label = match prompt.kind {
                     SaveKind::ExportFolder => "Folder:",
                     _ => "Path:",
-                });
-                let edit = ui
-                    .add(egui::TextEdit::singleline(&mut prompt.text).desired_width(420.0))
-                    .labelled_by(label.id);
-                let entered = edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+                };
+                let entered = path_field(ui, label, &mut prompt.text);
                 if prompt.kind == SaveKind::Screenshot {
                     ui.checkbox(&mut prompt.double, "2x the view's size");
                 }
@@ -385,4 +377,13 @@ impl Editor {
             self.save_prompt = Some(prompt);
         }
     }
+}
+
+/// A labelled one-line path field of the open and save prompts; true when Enter was pressed in it.
+fn path_field(ui: &mut egui::Ui, label: &str, text: &mut String) -> bool {
+    let label = ui.label(label);
+    let edit = ui
+        .add(egui::TextEdit::singleline(text).desired_width(420.0))
+        .labelled_by(label.id);
+    edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter))
 }

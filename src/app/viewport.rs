@@ -10,10 +10,11 @@ use egui::{Color32, Sense};
 use glam::{Vec2, Vec3};
 
 use super::editor::Editor;
-use super::heatmap::FitHeat;
+use super::heatmap::{FitHeat, FitIssues};
 use super::image_pane::MARKER_COLORS;
 use super::state::ShownStage;
 use crate::geom::bvh::MeshBvh;
+use crate::geom::quality::flipped_triangle_ids;
 use crate::geom::TriMesh;
 use crate::render::context::msaa_samples;
 use crate::render::scene::BACKGROUND;
@@ -370,9 +371,29 @@ impl Editor {
                 Some(Vec3::from(eyes.first()?.centre).distance(Vec3::from(eyes.get(1)?.centre)))
             })
             .unwrap_or(0.0);
-        let heat = FitHeat::measure(&skin.positions, bvh, iod);
+        let mut heat = FitHeat::measure(&skin.positions, bvh, iod);
+        // Unmatched vertices and flipped triangles belong to the local stage and what follows it.
+        if let (Some(out), ShownStage::Local | ShownStage::Muscles) = (&self.output, self.shown) {
+            let matched = out.adapted.as_ref().map(|a| &a.stages.matched);
+            let global = &out.stage_positions[0];
+            let g = &meshes.generic;
+            if let (Some(matched), [re, le, ..]) = (matched, g.rig.eyes.as_slice()) {
+                if matched.len() == skin.positions.len() && global.len() == skin.positions.len() {
+                    let flipped = flipped_triangle_ids(&skin.triangles, global, &skin.positions)
+                        .map(|t| t as u32)
+                        .collect();
+                    heat.issues = FitIssues::of(
+                        matched,
+                        flipped,
+                        &heat.distances,
+                        &g.skin.positions,
+                        (Vec3::from(re.centre), Vec3::from(le.centre)),
+                    );
+                }
+            }
+        }
         let mut colored = (*skin).clone();
-        colored.colors = Some(heat.colors());
+        colored.colors = Some(heat.colors(&skin.triangles));
         let colored = Arc::new(colored);
         self.view3d.heat = Some((key, Arc::new(heat), colored.clone()));
         Some(colored)
@@ -398,7 +419,7 @@ impl Editor {
             return;
         };
         egui::Area::new(ui.scope_id().with("heat_legend"))
-            .fixed_pos(rect.right_bottom() - egui::vec2(300.0, 230.0))
+            .fixed_pos(rect.right_bottom() - egui::vec2(300.0, 270.0))
             .order(egui::Order::Foreground)
             .show(ui.ctx(), |ui| {
                 egui::Frame::popup(ui.style()).show(ui, |ui| {
@@ -437,6 +458,24 @@ impl Editor {
                         heat.percent_iod(heat.mean),
                         heat.max
                     ));
+                    let issues = &heat.issues;
+                    if !issues.worst_areas.is_empty() {
+                        let worst: Vec<String> = issues
+                            .worst_areas
+                            .iter()
+                            .take(3)
+                            .map(|(a, d, u)| match u {
+                                0 => format!("{a} {:.1}%", heat.percent_iod(*d)),
+                                u => format!("{a} {:.1}% ({u} unmatched)", heat.percent_iod(*d)),
+                            })
+                            .collect();
+                        ui.label(format!("Worst areas (mean, % IOD): {}", worst.join("; ")));
+                        ui.label(format!(
+                            "{} unmatched vertices (grey), {} flipped triangles (magenta)",
+                            issues.unmatched.len(),
+                            issues.flipped.len()
+                        ));
+                    }
                     let bin = f64::from(heat.scale) / heat.histogram.len() as f64;
                     let bars = heat
                         .histogram
