@@ -226,9 +226,20 @@ fn cancel_stops_a_refined_run_and_keeps_the_previous_result() {
     harness.state_mut().set_method(MethodChoice::Refined);
     harness.state_mut().run_pipeline(0.0);
     assert!(harness.state().busy());
-    harness.run_steps(3);
-    // The progress bar names the stage the worker reports.
-    harness.get_by_label_contains("refine  40%");
+    // The progress bar names the stage the worker reports (once its thread has started and reported:
+    // on a loaded machine that can take more than a few frames).
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
+    loop {
+        harness.run_steps(1);
+        if harness.query_by_label_contains("refine  40%").is_some() {
+            break;
+        }
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the progress bar never showed the worker's stage"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
     harness.get_by_label("Cancel").click();
     harness.run_steps(2);
     assert!(!harness.state().busy(), "Cancel ends the run at once");
