@@ -143,11 +143,12 @@ impl EditorApp {
             ))
     }
 
-    /// Records the smoke test's outcome and closes the window.
+    /// Records the smoke test's outcome and closes the window, discarding the smoke test's own edits
+    /// (the close warning would otherwise hold the window open on them).
     fn finish(&mut self, ctx: &egui::Context, result: Result<(), String>) {
         self.smoke = None;
         *self.outcome.lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
-        ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        self.editor.close_now(ctx);
     }
 }
 
