@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::keypoints::KeyPoints;
 use crate::geom::bvh::MeshBvh;
-use crate::geom::quality::boundary_edges;
+use crate::geom::quality::{boundary_edges, on_boundary};
 use crate::geom::TriMesh;
 use crate::io::landmarks::LANDMARK_NAMES;
 use crate::io::rig::Rig;
@@ -136,19 +136,10 @@ pub fn evaluate(
 pub fn surface_distances(skin: &TriMesh, points: &[Vec3]) -> Vec<f64> {
     let bvh = MeshBvh::from_mesh(skin);
     let boundary = boundary_edges(&skin.triangles);
-    let on_boundary = |t: usize, bary: [f32; 3]| {
-        let tri = skin.triangles[t];
-        const EPS: f32 = 1e-4;
-        (0..3).any(|k| {
-            // The edge opposite corner k is where bary[k] vanishes.
-            let (a, b) = (tri[(k + 1) % 3], tri[(k + 2) % 3]);
-            bary[k] <= EPS && boundary.contains(&(a.min(b), a.max(b)))
-        })
-    };
     bvh.closest_points(points)
         .into_iter()
         .flatten()
-        .filter(|hit| !on_boundary(hit.triangle as usize, hit.bary))
+        .filter(|hit| !on_boundary(skin.triangles[hit.triangle as usize], hit.bary, &boundary))
         .map(|hit| hit.distance as f64)
         .collect()
 }

@@ -58,8 +58,13 @@ impl Editor {
             .as_ref()
             .and_then(|o| o.adapted.clone())
             .ok_or("nothing to export yet: place the twelve landmarks and run the pipeline")?;
-        // The eyes and teeth as the Tune panel left them.
-        let tuning = self.tuning;
+        // The eyes and teeth as the Tune panel left them: the model the 3D view shows.
+        self.refresh_tuned();
+        let tuned = if self.tuning.is_identity() {
+            None
+        } else {
+            self.adapted_model()
+        };
         if !matches!(self.marks[3], StageMark::Done { .. }) {
             return Err(
                 "the fit is out of date with the landmarks: run the pipeline (Ctrl+R) before \
@@ -100,12 +105,13 @@ impl Editor {
         let out = path.clone();
         let handle = std::thread::spawn(move || -> Result<String, String> {
             let fail = |e: anyhow::Error| format!("cannot export to {}: {e:#}", out.display());
-            let adapted = if tuning.is_identity() {
-                adapted
-            } else {
-                let mut tuned = (*adapted).clone();
-                tuned.model = crate::model::tune::apply(&adapted.model, &tuning);
-                Arc::new(tuned)
+            let adapted = match tuned {
+                None => adapted,
+                Some(model) => {
+                    let mut with_tuning = (*adapted).clone();
+                    with_tuning.model = (*model).clone();
+                    Arc::new(with_tuning)
+                }
             };
             let bvh = MeshBvh::from_mesh(&meshes.scan);
             let report = build_report(&adapted, method, &bvh, units.as_deref());

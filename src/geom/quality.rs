@@ -64,6 +64,22 @@ pub struct Topology {
     pub boundary_loops: Vec<Vec<u32>>,
 }
 
+/// Whether a surface point (barycentrics `bary` on `triangle`) lies on one of the `boundary` edges
+/// (from `boundary_edges`), within 1e-4 of the barycentric range: where a closest-point query lands
+/// when the query lies beyond the mesh's border or over one of its holes.
+pub fn on_boundary(
+    triangle: [u32; 3],
+    bary: [f32; 3],
+    boundary: &std::collections::HashSet<(u32, u32)>,
+) -> bool {
+    const EPS: f32 = 1e-4;
+    (0..3).any(|k| {
+        // The edge opposite corner k is where bary[k] vanishes.
+        let (a, b) = (triangle[(k + 1) % 3], triangle[(k + 2) % 3]);
+        bary[k] <= EPS && boundary.contains(&(a.min(b), a.max(b)))
+    })
+}
+
 /// Edges used by exactly one triangle, as `(min, max)` vertex pairs.
 pub fn boundary_edges(triangles: &[[u32; 3]]) -> std::collections::HashSet<(u32, u32)> {
     let mut count: std::collections::HashMap<(u32, u32), u32> = Default::default();

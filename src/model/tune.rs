@@ -158,17 +158,13 @@ pub fn clipping(model: &FaceModel) -> Clipping {
             Part::LowerTeeth => &model.teeth_lower.positions,
         };
         let mut depth = 0.0f32;
-        for &p in points {
-            let Some(hit) = bvh.closest_point(p) else {
+        for (&p, hit) in points.iter().zip(bvh.closest_points(points)) {
+            let Some(hit) = hit else {
                 continue;
             };
-            let t = hit.triangle as usize;
-            let tri = skin.triangles[t];
-            let on_border = (0..3).any(|k| {
-                let (a, b) = (tri[(k + 1) % 3], tri[(k + 2) % 3]);
-                hit.bary[k] <= 1e-4 && boundary.contains(&(a.min(b), a.max(b)))
-            });
-            if on_border {
+            let tri = skin.triangles[hit.triangle as usize];
+            // Behind an opening (eyes, mouth slit), not through the skin.
+            if crate::geom::quality::on_boundary(tri, hit.bary, &boundary) {
                 continue;
             }
             let [a, b, c] = tri.map(|i| skin.positions[i as usize]);
