@@ -159,3 +159,102 @@ fn the_mirror_lock_moves_the_twin_and_undo_restores_the_exact_sliders() {
     assert_eq!(harness.state().edit_state(), surprised);
     assert_eq!(harness.state().side_panel(), SidePanel::Animate);
 }
+
+#[test]
+fn the_timeline_keys_the_sliders_plays_the_script_and_saves_it() {
+    let mut harness = harness();
+    let model = generic();
+    let zyg = muscle(&model, "zygomaticus_major_left");
+    harness.get_by_label("Key sliders").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().script().map(|s| s.keyframes.len()), Some(1));
+    // A smile keyed one second in.
+    harness.state_mut().scrub_to(1.0);
+    harness.get_by_label("happiness").click();
+    harness.run_steps(2);
+    assert!(
+        !harness.state().playback().engaged,
+        "an expression hands the face back to the sliders"
+    );
+    harness.get_by_label("Key sliders").click();
+    harness.run_steps(2);
+    let script = harness.state().script().expect("a script").clone();
+    let times: Vec<f32> = script.keyframes.iter().map(|k| k.time).collect();
+    assert_eq!(times, [0.0, 1.0]);
+    assert_eq!(
+        script.keyframes[1].expression.muscles["zygomaticus_major_left"],
+        0.9
+    );
+    while harness.state().posing() {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        harness.step();
+    }
+
+    // Played from the start, the face goes from rest toward the smile frame by frame.
+    harness.get_by_label("|<").click();
+    harness.run_steps(2);
+    while harness.state().posing() {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        harness.step();
+    }
+    harness.run_steps(2);
+    let rest = harness.state().posed_skin().expect("posed");
+    harness.get_by_label("Play").click();
+    harness.step();
+    assert!(harness.state().playback().playing);
+    let mut frames = 0;
+    let mut last = rest.clone();
+    let mut changed = 0;
+    while harness.state().playback().playing {
+        assert!(frames < 400, "playback never reached the last key");
+        harness.step();
+        let now = harness.state().posed_skin().expect("posed");
+        if !Arc::ptr_eq(&now, &last) {
+            changed += 1;
+        }
+        last = now;
+        frames += 1;
+    }
+    assert!(
+        changed >= 10,
+        "playback showed {changed} poses in {frames} frames"
+    );
+    assert_eq!(harness.state().playback().time, 1.0);
+    let mouth = model.rig.landmarks["mouth_left"];
+    let tris = &model.skin.triangles;
+    let lift = mouth.position(&last, tris).y - mouth.position(&rest, tris).y;
+    let iod = Vec3::from(model.rig.eyes[0].centre).distance(Vec3::from(model.rig.eyes[1].centre));
+    assert!(
+        lift > 0.005 * iod,
+        "the played smile lifts the mouth corner by {lift} (IOD {iod})"
+    );
+    assert!(harness.state().anim_controls().contractions[zyg] > 0.0);
+
+    // Saved and read back, the script is the same; a broken one is refused naming the file.
+    let dir = tempfile::tempdir().expect("a temp dir");
+    let path = dir.path().join("smile.json");
+    harness.state_mut().save_script(&path).expect("saved");
+    harness.state_mut().load_script(&path).expect("loaded");
+    assert_eq!(harness.state().script(), Some(&script));
+    let broken = dir.path().join("broken.json");
+    std::fs::write(&broken, "{ \"format\": \"facefit-animation/1\", \"fps\": 30, \"keyframes\": [ { \"time\": 0, \"muscles\": { \"nosuch\": 1 } } ] }").unwrap();
+    let err = harness.state_mut().load_script(&broken).unwrap_err();
+    assert!(
+        err.contains("broken.json") && err.contains("nosuch"),
+        "{err}"
+    );
+    assert_eq!(
+        harness.state().script(),
+        Some(&script),
+        "the old script stays"
+    );
+
+    // Undo takes the second key back out.
+    harness.state_mut().scrub_to(1.0);
+    harness.get_by_label("Delete key").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().script().map(|s| s.keyframes.len()), Some(1));
+    harness.key_press_modifiers(Modifiers::COMMAND, egui::Key::Z);
+    harness.run_steps(2);
+    assert_eq!(harness.state().script(), Some(&script));
+}

@@ -15,6 +15,7 @@ use super::state::{Level, ShownStage};
 use crate::model::FaceModel;
 use crate::sim::animator::{Animator, Controls};
 use crate::sim::expression::{blend, by_name, Expression, EXPRESSION_NAMES};
+use crate::sim::script::Script;
 
 /// The regions the muscle sliders are grouped by, top of the face first (the rig's `region` values).
 const REGIONS: [&str; 6] = ["brow", "eye", "nose", "cheek", "mouth", "chin"];
@@ -36,6 +37,8 @@ pub struct AnimControls {
     pub target: usize,
     /// Blend from `current` (0) to `target` (1).
     pub blend: f32,
+    /// The timeline's animation script (`app::timeline`).
+    pub script: Option<Script>,
 }
 
 impl Default for AnimControls {
@@ -49,6 +52,7 @@ impl Default for AnimControls {
             // Fear: the expression beyond the paper's six.
             target: EXPRESSION_NAMES.len() - 1,
             blend: 0.0,
+            script: None,
         }
     }
 }
@@ -60,7 +64,7 @@ pub struct AnimRuntime {
     /// The simulation; away on the worker while it solves.
     animator: Option<Animator>,
     /// A copy at rest that resolves expressions to controls while the simulation is on the worker.
-    resolver: Animator,
+    pub(super) resolver: Animator,
     /// The equilibrium solve in flight.
     job: Option<std::thread::JoinHandle<(Animator, Vec<Vec3>)>>,
     /// The controls last given to the animator.
@@ -247,18 +251,42 @@ impl Editor {
                 }
             }
         }
+        let dynamics_step = self.advance_playhead(time);
+        let controls = match self.posing_controls() {
+            Ok(controls) => controls,
+            Err(message) => {
+                // A key names a muscle this rig lacks: the sliders take the face back.
+                self.playback.engaged = false;
+                self.playback.playing = false;
+                self.notify(
+                    Level::Error,
+                    format!("animation script: {message}"),
+                    None,
+                    time,
+                );
+                return;
+            }
+        };
         let Some(runtime) = self.anim_runtime.as_mut() else {
             return;
         };
-        let mut contractions = self.anim.contractions.clone();
-        contractions.resize(runtime.names.len(), 0.0);
-        let controls = Controls {
-            contractions,
-            jaw_deg: self.anim.jaw_deg,
-            eyelids: self.anim.eyelids,
-        };
         if runtime.job.is_some() {
             // Polled next frame; the latest controls start when this solve is done.
+            ctx.request_repaint();
+            return;
+        }
+        if let Some(dt) = dynamics_step {
+            // Playback: the dynamics in real time, one frame of substeps per shown frame.
+            if let Some(animator) = runtime.animator.as_mut() {
+                animator.set_controls(controls);
+                animator.step(dt);
+                let positions = animator.skin_positions();
+                if positions.iter().all(|p| p.is_finite()) {
+                    runtime.posed = (runtime.posed.0 + 1, Arc::new(positions));
+                }
+                // Paused, the face comes to rest under the controls at the playhead.
+                runtime.applied = None;
+            }
             ctx.request_repaint();
             return;
         }
@@ -282,6 +310,29 @@ impl Editor {
         ctx.request_repaint();
     }
 
+    /// The controls that pose the face now: the timeline's at the playhead while it is engaged, else
+    /// the sliders'. Errs when a script key does not resolve on this rig.
+    pub(super) fn posing_controls(&self) -> Result<Controls, String> {
+        let count = self.anim_runtime.as_ref().map_or(0, |r| r.names.len());
+        if let (Some(expression), Some(runtime)) =
+            (self.timeline_expression(), self.anim_runtime.as_ref())
+        {
+            let mut controls = runtime
+                .resolver
+                .controls_for(&expression)
+                .map_err(|e| e.to_string())?;
+            controls.contractions.resize(count, 0.0);
+            return Ok(controls);
+        }
+        let mut contractions = self.anim.contractions.clone();
+        contractions.resize(count, 0.0);
+        Ok(Controls {
+            contractions,
+            jaw_deg: self.anim.jaw_deg,
+            eyelids: self.anim.eyelids,
+        })
+    }
+
     /// True while the simulation is posing the face for changed controls.
     pub fn posing(&self) -> bool {
         self.anim_runtime.as_ref().is_some_and(|r| r.job.is_some())
@@ -299,6 +350,15 @@ impl Editor {
             "Animating the generic (no fit yet)"
         });
         let posing = runtime.job.is_some();
+        let max_jaw = runtime.max_jaw_deg.max(1.0);
+        let names = runtime.names.clone();
+        let regions = runtime.regions.clone();
+        let mirror = runtime.mirror.clone();
+        let sliders_before = (
+            self.anim.contractions.clone(),
+            self.anim.jaw_deg,
+            self.anim.eyelids,
+        );
         ui.horizontal(|ui| {
             if posing {
                 ui.spinner();
@@ -344,8 +404,11 @@ impl Editor {
             .add(egui::Slider::new(&mut self.anim.blend, 0.0..=1.0).text("blend"))
             .changed();
         ui.separator();
+        egui::CollapsingHeader::new("Timeline")
+            .default_open(true)
+            .show(ui, |ui| self.timeline_ui(ui));
+        ui.separator();
 
-        let max_jaw = runtime.max_jaw_deg.max(1.0);
         ui.add(egui::Slider::new(&mut self.anim.jaw_deg, 0.0..=max_jaw).text("jaw (deg)"));
         ui.add(egui::Slider::new(&mut self.anim.eyelids, -0.5..=1.0).text("eyelids"));
         ui.horizontal(|ui| {
@@ -361,9 +424,6 @@ impl Editor {
         });
         ui.separator();
 
-        let names = runtime.names.clone();
-        let regions = runtime.regions.clone();
-        let mirror = runtime.mirror.clone();
         let mut moved: Option<(usize, f32)> = None;
         egui::ScrollArea::vertical()
             .id_salt("muscle_sliders")
@@ -421,6 +481,16 @@ impl Editor {
             self.apply_expression(name);
         } else if reblend {
             self.set_from_expression();
+        }
+        let sliders_after = (
+            self.anim.contractions.clone(),
+            self.anim.jaw_deg,
+            self.anim.eyelids,
+        );
+        if sliders_after != sliders_before {
+            // The user posed the face by hand: the sliders take it back from the timeline.
+            self.playback.engaged = false;
+            self.playback.playing = false;
         }
     }
 }

@@ -86,6 +86,8 @@ pub struct Editor {
     pub(super) save_prompt: Option<SavePrompt>,
     /// An export in flight.
     pub(super) export: Option<ExportJob>,
+    /// The timeline's playhead.
+    pub(super) playback: super::timeline::Playback,
 }
 
 impl Editor {
@@ -127,6 +129,7 @@ impl Editor {
             project: ProjectState::default(),
             save_prompt: None,
             export: None,
+            playback: Default::default(),
         };
         editor.apply_generic_preset(0.0);
         // A new session has nothing unsaved.

@@ -18,15 +18,18 @@ pub enum OpenKind {
     Reflectance,
     /// A generic model folder (DESIGN section 4): replaces the generic side.
     Generic,
+    /// A `facefit-animation/1` script: the Animate panel's timeline.
+    AnimationScript,
 }
 
 impl OpenKind {
     /// The kinds in menu order.
-    pub const ALL: [OpenKind; 4] = [
+    pub const ALL: [OpenKind; 5] = [
         OpenKind::Project,
         OpenKind::Scan,
         OpenKind::Reflectance,
         OpenKind::Generic,
+        OpenKind::AnimationScript,
     ];
 
     /// The menu item's text.
@@ -36,6 +39,7 @@ impl OpenKind {
             OpenKind::Scan => "Open scan...",
             OpenKind::Reflectance => "Open reflectance image...",
             OpenKind::Generic => "Open generic model folder...",
+            OpenKind::AnimationScript => "Open animation script...",
         }
     }
 
@@ -53,6 +57,9 @@ impl OpenKind {
                 .add_filter("image", &["png", "jpg", "jpeg"])
                 .pick_file(),
             OpenKind::Generic => dialog.pick_folder(),
+            OpenKind::AnimationScript => dialog
+                .add_filter("facefit animation script", &["json"])
+                .pick_file(),
         }
     }
 }
@@ -79,6 +86,8 @@ pub enum SaveKind {
     ExportGlb,
     /// File > Save screenshot: the 3D view as PNG.
     Screenshot,
+    /// The Animate panel's timeline: the script as `facefit-animation/1` JSON.
+    AnimationScript,
 }
 
 impl SaveKind {
@@ -89,6 +98,7 @@ impl SaveKind {
             SaveKind::ExportFolder => "Export adapted model folder",
             SaveKind::ExportGlb => "Export glTF binary (.glb)",
             SaveKind::Screenshot => "Save screenshot (PNG)",
+            SaveKind::AnimationScript => "Save animation script (JSON)",
         }
     }
 
@@ -102,6 +112,9 @@ impl SaveKind {
             SaveKind::ExportFolder => dialog.pick_folder(),
             SaveKind::ExportGlb => dialog.add_filter("glTF binary", &["glb"]).save_file(),
             SaveKind::Screenshot => dialog.add_filter("PNG image", &["png"]).save_file(),
+            SaveKind::AnimationScript => dialog
+                .add_filter("facefit animation script", &["json"])
+                .save_file(),
         }
     }
 }
@@ -129,7 +142,7 @@ impl SavePrompt {
 }
 
 /// The shortcuts Help > Shortcuts lists (keys, what they do).
-pub const SHORTCUTS: [(&str, &str); 12] = [
+pub const SHORTCUTS: [(&str, &str); 13] = [
     ("Ctrl+S", "save the project"),
     ("Ctrl+Shift+S", "save the project as"),
     ("Ctrl+O", "open a project"),
@@ -148,6 +161,10 @@ pub const SHORTCUTS: [(&str, &str); 12] = [
         "zoom about the cursor, pan (landmark panes)",
     ),
     ("double-click", "reset a pane's zoom and pan"),
+    (
+        "Space (over the 3D view)",
+        "play or pause the animation script",
+    ),
 ];
 
 impl Editor {
@@ -368,6 +385,10 @@ impl Editor {
                     let scale = if prompt.double { 2 } else { 1 };
                     self.save_screenshot(&path, scale, time).map(|_| ())
                 }
+                SaveKind::AnimationScript => self.save_script(&path).map(|()| {
+                    let message = format!("saved the animation script to {}", path.display());
+                    self.notify(Level::Info, message, None, time);
+                }),
             };
             if let Err(message) = result {
                 self.notify(Level::Error, message, None, time);

@@ -22,6 +22,7 @@ pub mod runner;
 pub mod session;
 pub mod state;
 pub mod status_bar;
+pub mod timeline;
 pub mod tune_panel;
 pub mod undo;
 pub mod viewport;

@@ -125,6 +125,11 @@ impl Opening {
                     let pipeline = current.scan.map(|s| prepare_pipeline(&part.model, &s));
                     Ok(Opened::Generic { part, pipeline })
                 }
+                // Read at once by `open_file_with`: a script is small and changes no meshes.
+                OpenKind::AnimationScript => Err(format!(
+                    "{}: an animation script is not opened on a worker",
+                    file.display()
+                )),
             }
         });
         Self {
@@ -147,6 +152,18 @@ impl Editor {
         texture: Option<PathBuf>,
         time: f64,
     ) {
+        if kind == OpenKind::AnimationScript {
+            match self.load_script(path) {
+                Ok(()) => {
+                    let message = format!("opened the animation script {}", path.display());
+                    self.notify(Level::Info, message, None, time);
+                    self.side_panel = super::animate::SidePanel::Animate;
+                    self.tab = super::editor::Tab::View3d;
+                }
+                Err(message) => self.notify(Level::Error, message, None, time),
+            }
+            return;
+        }
         if let Some(busy) = &self.opening {
             let message = format!(
                 "still opening {}; wait for it before opening {}",

@@ -34,6 +34,7 @@ use crate::io::project::{
     ProjectMethod, SampleScan, ScanSource, PROJECT_EXTENSION, PROJECT_FORMAT,
 };
 use crate::sim::expression::EXPRESSION_NAMES;
+use crate::sim::script::Script;
 
 /// Seconds between autosaves while there are unsaved changes.
 pub const AUTOSAVE_SECONDS: f64 = 60.0;
@@ -567,6 +568,12 @@ fn animation_record(a: &AnimControls, names: &[String]) -> Result<AnimationRecor
         current: expression_name(a.current)?,
         target: expression_name(a.target)?,
         blend: a.blend,
+        script: a
+            .script
+            .as_ref()
+            .map(|s| serde_json::from_str(&s.to_json()))
+            .transpose()
+            .map_err(|e| format!("animation.script: {e}"))?,
     })
 }
 
@@ -605,6 +612,12 @@ fn anim_controls_of(a: &AnimationRecord, names: &[String]) -> Result<AnimControl
         current: expression("current", &a.current)?,
         target: expression("target", &a.target)?,
         blend: a.blend,
+        script: a
+            .script
+            .as_ref()
+            .map(|v| Script::parse(&v.to_string(), "animation.script"))
+            .transpose()
+            .map_err(|e| e.to_string())?,
     })
 }
 
@@ -678,6 +691,8 @@ pub fn project_source(project: &ProjectFile, dir: &Path) -> super::SessionSource
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sim::expression::Expression;
+    use crate::sim::script::Keyframe;
 
     #[test]
     fn recovery_files_sit_beside_the_project_or_in_the_data_folder() {
@@ -703,6 +718,23 @@ mod tests {
             current: 2,
             target: 5,
             blend: 0.375,
+            script: Some(Script {
+                fps: 24.0,
+                keyframes: vec![
+                    Keyframe {
+                        time: 0.0,
+                        expression: Expression::default(),
+                    },
+                    Keyframe {
+                        time: 1.5,
+                        expression: Expression {
+                            muscles: [("a_left".to_string(), 0.5)].into_iter().collect(),
+                            jaw_deg: 4.0,
+                            eyelids: 0.25,
+                        },
+                    },
+                ],
+            }),
         };
         let record = animation_record(&anim, &names).unwrap();
         assert_eq!(record.contractions["b"], 1.0);

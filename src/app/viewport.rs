@@ -271,13 +271,16 @@ impl Editor {
                     } else {
                         Depth::Occluded
                     };
-                    let contractions: &[f32] = if self.animating() {
-                        &self.anim.contractions
+                    // Coloured by what poses the face: the sliders, or the timeline at its playhead.
+                    let contractions = if self.animating() {
+                        self.posing_controls()
+                            .map(|c| c.contractions)
+                            .unwrap_or_default()
                     } else {
-                        &[]
+                        Vec::new()
                     };
                     let (lines, points) =
-                        super::muscle_overlay::muscle_overlay(&model, skin, contractions, depth);
+                        super::muscle_overlay::muscle_overlay(&model, skin, &contractions, depth);
                     scene.lines.extend(lines);
                     scene.points.extend(points);
                 }
@@ -624,6 +627,9 @@ impl Editor {
         navigate(ui, &response, camera, bounds, rect, ppp, size);
         self.view3d.last_size = Some(size);
         let camera = *camera;
+        if self.animating() && response.hovered() && ui.input(|i| i.key_pressed(egui::Key::Space)) {
+            self.toggle_playback();
+        }
         let scene = self.build_scene();
         match self.draw_view(&render_state, &scene, &camera, size) {
             Ok(texture) => {

@@ -147,6 +147,9 @@ pub struct AnimationRecord {
     /// Blend from `current` (0) to `target` (1).
     #[serde(default)]
     pub blend: f32,
+    /// The timeline's animation script, a `facefit-animation/1` document (`sim::script`), if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub script: Option<serde_json::Value>,
 }
 
 impl Default for AnimationRecord {
@@ -159,6 +162,7 @@ impl Default for AnimationRecord {
             current: "neutral".into(),
             target: "fear".into(),
             blend: 0.0,
+            script: None,
         }
     }
 }

@@ -146,12 +146,14 @@ pub fn require(name: &str) -> Result<Expression, SimError> {
 }
 
 /// `a` at `t = 0`, `b` at `t = 1`, linear between (and beyond, for `t` outside [0, 1]); a muscle
-/// missing from one side counts as relaxed there.
+/// missing from one side counts as relaxed there. A full name on one side and its bare name on the
+/// other meet as the same muscle: the full key (which wins when the rig resolves both) blends from the
+/// bare key's value, so a built-in expression fades into raw slider values without a jump.
 pub fn blend(a: &Expression, b: &Expression, t: f32) -> Expression {
     let mut muscles = BTreeMap::new();
     for key in a.muscles.keys().chain(b.muscles.keys()) {
-        let va = a.muscles.get(key).copied().unwrap_or(0.0);
-        let vb = b.muscles.get(key).copied().unwrap_or(0.0);
+        let va = contraction_of(a, key);
+        let vb = contraction_of(b, key);
         muscles.insert(key.clone(), va + (vb - va) * t);
     }
     Expression {
@@ -159,6 +161,19 @@ pub fn blend(a: &Expression, b: &Expression, t: f32) -> Expression {
         jaw_deg: a.jaw_deg + (b.jaw_deg - a.jaw_deg) * t,
         eyelids: a.eyelids + (b.eyelids - a.eyelids) * t,
     }
+}
+
+/// The contraction `e` gives the muscle key `key`: its own entry, else for a sided name
+/// (`…_left`, `…_right`) the bare name's, else relaxed.
+fn contraction_of(e: &Expression, key: &str) -> f32 {
+    if let Some(v) = e.muscles.get(key) {
+        return *v;
+    }
+    key.strip_suffix("_left")
+        .or_else(|| key.strip_suffix("_right"))
+        .and_then(|bare| e.muscles.get(bare))
+        .copied()
+        .unwrap_or(0.0)
 }
 
 /// Parses `NAME=A,NAME=A,...` (the `--muscles` argument) into muscle keys and contractions.
@@ -195,6 +210,28 @@ pub fn parse_muscle_list(text: &str) -> Result<BTreeMap<String, f32>, SimError> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_bare_name_blends_into_its_sided_names_without_a_jump() {
+        let smile = Expression {
+            muscles: [("zygomaticus_major".to_string(), 0.8)]
+                .into_iter()
+                .collect(),
+            ..Expression::default()
+        };
+        let sliders = Expression {
+            muscles: [("zygomaticus_major_left".to_string(), 0.2)]
+                .into_iter()
+                .collect(),
+            ..Expression::default()
+        };
+        // The full key wins when a rig resolves both, so it must start from the bare key's value.
+        let start = blend(&smile, &sliders, 0.0);
+        assert_eq!(start.muscles["zygomaticus_major_left"], 0.8);
+        let mid = blend(&smile, &sliders, 0.5);
+        assert!((mid.muscles["zygomaticus_major_left"] - 0.5).abs() < 1e-6);
+        assert!((mid.muscles["zygomaticus_major"] - 0.4).abs() < 1e-6);
+    }
 
     #[test]
     fn every_name_is_known_and_blending_reaches_both_ends() {

@@ -21,7 +21,7 @@
 
 use std::collections::BTreeMap;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use super::error::SimError;
 use super::expression::{blend, require, Expression};
@@ -151,6 +151,77 @@ impl Script {
         })
     }
 
+    /// The script as `facefit-animation/1` JSON: every keyframe as raw controls (`muscles`,
+    /// `jaw_deg`, `eyelids`), which [`Script::parse`] reads back to the same script.
+    pub fn to_json(&self) -> String {
+        #[derive(Serialize)]
+        struct Out<'a> {
+            format: &'a str,
+            fps: f32,
+            keyframes: Vec<KeyOut<'a>>,
+        }
+        #[derive(Serialize)]
+        struct KeyOut<'a> {
+            time: f32,
+            muscles: &'a BTreeMap<String, f32>,
+            jaw_deg: f32,
+            eyelids: f32,
+        }
+        let out = Out {
+            format: SCRIPT_FORMAT,
+            fps: self.fps,
+            keyframes: self
+                .keyframes
+                .iter()
+                .map(|k| KeyOut {
+                    time: k.time,
+                    muscles: &k.expression.muscles,
+                    jaw_deg: k.expression.jaw_deg,
+                    eyelids: k.expression.eyelids,
+                })
+                .collect(),
+        };
+        // Plain data of strings and finite numbers: serialising cannot fail.
+        serde_json::to_string_pretty(&out).unwrap_or_default()
+    }
+
+    /// Sets the controls at `time` (clamped to [0, `MAX_SCRIPT_SECONDS`]): replaces the keyframe
+    /// within half a frame of it, else inserts one in time order. Returns the keyframe's index.
+    pub fn set_key(&mut self, time: f32, expression: Expression) -> usize {
+        let time = if time.is_finite() {
+            time.clamp(0.0, MAX_SCRIPT_SECONDS)
+        } else {
+            0.0
+        };
+        if let Some(index) = self.key_near(time) {
+            self.keyframes[index].expression = expression;
+            return index;
+        }
+        let index = self.keyframes.partition_point(|k| k.time < time);
+        self.keyframes.insert(index, Keyframe { time, expression });
+        index
+    }
+
+    /// The keyframe within half a frame of `time`, if any.
+    pub fn key_near(&self, time: f32) -> Option<usize> {
+        let tolerance = 0.5 / self.fps.max(1.0);
+        self.keyframes
+            .iter()
+            .position(|k| (k.time - time).abs() <= tolerance)
+    }
+
+    /// Removes the keyframe within half a frame of `time`, unless it is the last one left (a script
+    /// has at least one). Returns whether one was removed.
+    pub fn remove_key_near(&mut self, time: f32) -> bool {
+        match self.key_near(time) {
+            Some(index) if self.keyframes.len() > 1 => {
+                self.keyframes.remove(index);
+                true
+            }
+            _ => false,
+        }
+    }
+
     /// Time of the last keyframe, seconds.
     pub fn duration(&self) -> f32 {
         self.keyframes.last().map(|k| k.time).unwrap_or(0.0)
@@ -204,6 +275,29 @@ mod tests {
         let late = s.sample(1.5);
         assert!((late.eyelids - 0.5 - 0.5 * 0.2).abs() < 1e-5, "{late:?}");
         assert_eq!(s.sample(5.0).muscles["frontalis_inner"], 1.0);
+    }
+
+    #[test]
+    fn a_saved_script_reads_back_the_same_and_keys_edit_in_time_order() {
+        let mut s = Script::parse(SCRIPT, "a.json").unwrap();
+        let back = Script::parse(&s.to_json(), "saved.json").unwrap();
+        assert_eq!(back, s);
+        // Half a frame (0.05 s at 10 fps) from the keyframe at 1 s: replaced, not duplicated.
+        let lids = Expression {
+            eyelids: 0.7,
+            ..Expression::default()
+        };
+        assert_eq!(s.set_key(1.04, lids.clone()), 1);
+        assert_eq!(s.keyframes.len(), 3);
+        assert_eq!(s.keyframes[1].expression, lids);
+        assert_eq!(s.set_key(0.5, Expression::default()), 1);
+        let times: Vec<f32> = s.keyframes.iter().map(|k| k.time).collect();
+        assert_eq!(times, [0.0, 0.5, 1.0, 2.0]);
+        assert!(s.remove_key_near(0.52));
+        assert!(!s.remove_key_near(0.7));
+        assert_eq!(s.keyframes.len(), 3);
+        let back = Script::parse(&s.to_json(), "edited.json").unwrap();
+        assert_eq!(back, s);
     }
 
     #[test]
