@@ -176,3 +176,69 @@ fn the_tune_panel_moves_an_eye_warns_when_it_clips_and_undo_puts_it_back() {
     harness.run_steps(2);
     assert!(harness.state().tuning().left_eye.is_identity());
 }
+
+#[test]
+fn hovering_a_muscle_names_it_and_clicking_selects_it_with_the_skull_showing_through() {
+    let Some(mut harness) = fitted() else { return };
+    harness.state_mut().view3d_mut().adapted_style = AdaptedStyle::Shaded;
+    harness.state_mut().view3d_mut().show_muscles = true;
+    harness.state_mut().view3d_mut().show_skull = true;
+    harness.run_steps(3);
+    let name = "zygomaticus_major_left";
+    let at = harness
+        .state()
+        .view3d()
+        .muscle_on_screen(name)
+        .expect("the overlay draws the muscle in view");
+    harness.hover_at(at);
+    harness.run_steps(2);
+    let model = harness.state().adapted_model().expect("fitted");
+    let index = model
+        .rig
+        .muscles
+        .iter()
+        .position(|m| m.name() == name)
+        .expect("the rig has it");
+    assert_eq!(harness.state().view3d().hovered_muscle, Some(index));
+    harness.snapshot_options("view3d_muscle_hover_skull", &tight());
+
+    // A click selects it: the Animate panel opens with its slider in view.
+    harness.event(egui::Event::PointerButton {
+        pos: at,
+        button: egui::PointerButton::Primary,
+        pressed: true,
+        modifiers: egui::Modifiers::NONE,
+    });
+    harness.step();
+    harness.event(egui::Event::PointerButton {
+        pos: at,
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: egui::Modifiers::NONE,
+    });
+    harness.run_steps(3);
+    assert_eq!(harness.state().view3d().selected_muscle, Some(index));
+    assert_eq!(harness.state().side_panel(), SidePanel::Animate);
+    harness.get_by_label("Animating the adapted model");
+    // Away from every line (above the head), the pointer names nothing; a click there clears the
+    // selection.
+    let empty = egui::pos2(at.x, 140.0);
+    harness.hover_at(empty);
+    harness.run_steps(2);
+    assert_eq!(harness.state().view3d().hovered_muscle, None);
+    harness.event(egui::Event::PointerButton {
+        pos: empty,
+        button: egui::PointerButton::Primary,
+        pressed: true,
+        modifiers: egui::Modifiers::NONE,
+    });
+    harness.step();
+    harness.event(egui::Event::PointerButton {
+        pos: empty,
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: egui::Modifiers::NONE,
+    });
+    harness.run_steps(2);
+    assert_eq!(harness.state().view3d().selected_muscle, None);
+}

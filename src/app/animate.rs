@@ -79,6 +79,8 @@ pub struct AnimRuntime {
     pub posed: (usize, Arc<Vec<Vec3>>),
     /// The largest jaw opening of the rig, degrees.
     pub max_jaw_deg: f32,
+    /// The jaw opening of the posed skin, degrees (the lower teeth and mandible follow it).
+    pub posed_jaw_deg: f32,
 }
 
 impl AnimRuntime {
@@ -113,6 +115,7 @@ impl AnimRuntime {
             regions,
             mirror,
             posed: (1, posed),
+            posed_jaw_deg: 0.0,
         })
     }
 }
@@ -150,6 +153,17 @@ impl Editor {
     /// The Animate panel's values.
     pub fn anim_controls(&self) -> &AnimControls {
         &self.anim
+    }
+
+    /// Where the mandible and lower teeth are while the Animate panel poses the face (`None` at rest
+    /// or when not animating), as a model-space transform from rest.
+    pub(super) fn posed_jaw(&self) -> Option<(f32, glam::DAffine3)> {
+        if !self.animating() {
+            return None;
+        }
+        let runtime = self.anim_runtime.as_ref()?;
+        let jaw_deg = runtime.posed_jaw_deg;
+        (jaw_deg != 0.0).then(|| (jaw_deg, runtime.resolver.jaw_transform(jaw_deg)))
     }
 
     /// The posed skin positions (model coordinates), once the panel has run the physics.
@@ -228,10 +242,12 @@ impl Editor {
             if let Some(job) = runtime.job.take() {
                 match job.join() {
                     Ok((animator, positions)) => {
+                        let jaw_deg = animator.controls().jaw_deg;
                         runtime.animator = Some(animator);
                         if positions.iter().all(|p| p.is_finite()) {
                             let count = runtime.posed.0 + 1;
                             runtime.posed = (count, Arc::new(positions));
+                            runtime.posed_jaw_deg = jaw_deg;
                         } else {
                             self.notify(
                                 Level::Error,
@@ -278,11 +294,13 @@ impl Editor {
         if let Some(dt) = dynamics_step {
             // Playback: the dynamics in real time, one frame of substeps per shown frame.
             if let Some(animator) = runtime.animator.as_mut() {
+                let jaw_deg = controls.jaw_deg;
                 animator.set_controls(controls);
                 animator.step(dt);
                 let positions = animator.skin_positions();
                 if positions.iter().all(|p| p.is_finite()) {
                     runtime.posed = (runtime.posed.0 + 1, Arc::new(positions));
+                    runtime.posed_jaw_deg = jaw_deg;
                 }
                 // Paused, the face comes to rest under the controls at the playhead.
                 runtime.applied = None;
@@ -441,8 +459,13 @@ impl Editor {
                     if members.is_empty() {
                         continue;
                     }
+                    let selected = self.view3d.selected_muscle;
+                    // A muscle clicked in the view opens its region to show its slider.
+                    let reveal = self.view3d.scroll_to_muscle
+                        && selected.is_some_and(|s| members.contains(&s));
                     egui::CollapsingHeader::new(format!("{region} ({})", members.len()))
                         .default_open(true)
+                        .open(reveal.then_some(true))
                         .show(ui, |ui| {
                             for i in members {
                                 let Some(value) = self.anim.contractions.get_mut(i) else {
@@ -455,14 +478,27 @@ impl Editor {
                                 } else {
                                     ""
                                 };
-                                let response = ui
-                                    .add(
-                                        egui::Slider::new(value, 0.0..=1.0)
-                                            .text(format!("{}{side}", short_name(&names[i]))),
-                                    )
-                                    .on_hover_text(&names[i]);
+                                let slider = egui::Slider::new(value, 0.0..=1.0)
+                                    .text(format!("{}{side}", short_name(&names[i])));
+                                let response = if selected == Some(i) {
+                                    egui::Frame::new()
+                                        .fill(ui.visuals().selection.bg_fill.gamma_multiply(0.6))
+                                        .corner_radius(3.0)
+                                        .show(ui, |ui| ui.add(slider))
+                                        .inner
+                                } else {
+                                    ui.add(slider)
+                                }
+                                .on_hover_text(&names[i]);
+                                if selected == Some(i)
+                                    && std::mem::take(&mut self.view3d.scroll_to_muscle)
+                                {
+                                    response.scroll_to_me(Some(egui::Align::Center));
+                                }
                                 if response.changed() {
                                     moved = Some((i, *value));
+                                    // The slider in hand is the muscle the overlay shows white.
+                                    self.view3d.selected_muscle = Some(i);
                                 }
                             }
                         });

@@ -194,7 +194,12 @@ impl Editor {
         self.render_state = Some(render_state);
     }
 
-    /// The 3D view's state (camera, display toggles).
+    /// The 3D view's state (camera, display toggles, muscle hover and selection).
+    pub fn view3d(&self) -> &Viewport3d {
+        &self.view3d
+    }
+
+    /// The 3D view's state, to change.
     pub fn view3d_mut(&mut self) -> &mut Viewport3d {
         &mut self.view3d
     }

@@ -1,7 +1,8 @@
 //! The muscle overlay of the 3D view (issue 7): each linear muscle as a line from its attachment on the
 //! skull to its insertion in the skin, coloured by its activation, the sphincters as their ellipses
 //! (Eqs. 27–30), and the attachment and insertion points, through the renderer's line and point overlays.
-//! Drawn over the skin (x-ray) or hidden by it, by a toggle.
+//! Drawn over the skin (x-ray) or hidden by it, by a toggle. Hovering a line names the muscle; clicking
+//! it selects it in the Animate panel's muscle list, and the selected muscle is drawn white.
 
 use glam::Vec3;
 
@@ -21,49 +22,87 @@ pub fn activation_color(activation: f32) -> [f32; 4] {
     [c.x, c.y, c.z, 1.0]
 }
 
-/// The overlay of `model`'s muscles, with the skin at `skin` (its positions now, so insertions follow
-/// an animated skin) and `contractions` in rig order (missing ones at rest).
-pub fn muscle_overlay(
-    model: &FaceModel,
-    skin: &[Vec3],
-    contractions: &[f32],
-    depth: Depth,
-) -> (Vec<LineSet>, Vec<PointSet>) {
+/// One muscle as the overlay draws it: its segments (a line, or a sphincter's ellipse) and, for a
+/// linear muscle, its attachment and insertion.
+pub struct MuscleShape {
+    /// The muscle's index in the rig.
+    pub index: usize,
+    /// The muscle's rig name.
+    pub name: String,
+    /// Segments in model coordinates.
+    pub segments: Vec<[Vec3; 2]>,
+    /// Attachment (on the skull) and insertion (in the skin) of a linear muscle.
+    pub ends: Option<(Vec3, Vec3)>,
+}
+
+/// The shapes of `model`'s muscles with the skin at `skin` (its positions now, so insertions follow
+/// an animated skin). What the overlay draws and what hovering picks from: one geometry for both.
+pub fn muscle_shapes(model: &FaceModel, skin: &[Vec3]) -> Vec<MuscleShape> {
     let tris = &model.skin.triangles;
-    let mut lines = Vec::new();
-    let mut attachments = Vec::new();
-    let mut insertions = Vec::new();
+    let mut shapes = Vec::new();
     for (index, muscle) in model.rig.muscles.iter().enumerate() {
-        let activation = contractions.get(index).copied().unwrap_or(0.0);
-        let segments = match muscle {
+        match muscle {
             Muscle::Linear(m) => {
                 let a = Vec3::from(m.attachment);
                 let Some(i) = surface_position(m.insertion, skin, tris) else {
                     continue;
                 };
-                attachments.push(a);
-                insertions.push(i);
-                vec![[a, i]]
+                shapes.push(MuscleShape {
+                    index,
+                    name: m.name.clone(),
+                    segments: vec![[a, i]],
+                    ends: Some((a, i)),
+                });
             }
             Muscle::Sphincter(s) => {
                 let o = Vec3::from(s.centre);
                 let a = Vec3::from(s.axis_point_a) - o;
                 let b = Vec3::from(s.axis_point_b) - o;
-                (0..ELLIPSE_SEGMENTS)
-                    .map(|k| {
-                        let at = |k: usize| {
-                            let t = std::f32::consts::TAU * k as f32 / ELLIPSE_SEGMENTS as f32;
-                            o + a * t.cos() + b * t.sin()
-                        };
-                        [at(k), at(k + 1)]
-                    })
-                    .collect()
+                let at = |k: usize| {
+                    let t = std::f32::consts::TAU * k as f32 / ELLIPSE_SEGMENTS as f32;
+                    o + a * t.cos() + b * t.sin()
+                };
+                shapes.push(MuscleShape {
+                    index,
+                    name: s.name.clone(),
+                    segments: (0..ELLIPSE_SEGMENTS).map(|k| [at(k), at(k + 1)]).collect(),
+                    ends: None,
+                });
             }
-        };
+        }
+    }
+    shapes
+}
+
+/// Colour of the muscle the pointer is over or the muscle list has selected.
+const HIGHLIGHT: [f32; 4] = [1.0, 1.0, 1.0, 1.0];
+
+/// The overlay of `shapes`, coloured by `contractions` in rig order (missing ones at rest), with
+/// `highlight` (hovered or selected) drawn white and wider.
+pub fn muscle_overlay(
+    shapes: &[MuscleShape],
+    contractions: &[f32],
+    highlight: &[usize],
+    depth: Depth,
+) -> (Vec<LineSet>, Vec<PointSet>) {
+    let mut lines = Vec::new();
+    let mut attachments = Vec::new();
+    let mut insertions = Vec::new();
+    for shape in shapes {
+        let activation = contractions.get(shape.index).copied().unwrap_or(0.0);
+        if let Some((a, i)) = shape.ends {
+            attachments.push(a);
+            insertions.push(i);
+        }
+        let lit = highlight.contains(&shape.index);
         lines.push(LineSet {
-            segments,
-            color: activation_color(activation),
-            width_px: 2.0 + 2.0 * activation.clamp(0.0, 1.0),
+            segments: shape.segments.clone(),
+            color: if lit {
+                HIGHLIGHT
+            } else {
+                activation_color(activation)
+            },
+            width_px: 2.0 + 2.0 * activation.clamp(0.0, 1.0) + if lit { 2.0 } else { 0.0 },
             depth,
         });
     }
@@ -82,6 +121,37 @@ pub fn muscle_overlay(
         },
     ];
     (lines, points)
+}
+
+/// How close to a muscle's drawn line the pointer must be to pick it, in pixels.
+pub const PICK_RADIUS_PX: f32 = 7.0;
+
+/// The muscle whose drawn line passes nearest `pointer` (pixels), within [`PICK_RADIUS_PX`], given
+/// `project` from model coordinates to pixels (`None` behind the camera).
+pub fn pick_muscle(
+    shapes: &[MuscleShape],
+    pointer: glam::Vec2,
+    project: impl Fn(Vec3) -> Option<glam::Vec2>,
+) -> Option<usize> {
+    let mut best: Option<(f32, usize)> = None;
+    for shape in shapes {
+        for [a, b] in &shape.segments {
+            let (Some(a), Some(b)) = (project(*a), project(*b)) else {
+                continue;
+            };
+            let ab = b - a;
+            let t = if ab.length_squared() > 0.0 {
+                ((pointer - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let d = pointer.distance(a + ab * t);
+            if d <= PICK_RADIUS_PX && best.is_none_or(|(bd, _)| d < bd) {
+                best = Some((d, shape.index));
+            }
+        }
+    }
+    best.map(|(_, index)| index)
 }
 
 /// A rig surface point on the skin at `positions`.
@@ -111,5 +181,34 @@ mod tests {
         assert!(rest[2] > rest[0], "at rest blue dominates: {rest:?}");
         assert!(full[0] > full[2], "contracted red dominates: {full:?}");
         assert_eq!(activation_color(2.0), full, "clamped");
+    }
+
+    #[test]
+    fn the_pointer_picks_the_nearest_line_within_the_pick_radius() {
+        let line = |index, y: f32| MuscleShape {
+            index,
+            name: format!("muscle {index}"),
+            segments: vec![[Vec3::new(0.0, y, 0.0), Vec3::new(100.0, y, 0.0)]],
+            ends: None,
+        };
+        let shapes = [line(3, 10.0), line(5, 14.0)];
+        let flat = |p: Vec3| Some(glam::Vec2::new(p.x, p.y));
+        assert_eq!(
+            pick_muscle(&shapes, glam::Vec2::new(50.0, 11.0), flat),
+            Some(3)
+        );
+        assert_eq!(
+            pick_muscle(&shapes, glam::Vec2::new(50.0, 13.5), flat),
+            Some(5)
+        );
+        // Past the end of the segments, and too far from both.
+        assert_eq!(
+            pick_muscle(&shapes, glam::Vec2::new(120.0, 10.0), flat),
+            None
+        );
+        assert_eq!(
+            pick_muscle(&shapes, glam::Vec2::new(50.0, 30.0), flat),
+            None
+        );
     }
 }

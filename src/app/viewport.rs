@@ -12,6 +12,7 @@ use glam::{Vec2, Vec3};
 use super::editor::Editor;
 use super::heatmap::{FitHeat, FitIssues};
 use super::image_pane::MARKER_COLORS;
+use super::muscle_overlay::{muscle_overlay, muscle_shapes, pick_muscle, MuscleShape};
 use super::state::ShownStage;
 use crate::geom::bvh::MeshBvh;
 use crate::geom::quality::flipped_triangle_ids;
@@ -55,6 +56,55 @@ const ADAPTED_CLAY: [f32; 4] = [0.62, 0.72, 0.86, 1.0];
 const SCAN_CLAY: [f32; 4] = [0.80, 0.74, 0.68, 1.0];
 /// Wireframe colour of the adapted skin.
 const WIRE: [f32; 4] = [0.15, 0.85, 1.0, 1.0];
+
+/// Bone, for the translucent skull layer.
+const BONE: [f32; 4] = [0.93, 0.89, 0.80, 1.0];
+/// Opacity of the skull layer: the skin's inside stays readable through it.
+const BONE_ALPHA: f32 = 0.6;
+/// Opacity of the skin while the skull layer shows.
+const SKIN_OVER_SKULL_ALPHA: f32 = 0.45;
+
+/// The bony layer of a model at one jaw opening, and the lower teeth riding on the mandible.
+struct Bones {
+    skull: SceneMesh,
+    jaw: SceneMesh,
+    teeth_lower: Option<SceneMesh>,
+}
+
+impl Bones {
+    /// `model`'s skull, and its mandible and lower teeth moved by `jaw` from rest.
+    fn new(model: &crate::model::FaceModel, jaw: Option<glam::DAffine3>) -> Self {
+        let moved = |mesh: &TriMesh| {
+            let mut m = mesh.clone();
+            if let Some(t) = jaw {
+                m.map_positions(|p| t.transform_point3(p.as_dvec3()).as_vec3());
+            }
+            m.normals = None;
+            Arc::new(m)
+        };
+        let bone = MeshStyle {
+            surface: Surface::Shaded(BONE),
+            alpha: BONE_ALPHA,
+            ..MeshStyle::default()
+        };
+        Self {
+            skull: SceneMesh::new("skull", Arc::new(model.skull.clone()), bone),
+            jaw: SceneMesh::new("mandible", moved(&model.jaw), bone),
+            teeth_lower: jaw
+                .filter(|_| !model.teeth_lower.triangles.is_empty())
+                .map(|_| {
+                    SceneMesh::new(
+                        format!("model {}", crate::render::model_scene::TEETH_LOWER),
+                        moved(&model.teeth_lower),
+                        MeshStyle {
+                            surface: Surface::Shaded(crate::render::model_scene::TEETH_COLOR),
+                            ..MeshStyle::default()
+                        },
+                    )
+                }),
+        }
+    }
+}
 
 /// GPU objects of the view, made once the window's device is known.
 struct ViewportGpu {
@@ -102,6 +152,18 @@ pub struct Viewport3d {
     pub show_muscles: bool,
     /// The overlay drawn over the skin (x-ray) rather than hidden by it.
     pub muscles_on_top: bool,
+    /// The skull and mandible as a translucent layer.
+    pub show_skull: bool,
+    /// The muscle under the pointer (by rig index), named beside it.
+    pub hovered_muscle: Option<usize>,
+    /// The muscle clicked in the view, selected in the Animate panel's list.
+    pub selected_muscle: Option<usize>,
+    /// The Animate panel scrolls the selected muscle's slider into view once.
+    pub(super) scroll_to_muscle: bool,
+    /// This frame's muscle shapes, for picking.
+    muscle_shapes: Vec<MuscleShape>,
+    /// Skull, mandible and lower teeth for the model and jaw opening in the key.
+    bones: Option<((usize, u32), Bones)>,
     gpu: Option<ViewportGpu>,
     /// The skin mesh for the shown stage, rebuilt when the stage or the result changes.
     skin: Option<(usize, ShownStage, Arc<TriMesh>)>,
@@ -117,6 +179,8 @@ pub struct Viewport3d {
     heat: Option<(usize, Arc<FitHeat>, Arc<TriMesh>)>,
     /// The view's size in pixels at its last frame (what File > Save screenshot renders at).
     pub(super) last_size: Option<(u32, u32)>,
+    /// The view's rectangle (points) and camera at its last frame.
+    last_view: Option<(egui::Rect, Camera)>,
 }
 
 impl Default for Viewport3d {
@@ -130,6 +194,12 @@ impl Default for Viewport3d {
             preset: None,
             show_muscles: false,
             muscles_on_top: true,
+            show_skull: false,
+            hovered_muscle: None,
+            selected_muscle: None,
+            scroll_to_muscle: false,
+            muscle_shapes: Vec::new(),
+            bones: None,
             gpu: None,
             skin: None,
             generic_parts: None,
@@ -138,11 +208,26 @@ impl Default for Viewport3d {
             scan_bvh: None,
             heat: None,
             last_size: None,
+            last_view: None,
         }
     }
 }
 
 impl Viewport3d {
+    /// Where the overlay drew the muscle called `name` at the last frame: the middle of its line (a
+    /// sphincter: of its first segment), in window points. `None` when the overlay is off or the
+    /// muscle is not in view.
+    pub fn muscle_on_screen(&self, name: &str) -> Option<egui::Pos2> {
+        let (rect, camera) = self.last_view?;
+        let shape = self.muscle_shapes.iter().find(|s| s.name == name)?;
+        let [a, b] = *shape.segments.first()?;
+        let size = self.last_size?;
+        let px = camera.project((a + b) * 0.5, size)?;
+        let ppp = size.0 as f32 / rect.width().max(1.0);
+        let pos = rect.min + egui::vec2(px.x, px.y) / ppp;
+        rect.contains(pos).then_some(pos)
+    }
+
     /// Drops what was built for the old scan: the camera frames the new one at the next frame.
     pub fn forget_scan(&mut self) {
         self.scan_bvh = None;
@@ -259,11 +344,37 @@ impl Editor {
                     .collect();
                 self.view3d.parts = Some((key, parts));
             }
-            if self.view3d.adapted_style != AdaptedStyle::Hidden {
-                if let Some((_, parts)) = &self.view3d.parts {
-                    scene.meshes.extend(parts.iter().cloned());
+            // The mandible and the lower teeth follow the posed jaw; the skull layer on demand.
+            let jaw = self.posed_jaw();
+            let bones_key = (key, jaw.map_or(0, |(deg, _)| deg.to_bits()));
+            if jaw.is_some() || self.view3d.show_skull {
+                if self.view3d.bones.as_ref().map(|(k, _)| *k) != Some(bones_key) {
+                    self.view3d.bones = Some((bones_key, Bones::new(&model, jaw.map(|(_, t)| t))));
                 }
             }
+            let bones = self
+                .view3d
+                .bones
+                .as_ref()
+                .filter(|(k, _)| *k == bones_key)
+                .map(|(_, b)| b);
+            if self.view3d.adapted_style != AdaptedStyle::Hidden {
+                if let Some((_, parts)) = &self.view3d.parts {
+                    for part in parts {
+                        match bones.and_then(|b| b.teeth_lower.as_ref()) {
+                            Some(riding) if riding.name == part.name => {
+                                scene.meshes.push(riding.clone())
+                            }
+                            _ => scene.meshes.push(part.clone()),
+                        }
+                    }
+                }
+            }
+            if let (true, Some(bones)) = (self.view3d.show_skull, bones) {
+                scene.meshes.push(bones.skull.clone());
+                scene.meshes.push(bones.jaw.clone());
+            }
+            self.view3d.muscle_shapes.clear();
             if self.view3d.show_muscles {
                 if let Some((_, skin)) = self.shown_skin() {
                     let depth = if self.view3d.muscles_on_top {
@@ -279,8 +390,14 @@ impl Editor {
                     } else {
                         Vec::new()
                     };
-                    let (lines, points) =
-                        super::muscle_overlay::muscle_overlay(&model, skin, &contractions, depth);
+                    let shapes = muscle_shapes(&model, skin);
+                    let highlight: Vec<usize> =
+                        [self.view3d.hovered_muscle, self.view3d.selected_muscle]
+                            .into_iter()
+                            .flatten()
+                            .collect();
+                    let (lines, points) = muscle_overlay(&shapes, &contractions, &highlight, depth);
+                    self.view3d.muscle_shapes = shapes;
                     scene.lines.extend(lines);
                     scene.points.extend(points);
                 }
@@ -320,6 +437,11 @@ impl Editor {
                     ..MeshStyle::default()
                 },
             };
+            let mut style = style;
+            if view.show_skull {
+                // The skin turns translucent so the skull layer inside it shows.
+                style.alpha = SKIN_OVER_SKULL_ALPHA;
+            }
             let skin = heat_mesh.unwrap_or_else(|| skin.clone());
             let mut mesh = SceneMesh::new("adapted skin", skin, style);
             if let Some(albedo) = &meshes.generic_albedo {
@@ -581,6 +703,8 @@ impl Editor {
                 egui::Checkbox::new(&mut view.muscles_on_top, "x-ray"),
             )
             .on_hover_text("Draw the muscles over the skin instead of hidden by it");
+            ui.checkbox(&mut view.show_skull, "Skull")
+                .on_hover_text("The skull and mandible as a layer under a translucent skin");
             ui.separator();
             for (label, preset) in [
                 ("Front (1)", ViewPreset::Front),
@@ -653,7 +777,63 @@ impl Editor {
             egui::FontId::proportional(14.0),
             Color32::from_gray(220),
         );
+        self.view3d.last_view = Some((rect, camera));
+        self.muscle_picking(ui, &response, &camera, rect, size);
         self.heat_legend_ui(ui, rect);
+    }
+
+    /// Hovering a muscle's line names it beside the pointer; clicking it selects it in the Animate
+    /// panel's muscle list (a click elsewhere clears the selection).
+    fn muscle_picking(
+        &mut self,
+        ui: &egui::Ui,
+        response: &egui::Response,
+        camera: &Camera,
+        rect: egui::Rect,
+        size: (u32, u32),
+    ) {
+        let ppp = ui.ctx().pixels_per_point();
+        let pointer = response.hover_pos().filter(|_| !response.dragged());
+        let hovered = pointer
+            .filter(|_| self.view3d.show_muscles)
+            .and_then(|pos| {
+                let px = (pos - rect.min) * ppp;
+                pick_muscle(&self.view3d.muscle_shapes, Vec2::new(px.x, px.y), |p| {
+                    camera.project(p, size)
+                })
+            });
+        self.view3d.hovered_muscle = hovered;
+        if response.clicked() && self.view3d.show_muscles {
+            self.view3d.selected_muscle = hovered;
+            if hovered.is_some() {
+                self.side_panel = super::animate::SidePanel::Animate;
+                self.view3d.scroll_to_muscle = true;
+            }
+        }
+        let (Some(index), Some(pos)) = (hovered, pointer) else {
+            return;
+        };
+        let Some(shape) = self.view3d.muscle_shapes.iter().find(|s| s.index == index) else {
+            return;
+        };
+        let activation = if self.animating() {
+            self.posing_controls()
+                .ok()
+                .and_then(|c| c.contractions.get(index).copied())
+                .unwrap_or(0.0)
+        } else {
+            0.0
+        };
+        let text = format!("{}  {:.0}%", shape.name, activation * 100.0);
+        let painter = ui.painter();
+        let galley = painter.layout_no_wrap(text, egui::FontId::proportional(13.0), Color32::WHITE);
+        let at = pos + egui::vec2(14.0, -22.0);
+        painter.rect_filled(
+            egui::Rect::from_min_size(at, galley.size()).expand(4.0),
+            3.0,
+            Color32::from_black_alpha(210),
+        );
+        painter.galley(at, galley, Color32::WHITE);
     }
 
     /// Draws `scene` into the view's target (made or resized as needed) and returns its egui texture.

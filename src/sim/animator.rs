@@ -1,7 +1,7 @@
 //! `Animator`: one control model made animatable — its skin, muscle layer, jaw and eyelids wired
 //! together and driven by expressions or raw controls, and the posed meshes it produces.
 
-use glam::Vec3;
+use glam::{DAffine3, Vec3};
 
 use super::error::SimError;
 use super::expression::Expression;
@@ -215,6 +215,12 @@ impl Animator {
         self.pose.jaw(jaw_deg)
     }
 
+    /// Where the mandible (and the lower teeth on it) goes from rest at a jaw opening of `jaw_deg`
+    /// (clamped like the controls), as a model-space transform.
+    pub fn jaw_transform(&self, jaw_deg: f32) -> DAffine3 {
+        self.jaw_pose_for(jaw_deg).transform(1.0)
+    }
+
     /// The largest jaw opening of this rig, degrees.
     pub fn max_jaw_deg(&self) -> f32 {
         self.pose.max_open_deg()
@@ -242,7 +248,7 @@ impl Animator {
         if skin.normals.is_some() {
             skin.normals = Some(skin.compute_vertex_normals());
         }
-        let jaw_from_rest = self.jaw_pose_for(self.controls.jaw_deg).transform(1.0);
+        let jaw_from_rest = self.jaw_transform(self.controls.jaw_deg);
         let on_jaw = |mesh: &TriMesh| {
             let mut m = mesh.clone();
             m.map_positions(|p| jaw_from_rest.transform_point3(p.as_dvec3()).as_vec3());
