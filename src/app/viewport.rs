@@ -347,10 +347,10 @@ impl Editor {
             // The mandible and the lower teeth follow the posed jaw; the skull layer on demand.
             let jaw = self.posed_jaw();
             let bones_key = (key, jaw.map_or(0, |(deg, _)| deg.to_bits()));
-            if jaw.is_some() || self.view3d.show_skull {
-                if self.view3d.bones.as_ref().map(|(k, _)| *k) != Some(bones_key) {
-                    self.view3d.bones = Some((bones_key, Bones::new(&model, jaw.map(|(_, t)| t))));
-                }
+            if (jaw.is_some() || self.view3d.show_skull)
+                && self.view3d.bones.as_ref().map(|(k, _)| *k) != Some(bones_key)
+            {
+                self.view3d.bones = Some((bones_key, Bones::new(&model, jaw.map(|(_, t)| t))));
             }
             let bones = self
                 .view3d
