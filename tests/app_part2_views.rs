@@ -242,3 +242,79 @@ fn hovering_a_muscle_names_it_and_clicking_selects_it_with_the_skull_showing_thr
     harness.run_steps(2);
     assert_eq!(harness.state().view3d().selected_muscle, None);
 }
+
+/// Presses the primary button at `from`, drags to `to` over a few frames, and (with `release`) lets go.
+fn drag(harness: &mut Harness<'static, Editor>, from: egui::Pos2, to: egui::Pos2, release: bool) {
+    let button = |pos, pressed| egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers: egui::Modifiers::NONE,
+    };
+    harness.hover_at(from);
+    harness.step();
+    harness.event(button(from, true));
+    harness.step();
+    for k in 1..=4 {
+        harness.hover_at(from + (to - from) * (k as f32 / 4.0));
+        harness.step();
+    }
+    if release {
+        harness.event(button(to, false));
+        harness.run_steps(2);
+    }
+}
+
+#[test]
+fn dragging_the_tune_gizmo_moves_the_eye_along_the_axis_mirrored_and_undo_takes_it_back() {
+    use facefit::model::tune::Part;
+    let Some(mut harness) = fitted() else { return };
+    harness.state_mut().view3d_mut().adapted_style = AdaptedStyle::Shaded;
+    harness.state_mut().set_side_panel(SidePanel::Tune);
+    harness.run_steps(2);
+    harness.get_by_label("Left eye").click();
+    harness.run_steps(3);
+    let before = harness.state().edit_state();
+    // x runs from the right eye to the left: toward screen right in the front view.
+    let handle = harness
+        .state()
+        .gizmo_handle_on_screen(0)
+        .expect("the gizmo is drawn on the left eye");
+    drag(&mut harness, handle, handle + egui::vec2(40.0, 0.0), false);
+    harness.get_by_label("Move (G)");
+    harness.snapshot_options("tune_gizmo_drag", &tight());
+    harness.event(egui::Event::PointerButton {
+        pos: handle + egui::vec2(40.0, 0.0),
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: egui::Modifiers::NONE,
+    });
+    harness.run_steps(2);
+    let tuning = *harness.state().tuning();
+    let [x, y, z] = tuning.left_eye.translate_mm;
+    assert!(x > 0.5 && x < 20.0, "the eye moved {x} mm along x");
+    assert!(
+        y.abs() < 0.05 * x && z.abs() < 0.05 * x,
+        "only along x: {y} {z}"
+    );
+    assert_eq!(
+        tuning.right_eye,
+        tuning.left_eye.mirrored(),
+        "the mirror lock moves the twin"
+    );
+    assert_eq!(*tuning.get(Part::UpperTeeth), Default::default());
+    // The whole drag is one undo step.
+    assert!(harness.state_mut().undo(0.0));
+    harness.run_steps(2);
+    assert_eq!(harness.state().edit_state(), before);
+
+    // S over the view switches to scaling; dragging right grows the eye.
+    harness.hover_at(handle + egui::vec2(0.0, 60.0));
+    harness.step();
+    harness.key_press(egui::Key::S);
+    harness.run_steps(2);
+    let handle = harness.state().gizmo_handle_on_screen(0).expect("drawn");
+    drag(&mut harness, handle, handle + egui::vec2(50.0, 0.0), true);
+    let scale = harness.state().tuning().left_eye.scale;
+    assert!((scale - 1.1).abs() < 0.02, "scaled to {scale}");
+}

@@ -88,6 +88,8 @@ pub struct Editor {
     pub(super) export: Option<ExportJob>,
     /// The timeline's playhead.
     pub(super) playback: super::timeline::Playback,
+    /// A drag of the Tune gizmo in progress.
+    pub(super) tune_drag: Option<super::gizmo::AxisDrag>,
 }
 
 impl Editor {
@@ -130,6 +132,7 @@ impl Editor {
             save_prompt: None,
             export: None,
             playback: Default::default(),
+            tune_drag: None,
         };
         editor.apply_generic_preset(0.0);
         // A new session has nothing unsaved.

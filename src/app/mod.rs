@@ -9,6 +9,7 @@ pub mod adapt_backend;
 pub mod animate;
 pub mod editor;
 pub mod export;
+pub mod gizmo;
 pub mod heatmap;
 pub mod image_pane;
 pub mod landmarks_view;

@@ -123,11 +123,11 @@ pub fn muscle_overlay(
     (lines, points)
 }
 
-/// How close to a muscle's drawn line the pointer must be to pick it, in pixels.
+/// How close to a muscle's drawn line the pointer must be to pick it, in points.
 pub const PICK_RADIUS_PX: f32 = 7.0;
 
-/// The muscle whose drawn line passes nearest `pointer` (pixels), within [`PICK_RADIUS_PX`], given
-/// `project` from model coordinates to pixels (`None` behind the camera).
+/// The muscle whose drawn line passes nearest `pointer` (window points), within [`PICK_RADIUS_PX`],
+/// given `project` from model coordinates to window points (`None` behind the camera).
 pub fn pick_muscle(
     shapes: &[MuscleShape],
     pointer: glam::Vec2,
@@ -139,13 +139,7 @@ pub fn pick_muscle(
             let (Some(a), Some(b)) = (project(*a), project(*b)) else {
                 continue;
             };
-            let ab = b - a;
-            let t = if ab.length_squared() > 0.0 {
-                ((pointer - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let d = pointer.distance(a + ab * t);
+            let d = super::gizmo::distance_to_segment(pointer, a, b);
             if d <= PICK_RADIUS_PX && best.is_none_or(|(bd, _)| d < bd) {
                 best = Some((d, shape.index));
             }

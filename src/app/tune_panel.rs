@@ -10,6 +10,7 @@
 use std::sync::Arc;
 
 use super::editor::Editor;
+use super::gizmo::GizmoMode;
 use crate::model::tune::{self, Clipping, Part, PartTune, Tuning};
 use crate::model::FaceModel;
 
@@ -20,6 +21,8 @@ pub struct TunePanel {
     pub part: Part,
     /// An edit of one eye moves the other as its mirror image.
     pub mirror: bool,
+    /// What dragging a gizmo axis in the 3D view does.
+    pub mode: GizmoMode,
 }
 
 impl Default for TunePanel {
@@ -27,6 +30,7 @@ impl Default for TunePanel {
         Self {
             part: Part::RightEye,
             mirror: true,
+            mode: GizmoMode::Move,
         }
     }
 }
@@ -43,10 +47,12 @@ pub struct TunedModel {
     pub clipping: Clipping,
 }
 
-/// Range of the translation fields, millimetres.
-const MAX_TRANSLATE_MM: f32 = 20.0;
+/// Range of the translation fields (and the gizmo's moves), millimetres.
+pub(super) const MAX_TRANSLATE_MM: f32 = 20.0;
 /// Range of the rotation fields, degrees.
-const MAX_ROTATE_DEG: f32 = 45.0;
+pub(super) const MAX_ROTATE_DEG: f32 = 45.0;
+/// Range of the scale field.
+pub(super) const SCALE_RANGE: std::ops::RangeInclusive<f32> = 0.5..=1.5;
 
 impl Editor {
     /// The adapted model as the user tuned it (the pipeline's own while nothing is tuned), once the
@@ -120,6 +126,12 @@ impl Editor {
             }
         });
         let part = self.tune_panel.part;
+        ui.horizontal(|ui| {
+            for (mode, label) in GizmoMode::ALL {
+                ui.selectable_value(&mut self.tune_panel.mode, mode, label);
+            }
+        });
+        ui.weak("Drag an axis of the gizmo in the 3D view (x red, y green, z blue).");
         ui.separator();
         let before = *self.tuning.get(part);
         let mut edit = before;
@@ -161,7 +173,7 @@ impl Editor {
                 ui.add(
                     egui::DragValue::new(&mut edit.scale)
                         .speed(0.005)
-                        .range(0.5..=1.5)
+                        .range(SCALE_RANGE)
                         .fixed_decimals(3),
                 );
                 ui.end_row();
@@ -213,7 +225,7 @@ impl Editor {
     }
 
     /// Sets one part's edit, and with the mirror lock its twin's mirror image.
-    fn set_part(&mut self, part: Part, edit: PartTune) {
+    pub(super) fn set_part(&mut self, part: Part, edit: PartTune) {
         *self.tuning.get_mut(part) = edit;
         if self.tune_panel.mirror {
             if let Some(twin) = part.twin() {

@@ -10,6 +10,7 @@ use egui::{Color32, Sense};
 use glam::{Vec2, Vec3};
 
 use super::editor::Editor;
+use super::gizmo::ViewProjection;
 use super::heatmap::{FitHeat, FitIssues};
 use super::image_pane::MARKER_COLORS;
 use super::muscle_overlay::{muscle_overlay, muscle_shapes, pick_muscle, MuscleShape};
@@ -154,6 +155,8 @@ pub struct Viewport3d {
     pub muscles_on_top: bool,
     /// The skull and mandible as a translucent layer.
     pub show_skull: bool,
+    /// The Tune gizmo's axis under the pointer.
+    pub hovered_axis: Option<usize>,
     /// The muscle under the pointer (by rig index), named beside it.
     pub hovered_muscle: Option<usize>,
     /// The muscle clicked in the view, selected in the Animate panel's list.
@@ -195,6 +198,7 @@ impl Default for Viewport3d {
             show_muscles: false,
             muscles_on_top: true,
             show_skull: false,
+            hovered_axis: None,
             hovered_muscle: None,
             selected_muscle: None,
             scroll_to_muscle: false,
@@ -218,14 +222,27 @@ impl Viewport3d {
     /// sphincter: of its first segment), in window points. `None` when the overlay is off or the
     /// muscle is not in view.
     pub fn muscle_on_screen(&self, name: &str) -> Option<egui::Pos2> {
-        let (rect, camera) = self.last_view?;
         let shape = self.muscle_shapes.iter().find(|s| s.name == name)?;
         let [a, b] = *shape.segments.first()?;
-        let size = self.last_size?;
-        let px = camera.project((a + b) * 0.5, size)?;
-        let ppp = size.0 as f32 / rect.width().max(1.0);
-        let pos = rect.min + egui::vec2(px.x, px.y) / ppp;
-        rect.contains(pos).then_some(pos)
+        self.on_screen((a + b) * 0.5)
+    }
+
+    /// Where the model point `p` appeared at the last frame, in window points, if inside the view.
+    pub fn on_screen(&self, p: Vec3) -> Option<egui::Pos2> {
+        let view = self.last_projection()?;
+        let p = view.point(p)?;
+        let pos = egui::pos2(p.x, p.y);
+        view.rect.contains(pos).then_some(pos)
+    }
+
+    /// The last frame's camera, rectangle and size.
+    fn last_projection(&self) -> Option<ViewProjection> {
+        let (rect, camera) = self.last_view?;
+        Some(ViewProjection {
+            camera,
+            rect,
+            size: self.last_size?,
+        })
     }
 
     /// Drops what was built for the old scan: the camera frames the new one at the next frame.
@@ -449,6 +466,10 @@ impl Editor {
             }
             scene.meshes.push(mesh);
         }
+        let (gizmo_lines, gizmo_points) = self.gizmo_overlay();
+        scene.lines.extend(gizmo_lines);
+        scene.points.extend(gizmo_points);
+        let view = &self.view3d;
         if view.show_landmarks {
             for (index, pick) in self.landmarks.scan.picks.iter().enumerate() {
                 if let Some(pick) = pick {
@@ -741,6 +762,12 @@ impl Editor {
             (rect.width() * ppp).round().max(1.0) as u32,
             (rect.height() * ppp).round().max(1.0) as u32,
         );
+        let projection = self
+            .view3d
+            .camera
+            .map(|camera| ViewProjection { camera, rect, size });
+        // A grabbed gizmo axis holds the pointer: the view does not orbit under it.
+        let gizmo_drag = self.gizmo_input(ui, &response, projection.as_ref());
         let camera = self.view3d.camera.get_or_insert_with(|| {
             Camera::preset(ViewPreset::Front, bounds, Projection::Perspective)
         });
@@ -748,7 +775,9 @@ impl Editor {
             camera.set_view(preset);
             camera.frame(bounds);
         }
-        navigate(ui, &response, camera, bounds, rect, ppp, size);
+        if gizmo_drag.is_none() {
+            navigate(ui, &response, camera, bounds, rect, ppp, size);
+        }
         self.view3d.last_size = Some(size);
         let camera = *camera;
         if self.animating() && response.hovered() && ui.input(|i| i.key_pressed(egui::Key::Space)) {
@@ -778,30 +807,26 @@ impl Editor {
             Color32::from_gray(220),
         );
         self.view3d.last_view = Some((rect, camera));
-        self.muscle_picking(ui, &response, &camera, rect, size);
+        self.muscle_picking(ui, &response);
+        if let Some((pointer, text)) = gizmo_drag {
+            paint_tag(ui, pointer + egui::vec2(16.0, 10.0), text);
+        }
         self.heat_legend_ui(ui, rect);
     }
 
     /// Hovering a muscle's line names it beside the pointer; clicking it selects it in the Animate
     /// panel's muscle list (a click elsewhere clears the selection).
-    fn muscle_picking(
-        &mut self,
-        ui: &egui::Ui,
-        response: &egui::Response,
-        camera: &Camera,
-        rect: egui::Rect,
-        size: (u32, u32),
-    ) {
-        let ppp = ui.ctx().pixels_per_point();
+    fn muscle_picking(&mut self, ui: &egui::Ui, response: &egui::Response) {
         let pointer = response.hover_pos().filter(|_| !response.dragged());
-        let hovered = pointer
-            .filter(|_| self.view3d.show_muscles)
-            .and_then(|pos| {
-                let px = (pos - rect.min) * ppp;
-                pick_muscle(&self.view3d.muscle_shapes, Vec2::new(px.x, px.y), |p| {
-                    camera.project(p, size)
+        let view = self.view3d.last_projection();
+        let hovered = match (pointer, view, self.view3d.show_muscles) {
+            (Some(pos), Some(view), true) => {
+                pick_muscle(&self.view3d.muscle_shapes, Vec2::new(pos.x, pos.y), |p| {
+                    view.point(p)
                 })
-            });
+            }
+            _ => None,
+        };
         self.view3d.hovered_muscle = hovered;
         if response.clicked() && self.view3d.show_muscles {
             self.view3d.selected_muscle = hovered;
@@ -825,15 +850,7 @@ impl Editor {
             0.0
         };
         let text = format!("{}  {:.0}%", shape.name, activation * 100.0);
-        let painter = ui.painter();
-        let galley = painter.layout_no_wrap(text, egui::FontId::proportional(13.0), Color32::WHITE);
-        let at = pos + egui::vec2(14.0, -22.0);
-        painter.rect_filled(
-            egui::Rect::from_min_size(at, galley.size()).expand(4.0),
-            3.0,
-            Color32::from_black_alpha(210),
-        );
-        painter.galley(at, galley, Color32::WHITE);
+        paint_tag(ui, pos + egui::vec2(14.0, -22.0), text);
     }
 
     /// Draws `scene` into the view's target (made or resized as needed) and returns its egui texture.
@@ -950,6 +967,18 @@ fn navigate(
             camera.frame(bounds);
         }
     }
+}
+
+/// A label on a dark box with its top left at `at`, over the view: what the pointer is over or doing.
+fn paint_tag(ui: &egui::Ui, at: egui::Pos2, text: String) {
+    let painter = ui.painter();
+    let galley = painter.layout_no_wrap(text, egui::FontId::proportional(13.0), Color32::WHITE);
+    painter.rect_filled(
+        egui::Rect::from_min_size(at, galley.size()).expand(4.0),
+        3.0,
+        Color32::from_black_alpha(210),
+    );
+    painter.galley(at, galley, Color32::WHITE);
 }
 
 /// A dark box with a message in place of the view.

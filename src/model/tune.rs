@@ -73,14 +73,11 @@ pub fn apply(model: &FaceModel, tuning: &Tuning) -> FaceModel {
                 (&mut out.teeth_lower, 0..n)
             }
         };
+        let pivot = pivot(model, part);
         let eye = match part {
             Part::RightEye => out.rig.eyes.iter_mut().find(|e| e.name == "right"),
             Part::LeftEye => out.rig.eyes.iter_mut().find(|e| e.name == "left"),
             _ => None,
-        };
-        let pivot = match &eye {
-            Some(e) => Vec3::from_array(e.centre),
-            None => centroid(&mesh.positions[range.clone()]),
         };
         let [rx, ry, rz] = edit.rotate_deg.map(f32::to_radians);
         // Rotation about the face axes, expressed in model coordinates.
@@ -102,6 +99,26 @@ pub fn apply(model: &FaceModel, tuning: &Tuning) -> FaceModel {
         }
     }
     out
+}
+
+/// The point `part` turns and scales about: an eyeball's centre (`rig.eyes`), a teeth row's centroid.
+pub fn pivot(model: &FaceModel, part: Part) -> Vec3 {
+    let split = (model.right_eye_vertices as usize).min(model.eyes.positions.len());
+    let (name, points) = match part {
+        Part::RightEye => ("right", &model.eyes.positions[..split]),
+        Part::LeftEye => ("left", &model.eyes.positions[split..]),
+        Part::UpperTeeth => ("", &model.teeth_upper.positions[..]),
+        Part::LowerTeeth => ("", &model.teeth_lower.positions[..]),
+    };
+    match model
+        .rig
+        .eyes
+        .iter()
+        .find(|e| !name.is_empty() && e.name == name)
+    {
+        Some(e) => Vec3::from_array(e.centre),
+        None => centroid(points),
+    }
 }
 
 fn centroid(points: &[Vec3]) -> Vec3 {
