@@ -55,6 +55,15 @@
 //!   raised until it is not, so Newton heads for a minimum, never a saddle, and is lowered again
 //!   after each step. Then it backtracks on `E` (Armijo). Every iterate lowers the energy, so the solver cannot blow up whatever the
 //!   muscle forces, and it converges quadratically near the rest state the dynamics would reach.
+//!   **Cost** (generic, happiness from rest, release, one core): 22 Newton and 711 CG iterations,
+//!   about 165 ms against issue 5's 50 ms. CG is ~80 % of it (~0.19 ms an iteration, nearly all
+//!   the spring loop of `Hessian::apply`); a Hessian build is 0.7 ms, an energy or force pass
+//!   0.35 ms. What keeps it slow is the Newton count: exact directions (faer's sparse Cholesky,
+//!   56 ms a factorisation here) still take 28 iterations, the path is sensitive to rounding (the
+//!   same solver reordered takes 45 to 101 on shouting), and on paper-method adapted models a
+//!   changed path can end in a neighbouring minimum among the chin's slivers (the playback test
+//!   of `tests/sim_adapted.rs` notices), so a change to the solver must be judged on that test,
+//!   not on the benchmark alone.
 
 use glam::{DAffine3, DMat3, DVec3, Vec3};
 
