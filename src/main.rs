@@ -54,6 +54,8 @@ fn run_editor(
             smoke_test,
             // Where `--smoke-test` also saves the Landmarks tab (the docs' screenshot).
             smoke_landmarks: std::env::var_os("FACEFIT_SMOKE_LANDMARKS").map(Into::into),
+            // Where it also saves the part-2 views (muscles, an expression, a tuned eye, the heatmap).
+            smoke_docs: std::env::var_os("FACEFIT_SMOKE_DOCS").map(Into::into),
             started: Some(started),
             project,
         },

@@ -171,8 +171,40 @@ impl Editor {
         self.anim_runtime.as_ref().map(|r| r.posed.1.clone())
     }
 
+    /// Sets up the simulation of the model the panel animates, unless it is already set up for it;
+    /// false (with a notice, back on the Pipeline panel) when the model cannot be animated.
+    fn ensure_anim_runtime(&mut self, time: f64) -> bool {
+        let Some(model) = self.animated_model() else {
+            return false;
+        };
+        let key = Arc::as_ptr(&model) as usize;
+        if self.anim_runtime.as_ref().map(|r| r.key) == Some(key) {
+            return true;
+        }
+        match AnimRuntime::new(&model) {
+            Ok(runtime) => {
+                self.anim.contractions.resize(runtime.names.len(), 0.0);
+                self.anim_runtime = Some(runtime);
+            }
+            Err(message) => {
+                self.notify(Level::Error, message, None, time);
+                self.side_panel = SidePanel::Pipeline;
+                return false;
+            }
+        }
+        self.shown = if self.output.is_some() {
+            ShownStage::Muscles
+        } else {
+            ShownStage::Generic
+        };
+        true
+    }
+
     /// Applies the built-in expression `name` as the current one (as its button does).
     pub fn apply_expression(&mut self, name: &str) {
+        if !self.ensure_anim_runtime(0.0) {
+            return;
+        }
         if let Some(index) = EXPRESSION_NAMES.iter().position(|n| *n == name) {
             self.anim.current = index;
             self.anim.blend = 0.0;
@@ -210,30 +242,8 @@ impl Editor {
     /// Keeps the simulation in step with the panel: rebuilt for a new model, given changed controls,
     /// stepped one frame while awake.
     pub(super) fn step_animation(&mut self, ctx: &egui::Context, time: f64) {
-        if !self.animating() {
+        if !self.animating() || !self.ensure_anim_runtime(time) {
             return;
-        }
-        let Some(model) = self.animated_model() else {
-            return;
-        };
-        let key = Arc::as_ptr(&model) as usize;
-        if self.anim_runtime.as_ref().map(|r| r.key) != Some(key) {
-            match AnimRuntime::new(&model) {
-                Ok(runtime) => {
-                    self.anim.contractions.resize(runtime.names.len(), 0.0);
-                    self.anim_runtime = Some(runtime);
-                }
-                Err(message) => {
-                    self.notify(Level::Error, message, None, time);
-                    self.side_panel = SidePanel::Pipeline;
-                    return;
-                }
-            }
-            self.shown = if self.output.is_some() {
-                ShownStage::Muscles
-            } else {
-                ShownStage::Generic
-            };
         }
         let Some(runtime) = self.anim_runtime.as_mut() else {
             return;

@@ -21,6 +21,9 @@ pub struct EditorOptions {
     pub smoke_test: Option<PathBuf>,
     /// With `smoke_test`: also screenshot the Landmarks tab (all twelve placed) to this PNG first.
     pub smoke_landmarks: Option<PathBuf>,
+    /// With `smoke_test`: also screenshot the part-2 views (muscle overlay, an expression, a tuned
+    /// eye, the heatmap) into this folder as `window-*.png` (the docs' screenshots).
+    pub smoke_docs: Option<PathBuf>,
     /// When the process started, to log how long the editor took to become ready.
     pub started: Option<std::time::Instant>,
     /// `--project P`: a project to open once the window is up.
@@ -30,11 +33,41 @@ pub struct EditorOptions {
 /// A screenshot's outcome, set by egui's screenshot callback.
 type ShotResult = Arc<Mutex<Option<Result<(), String>>>>;
 
+/// What one smoke-test screenshot shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Shot {
+    /// The Landmarks tab, all twelve placed.
+    Landmarks,
+    /// The adapted face alone, textured, three-quarter (`--smoke-test`'s own picture).
+    Adapted,
+    /// The muscle overlay over the skull layer, front view.
+    Muscles,
+    /// The Animate panel with an expression posed, the overlay coloured by activation.
+    Expression(&'static str),
+    /// The Tune panel with the left eye moved forward (mirrored) and the gizmo on it.
+    TuneEye,
+    /// The fit heatmap with its legend and histogram.
+    Heatmap,
+}
+
+impl Shot {
+    /// The docs' window screenshots, with their file names.
+    const DOCS: [(Shot, &'static str); 4] = [
+        (Shot::Muscles, "window-muscle-overlay.png"),
+        (
+            Shot::Expression("happiness"),
+            "window-animate-happiness.png",
+        ),
+        (Shot::TuneEye, "window-tune-eye.png"),
+        (Shot::Heatmap, "window-fit-heatmap.png"),
+    ];
+}
+
 /// The smoke test's progress through its frames.
 #[derive(Debug)]
 struct Smoke {
-    /// Screenshots still to take: the tab to show and where to save it; the last one is `--smoke-test`'s.
-    shots: Vec<(Tab, PathBuf)>,
+    /// Screenshots still to take and where to save them; the last one is `--smoke-test`'s.
+    shots: Vec<(Shot, PathBuf)>,
     frames: u32,
     /// Frames since the current shot's tab was shown (0: not shown yet).
     shown_for: u32,
@@ -100,21 +133,15 @@ impl EditorApp {
         if smoke.frames < 8 || smoke.requested || self.editor.busy() {
             return;
         }
-        let Some((tab, out)) = smoke.shots.first().cloned() else {
+        let Some((shot, out)) = smoke.shots.first().cloned() else {
             return;
         };
         if smoke.shown_for == 0 {
-            self.editor.set_tab(tab);
-            if tab == Tab::View3d {
-                // The adapted face alone, textured, turned so its depth shows.
-                let view = self.editor.view3d_mut();
-                view.scan_style = ScanStyle::Hidden;
-                view.adapted_style = AdaptedStyle::Textured;
-                view.preset = Some(ViewPreset::ThreeQuarter);
-            }
+            show_shot(&mut self.editor, shot);
         }
         smoke.shown_for += 1;
-        if smoke.shown_for < 4 {
+        // A posed expression is solved on a worker: wait for it.
+        if smoke.shown_for < 4 || self.editor.posing() {
             return;
         }
         smoke.requested = true;
@@ -152,6 +179,73 @@ impl EditorApp {
     }
 }
 
+/// Sets the editor up to show `shot`: every toggle a shot uses is set, so shots do not depend on
+/// their order.
+fn show_shot(editor: &mut Editor, shot: Shot) {
+    use super::animate::SidePanel;
+    let tab = if shot == Shot::Landmarks {
+        Tab::Landmarks
+    } else {
+        Tab::View3d
+    };
+    editor.set_tab(tab);
+    let (side, style, muscles, skull, preset) = match shot {
+        Shot::Landmarks | Shot::Adapted => (
+            SidePanel::Pipeline,
+            AdaptedStyle::Textured,
+            false,
+            false,
+            ViewPreset::ThreeQuarter,
+        ),
+        Shot::Muscles => (
+            SidePanel::Pipeline,
+            AdaptedStyle::Shaded,
+            true,
+            true,
+            ViewPreset::Front,
+        ),
+        Shot::Expression(_) => (
+            SidePanel::Animate,
+            AdaptedStyle::Textured,
+            true,
+            false,
+            ViewPreset::ThreeQuarter,
+        ),
+        Shot::TuneEye => (
+            SidePanel::Tune,
+            AdaptedStyle::Shaded,
+            false,
+            false,
+            ViewPreset::ThreeQuarter,
+        ),
+        Shot::Heatmap => (
+            SidePanel::Pipeline,
+            AdaptedStyle::Heatmap,
+            false,
+            false,
+            ViewPreset::Front,
+        ),
+    };
+    editor.set_side_panel(side);
+    let view = editor.view3d_mut();
+    view.scan_style = ScanStyle::Hidden;
+    view.adapted_style = style;
+    view.show_muscles = muscles;
+    view.show_skull = skull;
+    view.preset = Some(preset);
+    match shot {
+        Shot::Expression(name) => editor.apply_expression(name),
+        Shot::TuneEye => {
+            editor.tune_panel.part = crate::model::tune::Part::LeftEye;
+            let mut tuning = *editor.tuning();
+            tuning.left_eye.translate_mm = [0.0, 0.0, 2.0];
+            tuning.right_eye = tuning.left_eye.mirrored();
+            editor.set_tuning(tuning);
+        }
+        _ => {}
+    }
+}
+
 /// Writes an egui screenshot as PNG.
 fn save_png(path: &std::path::Path, image: &egui::ColorImage) -> Result<(), String> {
     let [w, h] = image.size;
@@ -173,9 +267,14 @@ pub fn run(source: SessionSource, options: EditorOptions) -> anyhow::Result<()> 
         shots: options
             .smoke_landmarks
             .clone()
-            .map(|p| (Tab::Landmarks, p))
+            .map(|p| (Shot::Landmarks, p))
             .into_iter()
-            .chain([(Tab::View3d, out)])
+            .chain(options.smoke_docs.iter().flat_map(|dir| {
+                Shot::DOCS
+                    .iter()
+                    .map(|(shot, name)| (*shot, dir.join(name)))
+            }))
+            .chain([(Shot::Adapted, out)])
             .collect(),
         frames: 0,
         shown_for: 0,
