@@ -203,20 +203,8 @@ fn hovering_a_muscle_names_it_and_clicking_selects_it_with_the_skull_showing_thr
     harness.snapshot_options("view3d_muscle_hover_skull", &tight());
 
     // A click selects it: the Animate panel opens with its slider in view.
-    harness.event(egui::Event::PointerButton {
-        pos: at,
-        button: egui::PointerButton::Primary,
-        pressed: true,
-        modifiers: egui::Modifiers::NONE,
-    });
-    harness.step();
-    harness.event(egui::Event::PointerButton {
-        pos: at,
-        button: egui::PointerButton::Primary,
-        pressed: false,
-        modifiers: egui::Modifiers::NONE,
-    });
-    harness.run_steps(3);
+    click_at(&mut harness, at);
+    harness.run_steps(1);
     assert_eq!(harness.state().view3d().selected_muscle, Some(index));
     assert_eq!(harness.state().side_panel(), SidePanel::Animate);
     harness.get_by_label("Animating the adapted model");
@@ -226,31 +214,30 @@ fn hovering_a_muscle_names_it_and_clicking_selects_it_with_the_skull_showing_thr
     harness.hover_at(empty);
     harness.run_steps(2);
     assert_eq!(harness.state().view3d().hovered_muscle, None);
-    harness.event(egui::Event::PointerButton {
-        pos: empty,
-        button: egui::PointerButton::Primary,
-        pressed: true,
-        modifiers: egui::Modifiers::NONE,
-    });
-    harness.step();
-    harness.event(egui::Event::PointerButton {
-        pos: empty,
-        button: egui::PointerButton::Primary,
-        pressed: false,
-        modifiers: egui::Modifiers::NONE,
-    });
-    harness.run_steps(2);
+    click_at(&mut harness, empty);
     assert_eq!(harness.state().view3d().selected_muscle, None);
 }
 
-/// Presses the primary button at `from`, drags to `to` over a few frames, and (with `release`) lets go.
-fn drag(harness: &mut Harness<'static, Editor>, from: egui::Pos2, to: egui::Pos2, release: bool) {
-    let button = |pos, pressed| egui::Event::PointerButton {
+/// The primary button pressed or released at `pos`.
+fn button(pos: egui::Pos2, pressed: bool) -> egui::Event {
+    egui::Event::PointerButton {
         pos,
         button: egui::PointerButton::Primary,
         pressed,
         modifiers: egui::Modifiers::NONE,
-    };
+    }
+}
+
+/// A click at `pos` (press, a frame, release, two frames).
+fn click_at(harness: &mut Harness<'static, Editor>, pos: egui::Pos2) {
+    harness.event(button(pos, true));
+    harness.step();
+    harness.event(button(pos, false));
+    harness.run_steps(2);
+}
+
+/// Presses the primary button at `from`, drags to `to` over a few frames, and (with `release`) lets go.
+fn drag(harness: &mut Harness<'static, Editor>, from: egui::Pos2, to: egui::Pos2, release: bool) {
     harness.hover_at(from);
     harness.step();
     harness.event(button(from, true));
@@ -283,12 +270,7 @@ fn dragging_the_tune_gizmo_moves_the_eye_along_the_axis_mirrored_and_undo_takes_
     drag(&mut harness, handle, handle + egui::vec2(40.0, 0.0), false);
     harness.get_by_label("Move (G)");
     harness.snapshot_options("tune_gizmo_drag", &tight());
-    harness.event(egui::Event::PointerButton {
-        pos: handle + egui::vec2(40.0, 0.0),
-        button: egui::PointerButton::Primary,
-        pressed: false,
-        modifiers: egui::Modifiers::NONE,
-    });
+    harness.event(button(handle + egui::vec2(40.0, 0.0), false));
     harness.run_steps(2);
     let tuning = *harness.state().tuning();
     let [x, y, z] = tuning.left_eye.translate_mm;
