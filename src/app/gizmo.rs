@@ -322,6 +322,8 @@ impl Editor {
         let edit = drag.edit_at(p, frame.mm_per_unit);
         if edit != *self.tuning.get(drag.part) {
             self.set_part(drag.part, edit);
+            // The Tune panel's fields drew before this change: show it in them next frame.
+            ui.ctx().request_repaint();
         }
         Some((p, drag.describe(&edit)))
     }
