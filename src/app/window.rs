@@ -234,7 +234,15 @@ fn show_shot(editor: &mut Editor, shot: Shot) {
     view.show_skull = skull;
     view.preset = Some(preset);
     match shot {
-        Shot::Expression(name) => editor.apply_expression(name),
+        Shot::Expression(name) => {
+            // A short script on the timeline (neutral, the expression, surprise), the playhead on
+            // the expression's key: the face shows it, the track shows the keys.
+            for (time, key) in [(0.0, "neutral"), (2.0, "surprise"), (1.0, name)] {
+                editor.apply_expression(key);
+                editor.scrub_to(time);
+                editor.key_sliders();
+            }
+        }
         Shot::TuneEye => {
             editor.tune_panel.part = crate::model::tune::Part::LeftEye;
             let mut tuning = *editor.tuning();
