@@ -5,7 +5,7 @@
 //! stands for both sides (`zygomaticus_major` = `_left` and `_right`). The built-in expressions use
 //! bare names of the 23 muscles of issue 3 and the Facial Action Coding System's description of
 //! each emotion (Ekman & Friesen 1978): happiness AU 6 + 12, sadness AU 1 + 4 + 15, surprise
-//! AU 1 + 2 + 5 + 26, fear AU 1 + 2 + 4 + 5 + 20 + 26, anger AU 4 + 5 + 7 + 23, disgust AU 9 + 15 + 16,
+//! AU 1 + 2 + 5 + 26, fear AU 1 + 2 + 4 + 5 + 20 + 26, anger AU 4 + 7 + 23, disgust AU 9 + 15 + 16,
 //! with the muscles that produce those action units; shouting opens the jaw wide with the lips
 //! drawn back.
 
@@ -49,26 +49,25 @@ pub fn by_name(name: &str) -> Option<Expression> {
         "happiness" => (
             &[
                 ("zygomaticus_major", 0.9),
-                ("zygomaticus_minor", 0.5),
-                ("risorius", 0.4),
-                ("levator_labii_superioris", 0.2),
+                ("zygomaticus_minor", 1.0),
+                ("levator_labii_superioris", 0.3),
                 ("orbicularis_oculi", 0.5),
             ],
             3.0,
             0.2,
         ),
-        // AU 4 (corrugator, brow lowerer) + AU 7 (lid tightener) + AU 23/24 (lips pressed), with
-        // the nose wrinkled a little.
+        // AU 4 (corrugator, brow lowerer) + AU 7 (lid tightener, here as partly closed lids: the
+        // rig's orbicularis oculi pulls the lid skin off the eyeballs) + AU 23/24 (orbicularis
+        // oris, lips tightened and pressed), with the nose wrinkled a little.
         "anger" => (
             &[
                 ("corrugator_supercilii", 1.0),
-                ("levator_labii_superioris_alaeque_nasi", 0.6),
-                ("orbicularis_oculi", 0.5),
-                ("orbicularis_oris", 0.5),
+                ("levator_labii_superioris_alaeque_nasi", 0.4),
+                ("orbicularis_oris", 0.8),
                 ("depressor_anguli_oris", 0.5),
             ],
             0.0,
-            -0.2,
+            0.3,
         ),
         // AU 1 + 2 (frontalis, brows raised) + AU 5 (lids wide) + AU 26 (jaw drop).
         "surprise" => (
@@ -80,9 +79,10 @@ pub fn by_name(name: &str) -> Option<Expression> {
         "sadness" => (
             &[
                 ("frontalis_inner", 1.0),
-                ("corrugator_supercilii", 0.7),
+                ("corrugator_supercilii", 0.5),
                 ("depressor_anguli_oris", 1.0),
-                ("depressor_labii_inferioris", 0.3),
+                ("depressor_labii_inferioris", 0.2),
+                ("orbicularis_oris", 0.3),
             ],
             0.0,
             0.35,
