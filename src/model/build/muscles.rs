@@ -28,7 +28,8 @@ struct LinearSpec {
 
 /// The ten pairs (left side; the right is the mirror image).
 const LINEAR: [LinearSpec; 10] = [
-    // Frontalis: from the galea aponeurotica high on the forehead into the brow skin.
+    // Frontalis: from the galea aponeurotica high on the forehead into the brow skin (the inner belly
+    // stronger, see the corrugator below).
     LinearSpec {
         name: "frontalis_inner",
         region: "brow",
@@ -36,7 +37,7 @@ const LINEAR: [LinearSpec; 10] = [
         insertion: (14.0, 21.0),
         on_mandible: false,
         angle_deg: 30.0,
-        strength: 1.0,
+        strength: 2.0,
     },
     LinearSpec {
         name: "frontalis_outer",
@@ -47,7 +48,10 @@ const LINEAR: [LinearSpec; 10] = [
         angle_deg: 30.0,
         strength: 1.0,
     },
-    // Corrugator supercilii: from the medial supraorbital margin into the mid-brow skin.
+    // Corrugator supercilii: from the medial supraorbital margin into the mid-brow skin. It and the
+    // inner frontalis pull on the forehead's thin tissue, which holds hardest (its tissue springs are
+    // per unit of thickness): at the strength of the cheek muscles they moved the brows under 1 mm,
+    // too little for anger's knitted brows or sadness's raised inner brows to read.
     LinearSpec {
         name: "corrugator_supercilii",
         region: "brow",
@@ -55,7 +59,7 @@ const LINEAR: [LinearSpec; 10] = [
         insertion: (24.0, 22.0),
         on_mandible: false,
         angle_deg: 25.0,
-        strength: 0.8,
+        strength: 2.4,
     },
     // Levator labii superioris alaeque nasi: frontal process of the maxilla to the ala and upper lip.
     LinearSpec {
