@@ -6,6 +6,8 @@
 
 use std::sync::Arc;
 
+mod app_common;
+
 use egui::accesskit::Role;
 use egui::Modifiers;
 use egui_kittest::kittest::Queryable as _;
@@ -14,15 +16,10 @@ use facefit::app::animate::SidePanel;
 use facefit::app::{Editor, PaneSource, Session, SessionMeshes};
 use facefit::geom::TriMesh;
 use facefit::model::FaceModel;
-use glam::{Vec2, Vec3};
+use glam::Vec3;
 
 fn pane(name: &str) -> PaneSource {
-    let image = egui::ColorImage::new([64, 64], vec![egui::Color32::from_gray(120); 64 * 64]);
-    PaneSource {
-        name: name.into(),
-        image: Arc::new(image),
-        locate: Arc::new(|p: Vec2| Ok(Vec3::new(p.x, p.y, 0.0))),
-    }
+    app_common::plane_pane(name, 64, 0.0)
 }
 
 fn generic() -> FaceModel {

@@ -6,7 +6,10 @@
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-use egui::{Event, Modifiers, PointerButton, Pos2};
+mod app_common;
+
+use app_common::click;
+use egui::{Event, Modifiers, PointerButton};
 use egui_kittest::kittest::Queryable as _;
 use egui_kittest::Harness;
 use facefit::app::session::ProgressFn;
@@ -19,21 +22,7 @@ const SIZE: usize = 256;
 /// An image whose pixels map to the plane z = 0 (1 pixel = 1 unit), with a background border of 20 pixels
 /// where the "mesh" is missing.
 fn pane(name: &str) -> PaneSource {
-    let image = egui::ColorImage::new(
-        [SIZE, SIZE],
-        vec![egui::Color32::from_gray(120); SIZE * SIZE],
-    );
-    PaneSource {
-        name: name.into(),
-        image: Arc::new(image),
-        locate: Arc::new(|p: Vec2| {
-            if p.x < 20.0 || p.y < 20.0 || p.x > SIZE as f32 - 20.0 || p.y > SIZE as f32 - 20.0 {
-                Err(format!("pixel ({:.1}, {:.1}) is not on the mesh", p.x, p.y))
-            } else {
-                Ok(Vec3::new(p.x, p.y, 0.0))
-            }
-        }),
-    }
+    app_common::plane_pane(name, SIZE, 20.0)
 }
 
 /// A pipeline that returns the scan landmarks' centroid as its "skin", so a run is observable.
@@ -78,25 +67,6 @@ fn session() -> Session {
         pipeline: Some(Arc::new(Centroid)),
         ..Default::default()
     }
-}
-
-fn click(harness: &mut Harness<'_, Editor>, pos: Pos2) {
-    harness.event(Event::PointerMoved(pos));
-    harness.event(Event::PointerButton {
-        pos,
-        button: PointerButton::Primary,
-        pressed: true,
-        modifiers: Modifiers::NONE,
-    });
-    harness.step();
-    harness.event(Event::PointerButton {
-        pos,
-        button: PointerButton::Primary,
-        pressed: false,
-        modifiers: Modifiers::NONE,
-    });
-    harness.step();
-    harness.step();
 }
 
 fn harness() -> Harness<'static, Editor> {

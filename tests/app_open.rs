@@ -9,6 +9,8 @@ use std::path::Path;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+mod app_common;
+
 use egui_kittest::kittest::Queryable as _;
 use egui_kittest::Harness;
 use facefit::app::menu::OpenKind;
@@ -22,15 +24,7 @@ const SIZE: usize = 256;
 
 /// A scripted pane whose pixels map to the plane z = 0.
 fn pane(name: &str) -> PaneSource {
-    let image = egui::ColorImage::new(
-        [SIZE, SIZE],
-        vec![egui::Color32::from_gray(120); SIZE * SIZE],
-    );
-    PaneSource {
-        name: name.into(),
-        image: Arc::new(image),
-        locate: Arc::new(|p: Vec2| Ok(Vec3::new(p.x, p.y, 0.0))),
-    }
+    app_common::plane_pane(name, SIZE, 0.0)
 }
 
 /// The bundled generic (without its rendered image) beside a two-triangle "scan".

@@ -6,42 +6,19 @@
 //! FACEFIT_REQUIRE_GPU is set.
 #![cfg(feature = "gui")]
 
+mod app_common;
+
+use app_common::{button, click, drag};
 use egui_kittest::kittest::Queryable as _;
-use egui_kittest::wgpu::{create_render_state, default_wgpu_setup, WgpuTestRenderer};
 use egui_kittest::{Harness, SnapshotOptions};
 use facefit::app::animate::SidePanel;
 use facefit::app::state::ShownStage;
-use facefit::app::viewport::{AdaptedStyle, ScanStyle};
-use facefit::app::{build_session, Editor, SessionSource, Tab};
-use facefit::render::{gpu_available_or_skip, GpuContext};
+use facefit::app::viewport::AdaptedStyle;
+use facefit::app::Editor;
 
 /// The sample fitted (paper mode), in a harness that renders with the editor's own device.
 fn fitted() -> Option<Harness<'static, Editor>> {
-    gpu_available_or_skip("app_part2_views").expect("FACEFIT_REQUIRE_GPU is set")?;
-    let render_state = create_render_state(
-        default_wgpu_setup(),
-        egui_wgpu::RendererOptions::PREDICTABLE,
-    );
-    let gpu = GpuContext {
-        adapter: render_state.adapter.clone(),
-        device: render_state.device.clone(),
-        queue: render_state.queue.clone(),
-    };
-    let session = build_session(&gpu, &SessionSource::sample()).expect("the sample opens");
-    let mut editor = Editor::new(session);
-    editor.set_render_state(render_state.clone());
-    editor.set_stable_display(true);
-    editor.place_sample_truth(0.0);
-    editor.run_pipeline(0.0);
-    assert!(editor.reached_muscles(), "{:?}", editor.notices());
-    editor.view3d_mut().scan_style = ScanStyle::Hidden;
-    editor.set_tab(Tab::View3d);
-    Some(
-        Harness::builder()
-            .with_size([1440.0, 900.0])
-            .renderer(WgpuTestRenderer::from_render_state(render_state))
-            .build_ui_state(|ui, editor: &mut Editor| editor.ui(ui), editor),
-    )
+    app_common::fitted_sample("app_part2_views")
 }
 
 fn tight() -> SnapshotOptions {
@@ -203,8 +180,8 @@ fn hovering_a_muscle_names_it_and_clicking_selects_it_with_the_skull_showing_thr
     harness.snapshot_options("view3d_muscle_hover_skull", &tight());
 
     // A click selects it: the Animate panel opens with its slider in view.
-    click_at(&mut harness, at);
-    harness.run_steps(1);
+    click(&mut harness, at);
+    harness.run_steps(2);
     assert_eq!(harness.state().view3d().selected_muscle, Some(index));
     assert_eq!(harness.state().side_panel(), SidePanel::Animate);
     harness.get_by_label("Animating the adapted model");
@@ -214,42 +191,8 @@ fn hovering_a_muscle_names_it_and_clicking_selects_it_with_the_skull_showing_thr
     harness.hover_at(empty);
     harness.run_steps(2);
     assert_eq!(harness.state().view3d().hovered_muscle, None);
-    click_at(&mut harness, empty);
+    click(&mut harness, empty);
     assert_eq!(harness.state().view3d().selected_muscle, None);
-}
-
-/// The primary button pressed or released at `pos`.
-fn button(pos: egui::Pos2, pressed: bool) -> egui::Event {
-    egui::Event::PointerButton {
-        pos,
-        button: egui::PointerButton::Primary,
-        pressed,
-        modifiers: egui::Modifiers::NONE,
-    }
-}
-
-/// A click at `pos` (press, a frame, release, two frames).
-fn click_at(harness: &mut Harness<'static, Editor>, pos: egui::Pos2) {
-    harness.event(button(pos, true));
-    harness.step();
-    harness.event(button(pos, false));
-    harness.run_steps(2);
-}
-
-/// Presses the primary button at `from`, drags to `to` over a few frames, and (with `release`) lets go.
-fn drag(harness: &mut Harness<'static, Editor>, from: egui::Pos2, to: egui::Pos2, release: bool) {
-    harness.hover_at(from);
-    harness.step();
-    harness.event(button(from, true));
-    harness.step();
-    for k in 1..=4 {
-        harness.hover_at(from + (to - from) * (k as f32 / 4.0));
-        harness.step();
-    }
-    if release {
-        harness.event(button(to, false));
-        harness.run_steps(2);
-    }
 }
 
 #[test]
@@ -267,7 +210,13 @@ fn dragging_the_tune_gizmo_moves_the_eye_along_the_axis_mirrored_and_undo_takes_
         .state()
         .gizmo_handle_on_screen(0)
         .expect("the gizmo is drawn on the left eye");
-    drag(&mut harness, handle, handle + egui::vec2(40.0, 0.0), false);
+    drag(
+        &mut harness,
+        handle,
+        handle + egui::vec2(40.0, 0.0),
+        4,
+        false,
+    );
     harness.get_by_label("Move (G)");
     harness.snapshot_options("tune_gizmo_drag", &tight());
     harness.event(button(handle + egui::vec2(40.0, 0.0), false));
@@ -296,7 +245,13 @@ fn dragging_the_tune_gizmo_moves_the_eye_along_the_axis_mirrored_and_undo_takes_
     harness.key_press(egui::Key::S);
     harness.run_steps(2);
     let handle = harness.state().gizmo_handle_on_screen(0).expect("drawn");
-    drag(&mut harness, handle, handle + egui::vec2(50.0, 0.0), true);
+    drag(
+        &mut harness,
+        handle,
+        handle + egui::vec2(50.0, 0.0),
+        4,
+        true,
+    );
     let scale = harness.state().tuning().left_eye.scale;
     assert!((scale - 1.1).abs() < 0.02, "scaled to {scale}");
 }

@@ -13,8 +13,10 @@
 #![cfg(feature = "gui")]
 
 use std::path::Path;
-use std::sync::Arc;
+
 use std::time::{Duration, Instant};
+
+mod app_common;
 
 use egui::{ViewportEvent, ViewportId};
 use egui_kittest::kittest::Queryable as _;
@@ -24,7 +26,7 @@ use facefit::app::loader::bundled_generic;
 use facefit::app::state::{Level, Side};
 use facefit::app::{build_session, Editor, PaneSource, Session, SessionSource};
 use facefit::render::{gpu_available_or_skip, GpuContext};
-use glam::{Vec2, Vec3};
+use glam::Vec2;
 
 /// Triangles of the test sample: small, so each session builds in a second or two.
 const TRIANGLES: usize = 15_000;
@@ -218,12 +220,7 @@ fn a_saved_project_reopens_field_by_field_and_refits_to_the_same_result() {
 
 /// A scripted pane whose pixels map to the plane z = 0.
 fn pane(name: &str) -> PaneSource {
-    let image = egui::ColorImage::new([64, 64], vec![egui::Color32::from_gray(120); 64 * 64]);
-    PaneSource {
-        name: name.into(),
-        image: Arc::new(image),
-        locate: Arc::new(|p: Vec2| Ok(Vec3::new(p.x, p.y, 0.0))),
-    }
+    app_common::plane_pane(name, 64, 0.0)
 }
 
 fn scripted_session() -> Session {

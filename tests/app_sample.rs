@@ -5,32 +5,15 @@
 //! image; skipped with a notice without one unless FACEFIT_REQUIRE_GPU is set.
 #![cfg(feature = "gui")]
 
-use egui::{Event, Modifiers, PointerButton, Pos2};
+mod app_common;
+
+use app_common::click;
 use egui_kittest::kittest::Queryable as _;
 use egui_kittest::{Harness, SnapshotOptions};
 use facefit::app::state::{Side, StageMark};
 use facefit::app::{build_session, Editor, SessionSource};
 use facefit::io::landmarks::LANDMARK_NAMES;
 use facefit::render::gpu_available_or_skip;
-
-fn click(harness: &mut Harness<'_, Editor>, pos: Pos2) {
-    harness.event(Event::PointerMoved(pos));
-    harness.event(Event::PointerButton {
-        pos,
-        button: PointerButton::Primary,
-        pressed: true,
-        modifiers: Modifiers::NONE,
-    });
-    harness.step();
-    harness.event(Event::PointerButton {
-        pos,
-        button: PointerButton::Primary,
-        pressed: false,
-        modifiers: Modifiers::NONE,
-    });
-    harness.step();
-    harness.step();
-}
 
 /// Lavapipe renders the same state to the same pixels, run after run and machine to machine (CI runs
 /// a fresh identical one): a per-pixel tolerance far below kittest's default 0.6, and no pixel over it.

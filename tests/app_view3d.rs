@@ -4,13 +4,12 @@
 //! FACEFIT_REQUIRE_GPU is set.
 #![cfg(feature = "gui")]
 
-use egui::{Event, Modifiers, PointerButton, Pos2};
-use egui_kittest::wgpu::{create_render_state, default_wgpu_setup, WgpuTestRenderer};
-use egui_kittest::{Harness, SnapshotOptions};
+mod app_common;
+
+use egui::Pos2;
+use egui_kittest::SnapshotOptions;
 use facefit::app::state::ShownStage;
-use facefit::app::viewport::{AdaptedStyle, ScanStyle};
-use facefit::app::{build_session, Editor, SessionSource, Tab};
-use facefit::render::{gpu_available_or_skip, GpuContext};
+use facefit::app::viewport::AdaptedStyle;
 
 /// Pixels of the rendered window (inside the 3D view's area) whose colour is not the view's background.
 fn face_pixels(image: &image::RgbaImage) -> Vec<(u32, u32, [u8; 4])> {
@@ -32,35 +31,10 @@ fn face_pixels(image: &image::RgbaImage) -> Vec<(u32, u32, [u8; 4])> {
 
 #[test]
 fn the_view_shows_the_adapted_face_and_the_stage_selector_changes_it() {
-    if gpu_available_or_skip("app_view3d")
-        .expect("FACEFIT_REQUIRE_GPU is set")
-        .is_none()
-    {
+    let Some(mut harness) = app_common::fitted_sample("app_view3d") else {
         return;
-    }
-    let render_state = create_render_state(
-        default_wgpu_setup(),
-        egui_wgpu::RendererOptions::PREDICTABLE,
-    );
-    let gpu = GpuContext {
-        adapter: render_state.adapter.clone(),
-        device: render_state.device.clone(),
-        queue: render_state.queue.clone(),
     };
-    let session = build_session(&gpu, &SessionSource::sample()).expect("the sample opens");
-    let mut editor = Editor::new(session);
-    editor.set_render_state(render_state.clone());
-    editor.place_sample_truth(0.0);
-    editor.run_pipeline(0.0);
-    assert!(editor.reached_muscles(), "{:?}", editor.notices());
-    editor.set_tab(Tab::View3d);
-    editor.view3d_mut().scan_style = ScanStyle::Hidden;
-    editor.view3d_mut().adapted_style = AdaptedStyle::Shaded;
-    let mut harness = Harness::builder()
-        .with_size([1440.0, 900.0])
-        .renderer(WgpuTestRenderer::from_render_state(render_state))
-        .build_ui_state(|ui, editor: &mut Editor| editor.ui(ui), editor);
-    harness.state_mut().set_stable_display(true);
+    harness.state_mut().view3d_mut().adapted_style = AdaptedStyle::Shaded;
     harness.run_steps(3);
     // The committed picture of the 3D view after adaptation (adapted skin shaded, scan hidden).
     // Wall-clock figures print as dashes so the pixels repeat exactly; after a deliberate change,
@@ -110,25 +84,7 @@ fn the_view_shows_the_adapted_face_and_the_stage_selector_changes_it() {
         .yaw_rad;
     let from = Pos2::new(800.0, 450.0);
     let to = Pos2::new(900.0, 450.0);
-    harness.event(Event::PointerMoved(from));
-    harness.event(Event::PointerButton {
-        pos: from,
-        button: PointerButton::Primary,
-        pressed: true,
-        modifiers: Modifiers::NONE,
-    });
-    harness.step();
-    for i in 1..=10 {
-        harness.event(Event::PointerMoved(from + (to - from) * (i as f32 / 10.0)));
-        harness.step();
-    }
-    harness.event(Event::PointerButton {
-        pos: to,
-        button: PointerButton::Primary,
-        pressed: false,
-        modifiers: Modifiers::NONE,
-    });
-    harness.step();
+    app_common::drag(&mut harness, from, to, 10, true);
     let yaw_after = harness
         .state_mut()
         .view3d_mut()

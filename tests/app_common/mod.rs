@@ -1,0 +1,106 @@
+//! What the editor's `egui_kittest` tests share: scripted landmark panes, pointer gestures, and the
+//! bundled sample fitted in a harness that renders through egui-wgpu like the window. Each test binary
+//! uses some of it.
+#![allow(dead_code)]
+
+use std::sync::Arc;
+
+use egui::{Event, Modifiers, PointerButton, Pos2};
+use egui_kittest::wgpu::{create_render_state, default_wgpu_setup, WgpuTestRenderer};
+use egui_kittest::Harness;
+use facefit::app::viewport::ScanStyle;
+use facefit::app::{build_session, Editor, PaneSource, SessionSource, Tab};
+use facefit::render::{gpu_available_or_skip, GpuContext};
+use glam::{Vec2, Vec3};
+
+/// A grey `size`² image whose pixels map to the plane z = 0 (1 pixel = 1 unit); within `border`
+/// pixels of its edge it is background, where the "mesh" is missing.
+pub fn plane_pane(name: &str, size: usize, border: f32) -> PaneSource {
+    let image = egui::ColorImage::new(
+        [size, size],
+        vec![egui::Color32::from_gray(120); size * size],
+    );
+    let far = size as f32 - border;
+    PaneSource {
+        name: name.into(),
+        image: Arc::new(image),
+        locate: Arc::new(move |p: Vec2| {
+            if p.x < border || p.y < border || p.x > far || p.y > far {
+                Err(format!("pixel ({:.1}, {:.1}) is not on the mesh", p.x, p.y))
+            } else {
+                Ok(Vec3::new(p.x, p.y, 0.0))
+            }
+        }),
+    }
+}
+
+/// The primary button pressed or released at `pos`.
+pub fn button(pos: Pos2, pressed: bool) -> Event {
+    Event::PointerButton {
+        pos,
+        button: PointerButton::Primary,
+        pressed,
+        modifiers: Modifiers::NONE,
+    }
+}
+
+/// A click at `pos`: the pointer moves there, presses, a frame, releases, two frames.
+pub fn click(harness: &mut Harness<'_, Editor>, pos: Pos2) {
+    harness.event(Event::PointerMoved(pos));
+    harness.event(button(pos, true));
+    harness.step();
+    harness.event(button(pos, false));
+    harness.step();
+    harness.step();
+}
+
+/// Presses the primary button at `from`, drags to `to` in `steps` frames, and (with `release`) lets
+/// go.
+pub fn drag(harness: &mut Harness<'_, Editor>, from: Pos2, to: Pos2, steps: u32, release: bool) {
+    harness.event(Event::PointerMoved(from));
+    harness.step();
+    harness.event(button(from, true));
+    harness.step();
+    for k in 1..=steps {
+        harness.event(Event::PointerMoved(
+            from + (to - from) * (k as f32 / steps as f32),
+        ));
+        harness.step();
+    }
+    if release {
+        harness.event(button(to, false));
+        harness.step();
+        harness.step();
+    }
+}
+
+/// The bundled sample fitted (paper mode) in a 1440×900 harness that renders with the editor's own
+/// device: the 3D view shown, the scan hidden, wall-clock figures as dashes. `None` (with a notice)
+/// without a wgpu adapter, unless FACEFIT_REQUIRE_GPU is set.
+pub fn fitted_sample(test: &str) -> Option<Harness<'static, Editor>> {
+    gpu_available_or_skip(test).expect("FACEFIT_REQUIRE_GPU is set")?;
+    let render_state = create_render_state(
+        default_wgpu_setup(),
+        egui_wgpu::RendererOptions::PREDICTABLE,
+    );
+    let gpu = GpuContext {
+        adapter: render_state.adapter.clone(),
+        device: render_state.device.clone(),
+        queue: render_state.queue.clone(),
+    };
+    let session = build_session(&gpu, &SessionSource::sample()).expect("the sample opens");
+    let mut editor = Editor::new(session);
+    editor.set_render_state(render_state.clone());
+    editor.set_stable_display(true);
+    editor.place_sample_truth(0.0);
+    editor.run_pipeline(0.0);
+    assert!(editor.reached_muscles(), "{:?}", editor.notices());
+    editor.view3d_mut().scan_style = ScanStyle::Hidden;
+    editor.set_tab(Tab::View3d);
+    Some(
+        Harness::builder()
+            .with_size([1440.0, 900.0])
+            .renderer(WgpuTestRenderer::from_render_state(render_state))
+            .build_ui_state(|ui, editor: &mut Editor| editor.ui(ui), editor),
+    )
+}
