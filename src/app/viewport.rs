@@ -65,46 +65,30 @@ const BONE_ALPHA: f32 = 0.6;
 /// Opacity of the skin while the skull layer shows.
 const SKIN_OVER_SKULL_ALPHA: f32 = 0.45;
 
-/// The bony layer of a model at one jaw opening, and the lower teeth riding on the mandible.
-struct Bones {
-    skull: SceneMesh,
-    jaw: SceneMesh,
-    teeth_lower: Option<SceneMesh>,
+/// The translucent style of the skull layer.
+fn bone_style() -> MeshStyle {
+    MeshStyle {
+        surface: Surface::Shaded(BONE),
+        alpha: BONE_ALPHA,
+        ..MeshStyle::default()
+    }
 }
 
-impl Bones {
-    /// `model`'s skull, and its mandible and lower teeth moved by `jaw` from rest.
-    fn new(model: &crate::model::FaceModel, jaw: Option<glam::DAffine3>) -> Self {
-        let moved = |mesh: &TriMesh| {
-            let mut m = mesh.clone();
-            if let Some(t) = jaw {
-                m.map_positions(|p| t.transform_point3(p.as_dvec3()).as_vec3());
-            }
-            m.normals = None;
-            Arc::new(m)
-        };
-        let bone = MeshStyle {
-            surface: Surface::Shaded(BONE),
-            alpha: BONE_ALPHA,
-            ..MeshStyle::default()
-        };
-        Self {
-            skull: SceneMesh::new("skull", Arc::new(model.skull.clone()), bone),
-            jaw: SceneMesh::new("mandible", moved(&model.jaw), bone),
-            teeth_lower: jaw
-                .filter(|_| !model.teeth_lower.triangles.is_empty())
-                .map(|_| {
-                    SceneMesh::new(
-                        format!("model {}", crate::render::model_scene::TEETH_LOWER),
-                        moved(&model.teeth_lower),
-                        MeshStyle {
-                            surface: Surface::Shaded(crate::render::model_scene::TEETH_COLOR),
-                            ..MeshStyle::default()
-                        },
-                    )
-                }),
-        }
+/// What rides on the mandible, moved to one jaw opening: the lower teeth (while the jaw is open) and
+/// the mandible itself (while the skull layer shows). Rebuilt as the jaw moves, so only what is drawn.
+struct JawMeshes {
+    mandible: Option<Arc<TriMesh>>,
+    teeth_lower: Option<Arc<TriMesh>>,
+}
+
+/// `mesh` moved by `jaw` from rest (as it is at rest without one), normals to be recomputed.
+fn on_jaw(mesh: &TriMesh, jaw: Option<glam::DAffine3>) -> Arc<TriMesh> {
+    let mut m = mesh.clone();
+    if let Some(t) = jaw {
+        m.map_positions(|p| t.transform_point3(p.as_dvec3()).as_vec3());
     }
+    m.normals = None;
+    Arc::new(m)
 }
 
 /// GPU objects of the view, made once the window's device is known.
@@ -165,8 +149,10 @@ pub struct Viewport3d {
     pub(super) scroll_to_muscle: bool,
     /// This frame's muscle shapes, for picking.
     muscle_shapes: Vec<MuscleShape>,
-    /// Skull, mandible and lower teeth for the model and jaw opening in the key.
-    bones: Option<((usize, u32), Bones)>,
+    /// The skull layer of the model in the key (it does not move with the jaw).
+    skull: Option<(usize, SceneMesh)>,
+    /// Mandible and lower teeth for the model, jaw opening and skull toggle in the key.
+    jaw_meshes: Option<((usize, u32, bool), JawMeshes)>,
     gpu: Option<ViewportGpu>,
     /// The skin mesh for the shown stage, rebuilt when the stage or the result changes.
     skin: Option<(usize, ShownStage, Arc<TriMesh>)>,
@@ -203,7 +189,8 @@ impl Default for Viewport3d {
             selected_muscle: None,
             scroll_to_muscle: false,
             muscle_shapes: Vec::new(),
-            bones: None,
+            skull: None,
+            jaw_meshes: None,
             gpu: None,
             skin: None,
             generic_parts: None,
@@ -362,34 +349,49 @@ impl Editor {
                 self.view3d.parts = Some((key, parts));
             }
             // The mandible and the lower teeth follow the posed jaw; the skull layer on demand.
-            let jaw = self.posed_jaw();
-            let bones_key = (key, jaw.map_or(0, |(deg, _)| deg.to_bits()));
-            if (jaw.is_some() || self.view3d.show_skull)
-                && self.view3d.bones.as_ref().map(|(k, _)| *k) != Some(bones_key)
+            let jaw = self.posed_jaw().map(|(deg, t)| (deg.to_bits(), t));
+            let show_skull = self.view3d.show_skull;
+            let jaw_key = (key, jaw.map_or(0, |(bits, _)| bits), show_skull);
+            if (jaw.is_some() || show_skull)
+                && self.view3d.jaw_meshes.as_ref().map(|(k, _)| *k) != Some(jaw_key)
             {
-                self.view3d.bones = Some((bones_key, Bones::new(&model, jaw.map(|(_, t)| t))));
+                let t = jaw.map(|(_, t)| t);
+                let meshes = JawMeshes {
+                    mandible: show_skull.then(|| on_jaw(&model.jaw, t)),
+                    teeth_lower: t.map(|t| on_jaw(&model.teeth_lower, Some(t))),
+                };
+                self.view3d.jaw_meshes = Some((jaw_key, meshes));
             }
-            let bones = self
-                .view3d
-                .bones
-                .as_ref()
-                .filter(|(k, _)| *k == bones_key)
-                .map(|(_, b)| b);
+            let (mandible, teeth_lower) = match &self.view3d.jaw_meshes {
+                Some((k, m)) if *k == jaw_key => (m.mandible.clone(), m.teeth_lower.clone()),
+                _ => (None, None),
+            };
             if self.view3d.adapted_style != AdaptedStyle::Hidden {
                 if let Some((_, parts)) = &self.view3d.parts {
+                    let lower = format!("model {}", crate::render::model_scene::TEETH_LOWER);
                     for part in parts {
-                        match bones.and_then(|b| b.teeth_lower.as_ref()) {
-                            Some(riding) if riding.name == part.name => {
-                                scene.meshes.push(riding.clone())
-                            }
-                            _ => scene.meshes.push(part.clone()),
+                        let mut part = part.clone();
+                        if let (Some(moved), true) = (&teeth_lower, part.name == lower) {
+                            part.mesh = moved.clone();
                         }
+                        scene.meshes.push(part);
                     }
                 }
             }
-            if let (true, Some(bones)) = (self.view3d.show_skull, bones) {
-                scene.meshes.push(bones.skull.clone());
-                scene.meshes.push(bones.jaw.clone());
+            if show_skull {
+                if self.view3d.skull.as_ref().map(|(k, _)| *k) != Some(key) {
+                    let skull =
+                        SceneMesh::new("skull", Arc::new(model.skull.clone()), bone_style());
+                    self.view3d.skull = Some((key, skull));
+                }
+                if let Some((_, skull)) = &self.view3d.skull {
+                    scene.meshes.push(skull.clone());
+                }
+                if let Some(mandible) = mandible {
+                    scene
+                        .meshes
+                        .push(SceneMesh::new("mandible", mandible, bone_style()));
+                }
             }
             self.view3d.muscle_shapes.clear();
             if self.view3d.show_muscles {
