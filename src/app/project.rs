@@ -568,12 +568,7 @@ fn animation_record(a: &AnimControls, names: &[String]) -> Result<AnimationRecor
         current: expression_name(a.current)?,
         target: expression_name(a.target)?,
         blend: a.blend,
-        script: a
-            .script
-            .as_ref()
-            .map(|s| serde_json::from_str(&s.to_json()))
-            .transpose()
-            .map_err(|e| format!("animation.script: {e}"))?,
+        script: a.script.as_ref().map(Script::to_value),
     })
 }
 
@@ -614,8 +609,8 @@ fn anim_controls_of(a: &AnimationRecord, names: &[String]) -> Result<AnimControl
         blend: a.blend,
         script: a
             .script
-            .as_ref()
-            .map(|v| Script::parse(&v.to_string(), "animation.script"))
+            .clone()
+            .map(|v| Script::from_value(v, "animation.script"))
             .transpose()
             .map_err(|e| e.to_string())?,
     })

@@ -74,6 +74,17 @@ impl Script {
     pub fn parse(text: &str, source: &str) -> Result<Self, SimError> {
         let raw: RawScript = serde_json::from_str(text)
             .map_err(|e| SimError::Script(format!("{source}: line {}: {e}", e.line())))?;
+        Self::validate(raw, source)
+    }
+
+    /// [`Script::parse`] for a document already read as JSON (a project embeds one).
+    pub fn from_value(value: serde_json::Value, source: &str) -> Result<Self, SimError> {
+        let raw: RawScript = serde_json::from_value(value)
+            .map_err(|e| SimError::Script(format!("{source}: {e}")))?;
+        Self::validate(raw, source)
+    }
+
+    fn validate(raw: RawScript, source: &str) -> Result<Self, SimError> {
         if raw.format != SCRIPT_FORMAT {
             return Err(SimError::Script(format!(
                 "{source}: format is `{}`, expected `{SCRIPT_FORMAT}`",
@@ -151,9 +162,14 @@ impl Script {
         })
     }
 
-    /// The script as `facefit-animation/1` JSON: every keyframe as raw controls (`muscles`,
-    /// `jaw_deg`, `eyelids`), which [`Script::parse`] reads back to the same script.
+    /// The script as `facefit-animation/1` JSON text (see [`Script::to_value`]).
     pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(&self.to_value()).unwrap_or_default()
+    }
+
+    /// The script as a `facefit-animation/1` JSON document: every keyframe as raw controls
+    /// (`muscles`, `jaw_deg`, `eyelids`), which [`Script::from_value`] reads back to the same script.
+    pub fn to_value(&self) -> serde_json::Value {
         #[derive(Serialize)]
         struct Out<'a> {
             format: &'a str,
@@ -181,8 +197,8 @@ impl Script {
                 })
                 .collect(),
         };
-        // Plain data of strings and finite numbers: serialising cannot fail.
-        serde_json::to_string_pretty(&out).unwrap_or_default()
+        // Plain data of strings and numbers: serialising cannot fail.
+        serde_json::to_value(&out).unwrap_or_default()
     }
 
     /// Sets the controls at `time` (clamped to [0, `MAX_SCRIPT_SECONDS`]): replaces the keyframe
