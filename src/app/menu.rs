@@ -139,6 +139,14 @@ impl SavePrompt {
             double: false,
         }
     }
+
+    /// A prompt for `kind` with `path` (where the file was last saved, if anywhere) typed in.
+    pub fn at(kind: SaveKind, path: Option<&std::path::Path>) -> Self {
+        Self::new(
+            kind,
+            path.map(|p| p.display().to_string()).unwrap_or_default(),
+        )
+    }
 }
 
 /// The shortcuts Help > Shortcuts lists (keys, what they do).

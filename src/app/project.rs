@@ -296,13 +296,10 @@ impl Editor {
 
     /// File > Save As (Ctrl+Shift+S): asks for the file.
     pub fn save_as_prompt(&mut self) {
-        let text = self
-            .project
-            .path
-            .as_ref()
-            .map(|p| p.display().to_string())
-            .unwrap_or_default();
-        self.save_prompt = Some(SavePrompt::new(SaveKind::Project, text));
+        self.save_prompt = Some(SavePrompt::at(
+            SaveKind::Project,
+            self.project.path.as_deref(),
+        ));
     }
 
     /// Writes the recovery file now (the autosave's work); returns where.

@@ -208,15 +208,9 @@ impl Editor {
                 .on_hover_text("Write the script as facefit-animation/1 JSON")
                 .clicked()
             {
-                let text = self
-                    .playback
-                    .path
-                    .as_ref()
-                    .map(|p| p.display().to_string())
-                    .unwrap_or_default();
-                self.save_prompt = Some(super::menu::SavePrompt::new(
+                self.save_prompt = Some(super::menu::SavePrompt::at(
                     super::menu::SaveKind::AnimationScript,
-                    text,
+                    self.playback.path.as_deref(),
                 ));
             }
             if let Some(path) = &self.playback.path {
