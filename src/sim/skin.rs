@@ -1305,8 +1305,9 @@ impl Hessian {
     /// `out = H v`; returns `v · H v`. `v` may be one longer than `out` (then the last element
     /// is padding that the SIMD path reads past its last vertex).
     fn apply_dot(&self, v: &[DVec3], out: &mut [DVec3]) -> f64 {
-        #[cfg(target_arch = "x86_64")]
+        // (`avx2` is false off x86-64.)
         if self.avx2 && v.len() > out.len() {
+            #[cfg(target_arch = "x86_64")]
             // SAFETY: the CPU has AVX2 (checked at `Hessian::new`).
             return unsafe { self.apply_dot_avx2(v, out) };
         }
