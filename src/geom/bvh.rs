@@ -5,13 +5,11 @@
 //! ourselves: four-wide nodes (an obvhs node's grandchildren) whose boxes one SIMD pass measures, laid out
 //! depth first, with the children a walk will visit prefetched, because the queries are bound by
 //! dependent memory reads (random-order queries take about 2.5 times as long as repeated ones on this
-//! tree; `benches/geom.rs`). Each leaf also has an oriented box in the frame of its triangles' normal,
-//! which a closest-point walk tests before it measures the triangles ([`LeafBox`]). The closest-point
-//! query has no
+//! tree; `benches/geom.rs`). The closest-point query has no
 //! counterpart in obvhs, and the ray walk is ours too because obvhs' slab test replaces tiny direction
 //! components by `±1/ε`, which culls boxes a nearly axis-parallel ray really passes through.
 
-use glam::{DVec3, Mat3, Vec3, Vec3A, Vec4};
+use glam::{DVec3, Vec3, Vec3A, Vec4};
 use obvhs::{aabb::Aabb, bvh2::builder::build_bvh2, bvh2::Bvh2, BvhBuildParams};
 
 use super::TriMesh;
@@ -61,8 +59,6 @@ pub struct MeshBvh {
     prim_corners: Vec<[Vec3A; 3]>,
     /// Original triangle index of each BVH primitive slot.
     prim_triangle: Vec<u32>,
-    /// The oriented box of each leaf (`Child::leaf` indexes it).
-    leaf_boxes: Vec<LeafBox>,
 }
 
 impl std::fmt::Debug for MeshBvh {
@@ -87,8 +83,7 @@ const WIDTH: usize = 4;
 
 /// Up to four children of a tree node: their boxes as structure of arrays (one `Vec4` per coordinate, so
 /// one pass measures all four), and for each either the node holding its own children (`count == 0`)
-/// or the primitive slots `index..index + count` of a leaf (`count` packs the leaf's index too, see
-/// `COUNT_BITS`). Empty slots have `index == NO_CHILD` and an
+/// or the primitive slots `index..index + count` of a leaf. Empty slots have `index == NO_CHILD` and an
 /// inverted box. Two cache lines, read together.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
@@ -149,65 +144,9 @@ impl Node4 {
     fn child(&self, i: usize, key: f32) -> Child {
         Child {
             index: self.index[i],
-            count: self.count[i] & COUNT_MASK,
+            count: self.count[i],
             key,
-            leaf: self.count[i] >> COUNT_BITS,
         }
-    }
-}
-
-/// A leaf's oriented box: the frame of its triangles' mean normal (two tangents and the normal, the rows
-/// of `axes`) and the range of its corners along each axis, padded for rounding. A patch of surface is
-/// thin along its normal, so where a query stands off a curved surface this box is far tighter than the
-/// leaf's axis-aligned one: the neighbours of the leaf under the query have axis-aligned boxes that stand
-/// out of the surface wherever it slopes, and a walk used to open them and measure all their triangles
-/// only to find them farther than the best. One line of cache, read only for leaves a walk reaches.
-#[derive(Clone, Copy, Debug)]
-#[repr(C, align(64))]
-struct LeafBox {
-    axes: Mat3,
-    lo: Vec3,
-    hi: Vec3,
-}
-
-impl LeafBox {
-    /// The box of the triangles `corners`, in the frame of their area-weighted normal.
-    fn around(corners: &[[Vec3A; 3]]) -> LeafBox {
-        let normal: Vec3A = corners
-            .iter()
-            .map(|[a, b, c]| (*b - *a).cross(*c - *a))
-            .sum();
-        let normal = Vec3::from(normal).try_normalize().unwrap_or(Vec3::Z);
-        let tangent = normal.any_orthonormal_vector();
-        let axes = Mat3::from_cols(tangent, normal.cross(tangent), normal).transpose();
-        let mut lo = Vec3::splat(f32::MAX);
-        let mut hi = Vec3::splat(f32::MIN);
-        let mut magnitude = 0.0f32;
-        for c in corners.iter().flatten() {
-            let p = axes * Vec3::from(*c);
-            lo = lo.min(p);
-            hi = hi.max(p);
-            magnitude = magnitude.max(c.abs().max_element());
-        }
-        // The projections here and in `distance2_lower_bound` each round by a few ulps of the
-        // coordinates' magnitude, and the axes are orthonormal only to rounding: pad by far more than
-        // either (the lower bound must never exceed a true distance, or a walk could miss its answer
-        // or a tie).
-        let pad = 1e-4 * (hi - lo).max_element() + 1e-5 * magnitude;
-        LeafBox {
-            axes,
-            lo: lo - pad,
-            hi: hi + pad,
-        }
-    }
-
-    /// A lower bound of the squared distance from `q` to every point of the leaf's triangles.
-    #[inline(always)]
-    fn distance2_lower_bound(&self, q: Vec3A) -> f32 {
-        let p = self.axes * Vec3::from(q);
-        let e = (self.lo - p).max(p - self.hi).max(Vec3::ZERO);
-        // Shaved for the rounding of the sum and of the not-quite-orthonormal axes.
-        e.length_squared() * (1.0 - 1e-3)
     }
 }
 
@@ -220,8 +159,6 @@ struct Child {
     index: u32,
     count: u32,
     key: f32,
-    /// For a leaf, its index in `MeshBvh::leaf_boxes`.
-    leaf: u32,
 }
 
 /// Asks the cache for the memory at `p` ahead of its use: a walk's reads are dependent, so overlapping
@@ -261,12 +198,6 @@ fn push_nearest_last(stack: &mut WalkStack, found: &mut [Child; WIDTH], n: usize
     }
 }
 
-/// `Node4::count` holds a leaf's triangle count in its low `COUNT_BITS` bits and the leaf's index in
-/// `MeshBvh::leaf_boxes` above them (a node has no room for a fifth array).
-const COUNT_BITS: u32 = 3;
-const COUNT_MASK: u32 = (1 << COUNT_BITS) - 1;
-const _: () = assert!(LEAF_SIZE <= COUNT_MASK);
-
 /// Subtrees with at most this many triangles become one leaf. obvhs' own SAH collapse would take 40% of
 /// the build time; collapsing by count in our layout pass is nearly free and the queries are as fast.
 const LEAF_SIZE: u32 = 4;
@@ -276,7 +207,6 @@ struct Layout {
     nodes: Vec<Node4>,
     prim_corners: Vec<[Vec3A; 3]>,
     prim_triangle: Vec<u32>,
-    leaf_boxes: Vec<LeafBox>,
 }
 
 /// Copies an obvhs binary tree into four-wide nodes, depth first so that a walk reads memory mostly
@@ -298,8 +228,6 @@ fn layout_nodes(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[
         nodes: Vec::new(),
         prim_corners: Vec::with_capacity(kept.len()),
         prim_triangle: Vec::with_capacity(kept.len()),
-        // About one leaf per two triangles; reserved once, as regrowing it costs more than filling it.
-        leaf_boxes: Vec::with_capacity(kept.len() / 2),
     };
     if nodes.is_empty() {
         return out;
@@ -371,11 +299,6 @@ fn layout_nodes(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[
             let (start, count) = gather(n, &mut out, &mut gather_stack);
             out.nodes[node].index[slot] = if count > 0 { start } else { NO_CHILD };
             out.nodes[node].count[slot] = count;
-            let corners = &out.prim_corners[start as usize..(start + count) as usize];
-            if count > 0 {
-                out.nodes[node].count[slot] |= (out.leaf_boxes.len() as u32) << COUNT_BITS;
-                out.leaf_boxes.push(LeafBox::around(corners));
-            }
             continue;
         }
         // Open the largest inner member until there are four (or nothing left to open).
@@ -479,8 +402,8 @@ impl MeshBvh {
             kept_triangle.push(t as u32);
         }
 
-        let (nodes, prim_corners, prim_triangle, leaf_boxes) = if aabbs.is_empty() {
-            (Vec::new(), Vec::new(), Vec::new(), Vec::new())
+        let (nodes, prim_corners, prim_triangle) = if aabbs.is_empty() {
+            (Vec::new(), Vec::new(), Vec::new())
         } else {
             // PLOC with the shortest search and no reinsertion or collapse: the fastest build obvhs
             // offers; `layout_nodes` collapses small subtrees itself (benches/geom.rs compares).
@@ -490,12 +413,7 @@ impl MeshBvh {
                 &mut std::time::Duration::default(),
             );
             let layout = layout_nodes(&bvh, positions, triangles, &kept_triangle);
-            (
-                layout.nodes,
-                layout.prim_corners,
-                layout.prim_triangle,
-                layout.leaf_boxes,
-            )
+            (layout.nodes, layout.prim_corners, layout.prim_triangle)
         };
         Self {
             positions: positions.to_vec(),
@@ -503,7 +421,6 @@ impl MeshBvh {
             nodes,
             prim_corners,
             prim_triangle,
-            leaf_boxes,
         }
     }
 
@@ -690,18 +607,12 @@ impl MeshBvh {
             index: 0,
             count: 0,
             key: 0.0,
-            leaf: 0,
         });
         while let Some(child) = stack.pop() {
             if child.key > best_d2 {
                 continue;
             }
             if child.count > 0 {
-                // Ties must still be measured (the lower triangle index wins), hence `>`.
-                let leaf_box = self.leaf_boxes.get(child.leaf as usize);
-                if leaf_box.is_some_and(|b| b.distance2_lower_bound(q) > best_d2) {
-                    continue;
-                }
                 let start = child.index as usize;
                 for slot in start..start + child.count as usize {
                     let (point, bary) = closest_on_triangle(q, &self.prim_corners[slot]);
@@ -734,9 +645,6 @@ impl MeshBvh {
                 {
                     let c = node.child(i, d2[i]);
                     if c.count > 0 {
-                        if let Some(b) = self.leaf_boxes.get(c.leaf as usize) {
-                            prefetch(b);
-                        }
                         if let Some(t) = self.prim_corners.get(c.index as usize) {
                             prefetch(t);
                         }
@@ -769,7 +677,6 @@ impl MeshBvh {
             index: 0,
             count: 0,
             key: 0.0,
-            leaf: 0,
         });
         while let Some(child) = stack.pop() {
             // Entry parameters are kept in f32 rounded down, so pruning against the limit stays
@@ -1120,58 +1027,5 @@ mod tests {
         let bvh = MeshBvh::build(&p, &t);
         let dir = Vec3::new(1e-9, 0.0, -1.0);
         assert!(bvh.ray_hit(Vec3::new(0.5, 0.5, 1.0), dir, 2.0).is_some());
-    }
-
-    /// The oriented leaf boxes prune only what cannot win: on a curved, finely tessellated sheet far
-    /// from the origin (so rounding is at its largest), every query near it gets exactly the triangle,
-    /// point and tie-break of a scan over all triangles with the same f32 distance.
-    #[test]
-    fn oriented_leaf_boxes_never_change_an_answer() {
-        let (n, offset) = (60usize, Vec3::new(4000.0, -3000.0, 2500.0));
-        let mut positions = Vec::new();
-        for r in 0..=n {
-            for s in 0..=n {
-                let (u, v) = (r as f32 / n as f32 - 0.5, s as f32 / n as f32 - 0.5);
-                let z = 30.0 * (u * 3.0).sin() * (v * 2.0).cos();
-                positions.push(offset + Vec3::new(u * 100.0, v * 100.0, z));
-            }
-        }
-        let mut triangles = Vec::new();
-        for r in 0..n as u32 {
-            for s in 0..n as u32 {
-                let (a, b) = (r * (n as u32 + 1) + s, (r + 1) * (n as u32 + 1) + s);
-                triangles.push([a, b, a + 1]);
-                triangles.push([a + 1, b, b + 1]);
-            }
-        }
-        let bvh = MeshBvh::build(&positions, &triangles);
-        let mut seed = 7u32;
-        let mut random = move || {
-            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            (seed >> 8) as f32 / (1u32 << 24) as f32 - 0.5
-        };
-        let queries: Vec<Vec3> = (0..2000)
-            .map(|_| {
-                let base = positions
-                    [((random() + 0.5) * positions.len() as f32) as usize % positions.len()];
-                base + Vec3::new(random(), random(), random()) * 12.0
-            })
-            .chain(positions.iter().step_by(37).copied())
-            .collect();
-        for (q, got) in queries.iter().zip(bvh.closest_points(&queries)) {
-            let qa = Vec3A::from(*q);
-            let (mut best, mut best_d2) = (u32::MAX, f32::INFINITY);
-            for (slot, corners) in bvh.prim_corners.iter().enumerate() {
-                let (point, _) = closest_on_triangle(qa, corners);
-                let d2 = (point - qa).length_squared();
-                let t = bvh.prim_triangle[slot];
-                if d2 < best_d2 || (d2 == best_d2 && t < best) {
-                    (best, best_d2) = (t, d2);
-                }
-            }
-            let got = got.expect("a point near the sheet has a closest point");
-            assert_eq!(got.triangle, best, "query {q}");
-            assert_eq!(got.distance, best_d2.sqrt(), "query {q}");
-        }
     }
 }
