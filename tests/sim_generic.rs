@@ -230,3 +230,40 @@ fn every_built_in_expression_settles_without_inverted_triangles() {
         assert_eq!(a.skin().inverted_triangles(), 0, "{name}");
     }
 }
+
+/// The lids and the skin around the eyes slide over the eyeballs but never sink into them: under
+/// every built-in expression (the smile's orbicularis oculi used to draw the lower lids and the outer
+/// corners through the eyeballs, whose white and iris showed through the skin in renders).
+#[test]
+fn no_expression_pushes_the_skin_into_an_eyeball() {
+    let model = generic();
+    let iod = iod(&model);
+    let mut a = Animator::new(&model).unwrap();
+    let rest = model.skin.positions.clone();
+    let mut worst = (0.0f32, "");
+    for name in facefit::sim::expression::EXPRESSION_NAMES {
+        a.skin_mut().reset();
+        a.set_expression(&facefit::sim::expression::require(name).unwrap())
+            .unwrap();
+        assert!(a.solve_equilibrium().converged, "{name}");
+        for eye in &model.rig.eyes {
+            let centre = Vec3::from(eye.centre);
+            for (p, q) in a.skin_positions().iter().zip(&rest) {
+                // Skin that starts outside the eyeball (all of it on the generic) must stay there.
+                if q.distance(centre) >= eye.radius {
+                    let depth = eye.radius - p.distance(centre);
+                    if depth > worst.0 {
+                        worst = (depth, name);
+                    }
+                }
+            }
+        }
+    }
+    println!("deepest: {:.4} mm under {}", worst.0, worst.1);
+    assert!(
+        worst.0 <= 1e-3 * iod,
+        "{}: the skin sinks {:.3} mm into an eyeball",
+        worst.1,
+        worst.0
+    );
+}

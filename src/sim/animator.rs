@@ -20,6 +20,13 @@ use crate::model::FaceModel;
 /// past its soft range has several minima), so the expressions use stronger contractions instead.
 pub const DEFAULT_MUSCLE_FORCE: f64 = 0.3;
 
+/// Eyelid closure per unit of orbicularis oculi contraction, on its side. The muscle's palpebral
+/// part closes the lids by sliding them over the eyeball; as a pull in the face's plane toward its
+/// epicentre it could only press the lid skin onto the globe (which the skin's eyeball contact
+/// holds off), so that part of it turns the lids about the eyeball's centre as the eyelid control
+/// does, and the pull does the orbital part's work on the skin around.
+pub const PALPEBRAL_CLOSURE: f32 = 1.0;
+
 /// The controls of a face at one instant, resolved against a rig.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Controls {
@@ -55,6 +62,9 @@ pub struct Animator {
     pose: PoseRig,
     controls: Controls,
     iod: f32,
+    /// The muscle indices of orbicularis oculi on the subject's right and left (see
+    /// `PALPEBRAL_CLOSURE`).
+    palpebral: [Option<usize>; 2],
 }
 
 impl Animator {
@@ -84,7 +94,12 @@ impl Animator {
             origin: ((re + le) * 0.5).as_dvec3(),
             length: f64::from(iod),
         };
-        let skin = Skin::new(&model.skin, &model.skull, frame, params)?;
+        let mut skin = Skin::new(&model.skin, &model.skull, frame, params)?;
+        let eyeballs: Vec<(Vec3, f32)> = eyes
+            .iter()
+            .map(|e| (Vec3::from(e.centre), e.radius))
+            .collect();
+        skin.set_eyeballs(&eyeballs);
         let muscles = MuscleField::new(
             &model.rig,
             &model.skin,
@@ -99,6 +114,11 @@ impl Animator {
             jaw_deg: 0.0,
             eyelids: 0.0,
         };
+        let index = |name: &str| muscles.names().position(|n| n == name);
+        let palpebral = [
+            index("orbicularis_oculi_right"),
+            index("orbicularis_oculi_left"),
+        ];
         Ok(Self {
             model: model.clone(),
             skin,
@@ -106,6 +126,7 @@ impl Animator {
             pose,
             controls,
             iod,
+            palpebral,
         })
     }
 
@@ -204,7 +225,13 @@ impl Animator {
     pub fn set_controls(&mut self, mut controls: Controls) {
         controls.contractions.resize(self.muscles.len(), 0.0);
         let jaw = self.jaw_pose_for(controls.jaw_deg);
-        let tissue = self.pose.tissue_pose(&jaw, controls.eyelids);
+        let closure = self.palpebral.map(|m| {
+            let contraction = m
+                .and_then(|m| controls.contractions.get(m))
+                .map_or(0.0, |c| c.clamp(0.0, 1.0));
+            controls.eyelids + PALPEBRAL_CLOSURE * contraction
+        });
+        let tissue = self.pose.tissue_pose(&jaw, closure);
         self.skin.set_tissue_pose(&tissue);
         let pulls = self.muscles.pulls(&controls.contractions, &jaw, &self.skin);
         self.skin.set_pulls(pulls);

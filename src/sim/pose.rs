@@ -153,26 +153,27 @@ impl PoseRig {
     }
 
     /// Per-vertex anchor transforms (model coordinates) for the jaw at `jaw` and the eyelids at
-    /// closure `eyelids`; the identity where neither acts.
-    pub fn tissue_pose(&self, jaw: &JawPose, eyelids: f32) -> Vec<DAffine3> {
+    /// closure `eyelids` (the subject's right eye, then the left); the identity where neither acts.
+    pub fn tissue_pose(&self, jaw: &JawPose, eyelids: [f32; 2]) -> Vec<DAffine3> {
         let mut pose = vec![DAffine3::IDENTITY; self.vertex_count];
         for &(v, w) in &self.jaw_weights {
             pose[v as usize] = jaw.transform(w);
         }
-        let c = if eyelids.is_finite() {
-            f64::from(eyelids.clamp(EYELID_RANGE.0, EYELID_RANGE.1))
-        } else {
-            0.0
-        };
-        if c != 0.0 {
-            for lids in &self.lids {
-                let upper = c * UPPER_LID_SHARE * lids.gap_rad;
-                let lower = -c * (1.0 - UPPER_LID_SHARE) * lids.gap_rad;
-                for (list, angle) in [(&lids.upper, upper), (&lids.lower, lower)] {
-                    for &(v, w) in list {
-                        let lid = rotation_about(lids.centre, self.lateral, angle * w);
-                        pose[v as usize] = lid * pose[v as usize];
-                    }
+        for (lids, closure) in self.lids.iter().zip(eyelids) {
+            let c = if closure.is_finite() {
+                f64::from(closure.clamp(EYELID_RANGE.0, EYELID_RANGE.1))
+            } else {
+                0.0
+            };
+            if c == 0.0 {
+                continue;
+            }
+            let upper = c * UPPER_LID_SHARE * lids.gap_rad;
+            let lower = -c * (1.0 - UPPER_LID_SHARE) * lids.gap_rad;
+            for (list, angle) in [(&lids.upper, upper), (&lids.lower, lower)] {
+                for &(v, w) in list {
+                    let lid = rotation_about(lids.centre, self.lateral, angle * w);
+                    pose[v as usize] = lid * pose[v as usize];
                 }
             }
         }

@@ -10,6 +10,11 @@
 //!   setup): stiff along the anchor direction (the fat and muscle layer resists compression and
 //!   lifting) and soft across it (skin slides over the skull). Their stiffness is per unit strain of
 //!   the tissue thickness, so thin tissue (forehead) holds harder than thick tissue (cheeks);
+//! - *eyeball contact*: the lids and the skin around the eyes may slide over the eyeballs but not
+//!   sink into them ([`Skin::set_eyeballs`]): a stiff one-sided spring `½ k δ²` on each such
+//!   vertex while it is a depth `δ` inside the eyeball's tangent plane under it. Without it orbicularis oculi (the
+//!   smile's cheek raiser) drew the lower lid and the outer corners through the eyeball, whose white
+//!   and iris then showed through the skin;
 //! - *pulls*: the muscle forces, each a force of constant magnitude toward a point (the muscle's
 //!   attachment or the sphincter's epicentre), which is the gradient of `magnitude · distance` and
 //!   therefore conservative.
@@ -233,7 +238,30 @@ enum StiffTerm {
     /// An active anti-inversion barrier: its Gauss–Newton curvature and the area gradient at
     /// each corner.
     Barrier { t: [u32; 3], g: [DVec3; 3], c: f64 },
+    /// A vertex pressing on an eyeball: the contact stiffness along the unit `u` from the centre.
+    Contact { i: u32, u: DVec3, c: f64 },
 }
+
+/// One vertex held outside an eyeball: it may come no nearer than `radius` to `centre`
+/// (simulation coordinates).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct EyeContact {
+    vertex: u32,
+    centre: DVec3,
+    radius: f64,
+}
+
+/// Contact stiffness, per unit of the edge stiffness, times the vertex's area weight: stiff enough
+/// that the strongest lid pull (orbicularis oculi at full contraction) presses a vertex under
+/// 0.1 % of the IOD into the eyeball, and taken implicitly in `step`, so it does not shorten it.
+const EYE_CONTACT_STIFFNESS: f64 = 400.0;
+
+/// Skin this much farther than the eyeball's radius from its centre (as a fraction of the radius) is
+/// the nearest it may come: the lid's own thickness, and room for a skin triangle's chord.
+const EYE_CONTACT_MARGIN: f64 = 0.02;
+
+/// Vertices within this many eyeball radii of an eye's centre at rest are the ones held.
+const EYE_CONTACT_REACH: f64 = 1.8;
 
 /// What one force evaluation of `Skin::step` meets beyond the soft stiffness its substep is sized
 /// for: the terms it takes implicitly, and the stiffness it must take explicitly (which shortens
@@ -294,6 +322,8 @@ pub struct Skin {
     pulls: Vec<Pull>,
     /// Rest shape per triangle, for the anti-inversion barrier.
     triangle_rest: Vec<TriangleRest>,
+    /// The vertices held outside the eyeballs (see `set_eyeballs`).
+    eye_contacts: Vec<EyeContact>,
     substep_s: f64,
     /// Scratch of `step` (kept so the step loop does not allocate): forces and stiff terms.
     scratch_f: Vec<DVec3>,
@@ -455,6 +485,7 @@ impl Skin {
             tissue_k,
             pulls: Vec::new(),
             triangle_rest,
+            eye_contacts: Vec::new(),
             substep_s: 0.0,
             scratch_f: vec![DVec3::ZERO; n],
             scratch_terms: StepTerms {
@@ -613,6 +644,45 @@ impl Skin {
         }
     }
 
+    /// The eyeballs, as spheres `(centre, radius)` in model coordinates: the skin near each may slide
+    /// over it but not sink into it. A vertex nearer than the eyeball's radius (plus a margin for the
+    /// lid's thickness) at rest may come no nearer than it is, so the rest shape stays at rest.
+    pub fn set_eyeballs(&mut self, eyeballs: &[(Vec3, f32)]) {
+        self.eye_contacts.clear();
+        for &(centre, radius) in eyeballs {
+            let centre = self.frame.to_sim(centre);
+            let radius = f64::from(radius) / self.frame.length;
+            if !(centre.is_finite() && radius.is_finite() && radius > 0.0) {
+                continue;
+            }
+            for (k, p) in self.rest.iter().enumerate() {
+                let d = p.distance(centre);
+                if d < EYE_CONTACT_REACH * radius {
+                    self.eye_contacts.push(EyeContact {
+                        vertex: k as u32,
+                        centre,
+                        radius: (radius * (1.0 + EYE_CONTACT_MARGIN)).min(d),
+                    });
+                }
+            }
+        }
+    }
+
+    /// An active eyeball contact at `x`: `(stiffness, depth, unit normal)`. The vertex is held on
+    /// the outer side of the eyeball's tangent plane under its tissue target (which the eyelid pose
+    /// turns about the centre), not outside the sphere itself: the half-space is convex, so the
+    /// contact adds no minima of its own (with the sphere, playback and Newton from rest settled
+    /// the smile's outer eye corners in two minima 2.5 mm apart on an adapted face), and it lies
+    /// outside the sphere, so the skin still never enters the eyeball.
+    #[inline]
+    fn eye_contact(&self, c: &EyeContact, x: &[DVec3]) -> Option<(f64, f64, DVec3)> {
+        let k = c.vertex as usize;
+        let n = (self.target[k] - c.centre).normalize_or_zero();
+        let depth = c.radius - n.dot(x[k] - c.centre);
+        (depth > 0.0 && n != DVec3::ZERO)
+            .then(|| (EYE_CONTACT_STIFFNESS * self.area_weight[k], depth, n))
+    }
+
     /// Replaces the muscle forces.
     pub fn set_pulls(&mut self, pulls: Vec<Pull>) {
         let n = self.x.len() as u32;
@@ -730,6 +800,12 @@ impl Skin {
                     let s = beta * u.dot(f[j] - f[i]);
                     f[i] += u * (s * wi);
                     f[j] -= u * (s * wj);
+                }
+                StiffTerm::Contact { i, u, c } => {
+                    let i = i as usize;
+                    let w = 1.0 / self.mass[i];
+                    let s = h2 * c / (1.0 + h2 * c * w) * u.dot(f[i]);
+                    f[i] -= u * (s * w);
                 }
                 StiffTerm::Barrier { t, g, c } => {
                     let mut s = 0.0;
@@ -970,6 +1046,18 @@ impl Skin {
                 }
             }
         }
+        for c in &self.eye_contacts {
+            if let Some((k, depth, u)) = self.eye_contact(c, x) {
+                f[c.vertex as usize] += u * (k * depth);
+                if let Some(terms) = terms.as_deref_mut() {
+                    terms.implicit.push(StiffTerm::Contact {
+                        i: c.vertex,
+                        u,
+                        c: k,
+                    });
+                }
+            }
+        }
         for (t, r) in self.triangles.iter().zip(&self.triangle_rest) {
             if let Some((coef, g, _)) = self.barrier(t, r, x) {
                 for (k, g) in t.iter().zip(g) {
@@ -1055,6 +1143,11 @@ impl Skin {
                 e += self.params.area_barrier_stiffness * r.unit.sqrt() * delta * delta;
             }
         }
+        for c in &self.eye_contacts {
+            if let Some((k, depth, _)) = self.eye_contact(c, x) {
+                e += 0.5 * k * depth * depth;
+            }
+        }
         e
     }
 
@@ -1102,6 +1195,12 @@ impl Skin {
                 None => DMat3::IDENTITY,
             };
             h.diag[k] += (plane - outer(q, q)) * (p.magnitude / len);
+        }
+        // A contact's curvature `k n nᵀ`.
+        for c in &self.eye_contacts {
+            if let Some((k, _, u)) = self.eye_contact(c, x) {
+                h.diag[c.vertex as usize] += outer(u, u) * k;
+            }
         }
         // The barrier's Gauss–Newton curvature `c g gᵀ` over the triangle's three corners.
         h.cross.clear();
