@@ -21,7 +21,8 @@ fn main() {
     let runs: usize = args.iter().find_map(|a| a.parse().ok()).unwrap_or(5);
     let only: Vec<&String> = args
         .iter()
-        .filter(|a| a.parse::<usize>().is_err())
+        // `cargo bench` passes `--bench`: flags are not expression names.
+        .filter(|a| a.parse::<usize>().is_err() && !a.starts_with("--"))
         .collect();
     let generic = facefit::model::build::build_generic().model;
     let mut total = 0.0;
