@@ -21,14 +21,12 @@ use facefit::app::state::Side;
 use facefit::app::{Editor, Tab};
 use facefit::render::GpuContext;
 
+mod common;
+use common::median_ms;
+
 const TRIANGLES: usize = 120_000;
 const WARM_UP: usize = 5;
 const FRAMES: usize = 30;
-
-fn median_ms(mut samples: Vec<f64>) -> f64 {
-    samples.sort_by(f64::total_cmp);
-    samples[samples.len() / 2]
-}
 
 fn ms_since(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3

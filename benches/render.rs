@@ -13,6 +13,9 @@ use facefit::render::{
 };
 use glam::Vec3;
 
+mod common;
+use common::median_ms;
+
 /// A UV sphere of about `2 * rings * segments` triangles.
 fn sphere(rings: u32, segments: u32) -> TriMesh {
     let mut positions = Vec::new();
@@ -39,11 +42,6 @@ fn sphere(rings: u32, segments: u32) -> TriMesh {
         }
     }
     TriMesh::new(positions, triangles)
-}
-
-fn median_ms(mut samples: Vec<f64>) -> f64 {
-    samples.sort_by(f64::total_cmp);
-    samples[samples.len() / 2]
 }
 
 /// Waits until the GPU has finished all submitted work, polling (a blocking wait can sleep in

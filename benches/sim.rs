@@ -13,12 +13,7 @@ use facefit::sim::expression::Expression;
 use facefit::sim::Animator;
 
 mod common;
-use common::thread_cpu_time;
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
+use common::{median_ms, thread_cpu_time};
 
 /// Runs `f` and returns what it gave and the CPU time it took in ms (wall time where the OS has no
 /// thread clock).
@@ -54,7 +49,7 @@ fn bench(name: &str, model: &FaceModel, expression: &Expression) -> Result<(), S
     }
     println!(
         "{name}: frame (1/60 s of substeps): median {:.3} ms CPU over {} frames",
-        median(frames.clone()),
+        median_ms(frames.clone()),
         frames.len()
     );
 
@@ -70,7 +65,7 @@ fn bench(name: &str, model: &FaceModel, expression: &Expression) -> Result<(), S
     }
     println!(
         "{name}: equilibrium from rest: median {:.2} ms CPU over {} runs ({iterations} Newton, {cg} CG iterations)",
-        median(solves.clone()),
+        median_ms(solves.clone()),
         solves.len()
     );
     Ok(())

@@ -9,12 +9,7 @@ use facefit::sim::expression::{require, EXPRESSION_NAMES};
 use facefit::sim::Animator;
 
 mod common;
-use common::thread_cpu_time;
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
+use common::{median_ms, thread_cpu_time};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -65,7 +60,7 @@ fn main() {
         let Some(report) = last else { continue };
         let energy = anim.skin().current_energy();
         let min = times.iter().copied().fold(f64::INFINITY, f64::min);
-        let ms = median(times);
+        let ms = median_ms(times);
         total += ms;
         println!(
             "{name:>9}: {:3} Newton {:5} CG  median {ms:8.2} ms  min {min:8.2} ms  E {energy:.15e}  converged {}",

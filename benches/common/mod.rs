@@ -1,4 +1,5 @@
-//! Helpers shared by the benches (`mod common;` in each).
+//! Helpers shared by the benches (`mod common;` in each; each uses some of it).
+#![allow(dead_code)]
 
 use std::time::Duration;
 
@@ -27,4 +28,10 @@ pub fn thread_cpu_time() -> Option<Duration> {
 #[cfg(not(target_os = "linux"))]
 pub fn thread_cpu_time() -> Option<Duration> {
     None
+}
+
+/// The median of `samples` (the upper one of an even count).
+pub fn median_ms(mut samples: Vec<f64>) -> f64 {
+    samples.sort_by(f64::total_cmp);
+    samples[samples.len() / 2]
 }
