@@ -7,7 +7,7 @@
 use std::time::{Duration, Instant};
 
 use egui_kittest::kittest::Queryable as _;
-use egui_kittest::wgpu::{create_render_state, default_wgpu_setup, WgpuTestRenderer};
+use egui_kittest::wgpu::WgpuTestRenderer;
 use egui_kittest::Harness;
 use facefit::adapt::report::Report;
 use facefit::app::export::ExportKind;
@@ -15,8 +15,10 @@ use facefit::app::loader::bundled_generic;
 use facefit::app::state::Level;
 use facefit::app::viewport::{AdaptedStyle, ScanStyle};
 use facefit::app::{build_session, Editor, SessionSource, Tab};
-use facefit::render::{gpu_available_or_skip, GpuContext};
 use facefit::sim::expression::EXPRESSION_NAMES;
+
+mod app_common;
+use app_common::{gpu_of, render_state};
 
 /// Steps the UI until the export in flight has finished.
 fn wait_for_export(harness: &mut Harness<'_, Editor>) {
@@ -31,21 +33,10 @@ fn wait_for_export(harness: &mut Harness<'_, Editor>) {
 
 #[test]
 fn exports_and_screenshots_write_files_that_load_back() {
-    if gpu_available_or_skip("app_export")
-        .expect("FACEFIT_REQUIRE_GPU is set")
-        .is_none()
-    {
+    let Some(rs) = render_state("app_export") else {
         return;
-    }
-    let rs = create_render_state(
-        default_wgpu_setup(),
-        egui_wgpu::RendererOptions::PREDICTABLE,
-    );
-    let gpu = GpuContext {
-        adapter: rs.adapter.clone(),
-        device: rs.device.clone(),
-        queue: rs.queue.clone(),
     };
+    let gpu = gpu_of(&rs);
     let source = SessionSource::Sample {
         generic: bundled_generic(),
         seed: 1,

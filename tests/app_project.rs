@@ -18,14 +18,14 @@ use std::time::{Duration, Instant};
 
 mod app_common;
 
+use app_common::{gpu_of, render_state};
 use egui::{ViewportEvent, ViewportId};
 use egui_kittest::kittest::Queryable as _;
-use egui_kittest::wgpu::{create_render_state, default_wgpu_setup, WgpuTestRenderer};
+use egui_kittest::wgpu::WgpuTestRenderer;
 use egui_kittest::Harness;
 use facefit::app::loader::bundled_generic;
 use facefit::app::state::{Level, Side};
 use facefit::app::{build_session, Editor, PaneSource, Session, SessionSource};
-use facefit::render::{gpu_available_or_skip, GpuContext};
 use glam::Vec2;
 
 /// Triangles of the test sample: small, so each session builds in a second or two.
@@ -36,26 +36,6 @@ fn sample_source() -> SessionSource {
         generic: bundled_generic(),
         seed: 1,
         triangles: TRIANGLES,
-    }
-}
-
-/// The window's wgpu renderer (as eframe gives it), or `None` to skip without an adapter.
-fn render_state(test: &str) -> Option<egui_wgpu::RenderState> {
-    gpu_available_or_skip(test)
-        .expect("FACEFIT_REQUIRE_GPU is set")
-        .map(|_| {
-            create_render_state(
-                default_wgpu_setup(),
-                egui_wgpu::RendererOptions::PREDICTABLE,
-            )
-        })
-}
-
-fn gpu_of(rs: &egui_wgpu::RenderState) -> GpuContext {
-    GpuContext {
-        adapter: rs.adapter.clone(),
-        device: rs.device.clone(),
-        queue: rs.queue.clone(),
     }
 }
 

@@ -74,21 +74,35 @@ pub fn drag(harness: &mut Harness<'_, Editor>, from: Pos2, to: Pos2, steps: u32,
     }
 }
 
+/// The window's wgpu renderer (as eframe gives it), or `None` (with a notice) to skip without an
+/// adapter, unless FACEFIT_REQUIRE_GPU is set.
+pub fn render_state(test: &str) -> Option<egui_wgpu::RenderState> {
+    gpu_available_or_skip(test)
+        .expect("FACEFIT_REQUIRE_GPU is set")
+        .map(|_| {
+            create_render_state(
+                default_wgpu_setup(),
+                egui_wgpu::RendererOptions::PREDICTABLE,
+            )
+        })
+}
+
+/// The editor's GPU context on `render_state`'s device, so its textures are the renderer's.
+pub fn gpu_of(render_state: &egui_wgpu::RenderState) -> GpuContext {
+    GpuContext {
+        adapter: render_state.adapter.clone(),
+        device: render_state.device.clone(),
+        queue: render_state.queue.clone(),
+    }
+}
+
 /// The bundled sample fitted (paper mode) in a 1440×900 harness that renders with the editor's own
 /// device: the 3D view shown, the scan hidden, wall-clock figures as dashes. `None` (with a notice)
 /// without a wgpu adapter, unless FACEFIT_REQUIRE_GPU is set.
 pub fn fitted_sample(test: &str) -> Option<Harness<'static, Editor>> {
-    gpu_available_or_skip(test).expect("FACEFIT_REQUIRE_GPU is set")?;
-    let render_state = create_render_state(
-        default_wgpu_setup(),
-        egui_wgpu::RendererOptions::PREDICTABLE,
-    );
-    let gpu = GpuContext {
-        adapter: render_state.adapter.clone(),
-        device: render_state.device.clone(),
-        queue: render_state.queue.clone(),
-    };
-    let session = build_session(&gpu, &SessionSource::sample()).expect("the sample opens");
+    let render_state = render_state(test)?;
+    let session =
+        build_session(&gpu_of(&render_state), &SessionSource::sample()).expect("the sample opens");
     let mut editor = Editor::new(session);
     editor.set_render_state(render_state.clone());
     editor.set_stable_display(true);
