@@ -114,20 +114,18 @@ impl Animator {
             jaw_deg: 0.0,
             eyelids: 0.0,
         };
-        let index = |name: &str| muscles.names().position(|n| n == name);
-        let palpebral = [
-            index("orbicularis_oculi_right"),
-            index("orbicularis_oculi_left"),
-        ];
-        Ok(Self {
+        let mut animator = Self {
             model: model.clone(),
             skin,
             muscles,
             pose,
             controls,
             iod,
-            palpebral,
-        })
+            palpebral: [None; 2],
+        };
+        animator.palpebral = ["orbicularis_oculi_right", "orbicularis_oculi_left"]
+            .map(|name| animator.muscle_index(name));
+        Ok(animator)
     }
 
     /// The model's inter-ocular distance (its scale), model units.

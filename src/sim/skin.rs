@@ -12,9 +12,9 @@
 //!   the tissue thickness, so thin tissue (forehead) holds harder than thick tissue (cheeks);
 //! - *eyeball contact*: the lids and the skin around the eyes may slide over the eyeballs but not
 //!   sink into them ([`Skin::set_eyeballs`]): a stiff one-sided spring `½ k δ²` on each such
-//!   vertex while it is a depth `δ` inside the eyeball's tangent plane under it. Without it orbicularis oculi (the
-//!   smile's cheek raiser) drew the lower lid and the outer corners through the eyeball, whose white
-//!   and iris then showed through the skin;
+//!   vertex while it is a depth `δ` inside the eyeball's tangent plane under it. Without it
+//!   orbicularis oculi (the smile's cheek raiser) drew the lower lid and the outer corners through
+//!   the eyeball, whose white and iris then showed through the skin;
 //! - *pulls*: the muscle forces, each a force of constant magnitude toward a point (the muscle's
 //!   attachment or the sphincter's epicentre), which is the gradient of `magnitude · distance` and
 //!   therefore conservative.
@@ -238,12 +238,14 @@ enum StiffTerm {
     /// An active anti-inversion barrier: its Gauss–Newton curvature and the area gradient at
     /// each corner.
     Barrier { t: [u32; 3], g: [DVec3; 3], c: f64 },
-    /// A vertex pressing on an eyeball: the contact stiffness along the unit `u` from the centre.
+    /// A vertex pressing on an eyeball: the contact stiffness along the tangent plane's unit
+    /// normal `u`.
     Contact { i: u32, u: DVec3, c: f64 },
 }
 
-/// One vertex held outside an eyeball: it may come no nearer than `radius` to `centre`
-/// (simulation coordinates).
+/// One vertex held outside an eyeball: it stays on the outer side of the plane `radius` from
+/// `centre` (simulation coordinates) across the direction to its posed tissue target (see
+/// `Skin::eye_contact`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct EyeContact {
     vertex: u32,
