@@ -5,7 +5,11 @@
 //! ourselves: four-wide nodes (an obvhs node's grandchildren) whose boxes one SIMD pass measures, laid out
 //! depth first, with the children a walk will visit prefetched, because the queries are bound by
 //! dependent memory reads (random-order queries take about 2.5 times as long as repeated ones on this
-//! tree; `benches/geom.rs`). The closest-point query has no
+//! tree; `benches/geom.rs`). A leaf's triangles are stored four to an entry as structure of arrays,
+//! so the closest-point walk measures a whole leaf in one branch-free SIMD pass (the scalar Voronoi-region
+//! test, one triangle at a time, mispredicted about as often as it branched: 15–30 % of the time of
+//! 10k near-surface queries; rays, which read a lane at a time, pay about 40 % for this layout, and
+//! facefit casts few of them). The closest-point query has no
 //! counterpart in obvhs, and the ray walk is ours too because obvhs' slab test replaces tiny direction
 //! components by `±1/ε`, which culls boxes a nearly axis-parallel ray really passes through.
 
@@ -55,17 +59,21 @@ pub struct MeshBvh {
     triangles: Vec<[u32; 3]>,
     /// The tree; `nodes[0]` holds the root in slot 0 and nothing else. Empty when nothing is queryable.
     nodes: Vec<Node4>,
-    /// Corners of the triangle in each BVH primitive slot (leaf order), so a leaf reads contiguous memory.
-    prim_corners: Vec<[Vec3A; 3]>,
+    /// The triangles in primitive-slot order (leaf order), four slots to an entry, so a leaf reads
+    /// contiguous memory and one SIMD pass measures four of its triangles. Each leaf starts a new entry;
+    /// the lanes after its last triangle repeat that triangle.
+    tris: Vec<Tri4>,
     /// Original triangle index of each BVH primitive slot.
     prim_triangle: Vec<u32>,
+    /// How many triangles the tree holds (the slots include the repeats that pad each leaf).
+    queryable: usize,
 }
 
 impl std::fmt::Debug for MeshBvh {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("MeshBvh")
             .field("triangles", &self.triangles.len())
-            .field("queryable_triangles", &self.prim_triangle.len())
+            .field("queryable_triangles", &self.queryable)
             .field("nodes", &self.nodes.len())
             .finish()
     }
@@ -150,6 +158,102 @@ impl Node4 {
     }
 }
 
+/// Four triangles' corners as structure of arrays: `corners[k][axis]` holds corner `k`'s coordinate
+/// along `axis` for each lane.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(16))]
+struct Tri4 {
+    corners: [[Vec4; 3]; 3],
+}
+
+/// The points of four triangles nearest to one query point (see [`Tri4::closest`]).
+struct Closest4 {
+    /// Squared distances from the query point.
+    d2: Vec4,
+    /// The nearest points, one `Vec4` per coordinate.
+    point: [Vec4; 3],
+    /// Their barycentric weights of corners b and c (that of a is `1 - v - w`).
+    v: Vec4,
+    w: Vec4,
+}
+
+impl Closest4 {
+    #[inline(always)]
+    fn lane(&self, i: usize) -> (Vec3A, [f32; 3]) {
+        let [x, y, z] = self.point;
+        let (v, w) = (self.v[i], self.w[i]);
+        (Vec3A::new(x[i], y[i], z[i]), [1.0 - v - w, v, w])
+    }
+}
+
+impl Tri4 {
+    /// The corners of lane `i`.
+    #[inline(always)]
+    fn lane(&self, i: usize) -> [Vec3A; 3] {
+        self.corners.map(|[x, y, z]| Vec3A::new(x[i], y[i], z[i]))
+    }
+
+    /// Four triangles from up to four (the last repeated to fill the lanes).
+    fn pack(tris: &[[Vec3A; 3]]) -> Self {
+        let lane = |i: usize| tris.get(i).or(tris.last()).copied().unwrap_or_default();
+        let lanes: [[Vec3A; 3]; WIDTH] = std::array::from_fn(lane);
+        Tri4 {
+            corners: std::array::from_fn(|k| {
+                std::array::from_fn(|axis| Vec4::from_array(lanes.map(|t| t[k][axis])))
+            }),
+        }
+    }
+
+    /// The point of each triangle nearest to `q` (each coordinate splatted), by the Voronoi regions of
+    /// Ericson, Real-Time Collision Detection, 5.1.5, evaluated for all four lanes without a branch:
+    /// each region's barycentrics are worked out and the region that holds `q` picked by mask (the
+    /// lanes of a region that does not apply may divide by zero; those values are never picked).
+    #[inline(always)]
+    fn closest(&self, q: &[Vec4; 3]) -> Closest4 {
+        let [a, b, c] = self.corners;
+        let sub = |u: &[Vec4; 3], v: &[Vec4; 3]| [u[0] - v[0], u[1] - v[1], u[2] - v[2]];
+        let dot = |u: &[Vec4; 3], v: &[Vec4; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+        let (ab, ac) = (sub(&b, &a), sub(&c, &a));
+        let (ap, bp, cp) = (sub(q, &a), sub(q, &b), sub(q, &c));
+        let (d1, d2) = (dot(&ab, &ap), dot(&ac, &ap));
+        let (d3, d4) = (dot(&ab, &bp), dot(&ac, &bp));
+        let (d5, d6) = (dot(&ab, &cp), dot(&ac, &cp));
+        let va = d3 * d6 - d5 * d4;
+        let vb = d5 * d2 - d1 * d6;
+        let vc = d1 * d4 - d3 * d2;
+        let zero = Vec4::ZERO;
+        let one = Vec4::ONE;
+        // Inside the face.
+        let denom = one / (va + vb + vc);
+        let (mut v, mut w) = (vb * denom, vc * denom);
+        // Then the regions of Ericson's early returns, last first, so that the first that applies wins.
+        let (e, f) = (d4 - d3, d5 - d6);
+        let on_bc = va.cmple(zero) & e.cmpge(zero) & f.cmpge(zero);
+        let t = e / (e + f);
+        (v, w) = (Vec4::select(on_bc, one - t, v), Vec4::select(on_bc, t, w));
+        let on_ac = vb.cmple(zero) & d2.cmpge(zero) & d6.cmple(zero);
+        let t = d2 / (d2 - d6);
+        (v, w) = (Vec4::select(on_ac, zero, v), Vec4::select(on_ac, t, w));
+        let at_c = d6.cmpge(zero) & d5.cmple(d6);
+        (v, w) = (Vec4::select(at_c, zero, v), Vec4::select(at_c, one, w));
+        let on_ab = vc.cmple(zero) & d1.cmpge(zero) & d3.cmple(zero);
+        let t = d1 / (d1 - d3);
+        (v, w) = (Vec4::select(on_ab, t, v), Vec4::select(on_ab, zero, w));
+        let at_b = d3.cmpge(zero) & d4.cmple(d3);
+        (v, w) = (Vec4::select(at_b, one, v), Vec4::select(at_b, zero, w));
+        let at_a = d1.cmple(zero) & d2.cmple(zero);
+        (v, w) = (Vec4::select(at_a, zero, v), Vec4::select(at_a, zero, w));
+        let point = [0, 1, 2].map(|i| a[i] + ab[i] * v + ac[i] * w);
+        let diff = sub(&point, q);
+        Closest4 {
+            d2: dot(&diff, &diff),
+            point,
+            v,
+            w,
+        }
+    }
+}
+
 /// A closest-point walk's best so far: primitive slot, nearest point on that triangle, barycentrics.
 type Candidate = (usize, Vec3A, [f32; 3]);
 
@@ -172,8 +276,9 @@ fn prefetch<T>(p: &T) {
         // SAFETY: a prefetch never dereferences its address (any address is allowed) and SSE is part of
         // the x86_64 baseline.
         unsafe {
-            _mm_prefetch::<_MM_HINT_T0>(p);
-            _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(64));
+            for offset in (0..std::mem::size_of::<T>()).step_by(64) {
+                _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(offset));
+            }
         }
     }
     #[cfg(not(target_arch = "x86_64"))]
@@ -202,10 +307,11 @@ fn push_nearest_last(stack: &mut WalkStack, found: &mut [Child; WIDTH], n: usize
 /// the build time; collapsing by count in our layout pass is nearly free and the queries are as fast.
 const LEAF_SIZE: u32 = 4;
 
-/// The tree in our layout, with the triangle data in leaf order (so a leaf reads contiguous memory).
+/// The tree in our layout, with the triangle data in leaf order (so a leaf reads contiguous memory),
+/// each leaf starting at a multiple of four slots (the slots after its last triangle repeat it).
 struct Layout {
     nodes: Vec<Node4>,
-    prim_corners: Vec<[Vec3A; 3]>,
+    tris: Vec<Tri4>,
     prim_triangle: Vec<u32>,
 }
 
@@ -226,8 +332,10 @@ fn layout_nodes(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[
     let nodes = &bvh.nodes;
     let mut out = Layout {
         nodes: Vec::new(),
-        prim_corners: Vec::with_capacity(kept.len()),
-        prim_triangle: Vec::with_capacity(kept.len()),
+        // Leaves hold about two triangles on average (120k-triangle sphere and face scan), each
+        // padded to four slots.
+        tris: Vec::with_capacity(kept.len() / 2 + 1),
+        prim_triangle: Vec::with_capacity(2 * kept.len() + WIDTH),
     };
     if nodes.is_empty() {
         return out;
@@ -254,30 +362,38 @@ fn layout_nodes(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[
     // An obvhs node that becomes one of our inner nodes (rather than a leaf).
     let is_inner = |n: usize| under[n] > LEAF_SIZE && children(n).is_some();
     // Appends every triangle of the subtree at `n` to the leaf-ordered arrays; returns (start, count).
-    let gather = |n: usize, out: &mut Layout, stack: &mut Vec<usize>| -> (u32, u32) {
-        let start = out.prim_triangle.len() as u32;
-        stack.clear();
-        stack.push(n);
-        while let Some(m) = stack.pop() {
-            if let Some((l, r)) = children(m) {
-                stack.push(r);
-                stack.push(l);
-                continue;
-            }
-            let node = &nodes[m];
-            let first = node.first_index as usize;
-            for slot in first..first + node.prim_count as usize {
-                if let Some(&p) = bvh.primitive_indices.get(slot) {
-                    let t = kept.get(p as usize).copied();
-                    if let Some((t, c)) = t.and_then(|t| Some((t, corners_of(t)?))) {
-                        out.prim_corners.push(c);
-                        out.prim_triangle.push(t);
+    let gather =
+        |n: usize, out: &mut Layout, stack: &mut Vec<usize>, leaf: &mut Vec<[Vec3A; 3]>| {
+            let start = out.prim_triangle.len() as u32;
+            leaf.clear();
+            stack.clear();
+            stack.push(n);
+            while let Some(m) = stack.pop() {
+                if let Some((l, r)) = children(m) {
+                    stack.push(r);
+                    stack.push(l);
+                    continue;
+                }
+                let node = &nodes[m];
+                let first = node.first_index as usize;
+                for slot in first..first + node.prim_count as usize {
+                    if let Some(&p) = bvh.primitive_indices.get(slot) {
+                        let t = kept.get(p as usize).copied();
+                        if let Some((t, c)) = t.and_then(|t| Some((t, corners_of(t)?))) {
+                            leaf.push(c);
+                            out.prim_triangle.push(t);
+                        }
                     }
                 }
             }
-        }
-        (start, out.prim_triangle.len() as u32 - start)
-    };
+            let count = out.prim_triangle.len() as u32 - start;
+            out.tris.extend(leaf.chunks(WIDTH).map(Tri4::pack));
+            while !out.prim_triangle.len().is_multiple_of(WIDTH) {
+                let last = out.prim_triangle[out.prim_triangle.len() - 1];
+                out.prim_triangle.push(last);
+            }
+            (start, count)
+        };
     let aabb_of = |n: usize| {
         let a = nodes[n].aabb();
         (a.min.to_array(), a.max.to_array())
@@ -292,11 +408,12 @@ fn layout_nodes(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[
     root.set_box(0, aabb_of(0));
     out.nodes.push(root);
     let mut gather_stack = Vec::new();
+    let mut leaf = Vec::new();
     // (node, child slot, obvhs node) still to be filled in.
     let mut pending = vec![(0usize, 0usize, 0usize)];
     while let Some((node, slot, n)) = pending.pop() {
         if !is_inner(n) {
-            let (start, count) = gather(n, &mut out, &mut gather_stack);
+            let (start, count) = gather(n, &mut out, &mut gather_stack, &mut leaf);
             out.nodes[node].index[slot] = if count > 0 { start } else { NO_CHILD };
             out.nodes[node].count[slot] = count;
             continue;
@@ -402,7 +519,7 @@ impl MeshBvh {
             kept_triangle.push(t as u32);
         }
 
-        let (nodes, prim_corners, prim_triangle) = if aabbs.is_empty() {
+        let (nodes, tris, prim_triangle) = if aabbs.is_empty() {
             (Vec::new(), Vec::new(), Vec::new())
         } else {
             // PLOC with the shortest search and no reinsertion or collapse: the fastest build obvhs
@@ -413,14 +530,15 @@ impl MeshBvh {
                 &mut std::time::Duration::default(),
             );
             let layout = layout_nodes(&bvh, positions, triangles, &kept_triangle);
-            (layout.nodes, layout.prim_corners, layout.prim_triangle)
+            (layout.nodes, layout.tris, layout.prim_triangle)
         };
         Self {
             positions: positions.to_vec(),
             triangles: triangles.to_vec(),
             nodes,
-            prim_corners,
+            tris,
             prim_triangle,
+            queryable: kept_triangle.len(),
         }
     }
 
@@ -550,8 +668,9 @@ impl MeshBvh {
             // (distance, triangle index) whatever candidate it starts from, as long as the seed's
             // distance is measured as the walk would measure it.
             let seed = previous.and_then(|slot| {
-                let (point, bary) = closest_on_triangle(q, &self.prim_corners[slot]);
-                let d2 = (point - q).length_squared();
+                let nearest = self.tris[slot / WIDTH].closest(&splat(q));
+                let d2 = nearest.d2[slot % WIDTH];
+                let (point, bary) = nearest.lane(slot % WIDTH);
                 (d2 < bound).then_some(((slot, point, bary), d2))
             });
             let best = match seed {
@@ -580,6 +699,12 @@ impl MeshBvh {
         })
     }
 
+    /// The corners of the triangle in primitive slot `slot`.
+    #[inline(always)]
+    fn corners(&self, slot: usize) -> [Vec3A; 3] {
+        self.tris[slot / WIDTH].lane(slot % WIDTH)
+    }
+
     fn closest_result(&self, q: Vec3A, (slot, point, bary): Candidate) -> ClosestPoint {
         ClosestPoint {
             triangle: self.prim_triangle[slot],
@@ -600,7 +725,7 @@ impl MeshBvh {
         mut best_d2: f32,
         mut best: Option<Candidate>,
     ) -> Option<Candidate> {
-        let qs = [Vec4::splat(q.x), Vec4::splat(q.y), Vec4::splat(q.z)];
+        let qs = splat(q);
         let nodes = &self.nodes;
         let mut stack = WalkStack::new();
         stack.push(Child {
@@ -613,18 +738,32 @@ impl MeshBvh {
                 continue;
             }
             if child.count > 0 {
+                // A leaf starts a group of four slots; its triangles fill `count` slots from there.
                 let start = child.index as usize;
-                for slot in start..start + child.count as usize {
-                    let (point, bary) = closest_on_triangle(q, &self.prim_corners[slot]);
-                    let d2 = (point - q).length_squared();
-                    let better = d2 < best_d2
-                        || (d2 == best_d2
-                            && best.is_none_or(|(s, _, _)| {
-                                self.prim_triangle[slot] < self.prim_triangle[s]
-                            }));
-                    if better {
-                        best_d2 = d2;
-                        best = Some((slot, point, bary));
+                let end = start + child.count as usize;
+                for group in start / WIDTH..end.div_ceil(WIDTH) {
+                    let Some(tris) = self.tris.get(group) else {
+                        break;
+                    };
+                    let nearest = tris.closest(&qs);
+                    let first = group * WIDTH;
+                    let lanes = (1u32 << (end - first).min(WIDTH)) - 1;
+                    let mut mask = nearest.d2.cmple(Vec4::splat(best_d2)).bitmask() & lanes;
+                    while mask != 0 {
+                        let i = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        let (slot, d2) = (first + i, nearest.d2[i]);
+                        // The mask was taken before this group's earlier lanes lowered the bound.
+                        let better = d2 < best_d2
+                            || (d2 == best_d2
+                                && best.is_none_or(|(s, _, _)| {
+                                    self.prim_triangle[slot] < self.prim_triangle[s]
+                                }));
+                        if better {
+                            best_d2 = d2;
+                            let (point, bary) = nearest.lane(i);
+                            best = Some((slot, point, bary));
+                        }
                     }
                 }
                 continue;
@@ -645,7 +784,7 @@ impl MeshBvh {
                 {
                     let c = node.child(i, d2[i]);
                     if c.count > 0 {
-                        if let Some(t) = self.prim_corners.get(c.index as usize) {
+                        if let Some(t) = self.tris.get(c.index as usize / WIDTH) {
                             prefetch(t);
                         }
                     } else if let Some(m) = nodes.get(c.index as usize) {
@@ -687,7 +826,7 @@ impl MeshBvh {
             if child.count > 0 {
                 let start = child.index as usize;
                 for slot in start..start + child.count as usize {
-                    visit(slot, &self.prim_corners[slot]);
+                    visit(slot, &self.corners(slot));
                 }
                 continue;
             }
@@ -711,7 +850,7 @@ impl MeshBvh {
     }
 
     fn make_hit(&self, ray: &RayQuery, slot: usize, t: f64, bary: [f64; 3]) -> RayHit {
-        let [a, b, c] = self.prim_corners[slot];
+        let [a, b, c] = self.corners(slot);
         let normal = DVec3::from(Vec3::from(b - a)).cross(DVec3::from(Vec3::from(c - a)));
         RayHit {
             triangle: self.prim_triangle[slot],
@@ -869,50 +1008,10 @@ fn finite_bounds(positions: &[Vec3]) -> Option<(Vec3, Vec3)> {
         })
 }
 
-/// The point of triangle `(a, b, c)` nearest to `p` and its barycentric weights (Ericson, Real-Time
-/// Collision Detection, 5.1.5: Voronoi regions of the vertices, then edges, then the face).
+/// A point with each coordinate splatted across four lanes.
 #[inline(always)]
-fn closest_on_triangle(p: Vec3A, corners: &[Vec3A; 3]) -> (Vec3A, [f32; 3]) {
-    let [a, b, c] = *corners;
-    let ab = b - a;
-    let ac = c - a;
-    let ap = p - a;
-    let d1 = ab.dot(ap);
-    let d2 = ac.dot(ap);
-    if d1 <= 0.0 && d2 <= 0.0 {
-        return (a, [1.0, 0.0, 0.0]);
-    }
-    let bp = p - b;
-    let d3 = ab.dot(bp);
-    let d4 = ac.dot(bp);
-    if d3 >= 0.0 && d4 <= d3 {
-        return (b, [0.0, 1.0, 0.0]);
-    }
-    let vc = d1 * d4 - d3 * d2;
-    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        let v = d1 / (d1 - d3);
-        return (a + ab * v, [1.0 - v, v, 0.0]);
-    }
-    let cp = p - c;
-    let d5 = ab.dot(cp);
-    let d6 = ac.dot(cp);
-    if d6 >= 0.0 && d5 <= d6 {
-        return (c, [0.0, 0.0, 1.0]);
-    }
-    let vb = d5 * d2 - d1 * d6;
-    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        let w = d2 / (d2 - d6);
-        return (a + ac * w, [1.0 - w, 0.0, w]);
-    }
-    let va = d3 * d6 - d5 * d4;
-    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        return (b + (c - b) * w, [0.0, 1.0 - w, w]);
-    }
-    let denom = 1.0 / (va + vb + vc);
-    let v = vb * denom;
-    let w = vc * denom;
-    (a + ab * v + ac * w, [1.0 - v - w, v, w])
+fn splat(q: Vec3A) -> [Vec4; 3] {
+    [Vec4::splat(q.x), Vec4::splat(q.y), Vec4::splat(q.z)]
 }
 
 #[cfg(test)]
