@@ -321,19 +321,18 @@ struct Layout {
 /// leaves whose triangles are laid out contiguously. `nodes[0]` holds the root in slot 0 only.
 /// The builder's primitive `i` is triangle `kept[i]` of `triangles` over `positions`.
 fn layout_nodes(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[u32]) -> Layout {
-    let corners_of = |t: u32| -> Option<[Vec3A; 3]> {
-        let tri = triangles.get(t as usize)?;
-        let mut out = [Vec3A::ZERO; 3];
-        for (o, &i) in out.iter_mut().zip(tri) {
-            *o = Vec3A::from(*positions.get(i as usize)?);
-        }
-        Some(out)
+    // `kept` holds only triangles whose indices are in range (`usable_corners`), so the defaults
+    // never stand in for a corner.
+    let corners_of = |t: u32| -> [Vec3A; 3] {
+        let tri = triangles.get(t as usize).copied().unwrap_or_default();
+        tri.map(|i| Vec3A::from(positions.get(i as usize).copied().unwrap_or_default()))
     };
     let nodes = &bvh.nodes;
     let mut out = Layout {
         nodes: Vec::new(),
         // Leaves hold about two triangles on average (120k-triangle sphere and face scan), each
-        // padded to four slots.
+        // padded to four slots. Reserved here, before the temporaries, rather than at the end: the
+        // other order made glibc return and refault the heap on every build (5× the page faults).
         tris: Vec::with_capacity(kept.len() / 2 + 1),
         prim_triangle: Vec::with_capacity(2 * kept.len() + WIDTH),
     };
@@ -345,55 +344,67 @@ fn layout_nodes(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[
         let first = node.first_index as usize;
         (node.prim_count == 0 && first + 1 < nodes.len()).then_some((first, first + 1))
     };
-    // Triangles under each node, children before parents (an explicit post-order walk).
+    // Triangles under each node, children before parents. obvhs writes a node's children after it,
+    // so one pass backwards over the array is such an order and reads memory in sequence (a walk down
+    // the tree waits on a cache miss at every node: 3.5–3.8 ms of a 120k-triangle build, against
+    // 1.3 ms for the pass). Should a tree
+    // not be laid out so, an explicit post-order walk gives the order.
     let mut under = vec![0u32; nodes.len()];
-    let mut walk = vec![(0usize, false)];
-    while let Some((n, expanded)) = walk.pop() {
-        match children(n) {
-            Some((l, r)) if !expanded => {
-                walk.push((n, true));
-                walk.push((l, false));
-                walk.push((r, false));
+    let count_under = |n: usize, under: &[u32]| match children(n) {
+        Some((l, r)) => under[l].saturating_add(under[r]),
+        None => nodes[n].prim_count,
+    };
+    let mut backwards = true;
+    for n in (0..nodes.len()).rev() {
+        if children(n).is_some_and(|(l, _)| l <= n) {
+            backwards = false;
+            break;
+        }
+        under[n] = count_under(n, &under);
+    }
+    if !backwards {
+        let mut walk = vec![(0usize, false)];
+        while let Some((n, expanded)) = walk.pop() {
+            match children(n) {
+                Some((l, r)) if !expanded => {
+                    walk.push((n, true));
+                    walk.push((l, false));
+                    walk.push((r, false));
+                }
+                _ => under[n] = count_under(n, &under),
             }
-            Some((l, r)) => under[n] = under[l].saturating_add(under[r]),
-            None => under[n] = nodes[n].prim_count,
         }
     }
     // An obvhs node that becomes one of our inner nodes (rather than a leaf).
     let is_inner = |n: usize| under[n] > LEAF_SIZE && children(n).is_some();
-    // Appends every triangle of the subtree at `n` to the leaf-ordered arrays; returns (start, count).
-    let gather =
-        |n: usize, out: &mut Layout, stack: &mut Vec<usize>, leaf: &mut Vec<[Vec3A; 3]>| {
-            let start = out.prim_triangle.len() as u32;
-            leaf.clear();
-            stack.clear();
-            stack.push(n);
-            while let Some(m) = stack.pop() {
-                if let Some((l, r)) = children(m) {
-                    stack.push(r);
-                    stack.push(l);
-                    continue;
-                }
-                let node = &nodes[m];
-                let first = node.first_index as usize;
-                for slot in first..first + node.prim_count as usize {
-                    if let Some(&p) = bvh.primitive_indices.get(slot) {
-                        let t = kept.get(p as usize).copied();
-                        if let Some((t, c)) = t.and_then(|t| Some((t, corners_of(t)?))) {
-                            leaf.push(c);
-                            out.prim_triangle.push(t);
-                        }
-                    }
+    // Appends every triangle of the subtree at `n` to the leaf-ordered slots, padded to a multiple of
+    // four; returns (start, count).
+    let gather = |n: usize, out: &mut Layout, stack: &mut Vec<usize>| {
+        let start = out.prim_triangle.len() as u32;
+        stack.clear();
+        stack.push(n);
+        while let Some(m) = stack.pop() {
+            if let Some((l, r)) = children(m) {
+                stack.push(r);
+                stack.push(l);
+                continue;
+            }
+            let node = &nodes[m];
+            let first = node.first_index as usize;
+            for slot in first..first + node.prim_count as usize {
+                let p = bvh.primitive_indices.get(slot);
+                if let Some(&t) = p.and_then(|&p| kept.get(p as usize)) {
+                    out.prim_triangle.push(t);
                 }
             }
-            let count = out.prim_triangle.len() as u32 - start;
-            out.tris.extend(leaf.chunks(WIDTH).map(Tri4::pack));
-            while !out.prim_triangle.len().is_multiple_of(WIDTH) {
-                let last = out.prim_triangle[out.prim_triangle.len() - 1];
-                out.prim_triangle.push(last);
-            }
-            (start, count)
-        };
+        }
+        let count = out.prim_triangle.len() as u32 - start;
+        while !out.prim_triangle.len().is_multiple_of(WIDTH) {
+            let last = out.prim_triangle[out.prim_triangle.len() - 1];
+            out.prim_triangle.push(last);
+        }
+        (start, count)
+    };
     let aabb_of = |n: usize| {
         let a = nodes[n].aabb();
         (a.min.to_array(), a.max.to_array())
@@ -408,12 +419,11 @@ fn layout_nodes(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[
     root.set_box(0, aabb_of(0));
     out.nodes.push(root);
     let mut gather_stack = Vec::new();
-    let mut leaf = Vec::new();
     // (node, child slot, obvhs node) still to be filled in.
     let mut pending = vec![(0usize, 0usize, 0usize)];
     while let Some((node, slot, n)) = pending.pop() {
         if !is_inner(n) {
-            let (start, count) = gather(n, &mut out, &mut gather_stack, &mut leaf);
+            let (start, count) = gather(n, &mut out, &mut gather_stack);
             out.nodes[node].index[slot] = if count > 0 { start } else { NO_CHILD };
             out.nodes[node].count[slot] = count;
             continue;
@@ -452,6 +462,14 @@ fn layout_nodes(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[
             pending.push((new, i, m));
         }
     }
+    // The corners, in a pass of their own over the slots: here the reads of one triangle's corners do
+    // not wait on the tree walk or on the triangle before, so the memory system overlaps them.
+    let slots = out.prim_triangle.chunks(WIDTH);
+    out.tris.extend(slots.map(|slots| {
+        let last = slots.len() - 1;
+        let tris: [[Vec3A; 3]; WIDTH] = std::array::from_fn(|i| corners_of(slots[i.min(last)]));
+        Tri4::pack(&tris)
+    }));
     out
 }
 
