@@ -147,6 +147,55 @@ pub struct SkinParams {
 const CG_TOLERANCE_MIN: f64 = 1e-4;
 const CG_TOLERANCE_MAX: f64 = 0.1;
 
+/// The forcing term of inexact Newton (Eisenstat & Walker 1996): the relative residual each Newton
+/// iteration asks of CG. Far from the minimum a rough direction is as good as an exact one; near it
+/// the tolerance tightens in step with the force, which keeps the convergence fast.
+///
+/// While the path is still being chosen (the force above a tenth of where it started, or the
+/// Hessian shifted because compressed springs made it indefinite) the tolerance is the force
+/// relative to its first value: which of the neighbouring minima of a sliver the iteration ends in
+/// depends on this part of the path, and the adapted playback test holds the result to it. After
+/// that it is Eisenstat–Walker's choice 2, `0.9 (‖f_k‖ / ‖f_k-1‖)²` with their safeguard, which asks
+/// for less where Newton is converging well: happiness from rest takes 244 CG iterations instead of
+/// 407 (`benches/sim_expressions.rs`). Choice 2 from the first iteration saved more (28 % over all
+/// seven expressions) but led surprise on the adapted model to another minimum of the chin slivers.
+#[derive(Clone, Copy, Debug)]
+struct Forcing {
+    previous_norm: Option<f64>,
+    previous: f64,
+}
+
+impl Default for Forcing {
+    fn default() -> Self {
+        Self {
+            previous_norm: None,
+            previous: CG_TOLERANCE_MAX,
+        }
+    }
+}
+
+impl Forcing {
+    /// The tolerance for the iteration whose force has L2 norm `norm` (`first` at the start).
+    fn next(&mut self, norm: f64, first: f64, shifted: bool) -> f64 {
+        let eta = match self.previous_norm {
+            _ if first <= 0.0 => CG_TOLERANCE_MIN,
+            Some(previous) if !shifted && previous > 0.0 && norm / first <= CG_TOLERANCE_MAX => {
+                let mut eta = 0.9 * (norm / previous).powi(2);
+                let guard = 0.9 * self.previous * self.previous;
+                if guard > 0.1 {
+                    eta = eta.max(guard);
+                }
+                eta
+            }
+            _ => norm / first,
+        };
+        let eta = eta.clamp(CG_TOLERANCE_MIN, CG_TOLERANCE_MAX);
+        self.previous_norm = Some(norm);
+        self.previous = eta;
+        eta
+    }
+}
+
 /// A pull's stiffness across its direction below this fraction of `m ω_max²` is left out of
 /// `Skin::explicit_step_limit` (it is covered by the safety margin of the substep).
 const PULL_STIFFNESS_NEGLIGIBLE: f64 = 0.05;
@@ -856,20 +905,14 @@ impl Skin {
         }
         let mut shift = 0.0f64;
         let mut first_norm = None;
+        let mut forcing_term = Forcing::default();
         for iteration in 0..self.params.max_newton_iterations {
             f.iter_mut().for_each(|f| *f = DVec3::ZERO);
             self.accumulate_forces(&self.x, &mut f);
             report.residual_force = f.iter().map(|f| f.length()).fold(0.0, f64::max);
-            // Inexact Newton with a forcing term that shrinks with the residual (Eisenstat–Walker):
-            // far from the minimum a rough direction is as good as an exact one, near it the
-            // tolerance tightens in step with the force, which keeps the convergence quadratic.
             let norm = f.iter().map(|f| f.length_squared()).sum::<f64>().sqrt();
             let first = *first_norm.get_or_insert(norm);
-            let forcing = if first > 0.0 {
-                (norm / first).clamp(CG_TOLERANCE_MIN, CG_TOLERANCE_MAX)
-            } else {
-                CG_TOLERANCE_MIN
-            };
+            let forcing = forcing_term.next(norm, first, shift > 0.0);
             report.iterations = iteration;
             if report.residual_force < 1e-12 {
                 report.converged = true;
