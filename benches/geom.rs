@@ -3,6 +3,13 @@
 //!
 //! Targets: BVH build ≤ 30 ms for 120k triangles, 10k closest-point queries ≤ 10 ms, Chart2d build
 //! ≤ 20 ms for 120k triangles, 3k chart queries ≤ 1 ms. Prints the median of repeated runs.
+//!
+//! This machine's speed drifts by up to 1.5× between runs, so judge a change by running the old and
+//! the new bench binary (copied aside from `target/release/deps`) one after the other, several times.
+//! The repeated builds also measure glibc's heap: a change in when a large buffer is allocated can make
+//! it trim and refault the heap on every build (`perf stat -e page-faults` shows it);
+//! `MALLOC_TRIM_THRESHOLD_=1000000000 MALLOC_MMAP_THRESHOLD_=1000000000` takes that out of a
+//! comparison.
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};

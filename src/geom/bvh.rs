@@ -8,7 +8,7 @@
 //! tree; `benches/geom.rs`). A leaf's triangles are stored four to an entry as structure of arrays,
 //! so the closest-point walk measures a whole leaf in one branch-free SIMD pass (the scalar Voronoi-region
 //! test, one triangle at a time, mispredicted about as often as it branched: 15–30 % of the time of
-//! 10k near-surface queries; rays, which read a lane at a time, pay about 40 % for this layout, and
+//! 10k near-surface queries; rays, which read a lane at a time, pay 10–40 % for this layout, and
 //! facefit casts few of them). The closest-point query has no
 //! counterpart in obvhs, and the ray walk is ours too because obvhs' slab test replaces tiny direction
 //! components by `±1/ε`, which culls boxes a nearly axis-parallel ray really passes through.
