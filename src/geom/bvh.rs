@@ -193,10 +193,8 @@ impl Tri4 {
         self.corners.map(|[x, y, z]| Vec3A::new(x[i], y[i], z[i]))
     }
 
-    /// Four triangles from up to four (the last repeated to fill the lanes).
-    fn pack(tris: &[[Vec3A; 3]]) -> Self {
-        let lane = |i: usize| tris.get(i).or(tris.last()).copied().unwrap_or_default();
-        let lanes: [[Vec3A; 3]; WIDTH] = std::array::from_fn(lane);
+    /// Four triangles, one to a lane.
+    fn pack(lanes: [[Vec3A; 3]; WIDTH]) -> Self {
         Tri4 {
             corners: std::array::from_fn(|k| {
                 std::array::from_fn(|axis| Vec4::from_array(lanes.map(|t| t[k][axis])))
@@ -347,8 +345,8 @@ fn layout_nodes(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[
     // Triangles under each node, children before parents. obvhs writes a node's children after it,
     // so one pass backwards over the array is such an order and reads memory in sequence (a walk down
     // the tree waits on a cache miss at every node: 3.5–3.8 ms of a 120k-triangle build, against
-    // 1.3 ms for the pass). Should a tree
-    // not be laid out so, an explicit post-order walk gives the order.
+    // 1.3 ms for the pass). Should a tree not be laid out so, an explicit post-order walk gives the
+    // order.
     let mut under = vec![0u32; nodes.len()];
     let count_under = |n: usize, under: &[u32]| match children(n) {
         Some((l, r)) => under[l].saturating_add(under[r]),
@@ -464,12 +462,10 @@ fn layout_nodes(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[
     }
     // The corners, in a pass of their own over the slots: here the reads of one triangle's corners do
     // not wait on the tree walk or on the triangle before, so the memory system overlaps them.
-    let slots = out.prim_triangle.chunks(WIDTH);
-    out.tris.extend(slots.map(|slots| {
-        let last = slots.len() - 1;
-        let tris: [[Vec3A; 3]; WIDTH] = std::array::from_fn(|i| corners_of(slots[i.min(last)]));
-        Tri4::pack(&tris)
-    }));
+    // `gather` pads every leaf to whole groups of four, so the chunks are whole too.
+    let slots = out.prim_triangle.chunks_exact(WIDTH);
+    out.tris
+        .extend(slots.map(|slots| Tri4::pack(std::array::from_fn(|i| corners_of(slots[i])))));
     out
 }
 

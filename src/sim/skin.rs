@@ -159,27 +159,22 @@ const CG_TOLERANCE_MAX: f64 = 0.1;
 /// for less where Newton is converging well: happiness from rest takes 244 CG iterations instead of
 /// 407 (`benches/sim_expressions.rs`). Choice 2 from the first iteration saved more (28 % over all
 /// seven expressions) but led surprise on the adapted model to another minimum of the chin slivers.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 struct Forcing {
-    previous_norm: Option<f64>,
+    /// The force norms of the first and of the previous iteration (none before the first).
+    norms: Option<(f64, f64)>,
+    /// The previous iteration's tolerance.
     previous: f64,
 }
 
-impl Default for Forcing {
-    fn default() -> Self {
-        Self {
-            previous_norm: None,
-            previous: CG_TOLERANCE_MAX,
-        }
-    }
-}
-
 impl Forcing {
-    /// The tolerance for the iteration whose force has L2 norm `norm` (`first` at the start).
-    fn next(&mut self, norm: f64, first: f64, shifted: bool) -> f64 {
-        let eta = match self.previous_norm {
+    /// The tolerance for the iteration whose force has L2 norm `norm`; `shifted` while the Hessian
+    /// carries a Levenberg–Marquardt shift.
+    fn next(&mut self, norm: f64, shifted: bool) -> f64 {
+        let (first, previous) = self.norms.unwrap_or((norm, 0.0));
+        let eta = match () {
             _ if first <= 0.0 => CG_TOLERANCE_MIN,
-            Some(previous) if !shifted && previous > 0.0 && norm / first <= CG_TOLERANCE_MAX => {
+            _ if !shifted && previous > 0.0 && norm / first <= CG_TOLERANCE_MAX => {
                 let mut eta = 0.9 * (norm / previous).powi(2);
                 let guard = 0.9 * self.previous * self.previous;
                 if guard > 0.1 {
@@ -190,7 +185,7 @@ impl Forcing {
             _ => norm / first,
         };
         let eta = eta.clamp(CG_TOLERANCE_MIN, CG_TOLERANCE_MAX);
-        self.previous_norm = Some(norm);
+        self.norms = Some((first, norm));
         self.previous = eta;
         eta
     }
@@ -904,15 +899,13 @@ impl Skin {
             return report;
         }
         let mut shift = 0.0f64;
-        let mut first_norm = None;
         let mut forcing_term = Forcing::default();
         for iteration in 0..self.params.max_newton_iterations {
             f.iter_mut().for_each(|f| *f = DVec3::ZERO);
             self.accumulate_forces(&self.x, &mut f);
             report.residual_force = f.iter().map(|f| f.length()).fold(0.0, f64::max);
             let norm = f.iter().map(|f| f.length_squared()).sum::<f64>().sqrt();
-            let first = *first_norm.get_or_insert(norm);
-            let forcing = forcing_term.next(norm, first, shift > 0.0);
+            let forcing = forcing_term.next(norm, shift > 0.0);
             report.iterations = iteration;
             if report.residual_force < 1e-12 {
                 report.converged = true;
