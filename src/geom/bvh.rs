@@ -67,6 +67,9 @@ pub struct MeshBvh {
     prim_triangle: Vec<u32>,
     /// How many triangles the tree holds (the slots include the repeats that pad each leaf).
     queryable: usize,
+    /// Entries a closest-point walk's stack needs: each node opened on the way down leaves at most
+    /// three siblings behind, and a node writes all four of its slots above the top.
+    walk_stack: usize,
 }
 
 impl std::fmt::Debug for MeshBvh {
@@ -252,9 +255,6 @@ impl Tri4 {
     }
 }
 
-/// A closest-point walk's best so far: primitive slot, nearest point on that triangle, barycentrics.
-type Candidate = (usize, Vec3A, [f32; 3]);
-
 /// A child reached by a walk: where it points and how near it is (squared distance or ray entry).
 #[derive(Clone, Copy, Debug, Default)]
 struct Child {
@@ -263,24 +263,40 @@ struct Child {
     key: f32,
 }
 
-/// Asks the cache for the memory at `p` ahead of its use: a walk's reads are dependent, so overlapping
-/// the misses of the children it will visit next is where the time goes.
+/// Asks the cache for the three cache lines from `p` (a leaf's `Tri4` or a `Node4`) ahead of their
+/// use: a walk's reads are dependent, so overlapping the misses of the children it will visit next is
+/// where the time goes. `p` need not point into anything.
 #[inline(always)]
-fn prefetch<T>(p: &T) {
+fn prefetch_lines(p: *const u8) {
+    prefetch_bytes(p, 3 * 64);
+}
+
+#[inline(always)]
+fn prefetch_bytes(p: *const u8, len: usize) {
     #[cfg(target_arch = "x86_64")]
     {
         use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        let p = (p as *const T).cast::<i8>();
         // SAFETY: a prefetch never dereferences its address (any address is allowed) and SSE is part of
         // the x86_64 baseline.
         unsafe {
-            for offset in (0..std::mem::size_of::<T>()).step_by(64) {
-                _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(offset));
+            for offset in (0..len).step_by(64) {
+                _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(offset).cast::<i8>());
             }
         }
     }
     #[cfg(not(target_arch = "x86_64"))]
-    let _ = p;
+    let _ = (p, len);
+}
+
+/// Sorts four keys largest first with the five compare-exchanges of the optimal network (no branch:
+/// each is a `max`/`min` pair).
+#[inline(always)]
+fn sort4_descending(k: &mut [u32; WIDTH]) {
+    for (i, j) in [(0, 1), (2, 3), (0, 2), (1, 3), (1, 2)] {
+        let (a, b) = (k[i], k[j]);
+        k[i] = a.max(b);
+        k[j] = a.min(b);
+    }
 }
 
 /// Pushes the children in `found[..n]` so that the nearest (smallest key) is popped first.
@@ -311,6 +327,8 @@ struct Layout {
     nodes: Vec<Node4>,
     tris: Vec<Tri4>,
     prim_triangle: Vec<u32>,
+    /// Inner nodes on the longest path from the root.
+    depth: usize,
 }
 
 /// Copies an obvhs binary tree into four-wide nodes, depth first so that a walk reads memory mostly
@@ -333,6 +351,7 @@ fn layout_nodes(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[
         // other order made glibc return and refault the heap on every build (5× the page faults).
         tris: Vec::with_capacity(kept.len() / 2 + 1),
         prim_triangle: Vec::with_capacity(2 * kept.len() + WIDTH),
+        depth: 0,
     };
     if nodes.is_empty() {
         return out;
@@ -397,6 +416,8 @@ fn layout_nodes(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[
             }
         }
         let count = out.prim_triangle.len() as u32 - start;
+        // In increasing triangle index, which lets the closest-point walk settle ties by lane.
+        out.prim_triangle[start as usize..].sort_unstable();
         while !out.prim_triangle.len().is_multiple_of(WIDTH) {
             let last = out.prim_triangle[out.prim_triangle.len() - 1];
             out.prim_triangle.push(last);
@@ -417,9 +438,10 @@ fn layout_nodes(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[
     root.set_box(0, aabb_of(0));
     out.nodes.push(root);
     let mut gather_stack = Vec::new();
-    // (node, child slot, obvhs node) still to be filled in.
-    let mut pending = vec![(0usize, 0usize, 0usize)];
-    while let Some((node, slot, n)) = pending.pop() {
+    // (node, child slot, obvhs node, inner nodes above) still to be filled in.
+    let mut pending = vec![(0usize, 0usize, 0usize, 1usize)];
+    while let Some((node, slot, n, depth)) = pending.pop() {
+        out.depth = out.depth.max(depth);
         if !is_inner(n) {
             let (start, count) = gather(n, &mut out, &mut gather_stack);
             out.nodes[node].index[slot] = if count > 0 { start } else { NO_CHILD };
@@ -457,7 +479,7 @@ fn layout_nodes(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[
         out.nodes.push(inner);
         // Pushed in reverse so the first member's subtree is laid out right after this node.
         for (i, &m) in members.iter().enumerate().rev() {
-            pending.push((new, i, m));
+            pending.push((new, i, m, depth + 1));
         }
     }
     // The corners, in a pass of their own over the slots: here the reads of one triangle's corners do
@@ -533,8 +555,8 @@ impl MeshBvh {
             kept_triangle.push(t as u32);
         }
 
-        let (nodes, tris, prim_triangle) = if aabbs.is_empty() {
-            (Vec::new(), Vec::new(), Vec::new())
+        let (nodes, tris, prim_triangle, depth) = if aabbs.is_empty() {
+            (Vec::new(), Vec::new(), Vec::new(), 0)
         } else {
             // PLOC with the shortest search and no reinsertion or collapse: the fastest build obvhs
             // offers; `layout_nodes` collapses small subtrees itself (benches/geom.rs compares).
@@ -544,7 +566,12 @@ impl MeshBvh {
                 &mut std::time::Duration::default(),
             );
             let layout = layout_nodes(&bvh, positions, triangles, &kept_triangle);
-            (layout.nodes, layout.tris, layout.prim_triangle)
+            (
+                layout.nodes,
+                layout.tris,
+                layout.prim_triangle,
+                layout.depth,
+            )
         };
         Self {
             positions: positions.to_vec(),
@@ -553,6 +580,7 @@ impl MeshBvh {
             tris,
             prim_triangle,
             queryable: kept_triangle.len(),
+            walk_stack: 1 + 3 * depth + WIDTH,
         }
     }
 
@@ -641,8 +669,16 @@ impl MeshBvh {
         if self.nodes.is_empty() {
             return None;
         }
-        let best = self.closest_walk(q, bound, None);
-        best.map(|c| self.closest_result(q, c))
+        let mut inline = [Child::default(); INLINE_STACK];
+        let mut heap = Vec::new();
+        let stack = if self.walk_stack <= INLINE_STACK {
+            &mut inline[..]
+        } else {
+            heap.resize(self.walk_stack, Child::default());
+            &mut heap[..]
+        };
+        let best = self.closest_walk(q, bound, None, stack);
+        best.map(|slot| self.closest_result(q, slot))
     }
 
     /// [`closest_point`](Self::closest_point) for many points at once, in the caller's order; the same
@@ -670,6 +706,7 @@ impl MeshBvh {
         if self.nodes.is_empty() {
             return out;
         }
+        let mut stack = vec![Child::default(); self.walk_stack];
         // The previous walk's best candidate (a primitive slot).
         let mut previous: Option<usize> = None;
         for i in morton_order(points) {
@@ -682,18 +719,16 @@ impl MeshBvh {
             // (distance, triangle index) whatever candidate it starts from, as long as the seed's
             // distance is measured as the walk would measure it.
             let seed = previous.and_then(|slot| {
-                let nearest = self.tris[slot / WIDTH].closest(&splat(q));
-                let d2 = nearest.d2[slot % WIDTH];
-                let (point, bary) = nearest.lane(slot % WIDTH);
-                (d2 < bound).then_some(((slot, point, bary), d2))
+                let d2 = self.tris[slot / WIDTH].closest(&splat(q)).d2[slot % WIDTH];
+                (d2 < bound).then_some((slot, d2))
             });
             let best = match seed {
-                Some((candidate, d2)) => self.closest_walk(q, d2, Some(candidate)),
-                None => self.closest_walk(q, bound, None),
+                Some((slot, d2)) => self.closest_walk(q, d2, Some(slot), &mut stack),
+                None => self.closest_walk(q, bound, None, &mut stack),
             };
-            if let Some(c) = best {
-                previous = Some(c.0);
-                out[i] = Some(self.closest_result(q, c));
+            if let Some(slot) = best {
+                previous = Some(slot);
+                out[i] = Some(self.closest_result(q, slot));
             }
         }
         out
@@ -719,7 +754,12 @@ impl MeshBvh {
         self.tris[slot / WIDTH].lane(slot % WIDTH)
     }
 
-    fn closest_result(&self, q: Vec3A, (slot, point, bary): Candidate) -> ClosestPoint {
+    /// The answer for `q` whose nearest triangle is in primitive slot `slot`, measured as the walk
+    /// measured it.
+    fn closest_result(&self, q: Vec3A, slot: usize) -> ClosestPoint {
+        let (point, bary) = self.tris[slot / WIDTH]
+            .closest(&splat(q))
+            .lane(slot % WIDTH);
         ClosestPoint {
             triangle: self.prim_triangle[slot],
             bary,
@@ -729,55 +769,64 @@ impl MeshBvh {
     }
 
     /// Depth-first search for the triangle nearest to `q`, nearer boxes first, pruning boxes farther
-    /// than the best so far. Starts from `best` at squared distance `best_d2` (or from nothing closer
-    /// than `best_d2`) and returns the least (squared distance, triangle index) found below that
-    /// bound, so a seed only speeds the search up and never changes its answer.
+    /// than the best so far. Starts from primitive slot `best` at squared distance `best_d2` (or from
+    /// nothing closer than `best_d2`) and returns the slot of the least (squared distance, triangle
+    /// index) found below that bound, so a seed only speeds the search up and never changes its answer.
+    /// `stack` must hold at least `self.walk_stack` entries.
+    ///
+    /// The walk is written to branch as little as possible: which children pass and which triangle of
+    /// a leaf is nearest are close to random, and mispredicted branches were most of a query's time
+    /// (a 10k-query batch cost 1.3–1.9 µs a query with every byte it read in the cache). A node's
+    /// passing children are ordered by a sorting network and all four slots written to the stack
+    /// whatever passed; a leaf's nearest lane is found by a horizontal minimum.
     #[inline(always)]
     fn closest_walk(
         &self,
         q: Vec3A,
         mut best_d2: f32,
-        mut best: Option<Candidate>,
-    ) -> Option<Candidate> {
+        mut best: Option<usize>,
+        stack: &mut [Child],
+    ) -> Option<usize> {
         let qs = splat(q);
         let nodes = &self.nodes;
-        let mut stack = WalkStack::new();
-        stack.push(Child {
+        // The triangle index of `best`, for ties; u32::MAX (above every index) while there is none.
+        let mut best_triangle = best.map_or(u32::MAX, |slot| self.prim_triangle[slot]);
+        stack[0] = Child {
             index: 0,
             count: 0,
             key: 0.0,
-        });
-        while let Some(child) = stack.pop() {
+        };
+        let mut len = 1;
+        while len > 0 {
+            len -= 1;
+            let child = stack[len];
             if child.key > best_d2 {
                 continue;
             }
             if child.count > 0 {
-                // A leaf starts a group of four slots; its triangles fill `count` slots from there.
+                // A leaf starts a group of four slots; its triangles fill `count` slots from there,
+                // in increasing triangle index, and the lanes after the last repeat it. So the first
+                // lane at the group's least distance is the group's answer, ties included.
                 let start = child.index as usize;
                 let end = start + child.count as usize;
                 for group in start / WIDTH..end.div_ceil(WIDTH) {
                     let Some(tris) = self.tris.get(group) else {
                         break;
                     };
-                    let nearest = tris.closest(&qs);
-                    let first = group * WIDTH;
-                    let lanes = (1u32 << (end - first).min(WIDTH)) - 1;
-                    let mut mask = nearest.d2.cmple(Vec4::splat(best_d2)).bitmask() & lanes;
-                    while mask != 0 {
-                        let i = mask.trailing_zeros() as usize;
-                        mask &= mask - 1;
-                        let (slot, d2) = (first + i, nearest.d2[i]);
-                        // The mask was taken before this group's earlier lanes lowered the bound.
-                        let better = d2 < best_d2
-                            || (d2 == best_d2
-                                && best.is_none_or(|(s, _, _)| {
-                                    self.prim_triangle[slot] < self.prim_triangle[s]
-                                }));
-                        if better {
-                            best_d2 = d2;
-                            let (point, bary) = nearest.lane(i);
-                            best = Some((slot, point, bary));
-                        }
+                    let d2 = tris.closest(&qs).d2;
+                    let least = d2.min_element();
+                    let lanes = d2.cmpeq(Vec4::splat(least)).bitmask();
+                    if lanes == 0 {
+                        // Only NaN distances (an overflowing query): nothing to take.
+                        continue;
+                    }
+                    let slot = group * WIDTH + lanes.trailing_zeros() as usize;
+                    if least < best_d2
+                        || (least == best_d2 && self.prim_triangle[slot] < best_triangle)
+                    {
+                        best_d2 = least;
+                        best = Some(slot);
+                        best_triangle = self.prim_triangle[slot];
                     }
                 }
                 continue;
@@ -786,29 +835,33 @@ impl MeshBvh {
                 continue;
             };
             let d2v = node.box_distances2(&qs);
-            // The children to visit as a bit mask, without a branch per child: which of them pass is
-            // close to random, and mispredicted branches are a good part of a walk's time.
-            let mut mask = d2v.cmple(Vec4::splat(best_d2)).bitmask() & node.occupied();
+            let pass = d2v.cmple(Vec4::splat(best_d2)).bitmask() & node.occupied();
             let d2 = d2v.to_array();
-            let mut found = [Child::default(); WIDTH];
-            let mut n = 0;
-            while mask != 0 {
-                let i = mask.trailing_zeros() as usize;
-                mask &= mask - 1;
-                {
-                    let c = node.child(i, d2[i]);
-                    if c.count > 0 {
-                        if let Some(t) = self.tris.get(c.index as usize / WIDTH) {
-                            prefetch(t);
-                        }
-                    } else if let Some(m) = nodes.get(c.index as usize) {
-                        prefetch(m);
-                    }
-                    found[n] = c;
-                    n += 1;
+            // Sort keys: a passing child's distance bits (which order like the distances, all being
+            // non-negative) with its slot in the two low bits, lifted above 0, the key of a child
+            // that does not pass. Sorted largest first, the passing children come first, farthest
+            // first, so the nearest ends on top of the stack.
+            let mut keys: [u32; WIDTH] = std::array::from_fn(|i| {
+                let key = (d2[i].to_bits() & !3) + 4 + i as u32;
+                if pass & (1 << i) != 0 {
+                    key
+                } else {
+                    0
                 }
+            });
+            sort4_descending(&mut keys);
+            let stack = &mut stack[len..len + WIDTH];
+            for (entry, key) in stack.iter_mut().zip(keys) {
+                // A key of 0 stands for slot 0 (always occupied); its entry lies above the new top.
+                let slot = (key & 3) as usize;
+                *entry = node.child(slot, d2[slot]);
+                // Without a branch on leaf or node (that too is close to random).
+                let index = entry.index as usize;
+                let leaf = self.tris.as_ptr().wrapping_add(index / WIDTH).cast::<u8>();
+                let inner = nodes.as_ptr().wrapping_add(index).cast::<u8>();
+                prefetch_lines(if entry.count > 0 { leaf } else { inner });
             }
-            push_nearest_last(&mut stack, &mut found, n);
+            len += pass.count_ones() as usize;
         }
         best
     }
