@@ -5,7 +5,8 @@
 //! ≤ 20 ms for 120k triangles, 3k chart queries ≤ 1 ms. Prints the median of repeated runs.
 //!
 //! This machine's speed drifts by up to 1.5× between runs, so judge a change by running the old and
-//! the new bench binary (copied aside from `target/release/deps`) one after the other, several times.
+//! the new bench binary (copied aside from `target/release/deps`) one after the other, several times,
+//! and comparing minima: `python3 scripts/bench_compare.py 3 OLD NEW` does that.
 //! The repeated builds also measure glibc's heap: a change in when a large buffer is allocated can make
 //! it trim and refault the heap on every build (`perf stat -e page-faults` shows it);
 //! `MALLOC_TRIM_THRESHOLD_=1000000000 MALLOC_MMAP_THRESHOLD_=1000000000` takes that out of a

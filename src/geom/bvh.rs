@@ -13,6 +13,8 @@
 //! counterpart in obvhs, and the ray walk is ours too because obvhs' slab test replaces tiny direction
 //! components by `±1/ε`, which culls boxes a nearly axis-parallel ray really passes through.
 
+use std::hint::select_unpredictable;
+
 use glam::{DVec3, Vec3, Vec3A, Vec4};
 use obvhs::{aabb::Aabb, bvh2::builder::build_bvh2, bvh2::Bvh2, BvhBuildParams};
 
@@ -63,8 +65,6 @@ pub struct MeshBvh {
     /// contiguous memory and one SIMD pass measures four of its triangles. Each leaf starts a new entry;
     /// the lanes after its last triangle repeat that triangle.
     tris: Vec<Tri4>,
-    /// Original triangle index of each BVH primitive slot.
-    prim_triangle: Vec<u32>,
     /// How many triangles the tree holds (the slots include the repeats that pad each leaf).
     queryable: usize,
     /// Entries a closest-point walk's stack needs: each node opened on the way down leaves at most
@@ -161,12 +161,14 @@ impl Node4 {
     }
 }
 
-/// Four triangles' corners as structure of arrays: `corners[k][axis]` holds corner `k`'s coordinate
-/// along `axis` for each lane.
+/// Four triangles as structure of arrays: `corners[k][axis]` holds corner `k`'s coordinate along
+/// `axis` for each lane, `triangle` each lane's index in the mesh (in the same cache lines, so the
+/// walk settles ties without another read).
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(16))]
 struct Tri4 {
     corners: [[Vec4; 3]; 3],
+    triangle: [u32; WIDTH],
 }
 
 /// The points of four triangles nearest to one query point (see [`Tri4::closest`]).
@@ -196,12 +198,13 @@ impl Tri4 {
         self.corners.map(|[x, y, z]| Vec3A::new(x[i], y[i], z[i]))
     }
 
-    /// Four triangles, one to a lane.
-    fn pack(lanes: [[Vec3A; 3]; WIDTH]) -> Self {
+    /// Four triangles (mesh index and corners), one to a lane.
+    fn pack(triangle: [u32; WIDTH], lanes: [[Vec3A; 3]; WIDTH]) -> Self {
         Tri4 {
             corners: std::array::from_fn(|k| {
                 std::array::from_fn(|axis| Vec4::from_array(lanes.map(|t| t[k][axis])))
             }),
+            triangle,
         }
     }
 
@@ -444,6 +447,7 @@ fn layout_nodes(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[
         out.depth = out.depth.max(depth);
         if !is_inner(n) {
             let (start, count) = gather(n, &mut out, &mut gather_stack);
+
             out.nodes[node].index[slot] = if count > 0 { start } else { NO_CHILD };
             out.nodes[node].count[slot] = count;
             continue;
@@ -486,8 +490,10 @@ fn layout_nodes(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[
     // not wait on the tree walk or on the triangle before, so the memory system overlaps them.
     // `gather` pads every leaf to whole groups of four, so the chunks are whole too.
     let slots = out.prim_triangle.chunks_exact(WIDTH);
-    out.tris
-        .extend(slots.map(|slots| Tri4::pack(std::array::from_fn(|i| corners_of(slots[i])))));
+    out.tris.extend(slots.map(|slots| {
+        let triangle: [u32; WIDTH] = std::array::from_fn(|i| slots[i]);
+        Tri4::pack(triangle, triangle.map(corners_of))
+    }));
     out
 }
 
@@ -555,8 +561,8 @@ impl MeshBvh {
             kept_triangle.push(t as u32);
         }
 
-        let (nodes, tris, prim_triangle, depth) = if aabbs.is_empty() {
-            (Vec::new(), Vec::new(), Vec::new(), 0)
+        let (nodes, tris, depth) = if aabbs.is_empty() {
+            (Vec::new(), Vec::new(), 0)
         } else {
             // PLOC with the shortest search and no reinsertion or collapse: the fastest build obvhs
             // offers; `layout_nodes` collapses small subtrees itself (benches/geom.rs compares).
@@ -566,19 +572,13 @@ impl MeshBvh {
                 &mut std::time::Duration::default(),
             );
             let layout = layout_nodes(&bvh, positions, triangles, &kept_triangle);
-            (
-                layout.nodes,
-                layout.tris,
-                layout.prim_triangle,
-                layout.depth,
-            )
+            (layout.nodes, layout.tris, layout.depth)
         };
         Self {
             positions: positions.to_vec(),
             triangles: triangles.to_vec(),
             nodes,
             tris,
-            prim_triangle,
             queryable: kept_triangle.len(),
             walk_stack: 1 + 3 * depth + WIDTH,
         }
@@ -621,8 +621,7 @@ impl MeshBvh {
                     let better = match best {
                         None => true,
                         Some((bt, bslot, _)) => {
-                            t < bt
-                                || (t == bt && self.prim_triangle[slot] < self.prim_triangle[bslot])
+                            t < bt || (t == bt && self.triangle_of(slot) < self.triangle_of(bslot))
                         }
                     };
                     if better {
@@ -748,6 +747,12 @@ impl MeshBvh {
         })
     }
 
+    /// The mesh index of the triangle in primitive slot `slot`.
+    #[inline(always)]
+    fn triangle_of(&self, slot: usize) -> u32 {
+        self.tris[slot / WIDTH].triangle[slot % WIDTH]
+    }
+
     /// The corners of the triangle in primitive slot `slot`.
     #[inline(always)]
     fn corners(&self, slot: usize) -> [Vec3A; 3] {
@@ -761,7 +766,7 @@ impl MeshBvh {
             .closest(&splat(q))
             .lane(slot % WIDTH);
         ClosestPoint {
-            triangle: self.prim_triangle[slot],
+            triangle: self.triangle_of(slot),
             bary,
             point: point.into(),
             distance: (point - q).length(),
@@ -784,13 +789,15 @@ impl MeshBvh {
         &self,
         q: Vec3A,
         mut best_d2: f32,
-        mut best: Option<usize>,
+        best: Option<usize>,
         stack: &mut [Child],
     ) -> Option<usize> {
         let qs = splat(q);
         let nodes = &self.nodes;
-        // The triangle index of `best`, for ties; u32::MAX (above every index) while there is none.
-        let mut best_triangle = best.map_or(u32::MAX, |slot| self.prim_triangle[slot]);
+        // The best slot so far (usize::MAX while there is none) and its triangle index, for ties
+        // (u32::MAX, above every index, while there is none).
+        let mut best_slot = best.unwrap_or(usize::MAX);
+        let mut best_triangle = best.map_or(u32::MAX, |slot| self.triangle_of(slot));
         stack[0] = Child {
             index: 0,
             count: 0,
@@ -820,14 +827,14 @@ impl MeshBvh {
                         // Only NaN distances (an overflowing query): nothing to take.
                         continue;
                     }
-                    let slot = group * WIDTH + lanes.trailing_zeros() as usize;
-                    if least < best_d2
-                        || (least == best_d2 && self.prim_triangle[slot] < best_triangle)
-                    {
-                        best_d2 = least;
-                        best = Some(slot);
-                        best_triangle = self.prim_triangle[slot];
-                    }
+                    let lane = lanes.trailing_zeros() as usize;
+                    let triangle = tris.triangle[lane];
+                    // Without a branch: whether a leaf improves on the best is close to random too.
+                    let better =
+                        (least < best_d2) | ((least == best_d2) & (triangle < best_triangle));
+                    best_d2 = select_unpredictable(better, least, best_d2);
+                    best_slot = select_unpredictable(better, group * WIDTH + lane, best_slot);
+                    best_triangle = select_unpredictable(better, triangle, best_triangle);
                 }
                 continue;
             }
@@ -863,7 +870,7 @@ impl MeshBvh {
             }
             len += pass.count_ones() as usize;
         }
-        best
+        (best_slot != usize::MAX).then_some(best_slot)
     }
 
     /// Depth-first walk of the boxes the ray passes through within `[0, limit()]`, nearer child first,
@@ -920,7 +927,7 @@ impl MeshBvh {
         let [a, b, c] = self.corners(slot);
         let normal = DVec3::from(Vec3::from(b - a)).cross(DVec3::from(Vec3::from(c - a)));
         RayHit {
-            triangle: self.prim_triangle[slot],
+            triangle: self.triangle_of(slot),
             bary: [bary[0] as f32, bary[1] as f32, bary[2] as f32],
             t: t as f32,
             point: (ray.origin + ray.dir * t).as_vec3(),
