@@ -784,6 +784,14 @@ impl MeshBvh {
     /// (a 10k-query batch cost 1.3–1.9 µs a query with every byte it read in the cache). A node's
     /// passing children are ordered by a sorting network and all four slots written to the stack
     /// whatever passed; a leaf's nearest lane is found by a horizontal minimum.
+    ///
+    /// What is left is the number of boxes a query opens, and that is the boxes', not the seed's:
+    /// seeded with its exact answer, a query 0–5 mm off the 120k-triangle sphere still opens 18 nodes
+    /// and 8 leaves (31 pops; 26 nodes and 14 leaves on the face scan), against 13 and 4 on the
+    /// surface, because the axis-aligned boxes of patches tilted to the axes are thick and the ball
+    /// around an off-surface point reaches them. Tighter bounds (boxes in each node's own frame) or
+    /// wider nodes would cut that; a better-seeded start, obvhs' reinsertion or a wider PLOC search,
+    /// and leaves of 8 triangles did not (within 5 %).
     #[inline(always)]
     fn closest_walk(
         &self,
