@@ -6,7 +6,7 @@ use facefit::geom::bary::{interpolate2, interpolate3};
 use facefit::geom::bvh::MeshBvh;
 use facefit::geom::chart2d::Chart2d;
 use facefit::geom::quality::topology;
-use glam::{DVec2, DVec3, Vec2, Vec3};
+use glam::{DVec2, DVec3, EulerRot, Quat, Vec2, Vec3};
 use proptest::prelude::*;
 
 // ---------------------------------------------------------------------------------------------------------
@@ -291,6 +291,51 @@ proptest! {
             .map(|(i, p)| Vec3::new(p.x, p.y, heights[i % heights.len()]))
             .collect();
         check_batch(&positions, &triangles, &queries)?;
+    }
+
+    #[test]
+    fn bvh_queries_on_a_tilted_sheet_far_from_the_origin_agree_with_brute_force(
+        (points, triangles) in grid_chart(),
+        heights in prop::collection::vec(-0.2f32..0.2, 81),
+        angles in (-3.2f32..3.2, -3.2f32..3.2, -3.2f32..3.2),
+        offset in prop_oneof![Just(0.0f32), 100.0f32..2000.0],
+        near in prop::collection::vec((any::<usize>(), vec3()), 1..30),
+    ) {
+        // A sheet at any tilt, far from the origin (where f32 rounding is coarse): the walks'
+        // bounds must stay conservative there, so the nearest triangle is still found and a ray
+        // toward it still hits.
+        let turn = Quat::from_euler(EulerRot::XYZ, angles.0, angles.1, angles.2);
+        let positions: Vec<Vec3> = points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| turn * Vec3::new(p.x, p.y, heights[i % heights.len()]) + Vec3::splat(offset))
+            .collect();
+        let bvh = MeshBvh::build(&positions, &triangles);
+        let usable: Vec<[DVec3; 3]> =
+            triangles.iter().filter_map(|&tri| bvh_usable(&positions, tri)).collect();
+        let tolerance = 1e-4 + 4e-7 * offset as f64;
+        let queries: Vec<Vec3> = near
+            .iter()
+            .map(|&(v, d)| positions[v % positions.len()] + d * 0.2)
+            .collect();
+        let batch = bvh.closest_points(&queries);
+        for (&p, batch) in queries.iter().zip(batch) {
+            let want = usable
+                .iter()
+                .map(|&corners| brute_distance(p.as_dvec3(), corners))
+                .fold(f64::INFINITY, f64::min);
+            let cp = bvh.closest_point(p);
+            prop_assert_eq!(batch, cp);
+            let cp = cp.expect("a sheet has a closest point");
+            prop_assert!((cp.distance as f64 - want).abs() <= tolerance, "{} vs {}", cp.distance, want);
+            // A ray from the query to a closest point inside a triangle (so along its normal) meets
+            // the sheet there or nearer.
+            let dir = cp.point - p;
+            if dir.length() > 1e-2 && cp.bary.iter().all(|&w| w > 1e-3) {
+                let hit = bvh.ray_hit(p, dir, 1.01);
+                prop_assert!(hit.is_some(), "the ray to the closest point missed");
+            }
+        }
     }
 
     #[test]
