@@ -82,7 +82,8 @@ impl std::fmt::Debug for MeshBvh {
     }
 }
 
-/// Longest stack a walk needs before it falls back to growing (the tree depth bounds it).
+/// The longest walk stack kept on the caller's stack; deeper trees get one on the heap
+/// (`MeshBvh::walk_stack` says how long).
 const INLINE_STACK: usize = 64;
 
 /// `Node4::index` of a child slot that holds nothing.
@@ -302,24 +303,6 @@ fn sort4_descending(k: &mut [u32; WIDTH]) {
     }
 }
 
-/// Pushes the children in `found[..n]` so that the nearest (smallest key) is popped first.
-#[inline(always)]
-fn push_nearest_last(stack: &mut WalkStack, found: &mut [Child; WIDTH], n: usize) {
-    // Insertion sort, farthest first: at most four entries.
-    for i in 1..n {
-        let c = found[i];
-        let mut j = i;
-        while j > 0 && found[j - 1].key < c.key {
-            found[j] = found[j - 1];
-            j -= 1;
-        }
-        found[j] = c;
-    }
-    for c in &found[..n] {
-        stack.push(*c);
-    }
-}
-
 /// Subtrees with at most this many triangles become one leaf. obvhs' own SAH collapse would take 40% of
 /// the build time; collapsing by count in our layout pass is nearly free and the queries are as fast.
 const LEAF_SIZE: u32 = 4;
@@ -497,46 +480,6 @@ fn layout_nodes(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[
     out
 }
 
-/// A depth-first stack that lives in the caller's frame until a very deep tree makes it spill.
-struct WalkStack {
-    inline: [Child; INLINE_STACK],
-    len: usize,
-    overflow: Vec<Child>,
-}
-
-impl WalkStack {
-    #[inline(always)]
-    fn new() -> Self {
-        Self {
-            inline: [Child::default(); INLINE_STACK],
-            len: 0,
-            overflow: Vec::new(),
-        }
-    }
-
-    #[inline(always)]
-    fn push(&mut self, c: Child) {
-        if self.len < INLINE_STACK && self.overflow.is_empty() {
-            self.inline[self.len] = c;
-            self.len += 1;
-        } else {
-            self.overflow.push(c);
-        }
-    }
-
-    #[inline(always)]
-    fn pop(&mut self) -> Option<Child> {
-        if let Some(c) = self.overflow.pop() {
-            return Some(c);
-        }
-        if self.len == 0 {
-            return None;
-        }
-        self.len -= 1;
-        Some(self.inline[self.len])
-    }
-}
-
 impl MeshBvh {
     /// Builds the tree over `triangles` (indices into `positions`). Never panics: unusable triangles are
     /// skipped (see the type's documentation).
@@ -668,14 +611,8 @@ impl MeshBvh {
         if self.nodes.is_empty() {
             return None;
         }
-        let mut inline = [Child::default(); INLINE_STACK];
-        let mut heap = Vec::new();
-        let stack = if self.walk_stack <= INLINE_STACK {
-            &mut inline[..]
-        } else {
-            heap.resize(self.walk_stack, Child::default());
-            &mut heap[..]
-        };
+        let (mut inline, mut heap) = ([Child::default(); INLINE_STACK], Vec::new());
+        let stack = self.walk_stack(&mut inline, &mut heap);
         let best = self.closest_walk(q, bound, None, stack);
         best.map(|slot| self.closest_result(q, slot))
     }
@@ -773,6 +710,60 @@ impl MeshBvh {
         }
     }
 
+    /// Pushes the children of `node` whose bit is set in `pass` onto `stack[..len]`, nearest (least
+    /// `keys`, each non-negative) on top, and asks the cache for them; returns the new length.
+    /// Without a branch per child (which children pass is close to random, and mispredicted branches
+    /// were most of a walk's time): the children are ordered by a sorting network, all four slots
+    /// are written whatever passed, and the length grows by the number that did. `stack` must hold
+    /// `len + WIDTH` entries, which `walk_stack` guarantees.
+    #[inline(always)]
+    fn push_children(
+        &self,
+        stack: &mut [Child],
+        len: usize,
+        node: &Node4,
+        pass: u32,
+        keys: [f32; WIDTH],
+    ) -> usize {
+        // Sort keys: a passing child's key bits (which order like the keys, all being non-negative)
+        // with its slot in the two low bits, lifted above 0, the sort key of a child that does not
+        // pass. Sorted largest first, the passing children come first, farthest first.
+        let mut order: [u32; WIDTH] = std::array::from_fn(|i| {
+            let key = (keys[i].to_bits() & !3) + 4 + i as u32;
+            if pass & (1 << i) != 0 {
+                key
+            } else {
+                0
+            }
+        });
+        sort4_descending(&mut order);
+        for (entry, key) in stack[len..len + WIDTH].iter_mut().zip(order) {
+            // A sort key of 0 stands for slot 0 (always occupied); its entry lies above the new top.
+            let slot = (key & 3) as usize;
+            *entry = node.child(slot, keys[slot]);
+            // Without a branch on leaf or node (that too is close to random).
+            let index = entry.index as usize;
+            let leaf = self.tris.as_ptr().wrapping_add(index / WIDTH).cast::<u8>();
+            let inner = self.nodes.as_ptr().wrapping_add(index).cast::<u8>();
+            prefetch_lines(if entry.count > 0 { leaf } else { inner });
+        }
+        len + pass.count_ones() as usize
+    }
+
+    /// A walk's stack: on the caller's stack (`inline`) unless the tree is too deep for it.
+    fn walk_stack<'a>(
+        &self,
+        inline: &'a mut [Child; INLINE_STACK],
+        heap: &'a mut Vec<Child>,
+    ) -> &'a mut [Child] {
+        if self.walk_stack <= INLINE_STACK {
+            &mut inline[..]
+        } else {
+            heap.resize(self.walk_stack, Child::default());
+            &mut heap[..]
+        }
+    }
+
     /// Depth-first search for the triangle nearest to `q`, nearer boxes first, pruning boxes farther
     /// than the best so far. Starts from primitive slot `best` at squared distance `best_d2` (or from
     /// nothing closer than `best_d2`) and returns the slot of the least (squared distance, triangle
@@ -781,9 +772,9 @@ impl MeshBvh {
     ///
     /// The walk is written to branch as little as possible: which children pass and which triangle of
     /// a leaf is nearest are close to random, and mispredicted branches were most of a query's time
-    /// (a 10k-query batch cost 1.3–1.9 µs a query with every byte it read in the cache). A node's
-    /// passing children are ordered by a sorting network and all four slots written to the stack
-    /// whatever passed; a leaf's nearest lane is found by a horizontal minimum.
+    /// (a 10k-query batch cost 1.3–1.9 µs a query with every byte it read in the cache): children
+    /// are pushed by [`push_children`](Self::push_children), and a leaf's nearest lane is found by a
+    /// horizontal minimum.
     ///
     /// What is left is the number of boxes a query opens, and that is the boxes', not the seed's:
     /// seeded with its exact answer, a query 0–5 mm off the 120k-triangle sphere still opens 18 nodes
@@ -851,32 +842,7 @@ impl MeshBvh {
             };
             let d2v = node.box_distances2(&qs);
             let pass = d2v.cmple(Vec4::splat(best_d2)).bitmask() & node.occupied();
-            let d2 = d2v.to_array();
-            // Sort keys: a passing child's distance bits (which order like the distances, all being
-            // non-negative) with its slot in the two low bits, lifted above 0, the key of a child
-            // that does not pass. Sorted largest first, the passing children come first, farthest
-            // first, so the nearest ends on top of the stack.
-            let mut keys: [u32; WIDTH] = std::array::from_fn(|i| {
-                let key = (d2[i].to_bits() & !3) + 4 + i as u32;
-                if pass & (1 << i) != 0 {
-                    key
-                } else {
-                    0
-                }
-            });
-            sort4_descending(&mut keys);
-            let stack = &mut stack[len..len + WIDTH];
-            for (entry, key) in stack.iter_mut().zip(keys) {
-                // A key of 0 stands for slot 0 (always occupied); its entry lies above the new top.
-                let slot = (key & 3) as usize;
-                *entry = node.child(slot, d2[slot]);
-                // Without a branch on leaf or node (that too is close to random).
-                let index = entry.index as usize;
-                let leaf = self.tris.as_ptr().wrapping_add(index / WIDTH).cast::<u8>();
-                let inner = nodes.as_ptr().wrapping_add(index).cast::<u8>();
-                prefetch_lines(if entry.count > 0 { leaf } else { inner });
-            }
-            len += pass.count_ones() as usize;
+            len = self.push_children(stack, len, node, pass, d2v.to_array());
         }
         (best_slot != usize::MAX).then_some(best_slot)
     }
@@ -893,13 +859,17 @@ impl MeshBvh {
         if self.nodes.is_empty() {
             return;
         }
-        let mut stack = WalkStack::new();
-        stack.push(Child {
+        let (mut inline, mut heap) = ([Child::default(); INLINE_STACK], Vec::new());
+        let stack = self.walk_stack(&mut inline, &mut heap);
+        stack[0] = Child {
             index: 0,
             count: 0,
             key: 0.0,
-        });
-        while let Some(child) = stack.pop() {
+        };
+        let mut len = 1;
+        while len > 0 {
+            len -= 1;
+            let child = stack[len];
             // Entry parameters are kept in f32 rounded down, so pruning against the limit stays
             // conservative.
             if (child.key as f64) > limit() {
@@ -915,19 +885,19 @@ impl MeshBvh {
             let Some(node) = self.nodes.get(child.index as usize) else {
                 continue;
             };
-            let mut found = [Child::default(); WIDTH];
-            let mut n = 0;
-            for i in 0..WIDTH {
+            let mut entry = [0.0f32; WIDTH];
+            let mut pass = 0;
+            for (i, entry) in entry.iter_mut().enumerate() {
                 if node.index[i] == NO_CHILD {
                     continue;
                 }
                 let (lo, hi) = node.child_box(i);
                 if let Some(t) = ray.box_entry(lo, hi, limit()) {
-                    found[n] = node.child(i, (t as f32).next_down().max(0.0));
-                    n += 1;
+                    *entry = (t as f32).next_down().max(0.0);
+                    pass |= 1 << i;
                 }
             }
-            push_nearest_last(&mut stack, &mut found, n);
+            len = self.push_children(stack, len, node, pass, entry);
         }
     }
 
