@@ -67,9 +67,9 @@ pub struct MeshBvh {
     tris: Vec<Tri4>,
     /// How many triangles the tree holds (the slots include the repeats that pad each leaf).
     queryable: usize,
-    /// Entries a closest-point walk's stack needs: each node opened on the way down leaves at most
+    /// Entries a walk's stack needs (closest point or ray): each node opened on the way down leaves at most
     /// three siblings behind, and a node writes all four of its slots above the top.
-    walk_stack: usize,
+    walk_stack_len: usize,
 }
 
 impl std::fmt::Debug for MeshBvh {
@@ -83,7 +83,7 @@ impl std::fmt::Debug for MeshBvh {
 }
 
 /// The longest walk stack kept on the caller's stack; deeper trees get one on the heap
-/// (`MeshBvh::walk_stack` says how long).
+/// (`MeshBvh::walk_stack_len` says how long).
 const INLINE_STACK: usize = 64;
 
 /// `Node4::index` of a child slot that holds nothing.
@@ -424,13 +424,12 @@ fn layout_nodes(bvh: &Bvh2, positions: &[Vec3], triangles: &[[u32; 3]], kept: &[
     root.set_box(0, aabb_of(0));
     out.nodes.push(root);
     let mut gather_stack = Vec::new();
-    // (node, child slot, obvhs node, inner nodes above) still to be filled in.
+    // (node, child slot, obvhs node, level of `node`: 1 for `nodes[0]`) still to be filled in.
     let mut pending = vec![(0usize, 0usize, 0usize, 1usize)];
     while let Some((node, slot, n, depth)) = pending.pop() {
         out.depth = out.depth.max(depth);
         if !is_inner(n) {
             let (start, count) = gather(n, &mut out, &mut gather_stack);
-
             out.nodes[node].index[slot] = if count > 0 { start } else { NO_CHILD };
             out.nodes[node].count[slot] = count;
             continue;
@@ -523,7 +522,7 @@ impl MeshBvh {
             nodes,
             tris,
             queryable: kept_triangle.len(),
-            walk_stack: 1 + 3 * depth + WIDTH,
+            walk_stack_len: 1 + 3 * depth + WIDTH,
         }
     }
 
@@ -642,7 +641,8 @@ impl MeshBvh {
         if self.nodes.is_empty() {
             return out;
         }
-        let mut stack = vec![Child::default(); self.walk_stack];
+        let (mut inline, mut heap) = ([Child::default(); INLINE_STACK], Vec::new());
+        let stack = self.walk_stack(&mut inline, &mut heap);
         // The previous walk's best candidate (a primitive slot).
         let mut previous: Option<usize> = None;
         for i in morton_order(points) {
@@ -659,8 +659,8 @@ impl MeshBvh {
                 (d2 < bound).then_some((slot, d2))
             });
             let best = match seed {
-                Some((slot, d2)) => self.closest_walk(q, d2, Some(slot), &mut stack),
-                None => self.closest_walk(q, bound, None, &mut stack),
+                Some((slot, d2)) => self.closest_walk(q, d2, Some(slot), stack),
+                None => self.closest_walk(q, bound, None, stack),
             };
             if let Some(slot) = best {
                 previous = Some(slot);
@@ -715,7 +715,7 @@ impl MeshBvh {
     /// Without a branch per child (which children pass is close to random, and mispredicted branches
     /// were most of a walk's time): the children are ordered by a sorting network, all four slots
     /// are written whatever passed, and the length grows by the number that did. `stack` must hold
-    /// `len + WIDTH` entries, which `walk_stack` guarantees.
+    /// `len + WIDTH` entries, which a stack from [`walk_stack`](Self::walk_stack) does.
     #[inline(always)]
     fn push_children(
         &self,
@@ -756,10 +756,10 @@ impl MeshBvh {
         inline: &'a mut [Child; INLINE_STACK],
         heap: &'a mut Vec<Child>,
     ) -> &'a mut [Child] {
-        if self.walk_stack <= INLINE_STACK {
+        if self.walk_stack_len <= INLINE_STACK {
             &mut inline[..]
         } else {
-            heap.resize(self.walk_stack, Child::default());
+            heap.resize(self.walk_stack_len, Child::default());
             &mut heap[..]
         }
     }
@@ -768,7 +768,7 @@ impl MeshBvh {
     /// than the best so far. Starts from primitive slot `best` at squared distance `best_d2` (or from
     /// nothing closer than `best_d2`) and returns the slot of the least (squared distance, triangle
     /// index) found below that bound, so a seed only speeds the search up and never changes its answer.
-    /// `stack` must hold at least `self.walk_stack` entries.
+    /// `stack` comes from [`walk_stack`](Self::walk_stack).
     ///
     /// The walk is written to branch as little as possible: which children pass and which triangle of
     /// a leaf is nearest are close to random, and mispredicted branches were most of a query's time
@@ -780,9 +780,10 @@ impl MeshBvh {
     /// seeded with its exact answer, a query 0–5 mm off the 120k-triangle sphere still opens 18 nodes
     /// and 8 leaves (31 pops; 26 nodes and 14 leaves on the face scan), against 13 and 4 on the
     /// surface, because the axis-aligned boxes of patches tilted to the axes are thick and the ball
-    /// around an off-surface point reaches them. Tighter bounds (boxes in each node's own frame) or
-    /// wider nodes would cut that; a better-seeded start, obvhs' reinsertion or a wider PLOC search,
-    /// and leaves of 8 triangles did not (within 5 %).
+    /// around an off-surface point reaches them. Boxes in each node's own frame (turned to its
+    /// patch's normal) halved the leaves opened but not the nodes, and cost more per node and in the
+    /// build than they saved; a better-seeded start, obvhs' reinsertion or a wider PLOC search, and
+    /// leaves of 8 triangles changed the times by 5 % or less. Wider nodes are untried.
     #[inline(always)]
     fn closest_walk(
         &self,
