@@ -108,6 +108,7 @@ fn model() -> FaceModel {
         ],
         regions: Regions::default(),
         mirror_pairs: Vec::new(),
+        tissue_anchors: None,
     };
     FaceModel {
         skin,

@@ -4,7 +4,12 @@
 //! Attachment points and the sphincters' axis points keep their offset `d` to the skin point above them
 //! (Eqs. 23–28); `d` is measured after the global step, so it carries the global scale (the paper's
 //! "unadapted source" is, at this point, the globally adapted one). Eq. 29 is axis-aligned: it holds in
-//! the aligned frame, where the eye line is x and the face looks along +z.
+//! the generic's own frame, where the rig's sphincters lie along x and y (`m^a` level with the
+//! epicentre, `m^b` above it). The aligned frame is turned from that by Eq. 11's rotation (the
+//! generic's eye–mouth plane leans back, so `R` pitches it by several degrees), and Eq. 29 taken
+//! there moved the orbicularis oculi's epicentre 1.5 mm and shortened its `b` by 16 % even when the
+//! scan was the generic itself; so Eqs. 29–30 are evaluated with Eq. 11's linear part undone, and
+//! the results carried forward (exact for a global-only adaptation).
 
 use glam::Vec3;
 
@@ -100,13 +105,17 @@ fn adapt_sphincter(
     // Eqs. 27–28.
     let ma = follow(m.axis_point_a, &m.axis_point_a_skin);
     let mb = follow(m.axis_point_b, &m.axis_point_b_skin);
-    // Eq. 29.
-    let centre = Vec3::new(mb.x, ma.y, 0.5 * (ma.z + mb.z));
+    // Eqs. 29–30 in the generic's frame: the adapted axis points taken back through Eq. 11's linear
+    // part `L`, the epicentre found there and carried forward, each semi-axis measured there and
+    // scaled as `L` scales its axis.
+    let l = aligned_from_generic.linear;
+    let back = l.inverse();
+    let (ma_g, mb_g) = (back * ma.as_dvec3(), back * mb.as_dvec3());
+    let centre_g = glam::DVec3::new(mb_g.x, ma_g.y, 0.5 * (ma_g.z + mb_g.z));
     SphincterMuscle {
-        centre: centre.to_array(),
-        // Eq. 30.
-        semi_axis_a: (ma.x - centre.x).abs(),
-        semi_axis_b: (mb.y - centre.y).abs(),
+        centre: (l * centre_g).as_vec3().to_array(),
+        semi_axis_a: ((ma_g.x - centre_g.x).abs() * l.x_axis.length()) as f32,
+        semi_axis_b: ((mb_g.y - centre_g.y).abs() * l.y_axis.length()) as f32,
         axis_point_a: ma.to_array(),
         axis_point_b: mb.to_array(),
         ..m.clone()
@@ -202,5 +211,55 @@ mod tests {
         let out = adapt_sphincter(&s, &f, &tris, &global, &global);
         assert_eq!(out.centre, [0.0, 0.0, 1.0]);
         assert_eq!((out.semi_axis_a, out.semi_axis_b), (60.0, 15.0));
+    }
+
+    #[test]
+    fn a_pitched_generic_keeps_its_sphincters() {
+        // The aligned frame leans the generic back by 12° (Eq. 11's rotation) and scales it by 1.1
+        // along the aligned y: with no local change, the ellipse is the generic's, carried along;
+        // Eq. 29 taken in the aligned frame's own axes moved the epicentre and changed `b`.
+        let tris = [[0u32, 1, 2], [3, 4, 5]];
+        let skin = [
+            Vec3::new(30., 0., 10.),
+            Vec3::new(30., 0., 10.),
+            Vec3::new(30., 0., 10.),
+            Vec3::new(0., 15., 12.),
+            Vec3::new(0., 15., 12.),
+            Vec3::new(0., 15., 12.),
+        ];
+        let s = SphincterMuscle {
+            name: "orbicularis_oculi_left".into(),
+            region: "eye".into(),
+            mirror: None,
+            centre: [0.0, 0.0, 1.0],
+            semi_axis_a: 30.0,
+            semi_axis_b: 15.0,
+            axis_point_a: [30.0, 0.0, -10.0],
+            axis_point_b: [0.0, 15.0, 12.0],
+            axis_point_a_skin: sp(0),
+            axis_point_b_skin: sp(1),
+            strength: 1.0,
+        };
+        let f = Affine {
+            linear: DMat3::from_diagonal(DVec3::new(1.0, 1.1, 1.0))
+                * DMat3::from_rotation_x(12f64.to_radians()),
+            translation: DVec3::new(1.0, -2.0, 3.0),
+        };
+        let global: Vec<Vec3> = skin.iter().map(|p| f.point(*p)).collect();
+        let out = adapt_sphincter(&s, &f, &tris, &global, &global);
+        let carried = f.point(Vec3::from_array(s.centre));
+        assert!(
+            Vec3::from_array(out.centre).distance(carried) < 1e-4,
+            "{:?} vs {carried}",
+            out.centre
+        );
+        assert!((out.semi_axis_a - 30.0).abs() < 1e-3, "{}", out.semi_axis_a);
+        // `b` lies along the generic's y, which the aligned scale stretches by |S R e_y|.
+        let stretch = f.vector(Vec3::Y).length();
+        assert!(
+            (out.semi_axis_b - 15.0 * stretch).abs() < 1e-3,
+            "{}",
+            out.semi_axis_b
+        );
     }
 }

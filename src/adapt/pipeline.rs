@@ -458,6 +458,11 @@ pub fn run_prepared(
     let mut rig = generic.rig.clone();
     rig.muscles = muscles;
     rig.eyes = rig_eyes;
+    // The tissue layer rides on the skull the way the muscles do (Eq. 26): the generic's anchors, on
+    // the same skull triangles, which moved with the skin.
+    if rig.tissue_anchors.is_none() {
+        rig.tissue_anchors = prepared.bindings.tissue.clone();
+    }
     rig.jaw.pivot = pivot[0].to_array();
     rig.jaw.axis = (scan_rot * (rot_generic_to_aligned * Vec3::from_array(generic.rig.jaw.axis)))
         .normalize_or_zero()

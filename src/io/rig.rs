@@ -44,6 +44,12 @@ pub struct Rig {
     /// Skin vertex pairs `[i, j]` that mirror each other about the sagittal plane (x = 0 on the
     /// generic); vertices on the midline pair with themselves.
     pub mirror_pairs: Vec<[u32; 2]>,
+    /// Where each skin vertex's tissue spring is tied to the skull: one point per skin vertex, on
+    /// `skull.obj`'s triangles in file order. Absent on a generic (the closest skull point is
+    /// taken at setup); adaptation writes its generic's anchors here so that the tissue layer
+    /// adapts with the skull (`sim::anchor`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tissue_anchors: Option<Vec<SurfacePoint>>,
 }
 
 /// A muscle of the rig, tagged by `"kind"`.

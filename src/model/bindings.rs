@@ -27,6 +27,10 @@ pub struct SkinBindings {
     pub jaw: Vec<SurfacePoint>,
     /// The jaw pivot's nearest skin point.
     pub pivot: SurfacePoint,
+    /// Each skin vertex's closest skull point, the tissue anchor the generic animates with; an
+    /// adapted model keeps it on its own skull (`Rig::tissue_anchors`). `None` when the skull has
+    /// no usable triangle.
+    pub tissue: Option<Vec<SurfacePoint>>,
 }
 
 impl SkinBindings {
@@ -38,6 +42,7 @@ impl SkinBindings {
             skull: bind_to_skin(&skin_bvh, &skull.positions),
             jaw: bind_to_skin(&skin_bvh, &jaw.positions),
             pivot: bind_to_skin(&skin_bvh, &[pivot])[0],
+            tissue: bind_to_skull(skull, &skin.positions),
         }
     }
 }
@@ -57,6 +62,21 @@ pub fn bind_to_skin(skin_bvh: &MeshBvh, points: &[Vec3]) -> Vec<SurfacePoint> {
                 triangle: 0,
                 bary: [1.0, 0.0, 0.0],
             },
+        })
+        .collect()
+}
+
+/// For each skin vertex, its closest point on `skull` (the generic's tissue anchors, `sim::anchor`);
+/// `None` when the skull has no usable triangle.
+pub fn bind_to_skull(skull: &TriMesh, skin: &[Vec3]) -> Option<Vec<SurfacePoint>> {
+    MeshBvh::from_mesh(skull)
+        .closest_points(skin)
+        .into_iter()
+        .map(|hit| {
+            hit.map(|c| SurfacePoint {
+                triangle: c.triangle,
+                bary: c.bary,
+            })
         })
         .collect()
 }

@@ -159,6 +159,7 @@ pub fn load_model(dir: &Path) -> Result<FaceModel, ModelError> {
     }
     check_rig_indices(&rig_path, &rig)?;
     let skull = load_in_file_order(&dir.join("skull.obj"))?;
+    check_tissue_anchors(&rig_path, &rig, &skull)?;
     let jaw = load_in_file_order(&dir.join("jaw.obj"))?;
     let eyes_path = dir.join("eyes.obj");
     let eyes = load_in_file_order(&eyes_path)?;
@@ -290,6 +291,49 @@ fn check_rig_indices(path: &Path, rig: &Rig) -> Result<(), ModelError> {
     for pair in &rig.mirror_pairs {
         vertex("mirror_pairs", pair[0])?;
         vertex("mirror_pairs", pair[1])?;
+    }
+    Ok(())
+}
+
+/// An adapted model's tissue anchors (`Rig::tissue_anchors`): one per skin vertex, each on a
+/// triangle of `skull.obj` with weights that sum to 1.
+fn check_tissue_anchors(path: &Path, rig: &Rig, skull: &TriMesh) -> Result<(), ModelError> {
+    let Some(anchors) = &rig.tissue_anchors else {
+        return Ok(());
+    };
+    if anchors.len() != rig.skin_vertices as usize {
+        return Err(ModelError::invalid(
+            path,
+            format!(
+                "\"tissue_anchors\" has {} entries, one per skin vertex expected ({})",
+                anchors.len(),
+                rig.skin_vertices
+            ),
+        ));
+    }
+    for (i, a) in anchors.iter().enumerate() {
+        if a.triangle as usize >= skull.triangle_count() {
+            return Err(ModelError::invalid(
+                path,
+                format!(
+                    "tissue anchor {i}: triangle {} is out of range (skull.obj has {} triangles; \
+                     an edited skull must keep its face order, or delete \"tissue_anchors\" to \
+                     anchor to the closest skull points)",
+                    a.triangle,
+                    skull.triangle_count()
+                ),
+            ));
+        }
+        if a.bary.iter().any(|b| !b.is_finite()) || (a.bary.iter().sum::<f32>() - 1.0).abs() > 1e-3
+        {
+            return Err(ModelError::invalid(
+                path,
+                format!(
+                    "tissue anchor {i}: barycentric weights {:?} do not sum to 1",
+                    a.bary
+                ),
+            ));
+        }
     }
     Ok(())
 }

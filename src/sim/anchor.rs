@@ -1,6 +1,11 @@
-//! Skull anchors of the tissue layer: for each skin vertex, the closest point of the skull, found
-//! once at setup with the skull's BVH (the skull "is used only while constructing … the
-//! initialization of the animation system, not during the runtime", paper §2).
+//! Skull anchors of the tissue layer: for each skin vertex, a point of the skull its tissue spring
+//! is tied to. On a generic it is the closest skull point, found once at setup with the skull's
+//! BVH (the skull "is used only while constructing … the initialization of the animation system,
+//! not during the runtime", paper §2). An adapted model carries its generic's anchors as points on
+//! its own skull's triangles (`Rig::tissue_anchors`, from `model::bindings`), so the tissue layer adapts with the model the
+//! way Eq. 26 carries the muscle attachments: recomputed closest points jump wherever the skull is
+//! far and curved (at the mouth corners the anchor direction turned by 45–60° between the generic
+//! and an adapted face), and the same muscles then moved the two faces differently.
 
 use glam::DVec3;
 

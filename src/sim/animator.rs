@@ -94,7 +94,13 @@ impl Animator {
             origin: ((re + le) * 0.5).as_dvec3(),
             length: f64::from(iod),
         };
-        let mut skin = Skin::new(&model.skin, &model.skull, frame, params)?;
+        let mut skin = Skin::new(
+            &model.skin,
+            &model.skull,
+            model.rig.tissue_anchors.as_deref(),
+            frame,
+            params,
+        )?;
         let eyeballs: Vec<(Vec3, f32)> = eyes
             .iter()
             .map(|e| (Vec3::from(e.centre), e.radius))

@@ -7,7 +7,7 @@
 //! - *cross (bending) springs* between the two vertices opposite each interior edge, which resist
 //!   folding about that edge, so the thin sheet neither collapses nor buckles into creases;
 //! - *tissue springs* from every vertex to its skull anchor (the closest skull point, found at
-//!   setup): stiff along the anchor direction (the fat and muscle layer resists compression and
+//!   setup, or the rig's own anchors on an adapted model: `sim::anchor`): stiff along the anchor direction (the fat and muscle layer resists compression and
 //!   lifting) and soft across it (skin slides over the skull). Their stiffness is per unit strain of
 //!   the tissue thickness, so thin tissue (forehead) holds harder than thick tissue (cheeks);
 //! - *eyeball contact*: the lids and the skin around the eyes may slide over the eyeballs but not
@@ -78,7 +78,7 @@ use glam::{DAffine3, DMat3, DVec3, Vec3};
 use super::anchor::closest_skull_points;
 use super::error::SimError;
 use super::law::Biphasic;
-use crate::geom::TriMesh;
+use crate::geom::{SurfacePoint, TriMesh};
 
 /// The map from the model's coordinates to the unit-free simulation coordinates:
 /// `x_sim = (x_model − origin) / length`.
@@ -393,10 +393,13 @@ pub struct EquilibriumReport {
 }
 
 impl Skin {
-    /// Sets up the skin on `skin`'s rest shape, anchored to `skull`, in `frame`.
+    /// Sets up the skin on `skin`'s rest shape, anchored to `skull`, in `frame`: vertex `i` to the
+    /// skull point `anchors[i]` when given (an adapted model's rig), otherwise to its closest skull
+    /// point.
     pub fn new(
         skin: &TriMesh,
         skull: &TriMesh,
+        anchors: Option<&[SurfacePoint]>,
         frame: SimFrame,
         params: SkinParams,
     ) -> Result<Self, SimError> {
@@ -462,7 +465,16 @@ impl Skin {
                 .collect(),
             skull.triangles.clone(),
         );
-        let anchors = closest_skull_points(&rest, &skull_sim);
+        let anchors = match anchors {
+            Some(anchors) => {
+                check_anchors(anchors, n, skull)?;
+                anchors
+                    .iter()
+                    .map(|a| frame.to_sim(a.position(&skull.positions, &skull.triangles)))
+                    .collect()
+            }
+            None => closest_skull_points(&rest, &skull_sim),
+        };
         let normals = {
             let mut m = TriMesh::new(
                 rest.iter().map(|p| p.as_vec3()).collect(),
@@ -1259,6 +1271,37 @@ impl Skin {
 
 /// The vector from the vertex at `x` to the pull's point, within the pull's plane if it has one.
 #[inline]
+/// `anchors` must give one point per skin vertex, each on a triangle of `skull` with finite
+/// weights.
+fn check_anchors(
+    anchors: &[SurfacePoint],
+    vertices: usize,
+    skull: &TriMesh,
+) -> Result<(), SimError> {
+    if anchors.len() != vertices {
+        return Err(SimError::BadSkin(format!(
+            "the rig has {} tissue anchors for {vertices} skin vertices",
+            anchors.len()
+        )));
+    }
+    for (i, a) in anchors.iter().enumerate() {
+        if a.triangle as usize >= skull.triangles.len() {
+            return Err(SimError::BadSkin(format!(
+                "tissue anchor {i} is on skull triangle {}, but the skull has only {}",
+                a.triangle,
+                skull.triangles.len()
+            )));
+        }
+        if !a.bary.iter().all(|b| b.is_finite()) {
+            return Err(SimError::BadSkin(format!(
+                "tissue anchor {i} has non-finite weights {:?}",
+                a.bary
+            )));
+        }
+    }
+    Ok(())
+}
+
 fn pull_vector(p: &Pull, x: DVec3) -> DVec3 {
     let d = p.toward - x;
     match p.plane_normal {
@@ -1681,7 +1724,7 @@ mod tests {
             origin: DVec3::ZERO,
             length: 1.0,
         };
-        Skin::new(&s, &k, frame, SkinParams::default()).unwrap()
+        Skin::new(&s, &k, None, frame, SkinParams::default()).unwrap()
     }
 
     #[test]

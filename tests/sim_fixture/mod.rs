@@ -247,6 +247,7 @@ pub fn face_n(n: usize) -> FaceModel {
         eyes: vec![eye("right", -31.5), eye("left", 31.5)],
         regions,
         mirror_pairs,
+        tissue_anchors: None,
     };
     let jaw = tri(-60.0);
     FaceModel {

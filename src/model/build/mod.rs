@@ -134,6 +134,7 @@ pub fn build_generic() -> GenericBuild {
         eyes: eyes_rig,
         regions: regions::build_regions(&layout),
         mirror_pairs,
+        tissue_anchors: None,
     };
     let albedo = albedo::paint_albedo(&shape);
     GenericBuild {
