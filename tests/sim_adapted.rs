@@ -22,7 +22,7 @@ fn generic() -> FaceModel {
 /// The generic adapted to a midpoint subdivision of its own skin (every generic vertex lies on it,
 /// so the fit moves none): the adapted rig must animate exactly as the generic's. Eq. 29 taken in
 /// the aligned frame, which Eq. 11 pitches from the generic's, moved orbicularis oculi's epicentre
-/// 1.5 mm and shortened its `b` by 16 % here, and the smile and anger moved 8–15 % differently.
+/// 1.5 mm and shortened its `b` by 16 % here, and the smile moved 7 % differently.
 #[test]
 fn the_generic_adapted_to_itself_animates_as_the_generic() {
     let g = generic();

@@ -178,30 +178,37 @@ mod tests {
         assert_eq!(out.insertion, m.insertion);
     }
 
-    #[test]
-    fn sphincter_parameters_follow_eqs_29_and_30() {
-        let tris = [[0u32, 1, 2], [3, 4, 5]];
-        let skin = [
-            Vec3::new(30., 0., 10.),
-            Vec3::new(30., 0., 10.),
-            Vec3::new(30., 0., 10.),
-            Vec3::new(0., 15., 12.),
-            Vec3::new(0., 15., 12.),
-            Vec3::new(0., 15., 12.),
-        ];
+    /// Two skin triangles, each collapsed onto one point: `m^a(skin)` at (30, 0, 10) and `m^b(skin)`
+    /// at (0, 15, 12), and a sphincter whose axis points sit under them.
+    fn sphincter_fixture(
+        centre: [f32; 3],
+        axis_point_a: [f32; 3],
+        axis_point_b: [f32; 3],
+    ) -> ([[u32; 3]; 2], Vec<Vec3>, SphincterMuscle) {
+        let skin = [Vec3::new(30., 0., 10.), Vec3::new(0., 15., 12.)]
+            .into_iter()
+            .flat_map(|p| [p; 3])
+            .collect();
         let s = SphincterMuscle {
             name: "orbicularis_oris".into(),
             region: "mouth".into(),
             mirror: None,
-            centre: [0.0, 0.0, 0.0],
+            centre,
             semi_axis_a: 30.0,
             semi_axis_b: 15.0,
-            axis_point_a: [30.0, 0.0, 0.0],
-            axis_point_b: [0.0, 15.0, 2.0],
+            axis_point_a,
+            axis_point_b,
             axis_point_a_skin: sp(0),
             axis_point_b_skin: sp(1),
             strength: 1.0,
         };
+        ([[0, 1, 2], [3, 4, 5]], skin, s)
+    }
+
+    #[test]
+    fn sphincter_parameters_follow_eqs_29_and_30() {
+        let (tris, skin, s) =
+            sphincter_fixture([0.0, 0.0, 0.0], [30.0, 0.0, 0.0], [0.0, 15.0, 2.0]);
         // A global scale of 2 in x about the origin, no local change: a doubles, b keeps.
         let f = Affine {
             linear: DMat3::from_diagonal(DVec3::new(2.0, 1.0, 1.0)),
@@ -218,28 +225,8 @@ mod tests {
         // The aligned frame leans the generic back by 12° (Eq. 11's rotation) and scales it by 1.1
         // along the aligned y: with no local change, the ellipse is the generic's, carried along;
         // Eq. 29 taken in the aligned frame's own axes moved the epicentre and changed `b`.
-        let tris = [[0u32, 1, 2], [3, 4, 5]];
-        let skin = [
-            Vec3::new(30., 0., 10.),
-            Vec3::new(30., 0., 10.),
-            Vec3::new(30., 0., 10.),
-            Vec3::new(0., 15., 12.),
-            Vec3::new(0., 15., 12.),
-            Vec3::new(0., 15., 12.),
-        ];
-        let s = SphincterMuscle {
-            name: "orbicularis_oculi_left".into(),
-            region: "eye".into(),
-            mirror: None,
-            centre: [0.0, 0.0, 1.0],
-            semi_axis_a: 30.0,
-            semi_axis_b: 15.0,
-            axis_point_a: [30.0, 0.0, -10.0],
-            axis_point_b: [0.0, 15.0, 12.0],
-            axis_point_a_skin: sp(0),
-            axis_point_b_skin: sp(1),
-            strength: 1.0,
-        };
+        let (tris, skin, s) =
+            sphincter_fixture([0.0, 0.0, 1.0], [30.0, 0.0, -10.0], [0.0, 15.0, 12.0]);
         let f = Affine {
             linear: DMat3::from_diagonal(DVec3::new(1.0, 1.1, 1.0))
                 * DMat3::from_rotation_x(12f64.to_radians()),
