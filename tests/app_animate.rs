@@ -112,6 +112,60 @@ fn an_expression_button_sets_the_sliders_and_the_physics_moves_the_mouth() {
     assert_eq!((reset.jaw_deg, reset.eyelids), (0.0, 0.0));
 }
 
+/// Waits for the worker's equilibrium solve and returns the posed skin.
+fn settled_pose(harness: &mut Harness<'static, Editor>) -> Arc<Vec<Vec3>> {
+    harness.run_steps(2);
+    let t = std::time::Instant::now();
+    while harness.state().posing() {
+        assert!(t.elapsed().as_secs() < 120, "the pose never arrived");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        harness.step();
+    }
+    harness.run_steps(2);
+    harness.state().posed_skin().expect("posed")
+}
+
+/// What `facefit animate --expression NAME` writes: the skin at rest under the expression.
+fn equilibrium_from_rest(model: &FaceModel, name: &str) -> Vec<Vec3> {
+    let mut a = facefit::sim::Animator::new(model).unwrap();
+    a.set_expression(&facefit::sim::expression::require(name).unwrap())
+        .unwrap();
+    a.solve_equilibrium();
+    a.skin_positions()
+}
+
+/// The pose the panel shows is a function of its controls: the face reached from another expression,
+/// or again after undo, is the one `facefit animate` writes from rest. The skin has neighbouring
+/// equilibria (where it bunches up), and solving from the previous pose ended anger up to millimetres
+/// from the command line's.
+#[test]
+fn an_expression_looks_the_same_whatever_was_shown_before() {
+    let mut harness = harness();
+    let model = generic();
+    let apart = |a: &[Vec3], b: &[Vec3]| {
+        a.iter()
+            .zip(b)
+            .map(|(p, q)| p.distance(*q))
+            .fold(0.0f32, f32::max)
+    };
+    harness.get_by_label("happiness").click();
+    let happy = settled_pose(&mut harness);
+    harness.get_by_label("anger").click();
+    let angry = settled_pose(&mut harness);
+    let gap = apart(&angry, &equilibrium_from_rest(&model, "anger"));
+    assert!(
+        gap < 1e-3,
+        "anger after happiness is {gap} mm from anger at rest"
+    );
+    harness.key_press_modifiers(Modifiers::COMMAND, egui::Key::Z);
+    let undone = settled_pose(&mut harness);
+    let gap = apart(&undone, &happy);
+    assert!(
+        gap < 1e-3,
+        "undo brought back a smile {gap} mm from the one shown"
+    );
+}
+
 #[test]
 fn the_mirror_lock_moves_the_twin_and_undo_restores_the_exact_sliders() {
     let mut harness = harness();
