@@ -85,14 +85,7 @@ fn an_expression_button_sets_the_sliders_and_the_physics_moves_the_mouth() {
     );
     assert_eq!(controls.jaw_deg, 3.0);
     // The pose is solved on a worker; the UI keeps drawing meanwhile.
-    let t = std::time::Instant::now();
-    while harness.state().posing() {
-        assert!(t.elapsed().as_secs() < 120, "the pose never arrived");
-        std::thread::sleep(std::time::Duration::from_millis(20));
-        harness.step();
-    }
-    harness.run_steps(2);
-    let posed = harness.state().posed_skin().expect("posed");
+    let posed = settled_pose(&mut harness);
     let moved = rest
         .iter()
         .zip(posed.iter())
