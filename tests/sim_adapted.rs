@@ -83,6 +83,53 @@ fn the_generic_adapted_to_itself_animates_as_the_generic() {
     }
 }
 
+/// A scan in metres, turned and moved away from the origin: the adapted model lives in the scan's
+/// frame and units (DESIGN §2), and once its displacements are turned back and divided by its IOD
+/// it must move as the generic does. Here the scan is the generic's own skin (subdivided), so any
+/// difference is the pipeline's or the simulation's handling of frame and unit.
+///
+/// Measured: 0.0000 for happiness, surprise, sadness and fear with both methods; disgust 0.011
+/// (the outer eye corners, 0.9 mm: a bistable spot); shouting 0.002–0.003; anger 0.001 (paper)
+/// and 0.062 (refined). Under orbicularis oris anger's upper lip bunches into one of several
+/// equilibria, and rounding-level differences in the fitted skin (0.3 µm here) pick which; its
+/// bound is wider for that reason only.
+#[test]
+fn a_turned_scan_in_metres_animates_as_the_generic() {
+    let g = generic();
+    let turn = glam::Mat3::from_rotation_y(0.5)
+        * glam::Mat3::from_rotation_x(-0.3)
+        * glam::Mat3::from_rotation_z(0.2);
+    let to_scan = |p: Vec3| turn * p * 0.001 + Vec3::new(0.3, -1.2, 0.7);
+    let mut scan = facefit::geom::subdivide::subdivide_midpoint(&g.skin);
+    scan.map_positions(to_scan);
+    let target = TargetLandmarks::Points3d(
+        LANDMARK_NAMES
+            .map(|n| to_scan(g.rig.landmarks[n].position(&g.skin.positions, &g.skin.triangles))),
+    );
+    for method in [adapt::Method::Paper, adapt::Method::Refined] {
+        let options = AdaptOptions {
+            method,
+            ..Default::default()
+        };
+        let m = adapt::run(&g, &scan, &target, None, &options, &adapt::Control::none())
+            .unwrap()
+            .model;
+        for expression in facefit::sim::expression::EXPRESSION_NAMES.iter().skip(1) {
+            let (dg, iod_g) = displacement(&g, expression);
+            let (dm, iod_m) = displacement(&m, expression);
+            let turned_back: Vec<Vec3> = dm.iter().map(|d| turn.transpose() * *d).collect();
+            let r = relative_l2(&dg, iod_g, &turned_back, iod_m).unwrap();
+            println!("{method:?} {expression}: relative L2 {r:.4}");
+            let bound = if *expression == "anger" { 0.1 } else { 0.02 };
+            assert!(
+                r <= bound,
+                "{method:?} {expression}: the turned metre-scale face moves {:.1} % differently",
+                r * 100.0
+            );
+        }
+    }
+}
+
 /// The generic adapted (refined mode) to a frontal synthetic scan from its six clicked pixels. A
 /// frontal scan shares the generic's frame, so the two displacement fields compare as they are.
 fn adapted(generic: &FaceModel) -> FaceModel {
