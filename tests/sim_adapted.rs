@@ -4,6 +4,7 @@
 //! (relative L2 within 15 %, DESIGN §7).
 
 use facefit::adapt::{self, AdaptOptions, TargetLandmarks};
+use facefit::geom::TriMesh;
 use facefit::io::landmarks::LANDMARK_NAMES;
 use facefit::model::FaceModel;
 use facefit::sim::compare::relative_l2;
@@ -19,6 +20,61 @@ fn generic() -> FaceModel {
     .expect("the bundled generic loads")
 }
 
+/// `generic` adapted to `scan` with `method`.
+fn adapt_with(
+    generic: &FaceModel,
+    scan: &TriMesh,
+    target: &TargetLandmarks,
+    method: adapt::Method,
+) -> FaceModel {
+    let options = AdaptOptions {
+        method,
+        ..Default::default()
+    };
+    adapt::run(
+        generic,
+        scan,
+        target,
+        None,
+        &options,
+        &adapt::Control::none(),
+    )
+    .unwrap()
+    .model
+}
+
+/// The generic's six landmarks, carried into a scan's frame by `to_scan`.
+fn landmarks_3d(generic: &FaceModel, to_scan: impl Fn(Vec3) -> Vec3) -> TargetLandmarks {
+    let skin = &generic.skin;
+    TargetLandmarks::Points3d(
+        LANDMARK_NAMES
+            .map(|n| to_scan(generic.rig.landmarks[n].position(&skin.positions, &skin.triangles))),
+    )
+}
+
+/// The six pixels a user clicks on a synthetic scan's reflectance image.
+fn clicked_pixels(scan: &facefit::synth::SynthScan) -> TargetLandmarks {
+    let image = scan.landmarks.image.as_ref().unwrap();
+    TargetLandmarks::Pixels {
+        pixels: LANDMARK_NAMES.map(|n| glam::Vec2::from_array(scan.landmarks.pixels[n])),
+        image_size: (image.width, image.height),
+    }
+}
+
+/// Relative L2 (DESIGN §7) between `expression` on the generic and on `model`, whose displacements
+/// `to_generic` turns into the generic's orientation.
+fn expression_gap(
+    generic: &FaceModel,
+    model: &FaceModel,
+    expression: &str,
+    to_generic: impl Fn(Vec3) -> Vec3,
+) -> f32 {
+    let (dg, iod_g) = displacement(generic, expression);
+    let (dm, iod_m) = displacement(model, expression);
+    let dm: Vec<Vec3> = dm.into_iter().map(to_generic).collect();
+    relative_l2(&dg, iod_g, &dm, iod_m).unwrap()
+}
+
 /// The generic adapted to a midpoint subdivision of its own skin (every generic vertex lies on it,
 /// so the fit moves none): the adapted rig must animate exactly as the generic's. Eq. 29 taken in
 /// the aligned frame, which Eq. 11 pitches from the generic's, moved orbicularis oculi's epicentre
@@ -27,19 +83,7 @@ fn generic() -> FaceModel {
 fn the_generic_adapted_to_itself_animates_as_the_generic() {
     let g = generic();
     let scan = facefit::geom::subdivide::subdivide_midpoint(&g.skin);
-    let target = TargetLandmarks::Points3d(
-        LANDMARK_NAMES.map(|n| g.rig.landmarks[n].position(&g.skin.positions, &g.skin.triangles)),
-    );
-    let m = adapt::run(
-        &g,
-        &scan,
-        &target,
-        None,
-        &AdaptOptions::default(),
-        &adapt::Control::none(),
-    )
-    .unwrap()
-    .model;
+    let m = adapt_with(&g, &scan, &landmarks_3d(&g, |p| p), adapt::Method::Paper);
     assert_eq!(
         m.rig.tissue_anchors.as_ref().map(Vec::len),
         Some(g.skin.positions.len()),
@@ -71,9 +115,7 @@ fn the_generic_adapted_to_itself_animates_as_the_generic() {
         "{err}"
     );
     for expression in facefit::sim::expression::EXPRESSION_NAMES.iter().skip(1) {
-        let (dg, iod_g) = displacement(&g, expression);
-        let (dm, iod_m) = displacement(&reloaded, expression);
-        let r = relative_l2(&dg, iod_g, &dm, iod_m).unwrap();
+        let r = expression_gap(&g, &reloaded, expression, |d| d);
         println!("{expression}: relative L2 {r:.4}");
         assert!(
             r <= 0.01,
@@ -102,23 +144,11 @@ fn a_turned_scan_in_metres_animates_as_the_generic() {
     let to_scan = |p: Vec3| turn * p * 0.001 + Vec3::new(0.3, -1.2, 0.7);
     let mut scan = facefit::geom::subdivide::subdivide_midpoint(&g.skin);
     scan.map_positions(to_scan);
-    let target = TargetLandmarks::Points3d(
-        LANDMARK_NAMES
-            .map(|n| to_scan(g.rig.landmarks[n].position(&g.skin.positions, &g.skin.triangles))),
-    );
+    let target = landmarks_3d(&g, to_scan);
     for method in [adapt::Method::Paper, adapt::Method::Refined] {
-        let options = AdaptOptions {
-            method,
-            ..Default::default()
-        };
-        let m = adapt::run(&g, &scan, &target, None, &options, &adapt::Control::none())
-            .unwrap()
-            .model;
+        let m = adapt_with(&g, &scan, &target, method);
         for expression in facefit::sim::expression::EXPRESSION_NAMES.iter().skip(1) {
-            let (dg, iod_g) = displacement(&g, expression);
-            let (dm, iod_m) = displacement(&m, expression);
-            let turned_back: Vec<Vec3> = dm.iter().map(|d| turn.transpose() * *d).collect();
-            let r = relative_l2(&dg, iod_g, &turned_back, iod_m).unwrap();
+            let r = expression_gap(&g, &m, expression, |d| turn.transpose() * d);
             println!("{method:?} {expression}: relative L2 {r:.4}");
             let bound = if *expression == "anger" { 0.1 } else { 0.02 };
             assert!(
@@ -139,25 +169,12 @@ fn adapted(generic: &FaceModel) -> FaceModel {
         noise_mm: 0.05,
         ..Default::default()
     });
-    let image = scan.landmarks.image.as_ref().unwrap();
-    let target = TargetLandmarks::Pixels {
-        pixels: LANDMARK_NAMES.map(|n| glam::Vec2::from_array(scan.landmarks.pixels[n])),
-        image_size: (image.width, image.height),
-    };
-    let options = AdaptOptions {
-        method: adapt::Method::Refined,
-        ..Default::default()
-    };
-    adapt::run(
+    adapt_with(
         generic,
         &scan.scan,
-        &target,
-        None,
-        &options,
-        &adapt::Control::none(),
+        &clicked_pixels(&scan),
+        adapt::Method::Refined,
     )
-    .unwrap()
-    .model
 }
 
 fn displacement(model: &FaceModel, expression: &str) -> (Vec<Vec3>, f32) {
@@ -182,10 +199,8 @@ fn an_expression_moves_the_adapted_face_like_the_generic_in_iod_units() {
     let m = adapted(&g);
     let mut worst = (0.0f32, "");
     for expression in facefit::sim::expression::EXPRESSION_NAMES.iter().skip(1) {
-        let (dg, iod_g) = displacement(&g, expression);
-        let (dm, iod_m) = displacement(&m, expression);
-        let r = relative_l2(&dg, iod_g, &dm, iod_m).unwrap();
-        println!("{expression}: relative L2 {r:.3} (IOD {iod_g:.1} vs {iod_m:.1})");
+        let r = expression_gap(&g, &m, expression, |d| d);
+        println!("{expression}: relative L2 {r:.3}");
         if r > worst.0 {
             worst = (r, expression);
         }
@@ -207,21 +222,12 @@ fn adapted_paper(generic: &FaceModel) -> FaceModel {
         triangles: 60_000,
         ..Default::default()
     });
-    let image = scan.landmarks.image.as_ref().unwrap();
-    let target = TargetLandmarks::Pixels {
-        pixels: LANDMARK_NAMES.map(|n| glam::Vec2::from_array(scan.landmarks.pixels[n])),
-        image_size: (image.width, image.height),
-    };
-    adapt::run(
+    adapt_with(
         generic,
         &scan.scan,
-        &target,
-        None,
-        &AdaptOptions::default(),
-        &adapt::Control::none(),
+        &clicked_pixels(&scan),
+        adapt::Method::Paper,
     )
-    .unwrap()
-    .model
 }
 
 /// Frame-by-frame playback (`Animator::step`) of an adapted model stays finite and comes to rest on

@@ -232,10 +232,7 @@ pub fn snap_points(bvh: &MeshBvh, points: &[Vec3; 6]) -> Result<[Located; 6], Lo
             });
         }
         out.push(Located {
-            surface: SurfacePoint {
-                triangle: hit.triangle,
-                bary: hit.bary,
-            },
+            surface: hit.surface_point(),
             position: hit.point,
             candidates: 1,
         });

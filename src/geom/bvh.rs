@@ -18,7 +18,7 @@ use std::hint::select_unpredictable;
 use glam::{DVec3, Vec3, Vec3A, Vec4};
 use obvhs::{aabb::Aabb, bvh2::builder::build_bvh2, bvh2::Bvh2, BvhBuildParams};
 
-use super::TriMesh;
+use super::{SurfacePoint, TriMesh};
 
 /// Where a ray meets a triangle.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -47,6 +47,16 @@ pub struct ClosestPoint {
     pub point: Vec3,
     /// Euclidean distance from the query point to `point`.
     pub distance: f32,
+}
+
+impl ClosestPoint {
+    /// Where it lies on the mesh, as a rig stores it (triangle and barycentrics).
+    pub fn surface_point(&self) -> SurfacePoint {
+        SurfacePoint {
+            triangle: self.triangle,
+            bary: self.bary,
+        }
+    }
 }
 
 /// A BVH over the triangles of a mesh. Owns a copy of the positions and triangles, so the mesh may change

@@ -52,6 +52,41 @@ pub struct Rig {
     pub tissue_anchors: Option<Vec<SurfacePoint>>,
 }
 
+/// What is wrong with `anchors` as the tissue anchors (`Rig::tissue_anchors`) of a skin of
+/// `skin_vertices` vertices on a skull of `skull_triangles` triangles, if anything: there must be
+/// one per vertex, each on a skull triangle, with finite weights that sum to 1. Loading a folder
+/// and setting up the simulation both ask, so neither can index past the skull.
+pub fn tissue_anchor_problem(
+    anchors: &[SurfacePoint],
+    skin_vertices: usize,
+    skull_triangles: usize,
+) -> Option<String> {
+    if anchors.len() != skin_vertices {
+        return Some(format!(
+            "\"tissue_anchors\" has {} entries, one per skin vertex expected ({skin_vertices})",
+            anchors.len()
+        ));
+    }
+    anchors.iter().enumerate().find_map(|(i, a)| {
+        if a.triangle as usize >= skull_triangles {
+            Some(format!(
+                "tissue anchor {i}: triangle {} is out of range (the skull has {skull_triangles} \
+                 triangles)",
+                a.triangle
+            ))
+        } else if a.bary.iter().any(|b| !b.is_finite())
+            || (a.bary.iter().sum::<f32>() - 1.0).abs() > 1e-3
+        {
+            Some(format!(
+                "tissue anchor {i}: barycentric weights {:?} do not sum to 1",
+                a.bary
+            ))
+        } else {
+            None
+        }
+    })
+}
+
 /// A muscle of the rig, tagged by `"kind"`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]

@@ -53,15 +53,14 @@ pub fn bind_to_skin(skin_bvh: &MeshBvh, points: &[Vec3]) -> Vec<SurfacePoint> {
     skin_bvh
         .closest_points(points)
         .into_iter()
-        .map(|hit| match hit {
-            Some(c) => SurfacePoint {
-                triangle: c.triangle,
-                bary: c.bary,
-            },
-            None => SurfacePoint {
-                triangle: 0,
-                bary: [1.0, 0.0, 0.0],
-            },
+        .map(|hit| {
+            hit.map_or(
+                SurfacePoint {
+                    triangle: 0,
+                    bary: [1.0, 0.0, 0.0],
+                },
+                |c| c.surface_point(),
+            )
         })
         .collect()
 }
@@ -72,12 +71,7 @@ pub fn bind_to_skull(skull: &TriMesh, skin: &[Vec3]) -> Option<Vec<SurfacePoint>
     MeshBvh::from_mesh(skull)
         .closest_points(skin)
         .into_iter()
-        .map(|hit| {
-            hit.map(|c| SurfacePoint {
-                triangle: c.triangle,
-                bary: c.bary,
-            })
-        })
+        .map(|hit| hit.map(|c| c.surface_point()))
         .collect()
 }
 

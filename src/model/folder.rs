@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use crate::geom::{SurfacePoint, TriMesh};
 use crate::io::mesh::load_mesh;
 use crate::io::obj_write::{write_obj, ObjMaterial, ObjPart};
-use crate::io::rig::{Muscle, Rig, RIG_FORMAT};
+use crate::io::rig::{tissue_anchor_problem, Muscle, Rig, RIG_FORMAT};
 use crate::io::FileError;
 
 use super::FaceModel;
@@ -295,47 +295,21 @@ fn check_rig_indices(path: &Path, rig: &Rig) -> Result<(), ModelError> {
     Ok(())
 }
 
-/// An adapted model's tissue anchors (`Rig::tissue_anchors`): one per skin vertex, each on a
-/// triangle of `skull.obj` with weights that sum to 1.
+/// An adapted model's tissue anchors (`Rig::tissue_anchors`) must fit its skin and `skull.obj`.
 fn check_tissue_anchors(path: &Path, rig: &Rig, skull: &TriMesh) -> Result<(), ModelError> {
     let Some(anchors) = &rig.tissue_anchors else {
         return Ok(());
     };
-    if anchors.len() != rig.skin_vertices as usize {
-        return Err(ModelError::invalid(
+    match tissue_anchor_problem(anchors, rig.skin_vertices as usize, skull.triangle_count()) {
+        None => Ok(()),
+        Some(problem) => Err(ModelError::invalid(
             path,
             format!(
-                "\"tissue_anchors\" has {} entries, one per skin vertex expected ({})",
-                anchors.len(),
-                rig.skin_vertices
+                "{problem}; an edited skull.obj must keep its face order, or delete \
+                 \"tissue_anchors\" to anchor the skin to the closest skull points"
             ),
-        ));
+        )),
     }
-    for (i, a) in anchors.iter().enumerate() {
-        if a.triangle as usize >= skull.triangle_count() {
-            return Err(ModelError::invalid(
-                path,
-                format!(
-                    "tissue anchor {i}: triangle {} is out of range (skull.obj has {} triangles; \
-                     an edited skull must keep its face order, or delete \"tissue_anchors\" to \
-                     anchor to the closest skull points)",
-                    a.triangle,
-                    skull.triangle_count()
-                ),
-            ));
-        }
-        if a.bary.iter().any(|b| !b.is_finite()) || (a.bary.iter().sum::<f32>() - 1.0).abs() > 1e-3
-        {
-            return Err(ModelError::invalid(
-                path,
-                format!(
-                    "tissue anchor {i}: barycentric weights {:?} do not sum to 1",
-                    a.bary
-                ),
-            ));
-        }
-    }
-    Ok(())
 }
 
 /// Loads an OBJ with one vertex per `v` line in file order (UV seams merged back through

@@ -79,6 +79,7 @@ use super::anchor::closest_skull_points;
 use super::error::SimError;
 use super::law::Biphasic;
 use crate::geom::{SurfacePoint, TriMesh};
+use crate::io::rig::tissue_anchor_problem;
 
 /// The map from the model's coordinates to the unit-free simulation coordinates:
 /// `x_sim = (x_model − origin) / length`.
@@ -467,7 +468,9 @@ impl Skin {
         );
         let anchors = match anchors {
             Some(anchors) => {
-                check_anchors(anchors, n, skull)?;
+                if let Some(problem) = tissue_anchor_problem(anchors, n, skull.triangles.len()) {
+                    return Err(SimError::BadSkin(problem));
+                }
                 anchors
                     .iter()
                     .map(|a| frame.to_sim(a.position(&skull.positions, &skull.triangles)))
@@ -1271,37 +1274,6 @@ impl Skin {
 
 /// The vector from the vertex at `x` to the pull's point, within the pull's plane if it has one.
 #[inline]
-/// `anchors` must give one point per skin vertex, each on a triangle of `skull` with finite
-/// weights.
-fn check_anchors(
-    anchors: &[SurfacePoint],
-    vertices: usize,
-    skull: &TriMesh,
-) -> Result<(), SimError> {
-    if anchors.len() != vertices {
-        return Err(SimError::BadSkin(format!(
-            "the rig has {} tissue anchors for {vertices} skin vertices",
-            anchors.len()
-        )));
-    }
-    for (i, a) in anchors.iter().enumerate() {
-        if a.triangle as usize >= skull.triangles.len() {
-            return Err(SimError::BadSkin(format!(
-                "tissue anchor {i} is on skull triangle {}, but the skull has only {}",
-                a.triangle,
-                skull.triangles.len()
-            )));
-        }
-        if !a.bary.iter().all(|b| b.is_finite()) {
-            return Err(SimError::BadSkin(format!(
-                "tissue anchor {i} has non-finite weights {:?}",
-                a.bary
-            )));
-        }
-    }
-    Ok(())
-}
-
 fn pull_vector(p: &Pull, x: DVec3) -> DVec3 {
     let d = p.toward - x;
     match p.plane_normal {
