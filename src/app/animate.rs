@@ -327,14 +327,11 @@ impl Editor {
         runtime.applied = Some(controls.clone());
         // The skin brought to rest under the new controls (what `facefit animate` writes), on a
         // worker: the equilibrium solve takes longer than a frame, and shows the pose the slider
-        // asks for at once rather than the skin's approach to it. Always from the rest shape: where
-        // the skin bunches up it has neighbouring equilibria, and a solve from the pose shown
-        // before ended up to millimetres from the command line's (anger after happiness: 2.2 mm),
-        // so the same controls, after undo too, would not give the same face.
+        // asks for at once rather than the skin's approach to it. From rest, so the same controls
+        // (after undo too) give the same face as the command line.
         runtime.job = Some(std::thread::spawn(move || {
             animator.set_controls(controls);
-            animator.skin_mut().reset();
-            let report = animator.solve_equilibrium();
+            let report = animator.solve_equilibrium_from_rest();
             log::debug!("animation equilibrium: {report:?}");
             let positions = animator.skin_positions();
             (animator, positions)

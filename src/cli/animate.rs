@@ -70,7 +70,7 @@ pub fn run(args: &AnimateArgs, quiet: bool) -> anyhow::Result<()> {
         .set_expression(&expression)
         .with_context(|| format!("{}", args.model.display()))?;
     let start = Instant::now();
-    let report = animator.solve_equilibrium();
+    let report = animator.solve_equilibrium_from_rest();
     let elapsed_ms = start.elapsed().as_secs_f64() * 1e3;
     if !report.converged {
         log::warn!(

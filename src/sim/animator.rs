@@ -262,8 +262,18 @@ impl Animator {
         self.skin.step(dt);
     }
 
-    /// Brings the skin to rest under the current controls.
+    /// Brings the skin to rest under the current controls, starting from where it is now.
     pub fn solve_equilibrium(&mut self) -> EquilibriumReport {
+        self.skin.solve_equilibrium()
+    }
+
+    /// The pose the current controls define, whatever was shown before: the skin is put back at
+    /// rest and brought to equilibrium from there. Where the skin bunches up it has neighbouring
+    /// equilibria, and a solve from the previous pose can end millimetres away (anger after
+    /// happiness: 2.2 mm), so the command line, the baked morph targets and the editor all pose
+    /// through this.
+    pub fn solve_equilibrium_from_rest(&mut self) -> EquilibriumReport {
+        self.skin.reset();
         self.skin.solve_equilibrium()
     }
 

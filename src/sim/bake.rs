@@ -117,9 +117,8 @@ pub fn bake_with_progress(
     let total = controls.len();
     let solve = |controls: Controls| -> (Vec<Vec3>, EquilibriumReport) {
         let mut a = animator.clone();
-        a.skin_mut().reset();
         a.set_controls(controls);
-        let report = a.solve_equilibrium();
+        let report = a.solve_equilibrium_from_rest();
         (a.skin_positions(), report)
     };
     let relaxed = Controls {
