@@ -6,6 +6,7 @@
 use facefit::adapt::{self, AdaptOptions, TargetLandmarks};
 use facefit::geom::TriMesh;
 use facefit::io::landmarks::LANDMARK_NAMES;
+use facefit::model::shape::FaceParams;
 use facefit::model::FaceModel;
 use facefit::sim::compare::relative_l2;
 use facefit::sim::expression::require;
@@ -160,15 +161,21 @@ fn a_turned_scan_in_metres_animates_as_the_generic() {
     }
 }
 
-/// The generic adapted (refined mode) to a frontal synthetic scan from its six clicked pixels. A
-/// frontal scan shares the generic's frame, so the two displacement fields compare as they are.
-fn adapted(generic: &FaceModel) -> FaceModel {
-    let scan = facefit::synth::generate(&facefit::synth::SynthOptions {
+/// The generic adapted (refined mode) to a frontal synthetic scan of the face `params` from its six
+/// clicked pixels (the scan's triangulation, noise and skin tone are those of seed 5). A frontal
+/// scan shares the generic's frame, so the two displacement fields compare as they are.
+fn adapted(generic: &FaceModel, params: FaceParams) -> FaceModel {
+    let options = facefit::synth::SynthOptions {
         seed: 5,
         triangles: 40_000,
         noise_mm: 0.05,
         ..Default::default()
-    });
+    };
+    let scan = facefit::synth::generate_from(
+        &facefit::synth::Person::with_params(params, options.seed),
+        &facefit::synth::GenericCharts::of_bundled_generic(),
+        &options,
+    );
     adapt_with(
         generic,
         &scan.scan,
@@ -191,16 +198,24 @@ fn displacement(model: &FaceModel, expression: &str) -> (Vec<Vec3>, f32) {
     (d, a.iod())
 }
 
+/// The person of seed 5 (a ±20 % person, as issue 1 defines a synthetic scan). The same person
+/// taken half way from the generic is printed beside it: the gap halves with the distance, and
+/// changing the skin's elastic parameters (bending ×3.3, tissue sliding ×2, compression ÷3) moved
+/// none of the full person's figures by more than 0.04 (sadness 0.274–0.278), so it is the
+/// person's proportions under the paper's muscle transfer, not the skin's multistability.
 #[test]
-#[ignore = "not met yet: happiness 16 %, anger 21 %, sadness 27 % (disgust 13 %, surprise, shouting \
+#[ignore = "not met: happiness 16 %, anger 21 %, sadness 27 % (disgust 13 %, surprise, shouting \
             and fear 11-12 %); run with --ignored to see the figures"]
 fn an_expression_moves_the_adapted_face_like_the_generic_in_iod_units() {
     let g = generic();
-    let m = adapted(&g);
+    let person = FaceParams::person(5);
+    let m = adapted(&g, person.clone());
+    let half = adapted(&g, FaceParams::generic().toward(&person, 0.5));
     let mut worst = (0.0f32, "");
     for expression in facefit::sim::expression::EXPRESSION_NAMES.iter().skip(1) {
         let r = expression_gap(&g, &m, expression, |d| d);
-        println!("{expression}: relative L2 {r:.3}");
+        let r_half = expression_gap(&g, &half, expression, |d| d);
+        println!("{expression}: relative L2 {r:.3} (half way from the generic: {r_half:.3})");
         if r > worst.0 {
             worst = (r, expression);
         }

@@ -135,31 +135,43 @@ impl FaceParams {
     /// [0.8, 1.2] (±20 %), deterministic per seed (splitmix64, no global state).
     pub fn person(seed: u64) -> Self {
         let mut rng = SplitMix64(seed ^ 0x6A09_E667_F3BC_C909);
-        let mut f = || 0.8 + 0.4 * rng.next_unit();
         let g = Self::generic();
+        g.zip_with(&g, |v, _| v * (0.8 + 0.4 * rng.next_unit()))
+    }
+
+    /// The face a fraction `t` of the way from `self` to `other`, parameter by parameter: with
+    /// `t` = 0.5, a person half as far from the generic (tests/sim_adapted.rs compares how an
+    /// expression's transfer degrades with that distance).
+    pub fn toward(&self, other: &Self, t: f32) -> Self {
+        self.zip_with(other, |a, b| a + (b - a) * t)
+    }
+
+    /// Each parameter of `self` and `other` through `f`, in field order (which fixes the order of
+    /// `person`'s random draws).
+    fn zip_with(&self, other: &Self, mut f: impl FnMut(f32, f32) -> f32) -> Self {
         Self {
-            intercanthal_width_mm: g.intercanthal_width_mm * f(),
-            biocular_width_mm: g.biocular_width_mm * f(),
-            eye_fissure_height_mm: g.eye_fissure_height_mm * f(),
-            nasion_height_mm: g.nasion_height_mm * f(),
-            nose_height_mm: g.nose_height_mm * f(),
-            nose_width_mm: g.nose_width_mm * f(),
-            nose_protrusion_mm: g.nose_protrusion_mm * f(),
-            upper_lip_height_mm: g.upper_lip_height_mm * f(),
-            mouth_width_mm: g.mouth_width_mm * f(),
-            upper_vermilion_mm: g.upper_vermilion_mm * f(),
-            lower_vermilion_mm: g.lower_vermilion_mm * f(),
-            lip_fullness_mm: g.lip_fullness_mm * f(),
-            lower_face_height_mm: g.lower_face_height_mm * f(),
-            chin_projection_mm: g.chin_projection_mm * f(),
-            cheekbone_prominence_mm: g.cheekbone_prominence_mm * f(),
-            brow_ridge_mm: g.brow_ridge_mm * f(),
-            eye_recess_mm: g.eye_recess_mm * f(),
-            face_width_mm: g.face_width_mm * f(),
-            jaw_width_mm: g.jaw_width_mm * f(),
-            head_width_mm: g.head_width_mm * f(),
-            head_depth_mm: g.head_depth_mm * f(),
-            forehead_slope_deg: g.forehead_slope_deg * f(),
+            intercanthal_width_mm: f(self.intercanthal_width_mm, other.intercanthal_width_mm),
+            biocular_width_mm: f(self.biocular_width_mm, other.biocular_width_mm),
+            eye_fissure_height_mm: f(self.eye_fissure_height_mm, other.eye_fissure_height_mm),
+            nasion_height_mm: f(self.nasion_height_mm, other.nasion_height_mm),
+            nose_height_mm: f(self.nose_height_mm, other.nose_height_mm),
+            nose_width_mm: f(self.nose_width_mm, other.nose_width_mm),
+            nose_protrusion_mm: f(self.nose_protrusion_mm, other.nose_protrusion_mm),
+            upper_lip_height_mm: f(self.upper_lip_height_mm, other.upper_lip_height_mm),
+            mouth_width_mm: f(self.mouth_width_mm, other.mouth_width_mm),
+            upper_vermilion_mm: f(self.upper_vermilion_mm, other.upper_vermilion_mm),
+            lower_vermilion_mm: f(self.lower_vermilion_mm, other.lower_vermilion_mm),
+            lip_fullness_mm: f(self.lip_fullness_mm, other.lip_fullness_mm),
+            lower_face_height_mm: f(self.lower_face_height_mm, other.lower_face_height_mm),
+            chin_projection_mm: f(self.chin_projection_mm, other.chin_projection_mm),
+            cheekbone_prominence_mm: f(self.cheekbone_prominence_mm, other.cheekbone_prominence_mm),
+            brow_ridge_mm: f(self.brow_ridge_mm, other.brow_ridge_mm),
+            eye_recess_mm: f(self.eye_recess_mm, other.eye_recess_mm),
+            face_width_mm: f(self.face_width_mm, other.face_width_mm),
+            jaw_width_mm: f(self.jaw_width_mm, other.jaw_width_mm),
+            head_width_mm: f(self.head_width_mm, other.head_width_mm),
+            head_depth_mm: f(self.head_depth_mm, other.head_depth_mm),
+            forehead_slope_deg: f(self.forehead_slope_deg, other.forehead_slope_deg),
         }
     }
 }
@@ -965,6 +977,18 @@ mod tests {
             "{ch} vs {}",
             p.mouth_width_mm
         );
+    }
+
+    #[test]
+    fn half_way_to_a_person_halves_each_difference() {
+        let (g, p) = (FaceParams::generic(), FaceParams::person(3));
+        assert_eq!(g.toward(&p, 0.0), g);
+        let half = g.toward(&p, 0.5);
+        let expected = (g.mouth_width_mm + p.mouth_width_mm) / 2.0;
+        assert!((half.mouth_width_mm - expected).abs() < 1e-4);
+        let expected = (g.face_width_mm + p.face_width_mm) / 2.0;
+        assert!((half.face_width_mm - expected).abs() < 1e-4);
+        assert!((g.toward(&p, 1.0).nose_height_mm - p.nose_height_mm).abs() < 1e-4);
     }
 
     #[test]
