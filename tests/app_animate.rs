@@ -123,7 +123,7 @@ fn equilibrium_from_rest(model: &FaceModel, name: &str) -> Vec<Vec3> {
     let mut a = facefit::sim::Animator::new(model).unwrap();
     a.set_expression(&facefit::sim::expression::require(name).unwrap())
         .unwrap();
-    a.solve_equilibrium();
+    a.solve_equilibrium_from_rest();
     a.skin_positions()
 }
 

@@ -458,14 +458,6 @@ impl Skin {
                 .filter(|s| s.rest > 1e-12),
         );
 
-        let skull_sim = TriMesh::new(
-            skull
-                .positions
-                .iter()
-                .map(|&p| frame.to_sim(p).as_vec3())
-                .collect(),
-            skull.triangles.clone(),
-        );
         let anchors = match anchors {
             Some(anchors) => {
                 if let Some(problem) = tissue_anchor_problem(anchors, n, skull.triangles.len()) {
@@ -476,7 +468,17 @@ impl Skin {
                     .map(|a| frame.to_sim(a.position(&skull.positions, &skull.triangles)))
                     .collect()
             }
-            None => closest_skull_points(&rest, &skull_sim),
+            None => {
+                let skull_sim = TriMesh::new(
+                    skull
+                        .positions
+                        .iter()
+                        .map(|&p| frame.to_sim(p).as_vec3())
+                        .collect(),
+                    skull.triangles.clone(),
+                );
+                closest_skull_points(&rest, &skull_sim)
+            }
         };
         let normals = {
             let mut m = TriMesh::new(
