@@ -34,6 +34,13 @@ fn run_editor(
 ) -> anyhow::Result<()> {
     use facefit::app::SessionSource;
     let project = edit.as_ref().and_then(|e| e.project.clone());
+    let landmarks = edit.as_ref().and_then(|e| e.landmarks.clone());
+    let units = edit.as_ref().and_then(|e| e.units.clone());
+    // `facefit --smoke-test F` and `facefit edit ... --smoke-test F` alike.
+    let smoke_test = edit
+        .as_ref()
+        .and_then(|e| e.smoke_test.clone())
+        .or(smoke_test);
     let source = match edit {
         Some(facefit::cli::edit::EditArgs {
             scan: Some(scan),
@@ -58,6 +65,8 @@ fn run_editor(
             smoke_docs: std::env::var_os("FACEFIT_SMOKE_DOCS").map(Into::into),
             started: Some(started),
             project,
+            landmarks,
+            units,
         },
     )
 }

@@ -20,7 +20,7 @@ use super::refine::{refine, RefineControl, RefineOptions};
 use super::report::Timings;
 use crate::geom::bvh::MeshBvh;
 use crate::geom::{SurfacePoint, TriMesh};
-use crate::io::landmarks::LANDMARK_NAMES;
+use crate::io::landmarks::{LandmarksFile, LANDMARK_NAMES};
 use crate::model::bindings::SkinBindings;
 use crate::model::FaceModel;
 
@@ -80,6 +80,38 @@ pub enum TargetLandmarks {
     },
     /// Surface points in the scan's coordinates.
     Points3d([Vec3; 6]),
+}
+
+impl TargetLandmarks {
+    /// The targets a landmarks file gives (DESIGN §4): its `points3d` when all six are there, else its
+    /// six `pixels` on its `image`. The flag is true when both were given (the points win; callers
+    /// warn). The error says what is missing.
+    pub fn from_file(file: &LandmarksFile) -> Result<(Self, bool), String> {
+        if LANDMARK_NAMES
+            .iter()
+            .all(|n| file.points3d.contains_key(*n))
+        {
+            let points = LANDMARK_NAMES.map(|n| Vec3::from_array(file.points3d[n]));
+            return Ok((Self::Points3d(points), !file.pixels.is_empty()));
+        }
+        let image = file
+            .image
+            .as_ref()
+            .ok_or("pixel landmarks need an \"image\"")?;
+        let mut pixels = [Vec2::ZERO; 6];
+        for (slot, name) in pixels.iter_mut().zip(LANDMARK_NAMES) {
+            let p = file
+                .pixels
+                .get(name)
+                .ok_or_else(|| format!("landmark {name} is in neither pixels nor points3d"))?;
+            *slot = Vec2::from_array(*p);
+        }
+        let targets = Self::Pixels {
+            pixels,
+            image_size: (image.width, image.height),
+        };
+        Ok((targets, false))
+    }
 }
 
 /// Why an adaptation could not run.

@@ -98,12 +98,13 @@ pub fn reflectance_locator(scan: Arc<TriMesh>, image_size: (u32, u32)) -> Locato
     })
 }
 
-/// Clicks on a rendered image of `mesh` -> surface points, given the render's pixel -> ray mapping.
+/// Clicks on a rendered image of `mesh` (whose BVH is `bvh`) -> surface points, given the render's
+/// pixel -> ray mapping.
 pub fn ray_locator(
     mesh: Arc<TriMesh>,
+    bvh: Arc<MeshBvh>,
     ray_through_pixel: Arc<dyn Fn(Vec2) -> (Vec3, Vec3) + Send + Sync>,
 ) -> Locator {
-    let bvh = Arc::new(MeshBvh::from_mesh(&mesh));
     Arc::new(move |pixel: Vec2| {
         let (origin, dir) = ray_through_pixel(pixel);
         let sp = locate_by_ray(&bvh, origin, dir).map_err(|e| e.to_string())?;

@@ -15,9 +15,11 @@ use super::menu::{OpenKind, PathPrompt, SavePrompt};
 use super::opening::{LooseParts, Opening};
 use super::project::ProjectState;
 use super::runner::Runner;
+use super::scan_render::OrbitJob;
 use super::session::{PipelineOutput, Session};
 use super::state::{
-    landmark_label, Landmarks, Level, MethodChoice, Notice, Pick, ShownStage, Side, StageMark,
+    landmark_label, Landmarks, Level, MethodChoice, Notice, Pick, ScanPaneMode, ShownStage, Side,
+    StageMark,
 };
 use super::tune_panel::{TunePanel, TunedModel};
 use super::undo::{EditState, UndoStack};
@@ -90,6 +92,13 @@ pub struct Editor {
     pub(super) playback: super::timeline::Playback,
     /// A drag of the Tune gizmo in progress.
     pub(super) tune_drag: Option<super::gizmo::AxisDrag>,
+    /// The scan pane's choice between the reflectance image and the render (where both exist).
+    pub(super) scan_pane_choice: ScanPaneMode,
+    /// The scan render's orbit and the view rendering on a worker.
+    pub(super) scan_orbit: OrbitJob,
+    /// The scan's unit as stated (by its file, `--units`, the Scan panel or a project); `None`:
+    /// unknown, estimated from the IOD.
+    pub(super) units: Option<String>,
 }
 
 impl Editor {
@@ -133,7 +142,14 @@ impl Editor {
             export: None,
             playback: Default::default(),
             tune_drag: None,
+            scan_pane_choice: ScanPaneMode::Image,
+            scan_orbit: OrbitJob::default(),
+            units: None,
         };
+        editor.units = editor.session.scan_units.clone();
+        for warning in std::mem::take(&mut editor.session.warnings) {
+            editor.notify(Level::Error, warning, None, 0.0);
+        }
         editor.apply_generic_preset(0.0);
         // A new session has nothing unsaved.
         editor.mark_saved();
@@ -331,8 +347,8 @@ impl Editor {
         _time: f64,
     ) -> Result<(), String> {
         let source = match side {
-            Side::Generic => self.session.generic.as_ref(),
-            Side::Scan => self.session.scan.as_ref(),
+            Side::Generic => self.session.generic.clone(),
+            Side::Scan => self.scan_pane_source(),
         }
         .ok_or_else(|| format!("no {} image is loaded", side.title()))?;
         let point = (source.locate)(pixel)?;
@@ -477,6 +493,7 @@ impl Editor {
         self.poll_opening(time);
         self.refresh_tuned();
         self.poll_export(time);
+        self.poll_scan_render(ui.ctx(), time);
         if self.runner.busy()
             || self.runner.stopping() > 0
             || self.opening.is_some()
@@ -561,6 +578,7 @@ impl Editor {
             live: self.live,
             anim: self.anim.clone(),
             tuning: self.tuning,
+            units: self.units.clone(),
         }
     }
 
@@ -603,6 +621,7 @@ impl Editor {
         self.live = state.live;
         self.anim = state.anim;
         self.tuning = state.tuning;
+        self.units = state.units;
         self.refresh_tuned();
         if !refit {
             return;

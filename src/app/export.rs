@@ -81,7 +81,7 @@ impl Editor {
             MethodChoice::Paper => Method::Paper,
             MethodChoice::Refined => Method::Refined,
         };
-        let units = self.session.scan_units.clone();
+        let units = self.units.clone();
         let path = match kind {
             ExportKind::Folder => path.to_path_buf(),
             ExportKind::Glb if path.extension().is_none() => path.with_extension("glb"),

@@ -2,7 +2,9 @@
 //! a magnifier loupe under the cursor, and the pointer gestures turned into `PaneEvent`s.
 //!
 //! Gestures: left click places, left drag on a marker moves it, right click on a marker removes it,
-//! wheel zooms about the cursor, middle or right drag pans, double click resets the view.
+//! wheel zooms about the cursor, middle or right drag pans, double click resets the view. On a pane
+//! that can turn (the scan's render), middle or right drag and Alt + left drag orbit instead, and
+//! Shift + middle or right drag pans.
 
 use egui::{Color32, Pos2, Rect, Sense, Stroke, StrokeKind, TextureHandle, Vec2 as EVec2};
 use glam::Vec2;
@@ -72,6 +74,11 @@ pub enum PaneEvent {
         /// Landmark index.
         index: usize,
     },
+    /// A drag that turns the pane's view (panes with `PaneContent::orbits`), in screen points.
+    Orbit {
+        /// The pointer's movement this frame.
+        delta: Vec2,
+    },
 }
 
 /// Maps between image pixels and screen positions for one frame.
@@ -123,6 +130,8 @@ pub struct PaneContent<'a> {
     pub markers: [Option<Vec2>; 6],
     /// The landmark the next click places on this pane, if any (drawn in the header).
     pub next: Option<usize>,
+    /// The pane shows a render that can turn: the orbit gestures emit `PaneEvent::Orbit`.
+    pub orbits: bool,
 }
 
 /// Draws the pane into `rect` and returns what the user did.
@@ -167,7 +176,22 @@ pub fn pane_ui(
     };
 
     let pointer = response.interact_pointer_pos();
-    if response.drag_started_by(egui::PointerButton::Primary) {
+    let (alt, shift) = ui.input(|i| (i.modifiers.alt, i.modifiers.shift));
+    let side_drag = response.dragged_by(egui::PointerButton::Middle)
+        || response.dragged_by(egui::PointerButton::Secondary);
+    let orbit = content.orbits
+        && ((side_drag && !shift) || (alt && response.dragged_by(egui::PointerButton::Primary)));
+    if orbit {
+        let d = response.drag_delta();
+        if d != EVec2::ZERO {
+            events.push(PaneEvent::Orbit {
+                delta: Vec2::new(d.x, d.y),
+            });
+        }
+    }
+    // Alt + left drag orbits: it neither grabs a marker nor places one.
+    let alt_primary = content.orbits && alt;
+    if response.drag_started_by(egui::PointerButton::Primary) && !alt_primary {
         view.dragging = pointer.and_then(|p| {
             // The press position, not the position after the drag threshold.
             let press = ui.input(|i| i.pointer.press_origin()).unwrap_or(p);
@@ -188,13 +212,11 @@ pub fn pane_ui(
             events.push(PaneEvent::DragEnd { index });
         }
     }
-    if response.dragged_by(egui::PointerButton::Middle)
-        || response.dragged_by(egui::PointerButton::Secondary)
-    {
+    if side_drag && !orbit {
         let d = response.drag_delta();
         view.center = Some(map.center - Vec2::new(d.x, d.y) / map.scale());
     }
-    if response.clicked() {
+    if response.clicked() && !alt_primary {
         if let Some(p) = pointer {
             if nearest(p).is_none() {
                 events.push(PaneEvent::Click {

@@ -5,7 +5,7 @@ use egui::{Color32, Pos2, Rect, Stroke, TextureOptions, Vec2 as EVec2};
 
 use super::editor::Editor;
 use super::image_pane::{pane_ui, PaneContent, PaneEvent, MARKER_COLORS};
-use super::state::{landmark_label, Level, MethodChoice, Side};
+use super::state::{landmark_label, Level, MethodChoice, ScanPaneMode, Side};
 
 /// Where each landmark sits on the face diagram, in a unit square (x right, y down), as the viewer sees
 /// the face (the subject's right eye on the left).
@@ -67,21 +67,31 @@ impl Editor {
             let header = Rect::from_min_size(rect.min, EVec2::new(rect.width(), 20.0));
             let body = Rect::from_min_max(Pos2::new(rect.left(), header.bottom() + 2.0), rect.max);
             let placed = self.landmarks.side(side).placed();
+            let rendered = side == Side::Scan && self.scan_pane_mode() == ScanPaneMode::Render;
             let name = match side {
                 Side::Generic => self.session.generic.as_ref().map(|s| s.name.clone()),
-                Side::Scan => self.session.scan.as_ref().map(|s| s.name.clone()),
+                Side::Scan => self.scan_pane_source().map(|s| s.name),
+            };
+            let title = if rendered {
+                "Scan (rendered)"
+            } else {
+                side.title()
             };
             ui.painter().text(
                 header.left_center(),
                 egui::Align2::LEFT_CENTER,
                 format!(
-                    "{} - {}   ({placed}/6)",
-                    side.title(),
+                    "{title} - {}   ({placed}/6)",
                     name.as_deref().unwrap_or("not loaded")
                 ),
                 egui::FontId::proportional(14.0),
                 ui.visuals().strong_text_color(),
             );
+            if side == Side::Scan {
+                ui.scope_builder(egui::UiBuilder::new().max_rect(header), |ui| {
+                    self.scan_pane_header_ui(ui)
+                });
+            }
             let Some(texture) = self.textures[slot].clone() else {
                 ui.painter().rect_filled(body, 0.0, Color32::from_gray(28));
                 ui.painter().text(
@@ -96,12 +106,17 @@ impl Editor {
                 );
                 continue;
             };
-            let set = self.landmarks.side(side);
+            let set = *self.landmarks.side(side);
+            let markers = std::array::from_fn(|i| match (side, &set.picks[i]) {
+                (Side::Scan, Some(pick)) => self.scan_marker_pixel(pick),
+                (_, pick) => pick.map(|p| p.pixel),
+            });
             let content = PaneContent {
                 size: texture.size(),
                 texture: &texture,
-                markers: std::array::from_fn(|i| set.picks[i].map(|p| p.pixel)),
+                markers,
                 next: set.next_missing(),
+                orbits: rendered,
             };
             self.mappings[slot] = Some(super::image_pane::PaneMapping::new(
                 body,
@@ -173,6 +188,7 @@ impl Editor {
             }
             PaneEvent::DragEnd { .. } => self.after_edit(false, time),
             PaneEvent::Remove { index } => self.remove(side, index),
+            PaneEvent::Orbit { delta } => self.scan_pane_orbit_drag(delta),
         }
     }
 
@@ -188,7 +204,8 @@ impl Editor {
 
     /// Uploads the pane images once.
     fn ensure_textures(&mut self, ctx: &egui::Context) {
-        for (slot, source) in [&self.session.generic, &self.session.scan]
+        let scan = self.scan_pane_source();
+        for (slot, source) in [self.session.generic.as_ref(), scan.as_ref()]
             .into_iter()
             .enumerate()
         {
@@ -226,7 +243,11 @@ impl Editor {
                 }
                 ui.label(
                     egui::RichText::new(
-                        "Click places  |  drag moves  |  right-click removes  |  wheel zooms  |  right/middle drag pans  |  double-click resets",
+                        if self.scan_pane_mode() == ScanPaneMode::Render {
+                            "Click places  |  drag moves  |  right-click removes  |  wheel zooms  |  right/middle or Alt+drag turns the scan  |  Shift+right drag pans  |  double-click resets"
+                        } else {
+                            "Click places  |  drag moves  |  right-click removes  |  wheel zooms  |  right/middle drag pans  |  double-click resets"
+                        },
                     )
                     .weak(),
                 );

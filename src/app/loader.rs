@@ -1,5 +1,6 @@
 //! Builds a `Session` from real inputs: the bundled sample (a synthetic scan made in memory, so the
-//! editor opens ready to click without any file) or a user's scan with its reflectance image. Both get
+//! editor opens ready to click without any file) or a user's scan, with its reflectance image when it
+//! has one and its own offscreen render (`scan_render`) in any case where a GPU is there. Both get
 //! the bundled generic's offscreen-rendered landmark image (§3.1, Fig. 4a) with its six preset from
 //! the rig, and the `adapt` pipeline.
 
@@ -10,7 +11,9 @@ use std::time::Instant;
 use glam::{Vec2, Vec3};
 
 use super::adapt_backend::{ray_locator, reflectance_locator, AdaptPipeline};
+use super::scan_render::ScanRender;
 use super::session::{PaneSource, Pipeline, SampleTruth, ScanOrigin, Session, SessionMeshes};
+use crate::geom::bvh::MeshBvh;
 use crate::geom::TriMesh;
 use crate::io::landmarks::LANDMARK_NAMES;
 use crate::io::mesh::TextureSource;
@@ -177,8 +180,9 @@ pub fn sample_session_seeded(
         generic_dir,
     )?;
     let mut scan = scan_part(
+        Some(gpu),
         synth.scan,
-        reflectance,
+        Some(reflectance),
         format!("sample (synthetic, seed {seed})"),
     );
     scan.units = Some(options.units.symbol().to_owned());
@@ -195,7 +199,7 @@ pub fn scan_session(
     texture: Option<&Path>,
     generic_dir: &Path,
 ) -> Result<Session, String> {
-    let scan = load_scan(scan_path, texture)?;
+    let scan = load_scan(Some(gpu), scan_path, texture)?;
     let generic = load_generic_part(gpu, generic_dir)?;
     let mut session = assemble_parts(generic, scan);
     session.scan_origin = Some(ScanOrigin::File {
@@ -205,17 +209,22 @@ pub fn scan_session(
     Ok(session)
 }
 
-/// The scan side of a session, read from files (no GPU needed, so it can load on a worker thread).
+/// The scan side of a session, read from files (a GPU context is all it needs of the window, so it can
+/// load on a worker thread).
 #[derive(Clone)]
 pub struct ScanPart {
-    /// The right landmark pane: the reflectance image and its pixel -> scan point locator.
-    pub pane: PaneSource,
+    /// The reflectance-image pane and its pixel -> scan point locator, when the scan has a texture.
+    pub pane: Option<PaneSource>,
     /// The scan mesh.
     pub mesh: Arc<TriMesh>,
     /// The reflectance image, for the 3D view's textured scan.
-    pub texture: Arc<image::RgbaImage>,
+    pub texture: Option<Arc<image::RgbaImage>>,
+    /// The scan's own render for its pane (made where a GPU is given).
+    pub render: Option<ScanRender>,
     /// The unit the scan file names, if any.
     pub units: Option<String>,
+    /// What was odd but not fatal (a texture that could not be read, so the render stands in).
+    pub warnings: Vec<String>,
 }
 
 /// The generic side of a session: the model, its albedo, its rendered landmark image with the rig's
@@ -234,80 +243,131 @@ pub struct GenericPart {
     pub dir: PathBuf,
 }
 
-/// Reads the scan `scan_path` (OBJ, PLY, glTF/GLB) with its reflectance image: `texture`, else the image
-/// the mesh file names or embeds. Errors name the file and the problem.
-pub fn load_scan(scan_path: &Path, texture: Option<&Path>) -> Result<ScanPart, String> {
+/// Reads the scan `scan_path` (any mesh `io::mesh::load_mesh` reads) with its reflectance image:
+/// `texture`, else the image the mesh file names or embeds. A scan without texture coordinates or a
+/// texture is landmarked on its own render, made on `gpu`; without a GPU such a scan is refused.
+/// Errors name the file and the problem.
+pub fn load_scan(
+    gpu: Option<&GpuContext>,
+    scan_path: &Path,
+    texture: Option<&Path>,
+) -> Result<ScanPart, String> {
     let loaded = crate::io::mesh::load_mesh(scan_path).map_err(|e| e.to_string())?;
     for warning in &loaded.warnings {
         log::warn!("{}: {warning}", scan_path.display());
     }
-    if loaded.mesh.uvs.is_none() {
+    let mut warnings = Vec::new();
+    let has_uvs = loaded.mesh.uvs.is_some();
+    if texture.is_some() && !has_uvs {
         return Err(format!(
-            "{}: the scan has no texture coordinates, so its landmarks cannot be clicked on a \
-             reflectance image",
+            "{}: the scan has no texture coordinates, so the image given cannot be mapped onto it;              open it without a texture to landmark it on its render",
             scan_path.display()
         ));
     }
-    let named = match &loaded.texture {
-        Some(TextureSource::File(path)) => Some(path.as_path()),
-        _ => None,
-    };
-    let image = match (texture.or(named), &loaded.texture) {
-        (Some(path), _) => image::open(path)
-            .map_err(|e| format!("{}: cannot read the image: {e}", path.display()))?,
-        (None, Some(TextureSource::Embedded { bytes, .. })) => image::load_from_memory(bytes)
-            .map_err(|e| {
-                format!(
-                    "{}: cannot decode the embedded texture: {e}",
-                    scan_path.display()
-                )
-            })?,
-        (None, _) => {
-            return Err(format!(
-                "{}: the scan names no texture; give its reflectance image too",
-                scan_path.display()
-            ))
+    let image = match (texture, &loaded.texture) {
+        (Some(path), _) => Some(
+            image::open(path)
+                .map_err(|e| format!("{}: cannot read the image: {e}", path.display()))?,
+        ),
+        (None, _) if !has_uvs => None,
+        (None, Some(TextureSource::File(path))) => match image::open(path) {
+            Ok(image) => Some(image),
+            Err(e) => {
+                warnings.push(format!(
+                    "{}: cannot read the texture it names ({}: {e}); showing its render",
+                    scan_path.display(),
+                    path.display()
+                ));
+                None
+            }
+        },
+        (None, Some(TextureSource::Embedded { bytes, .. })) => {
+            match image::load_from_memory(bytes) {
+                Ok(image) => Some(image),
+                Err(e) => {
+                    warnings.push(format!(
+                        "{}: cannot decode the embedded texture ({e}); showing its render",
+                        scan_path.display()
+                    ));
+                    None
+                }
+            }
         }
+        (None, None) => None,
     };
+    if image.is_none() && gpu.is_none() {
+        return Err(format!(
+            "{}: the scan has no texture, and rendering it for its landmarks needs the window's GPU",
+            scan_path.display()
+        ));
+    }
     let name = file_name(scan_path);
-    let mut part = scan_part(loaded.mesh, image.to_rgba8(), name);
+    let mut part = scan_part(gpu, loaded.mesh, image.map(|i| i.to_rgba8()), name);
     part.units = loaded.units;
+    part.warnings.extend(warnings);
+    if part.pane.is_none() && part.render.is_none() {
+        let why = part.warnings.join("; ");
+        return Err(format!("{}: {why}", scan_path.display()));
+    }
     Ok(part)
 }
 
-/// The scan side from a mesh and its reflectance image.
-fn scan_part(scan: TriMesh, reflectance: image::RgbaImage, name: String) -> ScanPart {
+/// The scan side from a mesh and its reflectance image (if any); with `gpu`, also its render.
+fn scan_part(
+    gpu: Option<&GpuContext>,
+    scan: TriMesh,
+    reflectance: Option<image::RgbaImage>,
+    name: String,
+) -> ScanPart {
     let mesh = Arc::new(scan);
-    let size = (reflectance.width(), reflectance.height());
-    let texture = Arc::new(reflectance);
+    let texture = reflectance.map(Arc::new);
+    let pane = texture.as_ref().map(|t| reflectance_pane(&mesh, t, name));
+    let mut warnings = Vec::new();
+    let render = gpu.and_then(|gpu| {
+        let bvh = Arc::new(MeshBvh::from_mesh(&mesh));
+        ScanRender::new(gpu, mesh.clone(), bvh)
+            .map_err(|e| warnings.push(e))
+            .ok()
+    });
     ScanPart {
-        pane: PaneSource {
-            name,
-            image: Arc::new(to_color_image(&texture)),
-            locate: reflectance_locator(mesh.clone(), size),
-        },
+        pane,
         mesh,
         texture,
+        render,
         units: None,
+        warnings,
     }
 }
 
-/// The scan pane with a new reflectance image `path` over the same scan mesh.
+/// The pane of the reflectance image `texture` over `mesh`'s UVs.
+fn reflectance_pane(mesh: &Arc<TriMesh>, texture: &image::RgbaImage, name: String) -> PaneSource {
+    PaneSource {
+        name,
+        image: Arc::new(to_color_image(texture)),
+        locate: reflectance_locator(mesh.clone(), (texture.width(), texture.height())),
+    }
+}
+
+/// The scan pane with a new reflectance image `path` over the same scan mesh (its render, if any, is
+/// kept by the caller).
 pub fn load_reflectance(scan: &Arc<TriMesh>, path: &Path) -> Result<ScanPart, String> {
+    if scan.uvs.is_none() {
+        return Err(format!(
+            "{}: the scan has no texture coordinates, so an image cannot be mapped onto it",
+            path.display()
+        ));
+    }
     let image = image::open(path)
         .map_err(|e| format!("{}: cannot read the image: {e}", path.display()))?
         .to_rgba8();
-    let size = (image.width(), image.height());
     let texture = Arc::new(image);
     Ok(ScanPart {
-        pane: PaneSource {
-            name: file_name(path),
-            image: Arc::new(to_color_image(&texture)),
-            locate: reflectance_locator(scan.clone(), size),
-        },
+        pane: Some(reflectance_pane(scan, &texture, file_name(path))),
         mesh: scan.clone(),
-        texture,
+        texture: Some(texture),
+        render: None,
         units: None,
+        warnings: Vec::new(),
     })
 }
 
@@ -335,12 +395,14 @@ fn generic_part(
         render_landmark_image(gpu, &generic, albedo.clone(), LANDMARK_IMAGE_SIZE)
             .map_err(|e| format!("cannot render the generic's landmark image: {e}"))?;
     let skin = Arc::new(generic.skin.clone());
+    let bvh = Arc::new(MeshBvh::from_mesh(&skin));
     let ray_camera = camera;
     let pane = PaneSource {
         name,
         image: Arc::new(to_color_image(&generic_image)),
         locate: ray_locator(
             skin,
+            bvh,
             Arc::new(move |px| ray_camera.ray_through_pixel(px, LANDMARK_IMAGE_SIZE)),
         ),
     };
@@ -372,7 +434,8 @@ pub fn assemble_parts(generic: GenericPart, scan: ScanPart) -> Session {
     let pipeline = prepare_pipeline(&generic.model, &scan.mesh);
     Session {
         generic: Some(generic.pane),
-        scan: Some(scan.pane),
+        scan: scan.pane,
+        scan_render: scan.render,
         generic_preset: generic.preset,
         scan_triangles: scan.mesh.triangles.len(),
         pipeline: Some(pipeline),
@@ -380,12 +443,13 @@ pub fn assemble_parts(generic: GenericPart, scan: ScanPart) -> Session {
             generic: generic.model,
             generic_albedo: generic.albedo,
             scan: scan.mesh,
-            scan_texture: Some(scan.texture),
+            scan_texture: scan.texture,
         }),
         truth: None,
         scan_origin: None,
         generic_dir: Some(generic.dir),
         scan_units: scan.units,
+        warnings: scan.warnings,
     }
 }
 

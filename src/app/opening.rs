@@ -92,7 +92,7 @@ impl Opening {
                     })
                 }
                 OpenKind::Scan => {
-                    let part = load_scan(&file, texture.as_deref())?;
+                    let part = load_scan(current.gpu.as_ref(), &file, texture.as_deref())?;
                     let pipeline = current.generic.map(|g| prepare_pipeline(&g, &part.mesh));
                     Ok(Opened::Scan {
                         part,
@@ -281,14 +281,21 @@ impl Editor {
                 pipeline,
                 reflectance_only,
             } => {
-                self.session.scan = Some(part.pane.clone());
+                self.session.scan = part.pane.clone();
                 self.session.scan_triangles = part.mesh.triangles.len();
                 if !reflectance_only {
                     self.session.scan_units = part.units.clone();
+                    self.units = part.units.clone();
+                    self.session.scan_render = part.render.clone();
+                    self.scan_orbit = Default::default();
+                    self.scan_pane_choice = Default::default();
+                }
+                for warning in &part.warnings {
+                    self.notify(Level::Error, warning.clone(), None, 0.0);
                 }
                 if let Some(meshes) = self.session.meshes.as_mut() {
                     meshes.scan = part.mesh.clone();
-                    meshes.scan_texture = Some(part.texture.clone());
+                    meshes.scan_texture = part.texture.clone();
                 } else if let Some(generic) = self.loose.generic.take() {
                     self.session.meshes = Some(meshes_for(&generic, &part));
                 } else {
@@ -365,6 +372,6 @@ fn meshes_for(part: &GenericPart, scan: &ScanPart) -> SessionMeshes {
         generic: part.model.clone(),
         generic_albedo: part.albedo.clone(),
         scan: scan.mesh.clone(),
-        scan_texture: Some(scan.texture.clone()),
+        scan_texture: scan.texture.clone(),
     }
 }

@@ -119,5 +119,7 @@ impl Editor {
                 });
             }
         });
+        ui.separator();
+        self.scan_panel_ui(ui);
     }
 }

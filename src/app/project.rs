@@ -187,6 +187,7 @@ impl Editor {
                 path: Some(relative_to(dir, path)),
                 texture: texture.as_deref().map(|t| relative_to(dir, t)),
                 sample: None,
+                units: self.units.clone(),
             },
             Some(ScanOrigin::Sample { seed, triangles }) => ScanSource {
                 path: None,
@@ -195,6 +196,7 @@ impl Editor {
                     seed: *seed,
                     triangles: *triangles,
                 }),
+                units: self.units.clone(),
             },
             None => {
                 return Err(
@@ -410,6 +412,8 @@ impl Editor {
         self.method = edits.method;
         self.live = edits.live;
         self.anim = edits.anim;
+        self.tuning = edits.tuning;
+        self.units = edits.units;
         self.inputs_changed();
         if !recovery {
             self.project.path = Some(path.to_path_buf());
@@ -444,6 +448,12 @@ impl Editor {
         self.view3d.camera = None;
         self.anim_runtime = None;
         self.loose = Default::default();
+        self.units = self.session.scan_units.clone();
+        self.scan_orbit = Default::default();
+        self.scan_pane_choice = Default::default();
+        for warning in std::mem::take(&mut self.session.warnings) {
+            self.notify(Level::Error, warning, None, 0.0);
+        }
     }
 
     /// A close request from the window: goes through when there is nothing to lose, else it is held
@@ -637,6 +647,14 @@ fn edit_state_of(project: &ProjectFile, names: &[String]) -> Result<EditState, S
         live: project.live,
         anim: anim_controls_of(&project.animation, names)?,
         tuning: project.tuning,
+        units: match project.scan.units.as_deref() {
+            Some(u) if crate::adapt::report::mm_per_named_unit(u).is_none() => {
+                return Err(format!(
+                    "scan.units is {u:?}; facefit knows mm, cm, m and in (remove it for unknown)"
+                ))
+            }
+            units => units.map(str::to_owned),
+        },
     })
 }
 

@@ -64,8 +64,10 @@ pub trait Pipeline: Send + Sync {
 pub struct Session {
     /// Left pane: the generic's landmark image.
     pub generic: Option<PaneSource>,
-    /// Right pane: the scan's reflectance image.
+    /// Right pane: the scan's reflectance image, when it has one.
     pub scan: Option<PaneSource>,
+    /// The scan's own render, for the right pane of a scan without a texture (or by choice).
+    pub scan_render: Option<super::scan_render::ScanRender>,
     /// The generic's six, preset from the rig (pixels on the generic's landmark image).
     pub generic_preset: [Option<Vec2>; 6],
     /// Triangles of the scan (for the status bar).
@@ -82,6 +84,8 @@ pub struct Session {
     pub generic_dir: Option<std::path::PathBuf>,
     /// The unit the scan file names (`report.json`'s `units`), if it names one.
     pub scan_units: Option<String>,
+    /// What went oddly while loading (shown as notices when the editor opens the session).
+    pub warnings: Vec<String>,
 }
 
 /// Where a session's scan came from.

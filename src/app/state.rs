@@ -24,6 +24,16 @@ impl Side {
     }
 }
 
+/// What the scan's pane shows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ScanPaneMode {
+    /// The reflectance image (a scan with a texture).
+    #[default]
+    Image,
+    /// The scan's offscreen render (always, for a scan without a texture).
+    Render,
+}
+
 /// One placed landmark: where it was clicked and the surface point it recovered.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pick {

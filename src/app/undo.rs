@@ -22,6 +22,8 @@ pub struct EditState {
     pub anim: AnimControls,
     /// The Tune panel's eye and teeth edits.
     pub tuning: crate::model::tune::Tuning,
+    /// The scan's unit as stated; `None`: unknown (estimated from the IOD).
+    pub units: Option<String>,
 }
 
 /// The undo and redo stacks.

@@ -28,7 +28,7 @@ use crate::render::{
 /// How the scan is drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ScanStyle {
-    /// With its reflectance image.
+    /// In its own colour: its reflectance image, else its vertex colours (else clay).
     Textured,
     /// Clay-shaded.
     Shaded,
@@ -232,6 +232,19 @@ impl Viewport3d {
         })
     }
 
+    /// The BVH of `scan`, built at the first call for it (the heatmap and clicks on the scan).
+    pub(super) fn scan_bvh_for(&mut self, scan: &Arc<TriMesh>) -> Arc<MeshBvh> {
+        let key = Arc::as_ptr(scan) as usize;
+        match &self.scan_bvh {
+            Some((k, bvh)) if *k == key => bvh.clone(),
+            _ => {
+                let bvh = Arc::new(MeshBvh::from_mesh(scan));
+                self.scan_bvh = Some((key, bvh.clone()));
+                bvh
+            }
+        }
+    }
+
     /// Drops what was built for the old scan: the camera frames the new one at the next frame.
     pub fn forget_scan(&mut self) {
         self.scan_bvh = None;
@@ -284,6 +297,7 @@ impl Editor {
         // The scan.
         let scan_surface = match view.scan_style {
             ScanStyle::Textured if meshes.scan_texture.is_some() => Surface::Textured,
+            ScanStyle::Textured if meshes.scan.colors.is_some() => Surface::VertexColored,
             ScanStyle::Hidden => Surface::Hidden,
             _ => Surface::Shaded(SCAN_CLAY),
         };
@@ -505,11 +519,7 @@ impl Editor {
                 return Some(mesh.clone());
             }
         }
-        let scan_key = Arc::as_ptr(&meshes.scan) as usize;
-        if self.view3d.scan_bvh.as_ref().map(|(k, _)| *k) != Some(scan_key) {
-            self.view3d.scan_bvh = Some((scan_key, Arc::new(MeshBvh::from_mesh(&meshes.scan))));
-        }
-        let (_, bvh) = self.view3d.scan_bvh.as_ref()?;
+        let bvh = self.scan_bvh()?;
         let iod = self
             .output
             .as_ref()
@@ -519,7 +529,7 @@ impl Editor {
                 Some(Vec3::from(eyes.first()?.centre).distance(Vec3::from(eyes.get(1)?.centre)))
             })
             .unwrap_or(0.0);
-        let mut heat = FitHeat::measure(&skin.positions, bvh, iod);
+        let mut heat = FitHeat::measure(&skin.positions, &bvh, iod);
         // Unmatched vertices and flipped triangles belong to the local stage and what follows it.
         if let (Some(out), ShownStage::Local | ShownStage::Muscles) = (&self.output, self.shown) {
             let matched = out.adapted.as_ref().map(|a| &a.stages.matched);
@@ -674,12 +684,13 @@ impl Editor {
             let scan_label = ui.label("Scan");
             egui::ComboBox::from_id_salt("scan_style")
                 .selected_text(match view.scan_style {
-                    ScanStyle::Textured => "textured",
+                    ScanStyle::Textured => "colour",
                     ScanStyle::Shaded => "shaded",
                     ScanStyle::Hidden => "hidden",
                 })
                 .show_ui(ui, |ui| {
-                    ui.selectable_value(&mut view.scan_style, ScanStyle::Textured, "textured");
+                    ui.selectable_value(&mut view.scan_style, ScanStyle::Textured, "colour")
+                        .on_hover_text("Its texture, else its vertex colours");
                     ui.selectable_value(&mut view.scan_style, ScanStyle::Shaded, "shaded");
                     ui.selectable_value(&mut view.scan_style, ScanStyle::Hidden, "hidden");
                 })
@@ -810,6 +821,18 @@ impl Editor {
         );
         self.view3d.last_view = Some((rect, camera));
         self.muscle_picking(ui, &response);
+        // A click on the scan (not on a muscle) places its next missing landmark.
+        let on_scan = self.view3d.scan_style != ScanStyle::Hidden
+            && self.view3d.hovered_muscle.is_none()
+            && self.tune_drag.is_none();
+        if let (true, true, Some(pos)) =
+            (on_scan, response.clicked(), response.interact_pointer_pos())
+        {
+            let px = (pos - rect.min) * ppp;
+            let time = ui.input(|i| i.time);
+            let screen = Vec2::new(pos.x, pos.y);
+            self.click_scan_in_view(&camera, Vec2::new(px.x, px.y), size, screen, time);
+        }
         if let Some((pointer, text)) = gizmo_drag {
             paint_tag(ui, pointer + egui::vec2(16.0, 10.0), text);
         }

@@ -1,5 +1,6 @@
-//! Opens the editor in a native window (eframe + wgpu), and the `--smoke-test` path: run the sample to
-//! the muscles stage, screenshot the whole window, save the PNG and exit.
+//! Opens the editor in a native window (eframe + wgpu), and the `--smoke-test` path: place the
+//! landmarks (the sample's true ones, or a `--landmarks` file on any scan), run to the muscles stage,
+//! screenshot the whole window, save the PNG and exit; any failure on the way fails the run.
 
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
@@ -28,6 +29,10 @@ pub struct EditorOptions {
     pub started: Option<std::time::Instant>,
     /// `--project P`: a project to open once the window is up.
     pub project: Option<PathBuf>,
+    /// `--landmarks L`: the scan's six, placed once the session is open.
+    pub landmarks: Option<PathBuf>,
+    /// `--units U`: the scan's unit as stated.
+    pub units: Option<String>,
 }
 
 /// A screenshot's outcome, set by egui's screenshot callback.
@@ -73,6 +78,10 @@ struct Smoke {
     shown_for: u32,
     requested: bool,
     done: ShotResult,
+    /// The landmarks came from a file (placed at start): the sample's truth is not placed.
+    landmarks_given: bool,
+    /// Why the run cannot go on (the session or the landmarks failed at start).
+    failed: Option<String>,
 }
 
 /// The eframe application: the editor plus the smoke test's state.
@@ -110,10 +119,15 @@ impl EditorApp {
         };
         smoke.frames += 1;
         ctx.request_repaint();
+        if let Some(message) = smoke.failed.take() {
+            return self.finish(ctx, Err(message));
+        }
         // Let the layout settle (first frames size the panels), then place and run.
         if smoke.frames == 3 {
             let time = ctx.input(|i| i.time);
-            self.editor.place_sample_truth(time);
+            if !smoke.landmarks_given {
+                self.editor.place_sample_truth(time);
+            }
             self.editor.run_pipeline(time);
         }
         let finished = smoke.done.lock().unwrap_or_else(|e| e.into_inner()).take();
@@ -130,7 +144,11 @@ impl EditorApp {
             }
             None => {}
         }
-        if smoke.frames < 8 || smoke.requested || self.editor.busy() {
+        if smoke.frames < 8
+            || smoke.requested
+            || self.editor.busy()
+            || self.editor.scan_render_busy()
+        {
             return;
         }
         let Some((shot, out)) = smoke.shots.first().cloned() else {
@@ -288,6 +306,8 @@ pub fn run(source: SessionSource, options: EditorOptions) -> anyhow::Result<()> 
         shown_for: 0,
         requested: false,
         done: Arc::new(Mutex::new(None)),
+        landmarks_given: options.landmarks.is_some(),
+        failed: None,
     });
     let native = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
@@ -300,6 +320,9 @@ pub fn run(source: SessionSource, options: EditorOptions) -> anyhow::Result<()> 
     let app_outcome = outcome.clone();
     let started = options.started;
     let project = options.project.clone();
+    let landmarks = options.landmarks.clone();
+    let units = options.units.clone();
+    let mut smoke = smoke;
     eframe::run_native(
         "facefit",
         native,
@@ -315,16 +338,24 @@ pub fn run(source: SessionSource, options: EditorOptions) -> anyhow::Result<()> 
                 ),
                 None => Err("the window has no wgpu renderer".to_owned()),
             };
+            let mut failed = None;
             let mut editor = match session {
                 Ok(session) => Editor::new(session),
                 Err(message) => {
                     let mut editor = Editor::new(Session::default());
-                    editor.report_error(message);
+                    editor.report_error(message.clone());
+                    failed = Some(message);
                     editor
                 }
             };
             if let Some(state) = cc.wgpu_render_state.clone() {
                 editor.set_render_state(state);
+            }
+            if failed.is_none() {
+                failed = editor.apply_start_options(units.as_deref(), landmarks.as_deref());
+            }
+            if let Some(smoke) = smoke.as_mut() {
+                smoke.failed = failed;
             }
             // The smoke test is a scripted run: no project, no recovery offer.
             if smoke.is_none() {

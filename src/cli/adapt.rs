@@ -3,12 +3,11 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
-use glam::{Vec2, Vec3};
 
 use crate::adapt::report::build_report;
 use crate::adapt::{AdaptOptions, Method, TargetLandmarks};
 use crate::geom::bvh::MeshBvh;
-use crate::io::landmarks::{LandmarksFile, LANDMARK_NAMES};
+use crate::io::landmarks::LandmarksFile;
 use crate::io::mesh::load_mesh_with_limit;
 
 /// Arguments of `facefit adapt`.
@@ -63,38 +62,15 @@ pub fn default_generic() -> PathBuf {
 
 /// Target landmarks from a landmarks file (`points3d` win over `pixels`, with a warning).
 pub fn target_landmarks(file: &LandmarksFile, path: &Path) -> anyhow::Result<TargetLandmarks> {
-    if LANDMARK_NAMES
-        .iter()
-        .all(|n| file.points3d.contains_key(*n))
-    {
-        if !file.pixels.is_empty() {
-            log::warn!(
-                "{}: both points3d and pixels are given; using points3d",
-                path.display()
-            );
-        }
-        return Ok(TargetLandmarks::Points3d(
-            LANDMARK_NAMES.map(|n| Vec3::from_array(file.points3d[n])),
-        ));
+    let (targets, both) =
+        TargetLandmarks::from_file(file).map_err(|m| anyhow::anyhow!("{}: {m}", path.display()))?;
+    if both {
+        log::warn!(
+            "{}: both points3d and pixels are given; using points3d",
+            path.display()
+        );
     }
-    let image = file
-        .image
-        .as_ref()
-        .with_context(|| format!("{}: pixel landmarks need an \"image\"", path.display()))?;
-    let mut pixels = [Vec2::ZERO; 6];
-    for (slot, name) in pixels.iter_mut().zip(LANDMARK_NAMES) {
-        let p = file.pixels.get(name).with_context(|| {
-            format!(
-                "{}: landmark {name} is in neither pixels nor points3d",
-                path.display()
-            )
-        })?;
-        *slot = Vec2::from_array(*p);
-    }
-    Ok(TargetLandmarks::Pixels {
-        pixels,
-        image_size: (image.width, image.height),
-    })
+    Ok(targets)
 }
 
 /// Runs `facefit adapt`.

@@ -15,7 +15,8 @@
 //!                  "mirror": true, "current": "neutral", "target": "fear", "blend": 0.0 } }
 //! ```
 //! - `scan` is either a file (`path`, with an optional `texture`: the reflectance image when it is not
-//!   the one the mesh names) or the bundled synthetic sample (`"sample": {"seed": 1, "triangles": 60000}`).
+//!   the one the mesh names) or the bundled synthetic sample (`"sample": {"seed": 1, "triangles": 60000}`),
+//!   with an optional `units`: the scan's unit as stated (absent: unknown, estimated from the IOD).
 //! - Relative paths are relative to the project file's folder; paths inside that folder are written
 //!   relative, so a project moves together with its scan.
 //! - A landmark records the clicked `pixel` (on the landmark image of its side) and the surface `point`
@@ -84,6 +85,10 @@ pub struct ScanSource {
     /// The synthetic sample instead of a file.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sample: Option<SampleScan>,
+    /// The scan's unit as the user stated it (`"mm"`, `"cm"`, `"m"`, `"in"`); absent: unknown, so
+    /// estimated from the IOD. Projects written before this field was added load as unknown.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub units: Option<String>,
 }
 
 /// The synthetic sample scan (`facefit synth` with these settings and the defaults otherwise).
@@ -226,6 +231,16 @@ impl ProjectFile {
                 "\"scan\": the sample makes its own reflectance image; remove \"texture\"",
             ));
         }
+        if self
+            .scan
+            .units
+            .as_deref()
+            .is_some_and(|u| u.trim().is_empty())
+        {
+            return Err(ProjectProblem::content(
+                "\"scan\": \"units\" is empty; remove it for an unknown unit",
+            ));
+        }
         if self.generic.trim().is_empty() {
             return Err(ProjectProblem::content(
                 "\"generic\" (the model folder) is empty",
@@ -362,6 +377,7 @@ mod tests {
                 path: Some("scan.obj".into()),
                 texture: None,
                 sample: None,
+                units: Some("cm".into()),
             },
             generic: "/models/generic".into(),
             landmarks,
@@ -391,6 +407,21 @@ mod tests {
     fn a_project_round_trips_exactly() {
         let project = sample_project();
         assert_eq!(ProjectFile::parse(&project.to_json()).unwrap(), project);
+    }
+
+    #[test]
+    fn a_project_without_units_loads_as_unknown_and_writes_none() {
+        let mut project = sample_project();
+        project.scan.units = None;
+        let text = project.to_json();
+        assert!(!text.contains("units"), "{text}");
+        assert_eq!(ProjectFile::parse(&text).unwrap(), project);
+        // A file from before the field existed.
+        let old = r#"{"format": "facefit-project/1", "scan": {"path": "scan.obj"},
+            "generic": "bundled", "method": "paper"}"#;
+        assert_eq!(ProjectFile::parse(old).unwrap().scan.units, None);
+        let with = sample_project().to_json();
+        assert!(with.contains("\"units\": \"cm\""), "{with}");
     }
 
     #[test]

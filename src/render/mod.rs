@@ -28,6 +28,6 @@ pub mod scene;
 pub use camera::{Camera, Projection, ViewPreset};
 pub use context::{gpu_available_or_skip, GpuContext};
 pub use error::RenderError;
-pub use offscreen::{render_to_image, OffscreenTarget};
+pub use offscreen::{render_to_image, ImageRenderer, OffscreenTarget};
 pub use renderer::SceneRenderer;
 pub use scene::{Depth, LineSet, MeshStyle, PointSet, Scene, SceneMesh, Surface};

@@ -219,6 +219,75 @@ impl OffscreenTarget {
     }
 }
 
+/// Runs `f` inside out-of-memory and validation error scopes on `device`, so a GPU error becomes a
+/// `RenderError` instead of wgpu's uncaptured-error handler.
+fn in_error_scopes<T>(
+    device: &wgpu::Device,
+    f: impl FnOnce() -> Result<T, RenderError>,
+) -> Result<T, RenderError> {
+    let out_of_memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let result = f();
+    // Scopes pop innermost first.
+    for scope in [validation, out_of_memory] {
+        if let Some(error) = pollster::block_on(scope.pop()) {
+            return Err(RenderError::Gpu(error.to_string()));
+        }
+    }
+    result
+}
+
+/// A renderer and a target of one size kept together, for repeated offscreen renders read back to the
+/// CPU (the scan pane re-renders as the user orbits it): meshes are uploaded once, not per image.
+#[derive(Debug)]
+pub struct ImageRenderer {
+    renderer: SceneRenderer,
+    target: OffscreenTarget,
+}
+
+impl ImageRenderer {
+    /// A renderer of `size = (width, height)` images on `ctx`.
+    pub fn new(ctx: &GpuContext, size: (u32, u32)) -> Result<Self, RenderError> {
+        in_error_scopes(&ctx.device, || {
+            let target = OffscreenTarget::new(&ctx.device, size, ctx.msaa_samples())?;
+            let renderer = SceneRenderer::new(&ctx.device, target.sample_count());
+            Ok(Self { renderer, target })
+        })
+    }
+
+    /// `(width, height)` of the images it renders.
+    pub fn size(&self) -> (u32, u32) {
+        self.target.size()
+    }
+
+    /// Renders `scene` seen by `camera` and reads the image back (waiting for the GPU).
+    pub fn render(
+        &mut self,
+        ctx: &GpuContext,
+        scene: &Scene,
+        camera: &Camera,
+    ) -> Result<image::RgbaImage, RenderError> {
+        in_error_scopes(&ctx.device, || {
+            let mut encoder = ctx
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("facefit ImageRenderer"),
+                });
+            self.renderer.draw(
+                &ctx.device,
+                &ctx.queue,
+                &mut encoder,
+                &self.target,
+                scene,
+                camera,
+            )?;
+            ctx.queue.submit([encoder.finish()]);
+            Ok(())
+        })?;
+        self.target.read_rgba(&ctx.device, &ctx.queue)
+    }
+}
+
 /// Renders `scene` seen by `camera` into a new `size = (width, height)` image: the offscreen path of
 /// the CLI and the tests. (The editor keeps a `SceneRenderer` and an `OffscreenTarget` alive instead.)
 pub fn render_to_image(
@@ -227,29 +296,5 @@ pub fn render_to_image(
     camera: &Camera,
     size: (u32, u32),
 ) -> Result<image::RgbaImage, RenderError> {
-    let out_of_memory = ctx.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-    let validation = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
-    let target = OffscreenTarget::new(&ctx.device, size, ctx.msaa_samples())?;
-    let mut renderer = SceneRenderer::new(&ctx.device, target.sample_count());
-    let mut encoder = ctx
-        .device
-        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("facefit render_to_image"),
-        });
-    renderer.draw(
-        &ctx.device,
-        &ctx.queue,
-        &mut encoder,
-        &target,
-        scene,
-        camera,
-    )?;
-    ctx.queue.submit([encoder.finish()]);
-    // Scopes pop innermost first.
-    for scope in [validation, out_of_memory] {
-        if let Some(error) = pollster::block_on(scope.pop()) {
-            return Err(RenderError::Gpu(error.to_string()));
-        }
-    }
-    target.read_rgba(&ctx.device, &ctx.queue)
+    ImageRenderer::new(ctx, size)?.render(ctx, scene, camera)
 }

@@ -1,0 +1,342 @@
+//! The scan side of the Landmarks view: which image the right pane shows (the reflectance image, or
+//! the scan's own render, `scan_render`), the render's orbit, where placed landmarks appear on either,
+//! placing a landmark from a 3D point (a click in the 3D view, a `points3d` file), and landmark files
+//! applied from the command line.
+
+use std::path::Path;
+
+use glam::{Vec2, Vec3};
+
+use super::editor::Editor;
+use super::scan_render::SCAN_RENDER_SIZE;
+use super::session::PaneSource;
+use super::state::{landmark_label, Level, Pick, ScanPaneMode, Side};
+use crate::adapt::landmarks::snap_points;
+use crate::adapt::TargetLandmarks;
+use crate::geom::bary::interpolate2;
+use crate::geom::bvh::MeshBvh;
+use crate::geom::TriMesh;
+use crate::io::landmarks::LandmarksFile;
+
+/// Radians of orbit per screen point dragged across the pane: half a turn across about 600 points,
+/// as in the 3D view.
+const ORBIT_RAD_PER_POINT: f32 = std::f32::consts::PI / 600.0;
+
+impl Editor {
+    /// What the scan pane shows now: the render where the scan has no image, else the user's choice.
+    pub fn scan_pane_mode(&self) -> ScanPaneMode {
+        match (&self.session.scan, &self.session.scan_render) {
+            (None, Some(_)) => ScanPaneMode::Render,
+            (Some(_), Some(_)) => self.scan_pane_choice,
+            _ => ScanPaneMode::Image,
+        }
+    }
+
+    /// Switches the scan pane between the reflectance image and the render (where both exist).
+    pub fn set_scan_pane_mode(&mut self, mode: ScanPaneMode) {
+        if mode != self.scan_pane_choice {
+            self.scan_pane_choice = mode;
+            // Another image: upload it, and fit it to the pane afresh.
+            self.textures[1] = None;
+            self.views[1] = Default::default();
+        }
+    }
+
+    /// The scan pane's image and locator for what it shows now.
+    pub(super) fn scan_pane_source(&self) -> Option<PaneSource> {
+        match (self.scan_pane_mode(), &self.session.scan_render) {
+            (ScanPaneMode::Render, Some(render)) => {
+                let name = self
+                    .session
+                    .scan
+                    .as_ref()
+                    .map(|s| s.name.clone())
+                    .or_else(|| scan_file_name(&self.session))
+                    .unwrap_or_else(|| "scan".into());
+                Some(render.pane(name))
+            }
+            _ => self.session.scan.clone(),
+        }
+    }
+
+    /// Where the scan pane draws a placed landmark: the render projects its 3D point; the reflectance
+    /// image keeps the clicked pixel unless the point was placed elsewhere (on the render, in the 3D
+    /// view), when its texture coordinates say where. `None` when the render's view hides it.
+    pub(super) fn scan_marker_pixel(&self, pick: &Pick) -> Option<Vec2> {
+        let render = self.session.scan_render.as_ref();
+        match (self.scan_pane_mode(), render) {
+            (ScanPaneMode::Render, Some(render)) => render.project(pick.point),
+            (ScanPaneMode::Image, Some(render)) => {
+                let size = self.session.scan.as_ref().map(|s| s.image.size)?;
+                let size = (size[0] as u32, size[1] as u32);
+                match uv_pixel(render.mesh(), render.bvh(), pick.point, size) {
+                    // Within a few pixels: the click itself, exact.
+                    Some(p) if p.distance(pick.pixel) > 3.0 => Some(p),
+                    _ => Some(pick.pixel),
+                }
+            }
+            _ => Some(pick.pixel),
+        }
+    }
+
+    /// Where the scan pane draws scan landmark `index` now, in its image's pixels (for tests and
+    /// scripted clicks); `None` when not placed or hidden in the render's view.
+    pub fn scan_marker(&self, index: usize) -> Option<Vec2> {
+        let pick = self.landmarks.scan.picks.get(index)?.as_ref()?;
+        self.scan_marker_pixel(pick)
+    }
+
+    /// Turns the scan's render by `delta = (yaw, pitch)` radians; the new view renders on a worker.
+    pub fn orbit_scan_pane(&mut self, delta: (f32, f32)) {
+        self.scan_orbit.turn(delta);
+    }
+
+    /// Turns the scan's render back to the front.
+    pub fn scan_pane_front(&mut self) {
+        self.scan_orbit.front();
+    }
+
+    /// True while a view of the scan's render is being made.
+    pub fn scan_render_busy(&self) -> bool {
+        self.scan_orbit.busy()
+            || self
+                .session
+                .scan_render
+                .as_ref()
+                .is_some_and(|r| r.shown.orbit != self.scan_orbit.wanted)
+    }
+
+    /// Collects a finished view of the scan's render and starts the next; called every frame.
+    pub(super) fn poll_scan_render(&mut self, ctx: &egui::Context, time: f64) {
+        let Some(render) = self.session.scan_render.as_ref() else {
+            return;
+        };
+        let finished = self.scan_orbit.poll(render);
+        match finished {
+            Some(Ok(view)) => {
+                if let Some(render) = self.session.scan_render.as_mut() {
+                    render.shown = view;
+                }
+                if self.scan_pane_mode() == ScanPaneMode::Render {
+                    self.textures[1] = None;
+                }
+            }
+            Some(Err(message)) => self.notify(Level::Error, message, None, time),
+            None => {}
+        }
+        if self.scan_render_busy() {
+            ctx.request_repaint();
+        }
+    }
+
+    /// Drag in the render pane: orbit by the drag of `delta_points` screen points.
+    pub(super) fn scan_pane_orbit_drag(&mut self, delta_points: Vec2) {
+        self.orbit_scan_pane((
+            -delta_points.x * ORBIT_RAD_PER_POINT,
+            delta_points.y * ORBIT_RAD_PER_POINT,
+        ));
+    }
+
+    /// Places scan landmark `index` at the scan surface point `point` (already on the surface): its
+    /// pixel is where the scan pane shows it now.
+    pub(super) fn place_scan_point(&mut self, index: usize, point: Vec3) -> Result<(), String> {
+        let provisional = Pick {
+            pixel: Vec2::ZERO,
+            point,
+        };
+        let pixel = match (self.scan_pane_mode(), &self.session.scan_render) {
+            (ScanPaneMode::Render, Some(render)) => render
+                .shown
+                .camera
+                .project(point, SCAN_RENDER_SIZE)
+                .unwrap_or(Vec2::ZERO),
+            _ => self.scan_marker_pixel(&provisional).unwrap_or(Vec2::ZERO),
+        };
+        let slot = self
+            .landmarks
+            .scan
+            .picks
+            .get_mut(index)
+            .ok_or_else(|| format!("there is no landmark {index}"))?;
+        *slot = Some(Pick { pixel, point });
+        self.inputs_changed();
+        Ok(())
+    }
+
+    /// A primary click at `pixel` of a `size` view seen by `camera` in the 3D view: places the scan's
+    /// next missing landmark where the ray meets the scan. Returns false when it was not for that
+    /// (all six placed, or the ray missed the scan).
+    pub(super) fn click_scan_in_view(
+        &mut self,
+        camera: &crate::render::Camera,
+        pixel: Vec2,
+        size: (u32, u32),
+        screen: Vec2,
+        time: f64,
+    ) -> bool {
+        let Some(index) = self.landmarks.scan.next_missing() else {
+            return false;
+        };
+        let Some(bvh) = self.scan_bvh() else {
+            return false;
+        };
+        let (origin, dir) = camera.ray_through_pixel(pixel, size);
+        let Some(hit) = bvh.ray_hit(origin, dir, f32::INFINITY) else {
+            return false;
+        };
+        match self.place_scan_point(index, hit.point) {
+            Ok(()) => {
+                self.after_edit(false, time);
+                true
+            }
+            Err(message) => {
+                let text = format!("{}: {message}", landmark_label(index));
+                self.notify(Level::Error, text, Some(screen), time);
+                false
+            }
+        }
+    }
+
+    /// The scan's BVH: the render's where there is one, else built once for the 3D view.
+    pub(super) fn scan_bvh(&mut self) -> Option<std::sync::Arc<MeshBvh>> {
+        let meshes = self.session.meshes.as_ref()?;
+        if let Some(render) = &self.session.scan_render {
+            if std::sync::Arc::ptr_eq(render.mesh(), &meshes.scan) {
+                return Some(render.bvh().clone());
+            }
+        }
+        Some(self.view3d.scan_bvh_for(&meshes.scan))
+    }
+
+    /// Places the scan's six from the landmarks file `path` (`facefit-landmarks/1`): its `points3d`
+    /// snapped onto the scan, or its `pixels` on the image the scan pane shows now. Nothing is placed
+    /// unless all six are.
+    pub fn apply_landmarks_file(&mut self, path: &Path, time: f64) -> Result<(), String> {
+        let file = LandmarksFile::load(path).map_err(|e| e.to_string())?;
+        let (targets, both) =
+            TargetLandmarks::from_file(&file).map_err(|m| format!("{}: {m}", path.display()))?;
+        if both {
+            let text = format!(
+                "{}: both points3d and pixels are given; using points3d",
+                path.display()
+            );
+            self.notify(Level::Info, text, None, time);
+        }
+        let before = self.landmarks.scan;
+        let result = self.place_targets(&targets);
+        if let Err(message) = result {
+            self.landmarks.scan = before;
+            self.inputs_changed();
+            return Err(format!("{}: {message}", path.display()));
+        }
+        self.after_edit(false, time);
+        Ok(())
+    }
+
+    /// What `facefit edit --units U --landmarks L` asks for at start: the unit stated and the six
+    /// placed, as the state a new session starts from (nothing unsaved). Returns the first failure,
+    /// also shown as a notice.
+    pub fn apply_start_options(
+        &mut self,
+        units: Option<&str>,
+        landmarks: Option<&Path>,
+    ) -> Option<String> {
+        let mut failed = None;
+        if let Some(units) = units {
+            if let Err(message) = self.set_units(Some(units)) {
+                failed = Some(message);
+            }
+        }
+        if let Some(path) = landmarks {
+            if let Err(message) = self.apply_landmarks_file(path, 0.0) {
+                failed = failed.or(Some(message));
+            }
+        }
+        if let Some(message) = &failed {
+            self.notify(Level::Error, message.clone(), None, 0.0);
+        }
+        self.mark_saved();
+        failed
+    }
+
+    /// Places all six scan landmarks from `targets`.
+    fn place_targets(&mut self, targets: &TargetLandmarks) -> Result<(), String> {
+        match targets {
+            TargetLandmarks::Points3d(points) => {
+                let bvh = self.scan_bvh().ok_or("no scan is loaded")?;
+                let snapped = snap_points(&bvh, points).map_err(|e| e.to_string())?;
+                for (index, located) in snapped.iter().enumerate() {
+                    self.place_scan_point(index, located.position)?;
+                }
+            }
+            TargetLandmarks::Pixels { pixels, image_size } => {
+                let pane = self.scan_pane_source().ok_or("no scan is loaded")?;
+                let shown = (pane.image.size[0] as u32, pane.image.size[1] as u32);
+                if shown != *image_size {
+                    return Err(format!(
+                        "the pixels are on a {} x {} image, but the scan pane shows a {} x {} one",
+                        image_size.0, image_size.1, shown.0, shown.1
+                    ));
+                }
+                for (index, pixel) in pixels.iter().enumerate() {
+                    self.place(Side::Scan, index, *pixel, 0.0)
+                        .map_err(|m| format!("{}: {m}", landmark_label(index)))?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The scan pane's header controls: Image | Render where both exist, Front for the render.
+    pub(super) fn scan_pane_header_ui(&mut self, ui: &mut egui::Ui) {
+        ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+            let mode = self.scan_pane_mode();
+            if mode == ScanPaneMode::Render {
+                let front = ui
+                    .small_button("Front")
+                    .on_hover_text("Turn the render back to the front view");
+                if front.clicked() {
+                    self.scan_pane_front();
+                }
+                if self.scan_render_busy() {
+                    ui.spinner();
+                }
+            }
+            if self.session.scan.is_some() && self.session.scan_render.is_some() {
+                let mut choice = mode;
+                ui.selectable_value(&mut choice, ScanPaneMode::Render, "Render")
+                    .on_hover_text(
+                        "The scan rendered: orbit with a right or middle drag, or Alt+drag",
+                    );
+                ui.selectable_value(&mut choice, ScanPaneMode::Image, "Image")
+                    .on_hover_text("The scan's reflectance image");
+                self.set_scan_pane_mode(choice);
+            }
+        });
+    }
+}
+
+/// The pixel of the `size` image a scan's texture coordinates put the scan point nearest `point` at.
+fn uv_pixel(mesh: &TriMesh, bvh: &MeshBvh, point: Vec3, size: (u32, u32)) -> Option<Vec2> {
+    let uvs = mesh.uvs.as_ref()?;
+    let hit = bvh.closest_point(point)?;
+    let [a, b, c] = *mesh.triangles.get(hit.triangle as usize)?;
+    let uv = |v: u32| uvs.get(v as usize).copied();
+    let uv = interpolate2(hit.bary, uv(a)?, uv(b)?, uv(c)?);
+    Some(Vec2::new(
+        uv.x * size.0 as f32,
+        (1.0 - uv.y) * size.1 as f32,
+    ))
+}
+
+/// The scan file's name, for the render pane's header of a scan without an image.
+fn scan_file_name(session: &super::session::Session) -> Option<String> {
+    match session.scan_origin.as_ref()? {
+        super::session::ScanOrigin::File { path, .. } => {
+            path.file_name().map(|n| n.to_string_lossy().into_owned())
+        }
+        super::session::ScanOrigin::Sample { seed, .. } => {
+            Some(format!("sample (synthetic, seed {seed})"))
+        }
+    }
+}

@@ -1,0 +1,128 @@
+//! The Scan section of the left panel: the scan's unit. The unit is stated (by the scan file,
+//! `facefit edit --units`, this field or a project) or unknown; unknown, every export estimates it
+//! from the IOD of the scan's landmarks against the adult mean (`adapt::report::scan_units`), and the
+//! panel says so with the estimate and one click to state the unit it suggests.
+
+use egui::Color32;
+
+use super::editor::Editor;
+use crate::adapt::report::{mm_per_named_unit, scan_units};
+
+/// The units the field offers, by the names `report.json` and `--units` use.
+pub const UNIT_CHOICES: [&str; 4] = ["mm", "cm", "m", "in"];
+
+impl Editor {
+    /// The scan's unit as stated, or `None` when unknown.
+    pub fn units(&self) -> Option<&str> {
+        self.units.as_deref()
+    }
+
+    /// States the scan's unit (`None`: unknown, estimated from the IOD). Refused for a name facefit
+    /// does not know, with the names it does.
+    pub fn set_units(&mut self, units: Option<&str>) -> Result<(), String> {
+        match units {
+            Some(u) if mm_per_named_unit(u).is_none() => Err(format!(
+                "unknown unit {u:?}; facefit knows {}",
+                UNIT_CHOICES.join(", ")
+            )),
+            _ => {
+                self.units = units.map(str::to_owned);
+                Ok(())
+            }
+        }
+    }
+
+    /// Millimetres per scan unit as an export would estimate them without a stated unit: from the
+    /// IOD of the scan's four eye corners. `None` until those are placed.
+    pub fn estimated_mm_per_unit(&self) -> Option<f64> {
+        let picks = &self.landmarks.scan.picks;
+        let corner = |i: usize| picks[i].map(|p| p.point.as_dvec3());
+        let right = (corner(0)? + corner(1)?) * 0.5;
+        let left = (corner(2)? + corner(3)?) * 0.5;
+        let iod = right.distance(left);
+        (iod.is_finite() && iod > 0.0).then(|| scan_units(None, iod).1)
+    }
+
+    /// The Scan section: the unit field and, while the unit is unknown, the estimate.
+    pub(super) fn scan_panel_ui(&mut self, ui: &mut egui::Ui) {
+        ui.label("Scan unit");
+        let mut choice = self.units.clone();
+        ui.horizontal_wrapped(|ui| {
+            ui.selectable_value(&mut choice, None, "unknown")
+                .on_hover_text("Estimated from the IOD (adult mean 63 mm) when exporting");
+            for unit in UNIT_CHOICES {
+                ui.selectable_value(&mut choice, Some(unit.to_owned()), unit);
+            }
+        });
+        if choice != self.units {
+            self.units = choice;
+        }
+        let Some(stated) = self.units.clone() else {
+            self.unknown_unit_notice_ui(ui);
+            return;
+        };
+        // A unit from the file may be spelled another way ("millimeters"); say what it means.
+        if !UNIT_CHOICES.contains(&stated.as_str()) {
+            if let Some(mm) = mm_per_named_unit(&stated) {
+                ui.weak(format!("{stated}: {mm} mm per unit"));
+            }
+        }
+    }
+
+    /// The notice under an unknown unit: the estimate, and a button stating the nearest unit.
+    fn unknown_unit_notice_ui(&mut self, ui: &mut egui::Ui) {
+        let warn = Color32::from_rgb(240, 190, 80);
+        egui::Frame::group(ui.style())
+            .stroke(egui::Stroke::new(1.0, warn))
+            .show(ui, |ui| {
+                let Some(mm) = self.estimated_mm_per_unit() else {
+                    ui.colored_label(
+                        warn,
+                        "Unit unknown: it is estimated from the IOD once the scan's eye corners \
+                         are placed",
+                    );
+                    return;
+                };
+                ui.colored_label(
+                    warn,
+                    format!("Unit unknown: estimated {mm:.3} mm per unit from the IOD"),
+                );
+                let nearest = nearest_unit(mm);
+                if ui
+                    .button(format!("Set unit: {nearest}"))
+                    .on_hover_text("State the unit nearest the estimate; exports then say exact")
+                    .clicked()
+                {
+                    self.units = Some(nearest.to_owned());
+                }
+            });
+    }
+}
+
+/// The offered unit whose size is nearest `mm_per_unit` (by ratio).
+pub fn nearest_unit(mm_per_unit: f64) -> &'static str {
+    UNIT_CHOICES
+        .into_iter()
+        .min_by(|a, b| {
+            let off = |u: &str| {
+                (mm_per_named_unit(u).unwrap_or(1.0) / mm_per_unit)
+                    .ln()
+                    .abs()
+            };
+            off(a).total_cmp(&off(b))
+        })
+        .unwrap_or("mm")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_nearest_unit_goes_by_ratio() {
+        assert_eq!(nearest_unit(0.95), "mm");
+        assert_eq!(nearest_unit(9.0), "cm");
+        assert_eq!(nearest_unit(1020.0), "m");
+        assert_eq!(nearest_unit(24.0), "in");
+    }
+}
