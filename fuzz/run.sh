@@ -14,7 +14,7 @@ seconds=${1:-60}
 shift || true
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
-    targets=(obj ply gltf landmarks project script rig pipeline)
+    targets=(obj ply stl gltf landmarks project script rig pipeline)
 fi
 jobs=${FUZZ_JOBS:-1}
 parallel=""
@@ -24,7 +24,7 @@ fi
 
 dict_for() {
     case "$1" in
-        obj | ply) echo "-dict=mesh.dict" ;;
+        obj | ply | stl) echo "-dict=mesh.dict" ;;
         gltf) echo "-dict=gltf.dict" ;;
         landmarks | project | script | rig) echo "-dict=json.dict" ;;
         *) echo "" ;;

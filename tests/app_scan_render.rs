@@ -332,14 +332,10 @@ fn points3d_landmarks_fit_the_unit_field_makes_the_report_exact_and_a_project_ke
     editor
         .apply_landmarks_file(&landmarks, 0.0)
         .expect("the points snap onto the scan");
-    for i in 0..6 {
+    for (i, name) in LANDMARK_NAMES.iter().enumerate() {
         let pick = editor.landmarks().scan.picks[i].expect("placed");
         let off = pick.point.distance(truth_point(&synth, i));
-        assert!(
-            off < 1.5,
-            "{} is {off} mm from the truth",
-            LANDMARK_NAMES[i]
-        );
+        assert!(off < 1.5, "{name} is {off} mm from the truth");
     }
     // A file that misses the scan is refused, naming it, and changes nothing.
     let mut far = file.clone();

@@ -89,6 +89,13 @@ fn corpus() -> Vec<Case> {
     let bad_index_json = gltf_json("", 92, r#"{"uri": "albedo.png"}"#);
     let mut bad_index_bin = gltf_bin(&[]);
     bad_index_bin[80..82].copy_from_slice(&9u16.to_le_bytes());
+    let stl = stl_binary("box", &box_soup());
+    let stl_text = String::from_utf8(stl_ascii(&box_soup())).unwrap();
+    let mut nan_stl = stl.clone();
+    // Triangle 1, corner 2, y: header 84 + record 50 + normal 12 + two corners 24 + x 4.
+    nan_stl[84 + 50 + 12 + 24 + 4..][..4].copy_from_slice(&f32::NAN.to_le_bytes());
+    let mut zero_count = stl_binary("empty", &Vec::new());
+    zero_count.truncate(84);
     vec![
         // Empty files of every format.
         case("empty.obj", "", None, "empty"),
@@ -162,6 +169,22 @@ fn corpus() -> Vec<Case> {
         case("point_cloud.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n", None, "point cloud"),
         case("no_mesh.gltf", r#"{"asset": {"version": "2.0"}}"#, None, "no triangle meshes"),
         case("missing_buffer.gltf", gltf_json(r#""uri": "gone.bin","#, 92, r#"{"uri": "albedo.png"}"#), None, "gone.bin"),
+        // STL: binary sizes that disagree with the header, binary behind "solid", ASCII syntax.
+        case("empty.stl", "", None, "empty"),
+        case("truncated.stl", &stl[..stl.len() - 10], byte(80), "claims 12 triangles, which take 684 bytes, but the file has 674"),
+        case("padded.stl", [&stl[..], &[0u8; 7]].concat(), byte(80), "truncated or corrupt"),
+        case("solid_binary.stl", stl_binary("solid box", &box_soup())[..300].to_vec(), byte(80), "starts with \"solid\" like an ASCII STL but holds binary data"),
+        case("zero_count.stl", zero_count, byte(80), "0 triangles"),
+        case("nan.stl", nan_stl, byte(84 + 50 + 12 + 24), "triangle 1 corner 2 has a non-finite coordinate"),
+        case("short.stl", "abc", None, "not an STL file"),
+        case("garbage.stl", garbage(4096, 5), byte(80), "binary STL"),
+        case("bad_number.stl", stl_text.replacen("vertex 0.1 0.25 0", "vertex 0.1 0.2.5 0", 1), line(6), "\"0.2.5\" is not a number"),
+        case("nan_ascii.stl", stl_text.replacen("vertex 0.1 0.25 0", "vertex 0.1 NaN 0", 1), line(6), "not a finite number"),
+        case("no_endloop.stl", stl_text.replacen("    endloop\n", "", 1), line(7), "(the facet starting at line 2 is not closed)"),
+        case("two_vertices.stl", stl_text.replacen("      vertex 0.1 0.25 0\n", "", 1), line(6), "has 2 vertices; a facet needs 3"),
+        case("truncated_ascii.stl", &stl_text[..stl_text.len() - 37], line(83), "ends inside the facet starting at line 79"),
+        case("empty_solid.stl", "solid nothing\nendsolid nothing\n", None, "no facets"),
+        case("no_solid.stl", "facet normal 0 0 1\n", None, "not an STL file"),
         case("short_buffer.gltf", gltf_json(r#""uri": "data:application/octet-stream;base64,AAAA","#, 92, r#"{"uri": "a.png"}"#), None, "declares 92 bytes but holds only 3"),
     ]
 }
@@ -231,6 +254,8 @@ fn over_max_triangles_is_refused_in_every_format() {
         ("big.ply", ascii_square()),
         ("big_le.ply", binary_square(false)),
         ("big.glb", glb(&json, &bin)),
+        ("big.stl", stl_binary("square", &square_soup())),
+        ("big_ascii.stl", stl_ascii(&square_soup())),
     ];
     for (name, bytes) in files {
         let path = write(dir.path(), name, &bytes);
@@ -408,6 +433,8 @@ fn valid_files() -> Vec<(&'static str, Vec<u8>)> {
         ("m_le.ply", binary_square(false)),
         ("m_be.ply", binary_square(true)),
         ("m.glb", glb(&json, &bin)),
+        ("m.stl", stl_binary("solid m", &square_soup())),
+        ("m_ascii.stl", stl_ascii(&square_soup())),
         (
             "m.gltf",
             gltf_json(
@@ -428,9 +455,9 @@ proptest! {
 
     /// Random bytes under every extension: an error (or, rarely, a mesh), never a panic.
     #[test]
-    fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..512), ext in 0usize..4) {
+    fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..512), ext in 0usize..5) {
         let dir = tempfile::tempdir().unwrap();
-        let name = ["r.obj", "r.ply", "r.glb", "r.gltf"][ext];
+        let name = ["r.obj", "r.ply", "r.glb", "r.gltf", "r.stl"][ext];
         let path = write(dir.path(), name, &bytes);
         if let Err(e) = load_mesh(&path) {
             prop_assert!(e.to_string().contains(name));
@@ -440,7 +467,7 @@ proptest! {
     /// Valid files with a few bytes overwritten, or cut short: never a panic.
     #[test]
     fn mutated_valid_files_never_panic(
-        which in 0usize..6,
+        which in 0usize..8,
         edits in proptest::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 1..6),
         cut in any::<prop::sample::Index>(),
         truncate in any::<bool>(),

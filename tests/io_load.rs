@@ -188,3 +188,96 @@ fn a_seam_split_mesh_survives_write_obj_and_load() {
     );
     assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
 }
+
+#[test]
+fn binary_and_ascii_stl_of_one_box_give_the_same_welded_mesh() {
+    let dir = tempfile::tempdir().unwrap();
+    let soup = box_soup();
+    let binary = load_mesh(&write(dir.path(), "box.stl", &stl_binary("box", &soup))).unwrap();
+    let ascii = load_mesh(&write(dir.path(), "box_ascii.STL", &stl_ascii(&soup))).unwrap();
+    assert_eq!(binary, ascii);
+    let m = &binary.mesh;
+    // Welded: 8 corners (−0 and +0 are one), and every edge shared by exactly two triangles.
+    assert_eq!(m.positions.len(), 8);
+    assert_eq!(m.triangles.len(), 12);
+    assert_eq!(m.positions[0], Vec3::ZERO);
+    assert_eq!(m.positions[0].x.to_bits(), 0, "the welded zero is +0");
+    let mut uses = std::collections::BTreeMap::new();
+    for &[a, b, c] in &m.triangles {
+        for (x, y) in [(a, b), (b, c), (c, a)] {
+            *uses.entry((x.min(y), x.max(y))).or_insert(0) += 1;
+        }
+    }
+    assert!(uses.values().all(|&n| n == 2), "{uses:?}");
+    // Outward winding survives: the volume is positive.
+    let volume: f32 = (0..m.triangles.len())
+        .map(|t| {
+            let [a, b, c] = m.corners(t);
+            a.dot(b.cross(c)) / 6.0
+        })
+        .sum();
+    assert!((volume - 0.1 * 0.25 * 1.5).abs() < 1e-6, "{volume}");
+    assert!(m.uvs.is_none() && m.colors.is_none() && binary.texture.is_none());
+    assert_eq!(binary.units, None);
+    assert!(binary.warnings.is_empty(), "{:?}", binary.warnings);
+}
+
+#[test]
+fn stl_square_matches_the_ply_square_and_a_solid_header_is_still_binary() {
+    let dir = tempfile::tempdir().unwrap();
+    let ply = load_mesh(&write(dir.path(), "square.ply", &ascii_square())).unwrap();
+    // Many binary exporters start the 80-byte header with "solid".
+    let bytes = stl_binary("solid square exported as binary", &square_soup());
+    let stl = load_mesh(&write(dir.path(), "square.stl", &bytes)).unwrap();
+    assert_eq!(stl.mesh.positions, ply.mesh.positions);
+    assert_eq!(stl.mesh.triangles, ply.mesh.triangles);
+    let ascii = load_mesh(&write(dir.path(), "a.stl", &stl_ascii(&square_soup()))).unwrap();
+    assert_eq!(ascii, stl);
+}
+
+#[test]
+fn vertex_colours_from_ply_uchar_and_float_obj_and_gltf() {
+    let dir = tempfile::tempdir().unwrap();
+    let ply = |ty: &str, rows: [&str; 3]| {
+        format!(
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n\
+             property {ty} red\nproperty {ty} green\nproperty {ty} blue\nelement face 1\n\
+             property list uchar int vertex_indices\nend_header\n\
+             0 0 0 {}\n1 0 0 {}\n0 1 0 {}\n3 0 1 2\n",
+            rows[0], rows[1], rows[2]
+        )
+    };
+    let uchar = ply("uchar", ["255 0 0", "0 51 255", "128 128 128"]);
+    let m = load_mesh(&write(dir.path(), "u8.ply", uchar.as_bytes())).unwrap();
+    let c = m.mesh.colors.unwrap();
+    assert_eq!(c[0], Vec3::X);
+    assert_eq!(c[1], Vec3::new(0.0, 0.2, 1.0));
+    assert!((c[2] - Vec3::splat(128.0 / 255.0)).length() < 1e-6);
+    let float = ply("float", ["1 0 0", "0 0.2 1", "0.5 0.5 0.5"]);
+    let m = load_mesh(&write(dir.path(), "f32.ply", float.as_bytes())).unwrap();
+    let c = m.mesh.colors.unwrap();
+    assert_eq!(c[1], Vec3::new(0.0, 0.2, 1.0));
+    assert_eq!(c[2], Vec3::splat(0.5));
+
+    let obj = "v 0 0 0 1 0 0\nv 1 0 0 0 0.2 1\nv 0 1 0 0.5 0.5 0.5\nf 1 2 3\n";
+    let m = load_mesh(&write(dir.path(), "c.obj", obj.as_bytes())).unwrap();
+    assert_eq!(m.mesh.colors.unwrap()[1], Vec3::new(0.0, 0.2, 1.0));
+
+    // COLOR_0 as normalised RGBA bytes after the square's data (alpha is dropped).
+    let rgba: [[u8; 4]; 4] = [[255, 0, 0, 255], [0, 51, 255, 9], [0, 0, 0, 0], [255; 4]];
+    let bin = gltf_bin(rgba.as_flattened());
+    let json = gltf_json("", bin.len(), r#"{"uri": "albedo.png"}"#)
+        .replace(r#""TEXCOORD_0": 1"#, r#""TEXCOORD_0": 1, "COLOR_0": 3"#)
+        .replace(r#""byteOffset": 92, "byteLength": 4"#, r#""byteOffset": 92, "byteLength": 16"#)
+        .replace(
+            r#""type": "SCALAR"}]"#,
+            r#""type": "SCALAR"}, {"bufferView": 3, "componentType": 5121, "normalized": true, "count": 4, "type": "VEC4"}]"#,
+        );
+    let m = load_mesh(&write(dir.path(), "c.glb", &glb(&json, &bin))).unwrap();
+    let c = m.mesh.colors.expect("COLOR_0 kept");
+    let expected = [Vec3::X, Vec3::new(0.0, 0.2, 1.0), Vec3::ZERO, Vec3::ONE];
+    assert_eq!(c.len(), 4);
+    for (got, want) in c.iter().zip(expected) {
+        assert!((*got - want).length() < 1e-6, "{got} vs {want}");
+    }
+}

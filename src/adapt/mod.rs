@@ -4,8 +4,10 @@
 //! stage's result, timings and warnings out. `report` and `eval` measure the result. Imports only `geom`,
 //! `io` data types and `model`: no GPU, no UI, deterministic.
 
+pub mod bake;
 pub mod control;
 pub mod eval;
+pub mod fidelity;
 pub mod fill;
 pub mod global;
 pub mod keypoints;
@@ -17,6 +19,7 @@ pub mod place;
 pub mod refine;
 pub mod report;
 pub mod spd;
+pub mod texture;
 
 pub use control::{Cancelled, Control, Progress};
 pub use pipeline::{run, AdaptError, AdaptOptions, Adapted, Method, Prepared, TargetLandmarks};

@@ -182,6 +182,10 @@ pub struct Stages {
     pub refined_skin: Option<Vec<Vec3>>,
     /// Whether the scan was found under each skin vertex (§3.3).
     pub matched: Vec<bool>,
+    /// Eq. 20: the scan's texture coordinate under each skin vertex after the local stage (filled where
+    /// unmatched), when the scan has UVs. Bookkeeping only: the adapted skin keeps the generic's UVs and
+    /// gets its texture from the bake (`adapt::bake`), which an atlas seam cannot tear.
+    pub scan_uvs: Option<Vec<Vec2>>,
 }
 
 /// The result of `run`.
@@ -340,7 +344,7 @@ pub fn run_prepared(
         .zip(&displacement)
         .map(|(g, d)| *g + *d)
         .collect();
-    let uvs = scan
+    let scan_uvs = scan
         .uvs
         .as_ref()
         .map(|_| fill_uvs(&matches, neighbours, &matched, &fill));
@@ -481,9 +485,6 @@ pub fn run_prepared(
         .iter()
         .map(|&p| scan_from_aligned.point(p))
         .collect();
-    if let Some(uvs) = uvs {
-        skin.uvs = Some(uvs);
-    }
     if skin.normals.is_some() {
         skin.normals = Some(skin.compute_vertex_normals());
     }
@@ -522,6 +523,7 @@ pub fn run_prepared(
             .as_ref()
             .map(|r| r.iter().map(|&p| scan_from_aligned.point(p)).collect()),
         matched,
+        scan_uvs,
     };
     let model = FaceModel {
         skin,

@@ -4,6 +4,10 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use super::bake::{bake_albedo, BAKE_REACH_IOD};
+use super::fidelity::{texture_fidelity, TextureFidelity};
+use super::texture::{ScanColour, Texels};
+
 /// Per-stage wall-clock times, milliseconds. `total` = prepare + landmarks + global + local (+ refine)
 /// + muscles; file I/O and the quality metrics below are outside it.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -96,8 +100,29 @@ pub struct Report {
     pub landmark_residuals_iod: BTreeMap<String, f64>,
     /// Largest distance of a muscle insertion point to the adapted skin / IOD (0 by Eq. 22).
     pub insertion_off_skin_max_iod: f64,
+    /// The baked albedo's colour against the scan's own (`adapt::fidelity`); `None` for a scan
+    /// without colour.
+    #[serde(default)]
+    pub texture_fidelity: Option<TextureFidelity>,
+    /// How the albedo was made; `None` for a scan without colour (the generic's albedo is kept).
+    #[serde(default)]
+    pub texture_bake: Option<BakeSummary>,
     /// Anything assumed or unusual (units estimated, overlapping UV charts, filled holes).
     pub warnings: Vec<String>,
+}
+
+/// What the texture bake did, for `report.json`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct BakeSummary {
+    /// Width and height of `albedo.png`, texels.
+    pub size: u32,
+    /// The share of the skin's texels filled from their neighbours (no scan within reach: holes,
+    /// beyond the border).
+    pub filled_fraction: f64,
+    /// `texture` (the scan's image through its own UVs) or `vertex_colors`.
+    pub source: String,
+    /// Wall time of the bake, milliseconds (outside `timings_ms`).
+    pub ms: f64,
 }
 
 /// The adult mean inter-ocular distance (eye centre to eye centre), mm, used to estimate the unit of a
@@ -198,6 +223,8 @@ pub fn build_report(
         landmark_residuals,
         landmark_residuals_iod,
         insertion_off_skin_max_iod,
+        texture_fidelity: None,
+        texture_bake: None,
         warnings,
     }
 }
@@ -210,29 +237,88 @@ pub fn model_with_units(adapted: &super::Adapted, report: &Report) -> crate::mod
     model
 }
 
-/// Writes the adapted model folder (DESIGN §4) with its `report.json`: the output of `facefit adapt`
-/// and of the editor's File > Export. The folder carries the scan's `texture` as its albedo (the UVs
-/// of Eq. 20 map into it); a scan without one keeps the generic's albedo chart and image.
+/// The albedo an adapted folder carries (DESIGN §4): the scan's colour (`texture` through its UVs, else
+/// its vertex colours) baked into the generic's UV layout at `size`², or, for a scan without colour,
+/// the generic's own albedo. Records the bake and its `texture_fidelity` in `report`. `adapted`'s skin
+/// must have the generic's UVs (as `adapt::run` leaves it).
+#[allow(clippy::too_many_arguments)]
+pub fn adapted_albedo(
+    adapted: &super::Adapted,
+    report: &mut Report,
+    scan: &crate::geom::TriMesh,
+    scan_bvh: &crate::geom::bvh::MeshBvh,
+    texture: Option<&image::RgbaImage>,
+    generic: &crate::model::FaceModel,
+    size: u32,
+    control: &super::Control<'_>,
+) -> anyhow::Result<image::RgbImage> {
+    use anyhow::Context as _;
+    let Some(colour) = ScanColour::of(scan, texture) else {
+        if texture.is_some() {
+            report.warnings.push(
+                "the scan has a texture but no texture coordinates to read it by; the generic's albedo was kept".into(),
+            );
+        } else {
+            report
+                .warnings
+                .push("the scan has no colour; the generic's neutral albedo was kept".into());
+        }
+        let path = generic
+            .texture
+            .as_ref()
+            .context("the scan has no colour and the generic model has no albedo to use instead")?;
+        return Ok(image::DynamicImage::ImageRgba8(crate::io::image::load_image(path)?).to_rgb8());
+    };
+    let t = std::time::Instant::now();
+    let skin = &adapted.model.skin;
+    let baked = bake_albedo(
+        skin,
+        scan,
+        scan_bvh,
+        &colour,
+        size,
+        BAKE_REACH_IOD * report.iod as f32,
+        control,
+    )?;
+    let ms = t.elapsed().as_secs_f64() * 1e3;
+    if baked.filled_fraction > 0.01 {
+        report.warnings.push(format!(
+            "{:.1} % of the skin's texture had no scan within reach (holes or beyond the border) and was filled from its neighbours",
+            100.0 * baked.filled_fraction
+        ));
+    }
+    report.texture_fidelity = texture_fidelity(
+        skin,
+        Texels::rgb(&baked.image),
+        scan,
+        scan_bvh,
+        &colour,
+        report.iod as f32,
+    );
+    report.texture_bake = Some(BakeSummary {
+        size,
+        filled_fraction: baked.filled_fraction,
+        source: match colour {
+            ScanColour::Texture { .. } => "texture",
+            ScanColour::Vertex(_) => "vertex_colors",
+        }
+        .into(),
+        ms,
+    });
+    Ok(baked.image)
+}
+
+/// Writes the adapted model folder (DESIGN §4) with its `report.json` and `albedo` (from
+/// `adapted_albedo`): the output of `facefit adapt` and of the editor's File > Export.
 pub fn write_adapted_folder(
     out: &std::path::Path,
     adapted: &super::Adapted,
     report: &Report,
-    texture: Option<&image::RgbaImage>,
-    generic: &crate::model::FaceModel,
+    albedo: &image::RgbImage,
 ) -> anyhow::Result<Vec<std::path::PathBuf>> {
     use anyhow::Context as _;
-    let mut model = model_with_units(adapted, report);
-    let albedo = match texture {
-        Some(t) => image::DynamicImage::ImageRgba8(t.clone()).to_rgb8(),
-        None => {
-            model.skin.uvs = generic.skin.uvs.clone();
-            let path = generic.texture.as_ref().context(
-                "neither the scan nor the generic model has a texture to write as albedo.png",
-            )?;
-            image::DynamicImage::ImageRgba8(crate::io::image::load_image(path)?).to_rgb8()
-        }
-    };
-    let mut written = crate::model::folder::save_model(out, &model, &albedo)
+    let model = model_with_units(adapted, report);
+    let mut written = crate::model::folder::save_model(out, &model, albedo)
         .with_context(|| format!("cannot write {}", out.display()))?;
     let report_path = out.join("report.json");
     let json = serde_json::to_string_pretty(report)?;

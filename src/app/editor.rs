@@ -99,6 +99,8 @@ pub struct Editor {
     /// The scan's unit as stated (by its file, `--units`, the Scan panel or a project); `None`:
     /// unknown, estimated from the IOD.
     pub(super) units: Option<String>,
+    /// The scan's colour baked onto the adapted skin.
+    pub(super) skin_bake: super::skin_bake::SkinBake,
 }
 
 impl Editor {
@@ -145,6 +147,7 @@ impl Editor {
             scan_pane_choice: ScanPaneMode::Image,
             scan_orbit: OrbitJob::default(),
             units: None,
+            skin_bake: Default::default(),
         };
         editor.units = editor.session.scan_units.clone();
         for warning in std::mem::take(&mut editor.session.warnings) {
@@ -494,10 +497,12 @@ impl Editor {
         self.refresh_tuned();
         self.poll_export(time);
         self.poll_scan_render(ui.ctx(), time);
+        self.poll_skin_bake(ui.ctx(), time);
         if self.runner.busy()
             || self.runner.stopping() > 0
             || self.opening.is_some()
             || self.export.is_some()
+            || self.skin_bake.busy()
         {
             ui.ctx().request_repaint();
         }

@@ -16,11 +16,12 @@ use std::thread::JoinHandle;
 
 use super::editor::Editor;
 use super::state::{Level, MethodChoice, StageMark};
-use crate::adapt::report::{build_report, model_with_units, write_adapted_folder};
+use crate::adapt::bake::DEFAULT_TEXTURE_SIZE;
+use crate::adapt::report::{adapted_albedo, build_report, model_with_units, write_adapted_folder};
 use crate::adapt::Method;
 use crate::geom::bvh::MeshBvh;
 use crate::sim::bake::ShapeSet;
-use crate::sim::gltf_export::{export_glb, png_image, texture_image};
+use crate::sim::gltf_export::{export_glb, png_image};
 
 /// What File > Export writes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -114,13 +115,23 @@ impl Editor {
                 }
             };
             let bvh = MeshBvh::from_mesh(&meshes.scan);
-            let report = build_report(&adapted, method, &bvh, units.as_deref());
-            let texture = meshes.scan_texture.as_deref();
+            let mut report = build_report(&adapted, method, &bvh, units.as_deref());
+            // The scan's colour baked into the generic's UV layout, as `facefit adapt` writes it.
+            let albedo = adapted_albedo(
+                &adapted,
+                &mut report,
+                &meshes.scan,
+                &bvh,
+                meshes.scan_texture.as_deref(),
+                &meshes.generic,
+                DEFAULT_TEXTURE_SIZE,
+                &crate::adapt::Control::none(),
+            )
+            .map_err(fail)?;
             match kind {
                 ExportKind::Folder => {
                     let written =
-                        write_adapted_folder(&out, &adapted, &report, texture, &meshes.generic)
-                            .map_err(fail)?;
+                        write_adapted_folder(&out, &adapted, &report, &albedo).map_err(fail)?;
                     Ok(format!(
                         "exported {} files to {}",
                         written.len(),
@@ -128,16 +139,9 @@ impl Editor {
                     ))
                 }
                 ExportKind::Glb => {
-                    let mut model = model_with_units(&adapted, &report);
-                    // As in the folder: the skin's UVs map into the scan's texture, or without one
-                    // the generic's chart and albedo.
-                    let image = match texture {
-                        Some(t) => Some(png_image(t).map_err(fail)?),
-                        None => {
-                            model.skin.uvs = meshes.generic.skin.uvs.clone();
-                            texture_image(&meshes.generic).map_err(fail)?
-                        }
-                    };
+                    let model = model_with_units(&adapted, &report);
+                    let rgba = image::DynamicImage::ImageRgb8(albedo).to_rgba8();
+                    let image = Some(png_image(&rgba).map_err(fail)?);
                     let on_shape = |count: usize| {
                         worker_total.store(count, Ordering::Relaxed);
                         worker_done.fetch_add(1, Ordering::Relaxed);

@@ -12,9 +12,9 @@ use super::state::Level;
 pub enum OpenKind {
     /// A `.facefit` project (DESIGN section 4): replaces the whole session and its edits.
     Project,
-    /// A scan mesh (OBJ, PLY, glTF/GLB) with the texture it names: replaces the scan side.
+    /// A scan mesh (OBJ, PLY, STL, glTF/GLB) with the texture it names: replaces the scan side.
     Scan,
-    /// The scan's reflectance image (PNG or JPEG): the right landmark pane.
+    /// The scan's reflectance image (PNG, JPEG, BMP, TIFF or TGA): the right landmark pane.
     Reflectance,
     /// A generic model folder (DESIGN section 4): replaces the generic side.
     Generic,
@@ -51,10 +51,10 @@ impl OpenKind {
                 .add_filter("facefit project", &["facefit"])
                 .pick_file(),
             OpenKind::Scan => dialog
-                .add_filter("scan mesh", &["obj", "ply", "gltf", "glb"])
+                .add_filter("scan mesh", &crate::io::mesh::MESH_EXTENSIONS)
                 .pick_file(),
             OpenKind::Reflectance => dialog
-                .add_filter("image", &["png", "jpg", "jpeg"])
+                .add_filter("image", &crate::io::image::IMAGE_EXTENSIONS)
                 .pick_file(),
             OpenKind::Generic => dialog.pick_folder(),
             OpenKind::AnimationScript => dialog

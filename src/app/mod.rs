@@ -24,6 +24,7 @@ pub mod scan_pane;
 pub mod scan_panel;
 pub mod scan_render;
 pub mod session;
+pub mod skin_bake;
 pub mod state;
 pub mod status_bar;
 pub mod timeline;

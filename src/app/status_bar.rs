@@ -31,6 +31,24 @@ impl Editor {
                 ui.label(format!("loading {}...", path.display()));
                 ui.separator();
             }
+            if self.baking() {
+                ui.spinner();
+                ui.label("baking the skin's texture...");
+                ui.separator();
+            } else if let Some(fidelity) = self.skin_bake.shown().and_then(|b| b.fidelity) {
+                // How closely the baked skin shows the scan's colour (0–255 differences).
+                ui.monospace(format!(
+                    "texture median {:.1}, {:.2} % off",
+                    fidelity.median,
+                    100.0 * fidelity.bad_fraction
+                ))
+                .on_hover_text(
+                    "The colour the adapted skin shows against the scan's own at the nearest \
+                     point: the median difference (0-255) and the share of the surface off by \
+                     more than 60",
+                );
+                ui.separator();
+            }
             if let Some(text) = self.export_progress_text() {
                 ui.spinner();
                 ui.label(text);

@@ -452,10 +452,14 @@ impl Editor {
                     surface: Surface::Shaded(ADAPTED_CLAY),
                     ..MeshStyle::default()
                 },
-                AdaptedStyle::Textured if meshes.generic_albedo.is_some() => MeshStyle {
-                    surface: Surface::Textured,
-                    ..MeshStyle::default()
-                },
+                AdaptedStyle::Textured
+                    if meshes.generic_albedo.is_some() || self.skin_bake.shown().is_some() =>
+                {
+                    MeshStyle {
+                        surface: Surface::Textured,
+                        ..MeshStyle::default()
+                    }
+                }
                 AdaptedStyle::Textured => MeshStyle {
                     surface: Surface::Shaded(ADAPTED_CLAY),
                     ..MeshStyle::default()
@@ -477,8 +481,10 @@ impl Editor {
             }
             let skin = heat_mesh.unwrap_or_else(|| skin.clone());
             let mut mesh = SceneMesh::new("adapted skin", skin, style);
-            if let Some(albedo) = &meshes.generic_albedo {
-                mesh = mesh.with_texture(albedo.clone());
+            // The scan's colour baked onto the skin once there is a bake, the generic's before.
+            let albedo = self.skin_bake.shown().map(|b| b.image.clone());
+            if let Some(albedo) = albedo.or_else(|| meshes.generic_albedo.clone()) {
+                mesh = mesh.with_texture(albedo);
             }
             scene.meshes.push(mesh);
         }

@@ -148,6 +148,7 @@ impl EditorApp {
             || smoke.requested
             || self.editor.busy()
             || self.editor.scan_render_busy()
+            || self.editor.baking()
         {
             return;
         }

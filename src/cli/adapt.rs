@@ -28,6 +28,14 @@ pub struct AdaptArgs {
     /// `paper` (§3 as published) or `refined` (closest-point refinement beyond the paper).
     #[arg(long, value_enum, default_value_t = MethodArg::Paper)]
     pub method: MethodArg,
+    /// The scan's length unit; without it the unit is the one the file states, else estimated from the
+    /// IOD against the adult mean (and reported as an estimate).
+    #[arg(long, value_enum)]
+    pub units: Option<UnitArg>,
+    /// Width and height of the baked `albedo.png`, texels.
+    #[arg(long, value_name = "N", default_value_t = crate::adapt::bake::DEFAULT_TEXTURE_SIZE,
+          value_parser = clap::value_parser!(u32).range(16..=8192))]
+    pub texture_size: u32,
     /// The output folder.
     #[arg(long)]
     pub out: PathBuf,
@@ -51,6 +59,31 @@ impl From<MethodArg> for Method {
         match m {
             MethodArg::Paper => Method::Paper,
             MethodArg::Refined => Method::Refined,
+        }
+    }
+}
+
+/// `--units` values: the length unit of a scan's coordinates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum UnitArg {
+    /// Millimetres.
+    Mm,
+    /// Centimetres.
+    Cm,
+    /// Metres.
+    M,
+    /// Inches.
+    In,
+}
+
+impl UnitArg {
+    /// The unit's symbol, as `report.json` and `rig.json` record it.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            UnitArg::Mm => "mm",
+            UnitArg::Cm => "cm",
+            UnitArg::M => "m",
+            UnitArg::In => "in",
         }
     }
 }
@@ -106,20 +139,28 @@ pub fn run(args: &AdaptArgs, quiet: bool) -> anyhow::Result<()> {
     .with_context(|| format!("cannot adapt to {}", args.scan.display()))?;
     bar.finish_and_clear();
     let bvh = MeshBvh::from_mesh(&loaded.mesh);
-    let report = build_report(&adapted, options.method, &bvh, loaded.units.as_deref());
-    // The adapted folder carries the scan's texture as its albedo; `write_adapted_folder` says why.
+    let units = args
+        .units
+        .map(|u| u.symbol().to_owned())
+        .or(loaded.units.clone());
+    let mut report = build_report(&adapted, options.method, &bvh, units.as_deref());
     let texture = match (&args.texture, &loaded.texture) {
         (Some(t), _) => Some(crate::io::image::load_image(t)?),
         (None, Some(source)) => Some(crate::io::image::load_texture(source)?),
         (None, None) => None,
     };
-    crate::adapt::report::write_adapted_folder(
-        &args.out,
+    let albedo = crate::adapt::report::adapted_albedo(
         &adapted,
-        &report,
+        &mut report,
+        &loaded.mesh,
+        &bvh,
         texture.as_ref(),
         &generic,
-    )?;
+        args.texture_size,
+        &crate::adapt::Control::none(),
+    )
+    .with_context(|| format!("cannot bake the texture of {}", args.scan.display()))?;
+    crate::adapt::report::write_adapted_folder(&args.out, &adapted, &report, &albedo)?;
     for w in &report.warnings {
         log::warn!("{w}");
     }

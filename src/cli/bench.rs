@@ -53,6 +53,8 @@ pub struct SizeTimings {
     pub refine: f64,
     /// Refined mode, everything.
     pub refined_total: f64,
+    /// The texture bake of the refined fit, `DEFAULT_TEXTURE_SIZE`² (PNG encoding excluded; all cores).
+    pub bake: f64,
     /// One animation frame (1/60 s of substeps) of the adapted skin.
     pub sim_frame: f64,
     /// Peak resident memory of the process after this size, MiB.
@@ -103,6 +105,11 @@ pub fn run(args: &BenchArgs, quiet: bool) -> anyhow::Result<()> {
             let loaded = crate::io::mesh::load_mesh(&scan_path)?;
             s.scan_load.push(ms(t));
             let scan = loaded.mesh;
+            let texture = loaded
+                .texture
+                .as_ref()
+                .map(crate::io::image::load_texture)
+                .transpose()?;
             for method in [Method::Paper, Method::Refined] {
                 let t = Instant::now();
                 let prepared = Prepared::new(&generic, &scan, method == Method::Refined);
@@ -140,6 +147,26 @@ pub fn run(args: &BenchArgs, quiet: bool) -> anyhow::Result<()> {
                         s.prepare_refined.push(prepare);
                         s.refine.push(tm.refine);
                         s.refined_total.push(prepare + tm.total);
+                        if let (Some(bvh), Some(colour)) = (
+                            &prepared.scan_bvh,
+                            crate::adapt::texture::ScanColour::of(&scan, texture.as_ref()),
+                        ) {
+                            let iod = crate::adapt::keypoints::KeyPoints::from_landmarks(
+                                &adapted.stages.target_points,
+                            )
+                            .iod();
+                            let t = Instant::now();
+                            crate::adapt::bake::bake_albedo(
+                                &adapted.model.skin,
+                                &scan,
+                                bvh,
+                                &colour,
+                                crate::adapt::bake::DEFAULT_TEXTURE_SIZE,
+                                crate::adapt::bake::BAKE_REACH_IOD * iod,
+                                &crate::adapt::Control::none(),
+                            )?;
+                            s.bake.push(ms(t));
+                        }
                     }
                 }
             }
@@ -154,7 +181,7 @@ pub fn run(args: &BenchArgs, quiet: bool) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
         println!(
-            "{:>10} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8}",
+            "{:>10} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8}",
             "triangles",
             "load",
             "prep",
@@ -166,17 +193,18 @@ pub fn run(args: &BenchArgs, quiet: bool) -> anyhow::Result<()> {
             "prep-ref",
             "refine",
             "refined",
+            "bake",
             "sim",
             "rss MiB"
         );
         for r in &rows {
             println!(
-                "{:>10} {:>9.2} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>8.3} {:>8.0}",
+                "{:>10} {:>9.2} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>8.1} {:>8.3} {:>8.0}",
                 r.triangles, r.scan_load, r.prepare_paper, r.landmarks, r.global, r.local, r.muscles,
-                r.paper_total, r.prepare_refined, r.refine, r.refined_total, r.sim_frame, r.peak_rss_mib
+                r.paper_total, r.prepare_refined, r.refine, r.refined_total, r.bake, r.sim_frame, r.peak_rss_mib
             );
         }
-        println!("(milliseconds, medians of {repeats} runs, one thread)");
+        println!("(milliseconds, medians of {repeats} runs; one thread but the bake, which uses every core)");
     }
     Ok(())
 }
@@ -194,6 +222,7 @@ struct Samples {
     paper_total: Vec<f64>,
     refine: Vec<f64>,
     refined_total: Vec<f64>,
+    bake: Vec<f64>,
     sim_frame: Vec<f64>,
 }
 
@@ -212,6 +241,7 @@ impl Samples {
             paper_total: median(self.paper_total),
             refine: median(self.refine),
             refined_total: median(self.refined_total),
+            bake: median(self.bake),
             sim_frame: median(self.sim_frame),
             peak_rss_mib: peak_rss_mib(),
         }

@@ -1,7 +1,7 @@
-//! `facefit eval`: accuracy of an adapted model folder against a synthetic scan's `truth.json`, as one
-//! JSON document on stdout.
+//! `facefit eval`: figures of an adapted model folder as one JSON document on stdout: accuracy against a
+//! synthetic scan's `truth.json` when given, and `texture_fidelity` against the scan when given.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
 
@@ -13,23 +13,52 @@ pub struct EvalArgs {
     /// The adapted model folder (`facefit adapt --out`).
     #[arg(long)]
     pub adapted: PathBuf,
-    /// The `truth.json` written by `facefit synth`.
+    /// The `truth.json` written by `facefit synth`: adds the accuracy figures.
     #[arg(long)]
-    pub truth: PathBuf,
+    pub truth: Option<PathBuf>,
+    /// The scan the model was adapted to: adds `texture_fidelity`.
+    #[arg(long)]
+    pub scan: Option<PathBuf>,
+    /// The scan's texture (default: the one the scan file names).
+    #[arg(long, requires = "scan")]
+    pub texture: Option<PathBuf>,
 }
 
 /// Runs `facefit eval`.
 pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
+    if args.truth.is_none() && args.scan.is_none() {
+        anyhow::bail!("nothing to evaluate against: give --truth truth.json, --scan F, or both");
+    }
     let model = crate::model::folder::load_model(&args.adapted)
         .with_context(|| format!("cannot load the adapted model {}", args.adapted.display()))?;
-    let truth = crate::synth::truth::Truth::load(&args.truth)?;
-    let surface_path = args
-        .truth
+    let mut figures = serde_json::Map::new();
+    if let Some(truth_path) = &args.truth {
+        let evaluation = truth_figures(&model, truth_path, &args.adapted)?;
+        if let serde_json::Value::Object(map) = serde_json::to_value(&evaluation)? {
+            figures.extend(map);
+        }
+    }
+    if let Some(scan) = &args.scan {
+        let fidelity = scan_texture_fidelity(&model, scan, args.texture.as_deref())?;
+        figures.insert("texture_fidelity".into(), serde_json::to_value(fidelity)?);
+    }
+    println!("{}", serde_json::to_string_pretty(&figures)?);
+    Ok(())
+}
+
+/// The figures against `truth.json`.
+fn truth_figures(
+    model: &crate::model::FaceModel,
+    truth_path: &Path,
+    adapted: &Path,
+) -> anyhow::Result<crate::adapt::eval::Evaluation> {
+    let truth = crate::synth::truth::Truth::load(truth_path)?;
+    let surface_path = truth_path
         .parent()
-        .unwrap_or(std::path::Path::new("."))
+        .unwrap_or(Path::new("."))
         .join(&truth.truth_surface);
     let surface = crate::io::mesh::load_mesh(&surface_path)?.mesh;
-    let evaluation = evaluate(
+    evaluate(
         &model.skin,
         &model.rig,
         &GroundTruth {
@@ -42,10 +71,49 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
     .with_context(|| {
         format!(
             "{} does not fit {}",
-            args.truth.display(),
-            args.adapted.display()
+            truth_path.display(),
+            adapted.display()
         )
-    })?;
-    println!("{}", serde_json::to_string_pretty(&evaluation)?);
-    Ok(())
+    })
+}
+
+/// `texture_fidelity` of the model's skin and albedo against `scan_path`'s colour (`null` when the
+/// scan has none, or no point of the skin is within reach of it).
+fn scan_texture_fidelity(
+    model: &crate::model::FaceModel,
+    scan_path: &Path,
+    texture: Option<&Path>,
+) -> anyhow::Result<Option<crate::adapt::fidelity::TextureFidelity>> {
+    use crate::adapt::texture::{ScanColour, Texels};
+    let loaded = crate::io::mesh::load_mesh(scan_path)?;
+    let scan_texture = match (texture, &loaded.texture) {
+        (Some(t), _) => Some(crate::io::image::load_image(t)?),
+        (None, Some(source)) => Some(crate::io::image::load_texture(source)?),
+        (None, None) => None,
+    };
+    let Some(colour) = ScanColour::of(&loaded.mesh, scan_texture.as_ref()) else {
+        log::warn!(
+            "{}: the scan has no colour; texture_fidelity is null",
+            scan_path.display()
+        );
+        return Ok(None);
+    };
+    let albedo_path = model
+        .texture
+        .as_ref()
+        .context("the adapted model has no albedo to compare")?;
+    let albedo = crate::io::image::load_image(albedo_path)?;
+    let landmarks = crate::adapt::landmarks::source_from_rig(&model.skin, &model.rig.landmarks)
+        .context("the adapted model's rig does not define its six landmarks")?;
+    let points = landmarks.map(|sp| sp.position(&model.skin.positions, &model.skin.triangles));
+    let iod = crate::adapt::keypoints::KeyPoints::from_landmarks(&points).iod();
+    let bvh = crate::geom::bvh::MeshBvh::from_mesh(&loaded.mesh);
+    Ok(crate::adapt::fidelity::texture_fidelity(
+        &model.skin,
+        Texels::rgba(&albedo),
+        &loaded.mesh,
+        &bvh,
+        &colour,
+        iod,
+    ))
 }

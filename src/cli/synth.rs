@@ -1,5 +1,5 @@
 //! `facefit synth --out DIR [--seed N] [--triangles N] [--noise MM] [--holes] [--pose frontal|random]
-//! [--units mm|m]` (DESIGN §5): a synthetic scan with ground truth.
+//! [--units mm|m] [--atlas single|two-view]` (DESIGN §5): a synthetic scan with ground truth.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -9,7 +9,7 @@ use clap::{Args, ValueEnum};
 
 use crate::synth::options::{MAX_TRIANGLES, MIN_TRIANGLES};
 use crate::synth::write::{write_scan_with_progress, SCAN_FILES};
-use crate::synth::{generate, Pose, SynthOptions, Units};
+use crate::synth::{generate, Atlas, Pose, SynthOptions, Units};
 
 /// Arguments of `facefit synth`.
 #[derive(Debug, Args)]
@@ -37,6 +37,19 @@ pub struct SynthArgs {
     /// Units of the scan's coordinates.
     #[arg(long, value_enum, default_value_t = UnitsArg::Mm)]
     pub units: UnitsArg,
+    /// The reflectance image: one frontal photo, or two photos side by side (the subject's right half
+    /// on the left, the left half on the right) with a UV seam at the midline, as stereo rigs deliver.
+    #[arg(long, value_enum, default_value_t = AtlasArg::Single)]
+    pub atlas: AtlasArg,
+}
+
+/// `--atlas`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum AtlasArg {
+    /// One frontal photo.
+    Single,
+    /// Two photos from the subject's right and left, each half-face one UV island.
+    TwoView,
 }
 
 /// `--pose`.
@@ -96,6 +109,10 @@ impl SynthArgs {
                 UnitsArg::Mm => Units::Mm,
                 UnitsArg::M => Units::M,
             },
+            atlas: match self.atlas {
+                AtlasArg::Single => Atlas::Single,
+                AtlasArg::TwoView => Atlas::TwoView,
+            },
             ..SynthOptions::default()
         }
     }
@@ -119,7 +136,7 @@ pub fn run(args: &SynthArgs, quiet: bool) -> anyhow::Result<()> {
     bar.finish_and_clear();
     if !quiet {
         eprintln!(
-            "synth: seed {} → {} ({} triangles, {} vertices, noise {} mm, {}, pose {}, units {}) in {:.2} s",
+            "synth: seed {} → {} ({} triangles, {} vertices, noise {} mm, {}, pose {}, units {}, atlas {}) in {:.2} s",
             options.seed,
             args.out.display(),
             scan.scan.triangle_count(),
@@ -131,6 +148,7 @@ pub fn run(args: &SynthArgs, quiet: bool) -> anyhow::Result<()> {
                 Pose::Random => "random",
             },
             options.units.symbol(),
+            options.atlas.name(),
             start.elapsed().as_secs_f64()
         );
     }

@@ -1,8 +1,8 @@
 //! Reading glTF 2.0 (`.gltf` + buffers, and binary `.glb`) into one `LoadedMesh`.
 //!
 //! Every triangle primitive of the default scene (else the first scene) is read with its node's world
-//! transform applied, with `TEXCOORD_0` and the first base-colour texture found. glTF is in metres, so
-//! `units` is `Some("m")`.
+//! transform applied, with `TEXCOORD_0`, the vertex colours `COLOR_0` (RGB; alpha dropped) and the
+//! first base-colour texture found. glTF is in metres, so `units` is `Some("m")`.
 //!
 //! The `gltf` crate parses and validates the JSON, but some inputs that pass its validation still make it
 //! panic (a GLB header length under 12, a byte stride smaller than the element, an accessor of count 0,
@@ -105,6 +105,10 @@ pub fn load_gltf(path: &Path, max_triangles: usize) -> Result<LoadedMesh, FileEr
     let texture = out
         .texture_image
         .and_then(|image| texture_source(dir, &document, &buffers, image, &mut warnings));
+    let any_colour = out.colors.iter().any(Option::is_some);
+    if any_colour && out.colors.iter().any(Option::is_none) {
+        warnings.push("some primitives have no COLOR_0; their vertices are white".into());
+    }
     let any_uv = out.uvs.iter().any(Option::is_some);
     if any_uv && out.uvs.iter().any(Option::is_none) {
         warnings.push("some primitives have no TEXCOORD_0; their vertices get UV (0, 0)".into());
@@ -119,7 +123,12 @@ pub fn load_gltf(path: &Path, max_triangles: usize) -> Result<LoadedMesh, FileEr
                 .collect()
         }),
         normals: None,
-        colors: None,
+        colors: any_colour.then(|| {
+            out.colors
+                .into_iter()
+                .map(|c| c.unwrap_or(Vec3::ONE))
+                .collect()
+        }),
         source_vertex: None,
     };
     finish(path, mesh, texture, Some("m".into()), warnings)
@@ -414,6 +423,7 @@ fn base64_decode(s: &str) -> Option<Vec<u8>> {
 struct Collected {
     positions: Vec<Vec3>,
     uvs: Vec<Option<Vec2>>,
+    colors: Vec<Option<Vec3>>,
     triangles: Vec<[u32; 3]>,
     texture_image: Option<usize>,
 }
@@ -631,6 +641,43 @@ fn read_primitive(
             }
         }
         None => out.uvs.extend(std::iter::repeat_n(None, count)),
+    }
+    match primitive.get(&::gltf::Semantic::Colors(0)) {
+        Some(colours) => {
+            let (bytes, stride) = accessor_bytes(
+                path,
+                buffers,
+                &colours,
+                "COLOR_0",
+                &[
+                    (Dimensions::Vec3, DataType::F32),
+                    (Dimensions::Vec3, DataType::U8),
+                    (Dimensions::Vec3, DataType::U16),
+                    (Dimensions::Vec4, DataType::F32),
+                    (Dimensions::Vec4, DataType::U8),
+                    (Dimensions::Vec4, DataType::U16),
+                ],
+            )?;
+            if colours.count() != count {
+                return Err(FileError::new(
+                    path,
+                    format!(
+                        "{name}: COLOR_0 has {} entries but POSITION has {count}",
+                        colours.count()
+                    ),
+                ));
+            }
+            // The spec requires integer colours to be normalised; read them so whatever the flag says.
+            let ty = colours.data_type();
+            for k in 0..count {
+                let c = |i| component(bytes, stride, ty, true, k, i);
+                let rgb = Vec3::new(c(0), c(1), c(2));
+                // NaN fails the clamp's ordering: map it to black rather than keep it.
+                let rgb = if rgb.is_finite() { rgb } else { Vec3::ZERO };
+                out.colors.push(Some(rgb.clamp(Vec3::ZERO, Vec3::ONE)));
+            }
+        }
+        None => out.colors.extend(std::iter::repeat_n(None, count)),
     }
     // A mirroring transform turns counter-clockwise triangles clockwise (glTF spec 3.7.4).
     let mirrored = world_from_node.determinant() < 0.0;

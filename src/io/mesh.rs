@@ -1,4 +1,4 @@
-//! Loading a triangle mesh from any supported scan format (OBJ, PLY, glTF/GLB), chosen by extension.
+//! Loading a triangle mesh from any supported scan format (OBJ, PLY, STL, glTF/GLB), chosen by extension.
 //!
 //! Every loader returns the same `LoadedMesh`: a validated, triangulated `TriMesh` (positions split at
 //! UV seams, with `source_vertex` pointing back to the file's vertices), the diffuse texture when the
@@ -43,7 +43,13 @@ pub enum TextureSource {
     },
 }
 
-/// Loads a mesh by extension (`.obj`, `.ply`, `.gltf`, `.glb`) with `DEFAULT_MAX_TRIANGLES`.
+/// The mesh file extensions `load_mesh` reads (lower case, without the dot), for file dialogs.
+pub const MESH_EXTENSIONS: [&str; 5] = ["obj", "ply", "stl", "gltf", "glb"];
+
+/// The extensions `load_mesh` reads, as its errors list them.
+const EXPECTED: &str = ".obj, .ply, .stl, .gltf or .glb";
+
+/// Loads a mesh by extension (`.obj`, `.ply`, `.stl`, `.gltf`, `.glb`) with `DEFAULT_MAX_TRIANGLES`.
 pub fn load_mesh(path: &Path) -> Result<LoadedMesh, FileError> {
     load_mesh_with_limit(path, DEFAULT_MAX_TRIANGLES)
 }
@@ -58,14 +64,15 @@ pub fn load_mesh_with_limit(path: &Path, max_triangles: usize) -> Result<LoadedM
     match ext.as_str() {
         "obj" => super::obj::load_obj(path, max_triangles),
         "ply" => super::ply::load_ply(path, max_triangles),
+        "stl" => super::stl::load_stl(path, max_triangles),
         "gltf" | "glb" => super::gltf::load_gltf(path, max_triangles),
         "" => Err(FileError::new(
             path,
-            "no file extension; expected .obj, .ply, .gltf or .glb",
+            format!("no file extension; expected {EXPECTED}"),
         )),
         other => Err(FileError::new(
             path,
-            format!("unsupported mesh format .{other}; expected .obj, .ply, .gltf or .glb"),
+            format!("unsupported mesh format .{other}; expected {EXPECTED}"),
         )),
     }
 }
@@ -124,9 +131,9 @@ mod tests {
 
     #[test]
     fn unknown_extension_names_the_supported_formats() {
-        let e = load_mesh(Path::new("scan.stl")).unwrap_err();
-        assert!(e.to_string().contains("scan.stl"), "{e}");
-        assert!(e.message.contains(".obj, .ply, .gltf or .glb"), "{e}");
+        let e = load_mesh(Path::new("scan.3mf")).unwrap_err();
+        assert!(e.to_string().contains("scan.3mf"), "{e}");
+        assert!(e.message.contains(".obj, .ply, .stl, .gltf or .glb"), "{e}");
         let e = load_mesh(Path::new("scan")).unwrap_err();
         assert!(e.message.contains("no file extension"), "{e}");
     }

@@ -1,4 +1,4 @@
-//! File formats: OBJ (tobj) / PLY / glTF read, OBJ / glTF write, images, the JSON formats of DESIGN §4
+//! File formats: OBJ (tobj) / PLY / STL / glTF read, OBJ / glTF write, images, the JSON formats of DESIGN §4
 //! (landmarks, rig, project) and the one atomic-write helper. Imports only `geom`.
 
 pub mod atomic;
@@ -13,6 +13,7 @@ pub mod obj_write;
 pub mod ply;
 pub mod project;
 pub mod rig;
+pub mod stl;
 pub mod tuning;
 
 pub use atomic::write_atomic;

@@ -76,7 +76,7 @@ fn yes() -> bool {
 /// Where a project's scan comes from: a file, or the bundled synthetic sample.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ScanSource {
-    /// The scan mesh (OBJ, PLY, glTF/GLB).
+    /// The scan mesh (OBJ, PLY, STL, glTF/GLB).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub path: Option<String>,
     /// Its reflectance image, when not the texture the mesh names.

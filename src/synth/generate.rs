@@ -11,9 +11,10 @@ use crate::geom::TriMesh;
 use crate::io::landmarks::{LandmarkImage, LandmarksFile, LANDMARKS_FORMAT};
 
 use super::artefacts::{add_normal_noise, compact, HolePlan};
+use super::atlas::{Island, TwoView};
 use super::charts::GenericCharts;
 use super::grid::{chart_is_mirrored, chart_metric, grid_dims, jittered_grid};
-use super::options::SynthOptions;
+use super::options::{Atlas, SynthOptions};
 use super::person::Person;
 use super::pose::scan_from_person;
 use super::refine::{refine_long_edges, ChartMesh};
@@ -47,7 +48,7 @@ const MIN_CREASE_EDGE_CELLS: f32 = 0.05;
 pub struct SynthScan {
     /// The scan as a scanner delivers it: posed, in its units, with artefacts, UVs into `reflectance`.
     pub scan: TriMesh,
-    /// The frontal reflectance image.
+    /// The reflectance image: one frontal photo, or the two-view atlas (`synth::atlas`).
     pub reflectance: RgbImage,
     /// The six landmarks' pixels on `reflectance` (format `facefit-landmarks/1`).
     pub landmarks: LandmarksFile,
@@ -59,6 +60,8 @@ pub struct SynthScan {
     pub scan_from_person: Affine3A,
     /// The person's face parameters.
     pub person: FaceParams,
+    /// The layout of `reflectance` and of the scan's UVs.
+    pub atlas: Atlas,
 }
 
 /// A synthetic scan of the person of `options.seed` with ground truth for the generic's skin vertices.
@@ -155,16 +158,35 @@ pub fn generate_from(
     let normals = person.compute_vertex_normals();
 
     // The reflectance image sees the person as they are, before any artefact or pose.
-    let (bounds_lo, bounds_hi) = person.bounds().unwrap_or((Vec3::splat(-1.0), Vec3::ONE));
-    let camera = FrontalCamera::framing(bounds_lo, bounds_hi, options.effective_image_size());
-    let raster = rasterize(
-        &camera,
-        &person.positions,
-        &normals,
-        chart,
-        &person.triangles,
-    );
-    let reflectance = shade(&raster, &|c| surface.albedo(c));
+    let size = options.effective_image_size();
+    let (reflectance, projection) = match options.atlas {
+        Atlas::Single => {
+            let (lo, hi) = person.bounds().unwrap_or((Vec3::splat(-1.0), Vec3::ONE));
+            let camera = FrontalCamera::framing(lo, hi, size);
+            let raster = rasterize(
+                &camera,
+                &person.positions,
+                &normals,
+                chart,
+                &person.triangles,
+            );
+            (
+                shade(&raster, &|c| surface.albedo(c)),
+                Projection::Single(camera),
+            )
+        }
+        Atlas::TwoView => {
+            let two = TwoView::framing(&person.positions, &person.triangles, size);
+            let image = two.render(
+                &person.positions,
+                &normals,
+                chart,
+                &person.triangles,
+                &|c| surface.albedo(c),
+            );
+            (image, Projection::TwoView(two))
+        }
+    };
 
     let (scan_triangles, scan_source) = compact(person.positions.len(), &person.triangles, &keep);
     let mut measured = person.positions.clone();
@@ -181,22 +203,27 @@ pub fn generate_from(
     );
     // A scanner's texture coordinates come from the camera that took the image: the projection of the
     // true surface point into it.
-    scan.uvs = Some(
-        scan_source
-            .iter()
-            .map(|&i| camera.uv(person.positions[i as usize]))
-            .collect(),
-    );
+    let true_position = |v: usize| person.positions[scan_source[v] as usize];
+    match &projection {
+        Projection::Single(camera) => {
+            scan.uvs = Some(
+                (0..scan.positions.len())
+                    .map(|v| camera.uv(true_position(v)))
+                    .collect(),
+            );
+        }
+        Projection::TwoView(two) => assign_island_uvs(&mut scan, two, &true_position),
+    }
     let truth_surface = TriMesh::new(
         person.positions.iter().map(|&p| to_scan(p)).collect(),
         person.triangles.clone(),
     );
 
-    let (width, height) = camera.size;
+    let (width, height) = size;
     let landmarks_px: BTreeMap<String, [f32; 2]> = generic
         .landmarks
         .iter()
-        .map(|(name, &c)| (name.clone(), camera.pixel(surface.point(c)).to_array()))
+        .map(|(name, &c)| (name.clone(), projection.pixel(surface.point(c)).to_array()))
         .collect();
     let on_person = |charts: &BTreeMap<String, Vec2>| -> BTreeMap<String, [f32; 3]> {
         charts
@@ -237,6 +264,65 @@ pub fn generate_from(
         truth_surface,
         scan_from_person,
         person: surface.shape.params.clone(),
+        atlas: options.atlas,
+    }
+}
+
+/// The camera (or cameras) of the reflectance image.
+enum Projection {
+    Single(FrontalCamera),
+    TwoView(TwoView),
+}
+
+impl Projection {
+    /// The image pixel of a point in the person's frame; in a two-view atlas, in its island's photo.
+    fn pixel(&self, p_in_person: Vec3) -> Vec2 {
+        match self {
+            Projection::Single(camera) => camera.pixel(p_in_person),
+            Projection::TwoView(two) => two.view(Island::of_x(p_in_person.x)).pixel(p_in_person),
+        }
+    }
+}
+
+/// Gives every scan triangle the UVs of its island's camera (the island of its true centroid), per
+/// corner: a vertex used by triangles of both islands is split, the copy appended after the scan's
+/// vertices with `source_vertex` pointing back, as the OBJ loader splits `f v/vt` seams.
+fn assign_island_uvs(scan: &mut TriMesh, two: &TwoView, true_position: &impl Fn(usize) -> Vec3) {
+    let vertices = scan.positions.len();
+    let mut island_of: Vec<Option<Island>> = vec![None; vertices];
+    let mut copy_of = vec![u32::MAX; vertices];
+    let mut uvs = vec![Vec2::ZERO; vertices];
+    let mut source: Vec<u32> = (0..vertices as u32).collect();
+    for tri in &mut scan.triangles {
+        let x = tri
+            .iter()
+            .map(|&v| true_position(v as usize).x)
+            .sum::<f32>()
+            / 3.0;
+        let island = Island::of_x(x);
+        for slot in tri.iter_mut() {
+            let v = *slot as usize;
+            match island_of[v] {
+                None => {
+                    island_of[v] = Some(island);
+                    uvs[v] = two.view(island).uv(true_position(v));
+                }
+                Some(first) if first == island => {}
+                Some(_) => {
+                    if copy_of[v] == u32::MAX {
+                        copy_of[v] = scan.positions.len() as u32;
+                        scan.positions.push(scan.positions[v]);
+                        uvs.push(two.view(island).uv(true_position(v)));
+                        source.push(v as u32);
+                    }
+                    *slot = copy_of[v];
+                }
+            }
+        }
+    }
+    scan.uvs = Some(uvs);
+    if scan.positions.len() > vertices {
+        scan.source_vertex = Some(source);
     }
 }
 

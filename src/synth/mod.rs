@@ -1,9 +1,11 @@
 //! Synthetic scans with exact ground truth (tests, demos, benchmarks): a different person from the same
-//! parametric face family as the generic, sampled densely, with scanner artefacts on request.
+//! parametric face family as the generic, sampled densely, with scanner artefacts on request, and a
+//! frontal reflectance image or a two-view atlas.
 //!
 //! Imports `geom`, `io` (file formats) and `model` only.
 
 pub mod artefacts;
+pub mod atlas;
 pub mod charts;
 pub mod generate;
 pub mod grid;
@@ -18,7 +20,7 @@ pub mod write;
 
 pub use charts::GenericCharts;
 pub use generate::{generate, generate_from, generate_with, SynthScan};
-pub use options::{Pose, SynthOptions, Units};
+pub use options::{Atlas, Pose, SynthOptions, Units};
 pub use person::Person;
 pub use truth::Truth;
 pub use write::write_scan;

@@ -47,6 +47,27 @@ impl Units {
     }
 }
 
+/// How the reflectance image and the scan's UVs are laid out.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Atlas {
+    /// One frontal photo; the UVs are its projection.
+    #[default]
+    Single,
+    /// Two photos side by side, from the subject's right (left half of the image) and left (right
+    /// half), each half-face one UV island, cut at the midline with per-corner UVs (`synth::atlas`).
+    TwoView,
+}
+
+impl Atlas {
+    /// The name `--atlas` takes: `single` or `two-view`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Atlas::Single => "single",
+            Atlas::TwoView => "two-view",
+        }
+    }
+}
+
 /// Everything that determines a synthetic scan; `generate` is a pure function of it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SynthOptions {
@@ -65,8 +86,11 @@ pub struct SynthOptions {
     pub pose: Pose,
     /// Output length unit.
     pub units: Units,
-    /// Width and height of the reflectance image in pixels (640×480 like the paper's scanner).
+    /// Width and height of the reflectance image in pixels (640×480 like the paper's scanner); a
+    /// two-view atlas keeps the size and gives each photo half the width.
     pub image_size: (u32, u32),
+    /// One frontal photo or the two-view atlas.
+    pub atlas: Atlas,
 }
 
 impl Default for SynthOptions {
@@ -79,6 +103,7 @@ impl Default for SynthOptions {
             pose: Pose::Frontal,
             units: Units::Mm,
             image_size: (640, 480),
+            atlas: Atlas::Single,
         }
     }
 }

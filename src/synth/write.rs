@@ -9,7 +9,9 @@ use crate::io::atomic::write_atomic_bytes;
 use crate::io::obj_write::{write_obj_commented, ObjMaterial, ObjPart};
 use crate::io::FileError;
 
+use super::atlas::TWO_VIEW_YAW_DEG;
 use super::generate::{SynthScan, REFLECTANCE_FILE, TRUTH_SURFACE_FILE};
+use super::options::Atlas;
 
 /// The files `write_scan` writes, in the order it writes them.
 pub const SCAN_FILES: [&str; 6] = [
@@ -50,10 +52,16 @@ pub fn write_scan_with_progress(
     progress(REFLECTANCE_FILE);
 
     let units = format!("units: {}", scan.truth.units);
+    let atlas = match scan.atlas {
+        Atlas::Single => "texture coordinates project into reflectance.png".to_string(),
+        Atlas::TwoView => format!(
+            "texture coordinates: two-view atlas reflectance.png, the subject's right half in the left photo, the left half in the right photo (turned {TWO_VIEW_YAW_DEG} degrees); the seam at the midline has two vt per v"
+        ),
+    };
     let header = [
         "facefit synthetic scan (facefit synth)",
         units.as_str(),
-        "texture coordinates project into reflectance.png",
+        atlas.as_str(),
     ];
     let material = ObjMaterial {
         name: "scan".into(),

@@ -155,3 +155,79 @@ pub fn base64(bytes: &[u8]) -> String {
     }
     out
 }
+
+/// Triangles as corner positions: an STL triangle soup.
+pub type Soup = Vec<[[f32; 3]; 3]>;
+
+/// The square as a triangle soup (the same two triangles, same winding, as the PLY square).
+pub fn square_soup() -> Soup {
+    let p = |i: usize| [SQUARE[i][0] as f32, SQUARE[i][1] as f32, 0.0];
+    vec![[p(0), p(1), p(2)], [p(0), p(2), p(3)]]
+}
+
+/// A closed box, 0.1 × 0.25 × 1.5 with one corner at (−0.0, 0, 0), as 12 outward-wound triangles: 8
+/// distinct corners once welded (the −0 welds with the +0 of the other faces).
+pub fn box_soup() -> Soup {
+    let (x0, x1, y0, y1, z0, z1) = (0.0f32, 0.1f32, 0.0f32, 0.25f32, 0.0f32, 1.5f32);
+    let c = |i: usize| {
+        [
+            if i & 1 == 0 { x0 } else { x1 },
+            if i & 2 == 0 { y0 } else { y1 },
+            if i & 4 == 0 { z0 } else { z1 },
+        ]
+    };
+    let quads = [
+        [0, 2, 3, 1],
+        [4, 5, 7, 6],
+        [0, 1, 5, 4],
+        [2, 6, 7, 3],
+        [0, 4, 6, 2],
+        [1, 3, 7, 5],
+    ];
+    let mut soup = Vec::new();
+    for (n, q) in quads.iter().enumerate() {
+        let corner = |k: usize| {
+            let mut p = c(q[k]);
+            // The first face writes its corner 0 as −0.0, as some exporters do.
+            if n == 0 && q[k] == 0 {
+                p[0] = -0.0;
+            }
+            p
+        };
+        soup.push([corner(0), corner(1), corner(2)]);
+        soup.push([corner(0), corner(2), corner(3)]);
+    }
+    soup
+}
+
+/// `soup` as a binary STL with the given 80-byte header text (padded with spaces).
+pub fn stl_binary(header: &str, soup: &Soup) -> Vec<u8> {
+    let mut b = header.as_bytes().to_vec();
+    b.resize(80, b' ');
+    b.extend_from_slice(&(soup.len() as u32).to_le_bytes());
+    for tri in soup {
+        // A zero normal, as many writers leave it.
+        b.extend_from_slice(&[0u8; 12]);
+        for p in tri {
+            for c in p {
+                b.extend_from_slice(&c.to_le_bytes());
+            }
+        }
+        b.extend_from_slice(&0u16.to_le_bytes());
+    }
+    b
+}
+
+/// `soup` as an ASCII STL: `solid`, 7 lines per facet from line 2, `endsolid`.
+pub fn stl_ascii(soup: &Soup) -> Vec<u8> {
+    let mut s = String::from("solid test\n");
+    for tri in soup {
+        s.push_str("  facet normal 0 0 1\n    outer loop\n");
+        for p in tri {
+            s.push_str(&format!("      vertex {} {} {}\n", p[0], p[1], p[2]));
+        }
+        s.push_str("    endloop\n  endfacet\n");
+    }
+    s.push_str("endsolid test\n");
+    s.into_bytes()
+}
