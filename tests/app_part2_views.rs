@@ -57,6 +57,7 @@ fn the_animate_panel_poses_the_adapted_face_with_the_muscle_overlay() {
         .map(|(a, b)| a.distance(*b))
         .fold(0.0f32, f32::max);
     assert!(moved > 1.0, "fear moves the adapted skin by {moved} mm");
+    app_common::settle_bake(&mut harness);
     harness.snapshot_options("animate_fear_muscles", &tight());
 }
 
@@ -93,6 +94,7 @@ fn the_heatmap_colours_the_fit_and_its_legend_reads_in_scan_units_and_iod() {
     harness.state_mut().set_shown(ShownStage::Muscles);
     harness.run_steps(2);
     harness.get_by_label("Fit: distance to the scan");
+    app_common::settle_bake(&mut harness);
     harness.snapshot_options("view3d_heatmap", &tight());
 }
 
@@ -138,6 +140,7 @@ fn the_tune_panel_moves_an_eye_warns_when_it_clips_and_undo_puts_it_back() {
         clipping.messages()
     );
     harness.get_by_label(&clipping.messages()[1]);
+    app_common::settle_bake(&mut harness);
     harness.snapshot_options("tune_eye", &tight());
 
     // Undo walks back the mirror copy and the move, to the exact state before.
@@ -177,6 +180,7 @@ fn hovering_a_muscle_names_it_and_clicking_selects_it_with_the_skull_showing_thr
         .position(|m| m.name() == name)
         .expect("the rig has it");
     assert_eq!(harness.state().view3d().hovered_muscle, Some(index));
+    app_common::settle_bake(&mut harness);
     harness.snapshot_options("view3d_muscle_hover_skull", &tight());
 
     // A click selects it: the Animate panel opens with its slider in view.
@@ -218,6 +222,7 @@ fn dragging_the_tune_gizmo_moves_the_eye_along_the_axis_mirrored_and_undo_takes_
         false,
     );
     harness.get_by_label("Move (G)");
+    app_common::settle_bake(&mut harness);
     harness.snapshot_options("tune_gizmo_drag", &tight());
     harness.event(button(handle + egui::vec2(40.0, 0.0), false));
     harness.run_steps(2);

@@ -86,6 +86,7 @@ fn clicks_at_the_true_pixels_recover_the_sample_landmarks_and_reach_the_muscles_
     // tests/snapshots/landmarks_view.png before committing it.
     harness.state_mut().set_stable_display(true);
     harness.run_steps(2);
+    app_common::settle_bake(&mut harness);
     harness.snapshot_options("landmarks_view", &tight_snapshot());
     let output = harness.state().output().expect("a pipeline result");
     let vertices = harness

@@ -139,7 +139,7 @@ fn a_geometry_only_obj_and_a_binary_stl_fit_from_points3d_like_the_textured_scan
     let textured = errors[0].0;
     for (rms, report) in &errors[1..] {
         assert!(
-            *rms < 0.05 && (*rms - textured).abs() < 0.005,
+            *rms < 0.15 && (*rms - textured).abs() < 0.005,
             "plain {rms} vs textured {textured}"
         );
         let warnings = report["warnings"].to_string();

@@ -497,7 +497,7 @@ impl Editor {
         self.refresh_tuned();
         self.poll_export(time);
         self.poll_scan_render(ui.ctx(), time);
-        self.poll_skin_bake(ui.ctx(), time);
+        self.poll_skin_bake(Some(ui.ctx()), time);
         if self.runner.busy()
             || self.runner.stopping() > 0
             || self.opening.is_some()

@@ -46,7 +46,7 @@ pub enum SessionSource {
     },
     /// A user's scan.
     Scan {
-        /// The scan mesh (OBJ, PLY, glTF/GLB).
+        /// The scan mesh (OBJ, PLY, STL, glTF/GLB).
         scan: PathBuf,
         /// Its reflectance image; `None` uses the texture the mesh file names.
         texture: Option<PathBuf>,

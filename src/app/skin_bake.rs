@@ -48,7 +48,7 @@ pub struct SkinBake {
     shown: Option<SkinTexture>,
     job: Option<Job>,
     stopping: Vec<JoinHandle<Result<SkinTexture, String>>>,
-    /// The result waiting to settle, and since when.
+    /// The result waiting to settle, and when it will have.
     waiting: Option<(Arc<Adapted>, Instant)>,
     /// The result whose bake failed (not retried).
     failed: Option<Arc<Adapted>>,
@@ -89,8 +89,9 @@ impl SkinBake {
 }
 
 impl Editor {
-    /// Starts, finishes and cancels bakes for the current fit result; called every frame.
-    pub(super) fn poll_skin_bake(&mut self, ctx: &egui::Context, time: f64) {
+    /// Starts, finishes and cancels bakes for the current fit result; called every frame (`ctx`
+    /// is repainted when a bake finishes or a result has settled).
+    pub(super) fn poll_skin_bake(&mut self, ctx: Option<&egui::Context>, time: f64) {
         self.skin_bake.stopping.retain(|h| !h.is_finished());
         if let Some(job) = self.skin_bake.job.take_if(|job| job.handle.is_finished()) {
             match job.handle.join() {
@@ -126,17 +127,19 @@ impl Editor {
         if self.skin_bake.is_for(&adapted) {
             return;
         }
-        let since = match &self.skin_bake.waiting {
-            Some((waiting, since)) if Arc::ptr_eq(waiting, &adapted) => *since,
+        let settled_at = match &self.skin_bake.waiting {
+            Some((waiting, at)) if Arc::ptr_eq(waiting, &adapted) => *at,
             _ => {
-                let now = Instant::now();
-                self.skin_bake.waiting = Some((adapted.clone(), now));
-                now
+                let at = Instant::now() + SETTLE;
+                self.skin_bake.waiting = Some((adapted.clone(), at));
+                at
             }
         };
-        let left = SETTLE.saturating_sub(since.elapsed());
+        let left = settled_at.saturating_duration_since(Instant::now());
         if !left.is_zero() {
-            ctx.request_repaint_after(left);
+            if let Some(ctx) = ctx {
+                ctx.request_repaint_after(left);
+            }
             return;
         }
         self.skin_bake.cancel();
@@ -147,10 +150,12 @@ impl Editor {
         let cancel = Arc::new(AtomicBool::new(false));
         let handle = {
             let (adapted, cancel) = (adapted.clone(), cancel.clone());
-            let repaint = ctx.clone();
+            let repaint = ctx.cloned();
             std::thread::spawn(move || {
                 let baked = bake(&adapted, &meshes, method, &cancel);
-                repaint.request_repaint();
+                if let Some(ctx) = repaint {
+                    ctx.request_repaint();
+                }
                 baked
             })
         };
@@ -164,6 +169,26 @@ impl Editor {
     /// True while the skin's texture is being baked (or waits for the fit to settle).
     pub fn baking(&self) -> bool {
         self.skin_bake.busy()
+    }
+
+    /// Bakes the current fit result now, without waiting for it to settle, and blocks until the
+    /// bake is shown (headless runs and tests, which need the frame a user would see once it is done).
+    pub fn wait_for_skin_bake(&mut self, time: f64) {
+        loop {
+            if let Some((_, settled_at)) = &mut self.skin_bake.waiting {
+                *settled_at = Instant::now();
+            }
+            self.poll_skin_bake(None, time);
+            match &self.skin_bake.job {
+                Some(job) => {
+                    while !job.handle.is_finished() {
+                        std::thread::sleep(Duration::from_millis(5));
+                    }
+                }
+                None if !self.skin_bake.busy() => return,
+                None => {}
+            }
+        }
     }
 }
 

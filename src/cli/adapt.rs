@@ -13,7 +13,7 @@ use crate::io::mesh::load_mesh_with_limit;
 /// Arguments of `facefit adapt`.
 #[derive(Debug, clap::Args)]
 pub struct AdaptArgs {
-    /// The scan (OBJ, PLY, glTF or GLB).
+    /// The scan (OBJ, PLY, STL, glTF or GLB).
     #[arg(long)]
     pub scan: PathBuf,
     /// The scan's reflectance/texture image (default: the one the scan file names).

@@ -9,7 +9,7 @@ use clap::Args;
 /// Arguments of `facefit edit`.
 #[derive(Debug, Args)]
 pub struct EditArgs {
-    /// The scan mesh (OBJ, PLY, glTF/GLB, or any mesh facefit reads); none opens the bundled sample.
+    /// The scan mesh (OBJ, PLY, STL, glTF/GLB); none opens the bundled sample.
     /// A scan without a texture is landmarked on its own render.
     #[arg(long)]
     pub scan: Option<PathBuf>,

@@ -22,7 +22,7 @@ pub struct RenderArgs {
     /// albedo, the eyes drawn in their colours, the teeth in enamel.
     #[arg(long, value_name = "DIR")]
     pub model: Option<PathBuf>,
-    /// A scan mesh (OBJ, PLY, glTF/GLB), textured when it names a texture or `--texture` is given.
+    /// A scan mesh (OBJ, PLY, STL, glTF/GLB), textured when it names a texture or `--texture` is given.
     #[arg(long, value_name = "F")]
     pub scan: Option<PathBuf>,
     /// The scan's texture image, replacing any the mesh file names.

@@ -109,6 +109,7 @@ pub fn fitted_sample(test: &str) -> Option<Harness<'static, Editor>> {
     editor.place_sample_truth(0.0);
     editor.run_pipeline(0.0);
     assert!(editor.reached_muscles(), "{:?}", editor.notices());
+    editor.wait_for_skin_bake(0.0);
     editor.view3d_mut().scan_style = ScanStyle::Hidden;
     editor.set_tab(Tab::View3d);
     Some(
@@ -117,4 +118,11 @@ pub fn fitted_sample(test: &str) -> Option<Harness<'static, Editor>> {
             .renderer(WgpuTestRenderer::from_render_state(render_state))
             .build_ui_state(|ui, editor: &mut Editor| editor.ui(ui), editor),
     )
+}
+
+/// Lets the skin's texture bake for the current fit finish, then draws a frame: the view a user sees
+/// once the worker is done, whatever the machine's speed.
+pub fn settle_bake(harness: &mut Harness<'_, Editor>) {
+    harness.state_mut().wait_for_skin_bake(0.0);
+    harness.step();
 }
