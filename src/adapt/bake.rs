@@ -16,7 +16,8 @@ use rayon::prelude::*;
 
 use super::control::{Cancelled, Control};
 use super::texture::ScanColour;
-use crate::geom::bvh::MeshBvh;
+use crate::geom::bary::{closest_on_triangle, interpolate3};
+use crate::geom::bvh::{ClosestPoint, MeshBvh};
 use crate::geom::TriMesh;
 
 /// The bake's default size in texels (width = height): `--texture-size`.
@@ -29,10 +30,6 @@ pub const TEXTURE_SIZE_RANGE: std::ops::RangeInclusive<u32> = 16..=8192;
 /// Well above the fit's own distance to the scan (under 0.02 × IOD where the scan is), well below a
 /// hole's width.
 pub const BAKE_REACH_IOD: f32 = 0.05;
-
-/// Texels looked up in one batch: consecutive in raster order, so neighbours on the skin, which keeps the
-/// closest-point walks coherent (`MeshBvh::closest_points_within`).
-const BATCH: usize = 8192;
 
 /// A baked albedo.
 #[derive(Clone, Debug)]
@@ -82,36 +79,106 @@ pub fn bake_albedo(
     }
     let uvs = skin.uvs.as_deref().ok_or(BakeError::NoUvs)?;
     control.check()?;
-    let (texels, points) = rasterise(skin, uvs, size);
-    let island_texels = texels.len();
-    let n = size as usize * size as usize;
-    let batches: Vec<Vec<Option<Vec3>>> = points
-        .par_chunks(BATCH)
-        .map(|batch| -> Result<Vec<Option<Vec3>>, Cancelled> {
+    let points = rasterise(skin, uvs, size);
+    let island_texels = points.iter().filter(|p| p.is_finite()).count();
+    let (w, n) = (size as usize, size as usize * size as usize);
+    let closest = |batch: &[Vec3]| scan_bvh.closest_points_within(batch, |_| reach);
+    // First the texels with both coordinates even, a quarter of them, looked up row by row.
+    let coarse_w = w.div_ceil(2);
+    let coarse: Vec<Option<ClosestPoint>> = (0..w.div_ceil(2))
+        .into_par_iter()
+        .map(|cy| -> Result<Vec<Option<ClosestPoint>>, Cancelled> {
             control.check()?;
-            Ok(scan_bvh
-                .closest_points_within(batch, |_| reach)
-                .into_iter()
-                .map(|c| c.map(|c| colour.at(scan.triangles[c.triangle as usize], c.bary)))
-                .collect())
+            let row = &points[cy * 2 * w..(cy * 2 + 1) * w];
+            let queries: Vec<Vec3> = row.iter().step_by(2).copied().collect();
+            Ok(closest(&queries))
         })
-        .collect::<Result<_, _>>()?;
+        .collect::<Result<Vec<_>, _>>()?
+        .into_iter()
+        .flatten()
+        .collect();
+    // Then every other texel. Where the even texels around it (two or four, all on the island) found
+    // the same scan triangle, its closest point is taken on that triangle; where they all found none,
+    // it finds none; the rest are looked up like the first quarter.
+    let on_triangle = |p: Vec3, t: u32| -> Option<ClosestPoint> {
+        let [a, b, c] = scan.triangles[t as usize].map(|v| scan.positions[v as usize]);
+        let bary = closest_on_triangle(p, a, b, c);
+        let point = interpolate3(bary, a, b, c);
+        let distance = point.distance(p);
+        (distance <= reach).then_some(ClosestPoint {
+            triangle: t,
+            bary,
+            point,
+            distance,
+        })
+    };
+    let around = |i: usize| {
+        if i % 2 == 0 || i + 1 >= w {
+            [i / 2, i / 2]
+        } else {
+            [i / 2, i / 2 + 1]
+        }
+    };
     let mut rgb = vec![Vec3::ZERO; n];
     let mut weight = vec![0.0f32; n];
-    let mut read = 0usize;
-    for (&texel, c) in texels.iter().zip(batches.iter().flatten()) {
-        if let Some(c) = c {
-            rgb[texel as usize] = *c;
-            weight[texel as usize] = 1.0;
-            read += 1;
-        }
-    }
+    let read: usize = rgb
+        .par_chunks_mut(w)
+        .zip(weight.par_chunks_mut(w))
+        .enumerate()
+        .map(|(y, (rgb, weight))| -> Result<usize, Cancelled> {
+            control.check()?;
+            let mut found: Vec<Option<ClosestPoint>> = vec![None; w];
+            let mut deferred = Vec::new();
+            for x in 0..w {
+                let p = points[y * w + x];
+                if !p.is_finite() {
+                    continue;
+                }
+                if x % 2 == 0 && y % 2 == 0 {
+                    found[x] = coarse[(y / 2) * coarse_w + x / 2];
+                    continue;
+                }
+                let mut shared: Option<Option<u32>> = None;
+                let mut agree = true;
+                for cy in around(y) {
+                    for cx in around(x) {
+                        agree &= points[cy * 2 * w + cx * 2].is_finite();
+                        let here = coarse[cy * coarse_w + cx].map(|c| c.triangle);
+                        agree &= *shared.get_or_insert(here) == here;
+                    }
+                }
+                match (agree, shared) {
+                    (true, Some(Some(t))) => found[x] = on_triangle(p, t),
+                    (true, _) => {}
+                    (false, _) => deferred.push(x),
+                }
+            }
+            let queries: Vec<Vec3> = deferred.iter().map(|&x| points[y * w + x]).collect();
+            for (x, c) in deferred.into_iter().zip(closest(&queries)) {
+                found[x] = c;
+            }
+            let mut read = 0;
+            for (x, c) in found.iter().enumerate() {
+                if let Some(c) = c {
+                    rgb[x] = colour.at(scan.triangles[c.triangle as usize], c.bary);
+                    weight[x] = 1.0;
+                    read += 1;
+                }
+            }
+            Ok(read)
+        })
+        .try_reduce(|| 0, |a, b| Ok(a + b))?;
     control.check()?;
     push_pull_fill(&mut rgb, &mut weight, size as usize, size as usize);
-    let bytes = rgb
-        .iter()
-        .flat_map(|c| c.to_array().map(|v| v.round().clamp(0.0, 255.0) as u8))
-        .collect();
+    let mut bytes = vec![0u8; 3 * n];
+    bytes
+        .par_chunks_mut(3)
+        .zip(rgb.par_iter())
+        .for_each(|(out, c)| {
+            for (o, v) in out.iter_mut().zip(c.to_array()) {
+                *o = v.round().clamp(0.0, 255.0) as u8;
+            }
+        });
     let image =
         image::RgbImage::from_raw(size, size, bytes).expect("a size × size buffer of RGB bytes");
     Ok(BakedTexture {
@@ -125,60 +192,65 @@ pub fn bake_albedo(
     })
 }
 
-/// The texels (row-major index, rows top to bottom) whose centres the skin's UV triangles cover, each
-/// once, in raster order, with the skin point each shows.
-fn rasterise(skin: &TriMesh, uvs: &[Vec2], size: u32) -> (Vec<u32>, Vec<Vec3>) {
+/// The skin point each texel shows (row-major, rows top to bottom): the point of the first skin UV
+/// triangle that covers the texel's centre, NaN for texels outside the island.
+fn rasterise(skin: &TriMesh, uvs: &[Vec2], size: u32) -> Vec<Vec3> {
     let s = size as f32;
-    let n = size as usize * size as usize;
-    let mut owner = vec![u32::MAX; n];
-    let mut bary = vec![[0.0f32; 2]; n];
+    let w = size as usize;
+    let mut points = vec![Vec3::NAN; w * w];
     // Texel space: x = u·size − 0.5, y = (1 − v)·size − 0.5, so texel (i, j)'s centre is (i, j).
     let to_texel = |uv: Vec2| Vec2::new(uv.x * s - 0.5, (1.0 - uv.y) * s - 0.5);
-    for (t, tri) in skin.triangles.iter().enumerate() {
-        let [a, b, c] = tri.map(|v| to_texel(uvs[v as usize]));
-        if !(a.is_finite() && b.is_finite() && c.is_finite()) {
-            continue;
-        }
-        let det = (b - a).perp_dot(c - a);
-        if det.abs() < 1e-12 {
-            continue;
-        }
-        let lo = a.min(b).min(c).ceil().max(Vec2::ZERO);
-        let hi = a.max(b).max(c).floor().min(Vec2::splat(s - 1.0));
-        if lo.x > hi.x || lo.y > hi.y {
-            continue;
-        }
-        // A texel centre on a shared edge belongs to the first triangle that reaches it.
-        const EDGE: f32 = -1e-5;
-        for y in lo.y as u32..=hi.y as u32 {
-            for x in lo.x as u32..=hi.x as u32 {
-                let p = Vec2::new(x as f32, y as f32);
-                let l1 = (p - a).perp_dot(c - a) / det;
-                let l2 = (b - a).perp_dot(p - a) / det;
-                let l0 = 1.0 - l1 - l2;
-                if l0 < EDGE || l1 < EDGE || l2 < EDGE {
+    let triangles: Vec<(usize, [Vec2; 3], f32)> = skin
+        .triangles
+        .iter()
+        .enumerate()
+        .filter_map(|(t, tri)| {
+            let [a, b, c] = tri.map(|v| to_texel(uvs[v as usize]));
+            let det = (b - a).perp_dot(c - a);
+            (a.is_finite() && b.is_finite() && c.is_finite() && det.abs() >= 1e-12).then_some((
+                t,
+                [a, b, c],
+                det,
+            ))
+        })
+        .collect();
+    // Bands of rows rasterised in parallel, each over every triangle in order.
+    const BAND: usize = 64;
+    points
+        .par_chunks_mut(BAND * w)
+        .enumerate()
+        .for_each(|(band, points)| {
+            let (top, bottom) = (
+                (band * BAND) as f32,
+                ((band + 1) * BAND).min(w) as f32 - 1.0,
+            );
+            for &(t, [a, b, c], det) in &triangles {
+                let lo = a.min(b).min(c).ceil().max(Vec2::new(0.0, top));
+                let hi = a.max(b).max(c).floor().min(Vec2::new(s - 1.0, bottom));
+                if lo.x > hi.x || lo.y > hi.y {
                     continue;
                 }
-                let i = y as usize * size as usize + x as usize;
-                if owner[i] == u32::MAX {
-                    owner[i] = t as u32;
-                    bary[i] = [l1, l2];
+                let [pa, pb, pc] = skin.corners(t);
+                // A texel centre on a shared edge belongs to the first triangle that reaches it.
+                const EDGE: f32 = -1e-5;
+                for y in lo.y as usize..=hi.y as usize {
+                    for x in lo.x as usize..=hi.x as usize {
+                        let p = Vec2::new(x as f32, y as f32);
+                        let l1 = (p - a).perp_dot(c - a) / det;
+                        let l2 = (b - a).perp_dot(p - a) / det;
+                        let l0 = 1.0 - l1 - l2;
+                        if l0 < EDGE || l1 < EDGE || l2 < EDGE {
+                            continue;
+                        }
+                        let i = (y - band * BAND) * w + x;
+                        if points[i].is_nan() {
+                            points[i] = pa * l0 + pb * l1 + pc * l2;
+                        }
+                    }
                 }
             }
-        }
-    }
-    let mut texels = Vec::new();
-    let mut points = Vec::new();
-    for (i, &t) in owner.iter().enumerate() {
-        if t == u32::MAX {
-            continue;
-        }
-        let [a, b, c] = skin.corners(t as usize);
-        let [l1, l2] = bary[i];
-        texels.push(i as u32);
-        points.push(a * (1.0 - l1 - l2) + b * l1 + c * l2);
-    }
-    (texels, points)
+        });
+    points
 }
 
 /// Fills every texel of weight 0 smoothly from the weighted ones (Gortler et al.'s push–pull): average

@@ -71,6 +71,47 @@ pub fn barycentric3(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Option<[f32; 3]> {
     Some([(1.0 - v - w) as f32, v as f32, w as f32])
 }
 
+/// The point of the triangle `(a, b, c)` nearest to `p`, as barycentric weights (Ericson, Real-Time
+/// Collision Detection, 5.1.5). A degenerate triangle answers with one of its corners or edges.
+pub fn closest_on_triangle(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> [f32; 3] {
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return [1.0, 0.0, 0.0];
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return [0.0, 1.0, 0.0];
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return [1.0 - v, v, 0.0];
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return [0.0, 0.0, 1.0];
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return [1.0 - w, 0.0, w];
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return [0.0, 1.0 - w, w];
+    }
+    let denom = 1.0 / (va + vb + vc);
+    let (v, w) = (vb * denom, vc * denom);
+    if !(v.is_finite() && w.is_finite()) {
+        return [1.0, 0.0, 0.0];
+    }
+    [1.0 - v - w, v, w]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -96,5 +137,28 @@ mod tests {
         let (a, b, c) = (Vec3::ZERO, Vec3::X, Vec3::Y);
         let got = barycentric3(b, a, b, c).unwrap();
         assert!((got[1] - 1.0).abs() < 1e-6 && got[0].abs() < 1e-6 && got[2].abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_closest_point_on_a_triangle_is_the_bvhs_in_every_region() {
+        let (a, b, c) = (
+            Vec3::ZERO,
+            Vec3::new(2.0, 0.0, 0.0),
+            Vec3::new(0.5, 1.5, 0.0),
+        );
+        let mesh = crate::geom::TriMesh::new(vec![a, b, c], vec![[0, 1, 2]]);
+        let bvh = crate::geom::bvh::MeshBvh::from_mesh(&mesh);
+        for i in 0..400 {
+            let t = i as f32;
+            let p = Vec3::new(
+                (t * 0.37).sin() * 3.0 + 0.8,
+                (t * 0.71).cos() * 3.0 + 0.5,
+                (t * 0.13).sin(),
+            );
+            let bary = closest_on_triangle(p, a, b, c);
+            let expected = bvh.closest_point(p).unwrap().point;
+            let got = interpolate3(bary, a, b, c);
+            assert!(got.distance(expected) < 1e-4, "{p}: {got} vs {expected}");
+        }
     }
 }
