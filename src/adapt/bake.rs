@@ -113,7 +113,7 @@ pub fn bake_albedo(
         })
     };
     let around = |i: usize| {
-        if i % 2 == 0 || i + 1 >= w {
+        if i.is_multiple_of(2) || i + 1 >= w {
             [i / 2, i / 2]
         } else {
             [i / 2, i / 2 + 1]
@@ -134,7 +134,7 @@ pub fn bake_albedo(
                 if !p.is_finite() {
                     continue;
                 }
-                if x % 2 == 0 && y % 2 == 0 {
+                if x.is_multiple_of(2) && y.is_multiple_of(2) {
                     found[x] = coarse[(y / 2) * coarse_w + x / 2];
                     continue;
                 }
