@@ -32,6 +32,32 @@ fn child_writes_slowly() {
     });
 }
 
+/// Set in the child: the folder it must (slowly) replace.
+const FOLDER_CHILD_ENV: &str = "FACEFIT_TEST_ATOMIC_FOLDER_CHILD";
+
+/// The child's work for the folder test: replace the folder, writing its first file at once and then
+/// a large second one slowly, never finishing before the parent kills it.
+#[test]
+#[ignore = "the child process of a_folder_writer_killed_mid_way_leaves_the_old_folder_whole"]
+fn child_writes_folder_slowly() {
+    let Some(dir) = std::env::var_os(FOLDER_CHILD_ENV) else {
+        return;
+    };
+    let _ = facefit::io::atomic::write_folder_atomic(Path::new(&dir), |d| {
+        std::fs::write(d.join("report.json"), "new report")?;
+        write_atomic(&d.join("albedo.png"), |w| {
+            let chunk = vec![b'x'; 1 << 20];
+            for _ in 0..2048 {
+                w.write_all(&chunk)?;
+                w.flush()?;
+                std::thread::sleep(Duration::from_millis(2));
+            }
+            Ok(())
+        })?;
+        Ok(Vec::new())
+    });
+}
+
 /// The files in `dir` other than `name` (the temporary ones a killed writer leaves).
 fn others(dir: &Path, name: &str) -> Vec<PathBuf> {
     std::fs::read_dir(dir)
@@ -86,7 +112,7 @@ fn a_writer_killed_mid_way_leaves_the_old_file_intact() {
         .to_string_lossy()
         .into_owned();
     assert!(
-        tmp.starts_with(".head.facefit.tmp-"),
+        tmp.starts_with(".head.facefit.") && tmp.ends_with(".tmp"),
         "unexpected temporary {tmp}"
     );
     assert!(std::fs::metadata(&leftovers[0]).unwrap().len() >= written);
@@ -94,4 +120,70 @@ fn a_writer_killed_mid_way_leaves_the_old_file_intact() {
     // The next save replaces the file as usual.
     write_atomic_bytes(&path, b"saved again\n").unwrap();
     assert_eq!(std::fs::read(&path).unwrap(), b"saved again\n");
+}
+
+#[test]
+fn a_folder_writer_killed_mid_way_leaves_the_old_folder_whole() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("adapted");
+    facefit::io::atomic::write_folder_atomic(&dir, |d| {
+        std::fs::write(d.join("report.json"), "old report")?;
+        std::fs::write(d.join("albedo.png"), "old albedo")?;
+        Ok(Vec::new())
+    })
+    .unwrap();
+    let mut child = Command::new(std::env::current_exe().unwrap())
+        .args([
+            "--ignored",
+            "--exact",
+            "child_writes_folder_slowly",
+            "--nocapture",
+        ])
+        .env(FOLDER_CHILD_ENV, &dir)
+        .spawn()
+        .unwrap();
+    // Wait until the child's staging folder holds several megabytes.
+    let started = Instant::now();
+    loop {
+        let size: u64 = others(root.path(), "adapted")
+            .iter()
+            .flat_map(|staging| std::fs::read_dir(staging).into_iter().flatten())
+            .filter_map(|e| e.ok()?.metadata().ok())
+            .map(|m| m.len())
+            .sum();
+        if size >= 8 << 20 {
+            break;
+        }
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("the writer exited ({status}) before it was killed");
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "the writer wrote only {size} bytes"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    // The old folder is whole: its own two files, nothing of the new one.
+    assert_eq!(
+        std::fs::read_to_string(dir.join("report.json")).unwrap(),
+        "old report"
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.join("albedo.png")).unwrap(),
+        "old albedo"
+    );
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 2);
+    let leftovers = others(root.path(), "adapted");
+    assert_eq!(leftovers.len(), 1, "{leftovers:?}");
+    let name = leftovers[0]
+        .file_name()
+        .unwrap()
+        .to_string_lossy()
+        .into_owned();
+    assert!(
+        name.starts_with(".adapted.new."),
+        "unexpected staging folder {name}"
+    );
 }

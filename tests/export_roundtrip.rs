@@ -25,6 +25,7 @@ fn export(model: &Path, out: &Path, targets: TargetsArg, format: FormatArg) {
             morph_targets: targets,
             format,
             animation: None,
+            force: false,
         },
         true,
     )
@@ -289,6 +290,7 @@ fn a_glb_export_into_a_folder_says_to_name_a_file() {
             morph_targets: TargetsArg::Expressions,
             format: FormatArg::Glb,
             animation: None,
+            force: false,
         },
         true,
     )
@@ -325,6 +327,7 @@ fn an_animation_script_becomes_a_clip_of_target_weights_and_jaw_turns() {
         morph_targets: targets,
         format: FormatArg::Glb,
         animation: Some(script.clone()),
+        force: false,
     };
     run(&args(TargetsArg::Expressions), true).unwrap();
     let (json, bin) = glb_parts(&std::fs::read(&glb).unwrap());

@@ -308,22 +308,31 @@ pub fn adapted_albedo(
     Ok(baked.image)
 }
 
-/// Writes the adapted model folder (DESIGN §4) with its `report.json` and `albedo` (from
-/// `adapted_albedo`): the output of `facefit adapt` and of the editor's File > Export.
+/// Writes the adapted model folder (DESIGN §4) with its `report.json`, `albedo` (from
+/// `adapted_albedo`) and output manifest, as a whole (`io::atomic::write_folder_atomic`): the output
+/// of `facefit adapt` and of the editor's File > Export. The caller checks `out` first
+/// (`io::guard::check_output_folder`).
 pub fn write_adapted_folder(
     out: &std::path::Path,
     adapted: &super::Adapted,
     report: &Report,
     albedo: &image::RgbImage,
 ) -> anyhow::Result<Vec<std::path::PathBuf>> {
+    use crate::io::guard::{OutputKind, MANIFEST};
     use anyhow::Context as _;
     let model = model_with_units(adapted, report);
-    let mut written = crate::model::folder::save_model(out, &model, albedo)
-        .with_context(|| format!("cannot write {}", out.display()))?;
-    let report_path = out.join("report.json");
-    let json = serde_json::to_string_pretty(report)?;
-    crate::io::atomic::write_atomic_bytes(&report_path, json.as_bytes())
-        .with_context(|| format!("cannot write {}", report_path.display()))?;
-    written.push(report_path);
-    Ok(written)
+    crate::io::atomic::write_folder_atomic(out, |dir| {
+        let mut written = crate::model::folder::save_model(dir, &model, albedo)
+            .with_context(|| format!("cannot write {}", out.display()))?;
+        for (name, text) in [
+            ("report.json", serde_json::to_string_pretty(report)?),
+            (MANIFEST, OutputKind::Adapted.manifest()),
+        ] {
+            let path = dir.join(name);
+            crate::io::atomic::write_atomic_bytes(&path, text.as_bytes())
+                .with_context(|| format!("cannot write {}", out.join(name).display()))?;
+            written.push(path);
+        }
+        Ok(written)
+    })
 }

@@ -100,6 +100,29 @@ impl Editor {
                 path.display()
             ));
         }
+        // Never over the scan or its texture, nor over a folder of someone else's files; an
+        // earlier export the user picked again in the save dialog is replaced.
+        {
+            use crate::io::guard::{check_output_file, check_output_folder, Input, OutputKind};
+            let mut inputs = Vec::new();
+            if let Some(super::session::ScanOrigin::File { path, texture }) =
+                &self.session.scan_origin
+            {
+                inputs.push(Input::new("the scan", path));
+                if let Some(texture) = texture {
+                    inputs.push(Input::new("the scan's texture", texture));
+                }
+            }
+            if let Some(generic) = &self.session.generic_dir {
+                inputs.push(Input::new("the generic model", generic));
+            }
+            match kind {
+                ExportKind::Folder => {
+                    check_output_folder(&path, OutputKind::Adapted, &inputs, true)
+                }
+                ExportKind::Glb => check_output_file(&path, &inputs),
+            }?;
+        }
         let done = Arc::new(AtomicUsize::new(0));
         let total = Arc::new(AtomicUsize::new(0));
         let (worker_done, worker_total) = (done.clone(), total.clone());

@@ -36,6 +36,9 @@ pub struct AdaptArgs {
     #[arg(long, value_name = "N", default_value_t = crate::adapt::bake::DEFAULT_TEXTURE_SIZE,
           value_parser = clap::value_parser!(u32).range(16..=8192))]
     pub texture_size: u32,
+    /// Replace an earlier facefit output in `--out` (never a folder of other files, nor an input).
+    #[arg(long)]
+    pub force: bool,
     /// The output folder.
     #[arg(long)]
     pub out: PathBuf,
@@ -108,6 +111,17 @@ pub fn target_landmarks(file: &LandmarksFile, path: &Path) -> anyhow::Result<Tar
 
 /// Runs `facefit adapt`.
 pub fn run(args: &AdaptArgs, quiet: bool) -> anyhow::Result<()> {
+    use crate::io::guard::{check_output_folder, Input, OutputKind};
+    let mut inputs = vec![
+        Input::new("the scan", &args.scan),
+        Input::new("the landmarks", &args.landmarks),
+        Input::new("the generic model", &args.generic),
+    ];
+    if let Some(texture) = &args.texture {
+        inputs.push(Input::new("the texture", texture));
+    }
+    check_output_folder(&args.out, OutputKind::Adapted, &inputs, args.force)
+        .map_err(anyhow::Error::msg)?;
     let generic = crate::model::folder::load_model(&args.generic)
         .with_context(|| format!("cannot load the generic model {}", args.generic.display()))?;
     let limit = crate::cli::limits::scan_triangle_limit(args.max_triangles)?;

@@ -61,6 +61,9 @@ pub fn requested_expression(args: &AnimateArgs) -> anyhow::Result<Expression> {
 
 /// Runs `facefit animate`.
 pub fn run(args: &AnimateArgs, quiet: bool) -> anyhow::Result<()> {
+    use crate::io::guard::{check_output_file, Input};
+    check_output_file(&args.out, &[Input::new("the model", &args.model)])
+        .map_err(anyhow::Error::msg)?;
     let expression = requested_expression(args)?;
     let model = crate::model::folder::load_model(&args.model)
         .with_context(|| format!("cannot load the model {}", args.model.display()))?;

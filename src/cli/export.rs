@@ -30,6 +30,9 @@ pub struct ExportArgs {
     /// An animation script (`facefit-animation/1`) to include as a clip (GLB only).
     #[arg(long, value_name = "SCRIPT.json")]
     pub animation: Option<PathBuf>,
+    /// With `--format obj`: replace an earlier facefit export in `--out` (never other files).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// `--morph-targets` values.
@@ -52,6 +55,16 @@ pub enum FormatArg {
 
 /// Runs `facefit export`.
 pub fn run(args: &ExportArgs, quiet: bool) -> anyhow::Result<()> {
+    use crate::io::guard::{check_output_file, check_output_folder, Input, OutputKind, MANIFEST};
+    let mut inputs = vec![Input::new("the model", &args.model)];
+    if let Some(animation) = &args.animation {
+        inputs.push(Input::new("the animation script", animation));
+    }
+    match args.format {
+        FormatArg::Obj => check_output_folder(&args.out, OutputKind::Model, &inputs, args.force),
+        FormatArg::Glb => check_output_file(&args.out, &inputs),
+    }
+    .map_err(anyhow::Error::msg)?;
     let model = crate::model::load_model(&args.model)
         .with_context(|| format!("cannot load the model {}", args.model.display()))?;
     match args.format {
@@ -65,8 +78,17 @@ pub fn run(args: &ExportArgs, quiet: bool) -> anyhow::Result<()> {
                 .context("the model has no texture to write as albedo.png")?;
             let albedo =
                 image::DynamicImage::ImageRgba8(crate::io::image::load_image(texture)?).to_rgb8();
-            let written = crate::model::save_model(&args.out, &model, &albedo)
-                .with_context(|| format!("cannot write the model to {}", args.out.display()))?;
+            let written = crate::io::atomic::write_folder_atomic(&args.out, |dir| {
+                let mut written = crate::model::save_model(dir, &model, &albedo)?;
+                let manifest = dir.join(MANIFEST);
+                crate::io::atomic::write_atomic_bytes(
+                    &manifest,
+                    OutputKind::Model.manifest().as_bytes(),
+                )?;
+                written.push(manifest);
+                Ok(written)
+            })
+            .with_context(|| format!("cannot write the model to {}", args.out.display()))?;
             if !quiet {
                 eprintln!("wrote {} files to {}", written.len(), args.out.display());
             }

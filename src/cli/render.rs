@@ -109,6 +109,16 @@ fn scan_scene(args: &RenderArgs, scan: &std::path::Path) -> anyhow::Result<Scene
 
 /// Runs `facefit render`.
 pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
+    use crate::io::guard::{check_output_file, Input};
+    let inputs: Vec<Input<'_>> = [
+        ("the model", &args.model),
+        ("the scan", &args.scan),
+        ("the texture", &args.texture),
+    ]
+    .into_iter()
+    .filter_map(|(label, path)| path.as_deref().map(|p| Input::new(label, p)))
+    .collect();
+    check_output_file(&args.out, &inputs).map_err(anyhow::Error::msg)?;
     let scene = match (&args.model, &args.scan) {
         (Some(dir), _) => {
             let model = crate::model::folder::load_model(dir)?;

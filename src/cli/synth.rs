@@ -18,6 +18,9 @@ pub struct SynthArgs {
     /// truth_surface.obj into (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Replace an earlier `facefit synth` output in `--out` (never a folder of other files).
+    #[arg(long)]
+    pub force: bool,
     /// Seeds the person, the sampling, the noise, the holes and the pose.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -120,6 +123,9 @@ impl SynthArgs {
 
 /// Runs `facefit synth`.
 pub fn run(args: &SynthArgs, quiet: bool) -> anyhow::Result<()> {
+    use crate::io::guard::{check_output_folder, OutputKind, MANIFEST};
+    check_output_folder(&args.out, OutputKind::Synth, &[], args.force)
+        .map_err(anyhow::Error::msg)?;
     let options = args.options();
     let start = Instant::now();
     let bar = super::progress::bar(1 + SCAN_FILES.len() as u64, "synth", quiet);
@@ -127,7 +133,15 @@ pub fn run(args: &SynthArgs, quiet: bool) -> anyhow::Result<()> {
     let scan = generate(&options);
     bar.inc(1);
     bar.set_message("writing");
-    write_scan_with_progress(&args.out, &scan, &mut |_| bar.inc(1)).with_context(|| {
+    crate::io::atomic::write_folder_atomic(&args.out, |dir| {
+        write_scan_with_progress(dir, &scan, &mut |_| bar.inc(1))?;
+        crate::io::atomic::write_atomic_bytes(
+            &dir.join(MANIFEST),
+            OutputKind::Synth.manifest().as_bytes(),
+        )?;
+        Ok(Vec::new())
+    })
+    .with_context(|| {
         format!(
             "cannot write the synthetic scan into {}",
             args.out.display()

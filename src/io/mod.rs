@@ -5,6 +5,7 @@ pub mod atomic;
 pub mod error;
 pub mod gltf;
 pub mod gltf_write;
+pub mod guard;
 pub mod image;
 pub mod landmarks;
 pub mod mesh;
