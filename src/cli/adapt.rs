@@ -19,7 +19,8 @@ pub struct AdaptArgs {
     /// The scan's reflectance/texture image (default: the one the scan file names).
     #[arg(long)]
     pub texture: Option<PathBuf>,
-    /// The target landmarks (`facefit-landmarks/1`).
+    /// The target landmarks: `facefit-landmarks/1` JSON, MeshLab PickPoints `.pp`, or `.csv`
+    /// (`name,x,y,z`, or `name,u,v` pixels on the scan's texture).
     #[arg(long)]
     pub landmarks: PathBuf,
     /// The generic model folder.
@@ -129,7 +130,27 @@ pub fn run(args: &AdaptArgs, quiet: bool) -> anyhow::Result<()> {
     for w in &loaded.warnings {
         log::warn!("{}: {w}", args.scan.display());
     }
-    let landmarks = LandmarksFile::load(&args.landmarks)?;
+    let texture = match (&args.texture, &loaded.texture) {
+        (Some(t), _) => Some(crate::io::image::load_image(t)?),
+        (None, Some(source)) => Some(crate::io::image::load_texture(source)?),
+        (None, None) => None,
+    };
+    let mut landmarks = LandmarksFile::load(&args.landmarks)?;
+    // Pixels from a CSV do not name their image: they are on the scan's texture.
+    if landmarks.image.is_none() && !landmarks.pixels.is_empty() {
+        let image = texture.as_ref().with_context(|| {
+            format!(
+                "{}: its pixels need the scan's texture to lie on, and {} has none",
+                args.landmarks.display(),
+                args.scan.display()
+            )
+        })?;
+        landmarks.image = Some(crate::io::landmarks::LandmarkImage {
+            path: String::new(),
+            width: image.width(),
+            height: image.height(),
+        });
+    }
     let target = target_landmarks(&landmarks, &args.landmarks)?;
     let options = AdaptOptions {
         method: args.method.into(),
@@ -158,11 +179,6 @@ pub fn run(args: &AdaptArgs, quiet: bool) -> anyhow::Result<()> {
         .map(|u| u.symbol().to_owned())
         .or(loaded.units.clone());
     let mut report = build_report(&adapted, options.method, &bvh, units.as_deref());
-    let texture = match (&args.texture, &loaded.texture) {
-        (Some(t), _) => Some(crate::io::image::load_image(t)?),
-        (None, Some(source)) => Some(crate::io::image::load_texture(source)?),
-        (None, None) => None,
-    };
     let albedo = crate::adapt::report::adapted_albedo(
         &adapted,
         &mut report,

@@ -9,6 +9,7 @@ pub mod bench;
 pub mod edit;
 pub mod eval;
 pub mod export;
+pub mod landmarks;
 pub mod limits;
 pub mod model;
 pub mod progress;
@@ -54,6 +55,8 @@ pub enum Command {
     Animate(animate::AnimateArgs),
     /// The model as binary glTF 2.0 with baked morph targets, or as the model folder format.
     Export(export::ExportArgs),
+    /// Landmark files: `landmarks convert IN OUT` between .json, .pp (MeshLab) and .csv.
+    Landmarks(landmarks::LandmarksArgs),
 }
 
 /// Runs a headless subcommand.
@@ -72,5 +75,6 @@ pub fn run(command: Command, quiet: bool) -> anyhow::Result<()> {
         Command::Bench(args) => bench::run(&args, quiet),
         Command::Animate(args) => animate::run(&args, quiet),
         Command::Export(args) => export::run(&args, quiet),
+        Command::Landmarks(args) => landmarks::run(&args, quiet),
     }
 }

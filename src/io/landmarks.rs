@@ -51,10 +51,18 @@ pub struct LandmarksFile {
 impl LandmarksFile {
     /// Reads and checks a landmarks file: the format tag, known names, finite values, and that every
     /// landmark is given one way or the other.
+    /// `.pp` (MeshLab PickPoints) and `.csv` are read as those formats (`io::landmark_formats`); CSV
+    /// pixels come without their image, which the caller supplies.
     pub fn load(path: &Path) -> Result<Self, FileError> {
+        use super::landmark_formats::{parse_csv, parse_pick_points, LandmarkFormat};
         let text = std::fs::read_to_string(path)
             .map_err(|e| FileError::new(path, format!("cannot read: {e}")))?;
-        Self::parse(&text).map_err(|message| match message {
+        let parsed = match LandmarkFormat::of(path) {
+            LandmarkFormat::Facefit => Self::parse(&text),
+            LandmarkFormat::PickPoints => parse_pick_points(&text),
+            LandmarkFormat::Csv => parse_csv(&text),
+        };
+        parsed.map_err(|message| match message {
             ParseProblem::Json { line, message } => FileError::at_line(path, line, message),
             ParseProblem::Content(message) => FileError::new(path, message),
         })
@@ -100,6 +108,19 @@ impl LandmarksFile {
             }
         }
         Ok(file)
+    }
+
+    /// Writes the file (atomically) in the format `path`'s extension names.
+    pub fn save(&self, path: &Path) -> Result<(), FileError> {
+        use super::landmark_formats::{csv_text, pick_points_text, LandmarkFormat};
+        let text = match LandmarkFormat::of(path) {
+            LandmarkFormat::Facefit => Ok(self.to_json()),
+            LandmarkFormat::PickPoints => pick_points_text(self),
+            LandmarkFormat::Csv => Ok(csv_text(self)),
+        }
+        .map_err(|m| FileError::new(path, m))?;
+        super::atomic::write_atomic_bytes(path, text.as_bytes())
+            .map_err(|e| FileError::new(path, format!("cannot write: {e}")))
     }
 
     /// Serialises as pretty JSON.

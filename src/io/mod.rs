@@ -7,6 +7,7 @@ pub mod gltf;
 pub mod gltf_write;
 pub mod guard;
 pub mod image;
+pub mod landmark_formats;
 pub mod landmarks;
 pub mod mesh;
 pub mod obj;
