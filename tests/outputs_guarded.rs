@@ -100,6 +100,24 @@ fn adapt_never_writes_over_its_scan_or_foreign_files_and_replaces_its_own_output
         String::from_utf8_lossy(&again.stderr)
     );
     assert_eq!(snapshot(&out).len(), written.len());
+    // With --json the report is on stdout, as written into the folder.
+    let printed = facefit(
+        &["adapt", "--texture-size", "256", "--force", "--json"],
+        &[
+            Path::new("--scan"),
+            &scan,
+            Path::new("--landmarks"),
+            &landmarks,
+            Path::new("--out"),
+            &out,
+        ],
+    );
+    assert!(printed.status.success());
+    let printed: serde_json::Value = serde_json::from_slice(&printed.stdout).unwrap();
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(printed["mm_per_unit"], report["mm_per_unit"]);
+    assert_eq!(printed["skin_vertices"], report["skin_vertices"]);
     // No staging or old folder is left beside it.
     let names: Vec<String> = std::fs::read_dir(root.path())
         .unwrap()

@@ -40,6 +40,9 @@ pub struct AdaptArgs {
     /// Replace an earlier facefit output in `--out` (never a folder of other files, nor an input).
     #[arg(long)]
     pub force: bool,
+    /// Also print the report (report.json's content) on stdout.
+    #[arg(long)]
+    pub json: bool,
     /// The output folder.
     #[arg(long)]
     pub out: PathBuf,
@@ -214,6 +217,9 @@ pub fn run(args: &AdaptArgs, quiet: bool) -> anyhow::Result<()> {
             report.flipped_triangles,
             args.out.display()
         );
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
     }
     Ok(())
 }
