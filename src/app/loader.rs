@@ -57,7 +57,7 @@ pub enum SessionSource {
 
 /// The bundled generic model folder.
 pub fn bundled_generic() -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/generic"))
+    crate::model::bundled::bundled_dir()
 }
 
 impl SessionSource {

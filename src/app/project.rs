@@ -234,7 +234,11 @@ impl Editor {
         Ok(ProjectFile {
             format: PROJECT_FORMAT.into(),
             scan,
-            generic: relative_to(dir, generic),
+            generic: if crate::model::bundled::is_bundled(generic) {
+                crate::model::bundled::BUNDLED.into()
+            } else {
+                relative_to(dir, generic)
+            },
             landmarks: ProjectLandmarks {
                 generic: set(&state.landmarks.generic),
                 scan: set(&state.landmarks.scan),
@@ -677,7 +681,11 @@ fn with_project_extension(path: &Path) -> PathBuf {
 
 /// The session a project names, resolved against the folder `dir` of its file.
 pub fn project_source(project: &ProjectFile, dir: &Path) -> super::SessionSource {
-    let generic = resolve(dir, &project.generic);
+    let generic = if project.generic == crate::model::bundled::BUNDLED {
+        crate::model::bundled::bundled_dir()
+    } else {
+        resolve(dir, &project.generic)
+    };
     match (&project.scan.path, project.scan.sample) {
         (Some(scan), _) => super::SessionSource::Scan {
             scan: resolve(dir, scan),

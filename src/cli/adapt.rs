@@ -23,8 +23,8 @@ pub struct AdaptArgs {
     /// (`name,x,y,z`, or `name,u,v` pixels on the scan's texture).
     #[arg(long)]
     pub landmarks: PathBuf,
-    /// The generic model folder.
-    #[arg(long, default_value_os_t = default_generic())]
+    /// The generic model folder ("bundled": the one built into facefit).
+    #[arg(long, env = "FACEFIT_GENERIC", default_value = "bundled", value_parser = parse_generic)]
     pub generic: PathBuf,
     /// `paper` (§3 as published) or `refined` (closest-point refinement beyond the paper).
     #[arg(long, value_enum, default_value_t = MethodArg::Paper)]
@@ -97,7 +97,16 @@ impl UnitArg {
 
 /// The bundled generic model folder.
 pub fn default_generic() -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/generic"))
+    crate::model::bundled::bundled_dir()
+}
+
+/// `--generic`'s value: a folder, or "bundled" for the one built into facefit.
+pub fn parse_generic(value: &str) -> Result<PathBuf, String> {
+    Ok(if value == crate::model::bundled::BUNDLED {
+        default_generic()
+    } else {
+        PathBuf::from(value)
+    })
 }
 
 /// Target landmarks from a landmarks file (`points3d` win over `pixels`, with a warning).

@@ -18,8 +18,8 @@ pub struct BenchArgs {
     /// Runs per stage; the median is reported.
     #[arg(long, default_value_t = 7)]
     pub repeats: usize,
-    /// The generic model folder.
-    #[arg(long, default_value_os_t = super::adapt::default_generic())]
+    /// The generic model folder ("bundled": the one built into facefit).
+    #[arg(long, env = "FACEFIT_GENERIC", default_value = "bundled", value_parser = super::adapt::parse_generic)]
     pub generic: std::path::PathBuf,
     /// Print one JSON document instead of a table.
     #[arg(long)]

@@ -24,8 +24,8 @@ pub struct EditArgs {
     /// the image the scan pane shows: the reflectance image, else the scan's front render).
     #[arg(long, value_name = "L")]
     pub landmarks: Option<PathBuf>,
-    /// The generic model folder.
-    #[arg(long, default_value_os_t = super::adapt::default_generic())]
+    /// The generic model folder ("bundled": the one built into facefit).
+    #[arg(long, env = "FACEFIT_GENERIC", default_value = "bundled", value_parser = super::adapt::parse_generic)]
     pub generic: PathBuf,
     /// A `.facefit` project to open (it names its own scan and generic; the sample shows meanwhile).
     #[arg(long, conflicts_with_all = ["scan", "landmarks", "units"])]

@@ -38,10 +38,16 @@ pub fn write_atomic(
     }
     let dir = parent_of(path);
     let name = path.file_name().unwrap_or_default().to_string_lossy();
-    let tmp = tempfile::Builder::new()
-        .prefix(&format!(".{name}."))
-        .suffix(".tmp")
-        .tempfile_in(dir)?;
+    let prefix = format!(".{name}.");
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).suffix(".tmp");
+    // A new file gets the mode any new file gets (0666 less the umask), not tempfile's private 0600.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt as _;
+        builder.permissions(fs::Permissions::from_mode(0o666));
+    }
+    let tmp = builder.tempfile_in(dir)?;
     let permissions = fs::metadata(path).ok().map(|m| m.permissions());
     let mut out = BufWriter::new(tmp);
     write(&mut out)?;
@@ -144,11 +150,14 @@ mod tests {
 
     #[cfg(unix)]
     #[test]
-    fn a_replaced_file_keeps_its_permissions() {
+    fn a_new_file_is_readable_by_others_and_a_replaced_one_keeps_its_permissions() {
         use std::os::unix::fs::PermissionsExt as _;
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("run.sh");
         write_atomic_bytes(&path, b"old").unwrap();
+        // Under the usual umasks (022, 002) a new file is readable by others.
+        let mode = fs::metadata(&path).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode & 0o044, 0o044, "{mode:o}");
         fs::set_permissions(&path, fs::Permissions::from_mode(0o750)).unwrap();
         write_atomic_bytes(&path, b"new").unwrap();
         assert_eq!(

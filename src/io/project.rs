@@ -5,7 +5,7 @@
 //! ```json
 //! { "format": "facefit-project/1",
 //!   "scan": { "path": "scan.obj", "texture": "reflectance.png" },
-//!   "generic": "/path/to/assets/generic",
+//!   "generic": "bundled",
 //!   "landmarks": {
 //!     "generic": { "right_eye_outer": { "pixel": [300.5, 280.5], "point": [x, y, z] }, "...": {} },
 //!     "scan": { "...": {} } },

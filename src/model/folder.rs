@@ -131,7 +131,13 @@ pub fn save_model(
 use image::ImageEncoder as _;
 
 /// Loads and validates the model folder `dir`.
+/// The bundled generic's folder (`model::bundled::bundled_dir`) is unpacked first where needed.
 pub fn load_model(dir: &Path) -> Result<FaceModel, ModelError> {
+    if super::bundled::is_bundled(dir) {
+        super::bundled::unpack().map_err(|e| {
+            ModelError::invalid(dir, format!("cannot unpack the bundled generic model: {e}"))
+        })?;
+    }
     for name in MODEL_FILES {
         let path = dir.join(name);
         if !path.is_file() {

@@ -3,6 +3,7 @@
 
 pub mod bindings;
 pub mod build;
+pub mod bundled;
 pub mod face;
 pub mod folder;
 pub mod shape;
