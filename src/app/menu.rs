@@ -20,16 +20,19 @@ pub enum OpenKind {
     Generic,
     /// A `facefit-animation/1` script: the Animate panel's timeline.
     AnimationScript,
+    /// The scan's six landmarks: `facefit-landmarks/1` JSON, MeshLab `.pp` or `.csv`.
+    Landmarks,
 }
 
 impl OpenKind {
     /// The kinds in menu order.
-    pub const ALL: [OpenKind; 5] = [
+    pub const ALL: [OpenKind; 6] = [
         OpenKind::Project,
         OpenKind::Scan,
         OpenKind::Reflectance,
         OpenKind::Generic,
         OpenKind::AnimationScript,
+        OpenKind::Landmarks,
     ];
 
     /// The menu item's text.
@@ -40,6 +43,7 @@ impl OpenKind {
             OpenKind::Reflectance => "Open reflectance image...",
             OpenKind::Generic => "Open generic model folder...",
             OpenKind::AnimationScript => "Open animation script...",
+            OpenKind::Landmarks => "Import landmarks (.json, .pp, .csv)...",
         }
     }
 
@@ -59,6 +63,9 @@ impl OpenKind {
             OpenKind::Generic => dialog.pick_folder(),
             OpenKind::AnimationScript => dialog
                 .add_filter("facefit animation script", &["json"])
+                .pick_file(),
+            OpenKind::Landmarks => dialog
+                .add_filter("landmarks", &["json", "pp", "csv"])
                 .pick_file(),
         }
     }
@@ -88,6 +95,8 @@ pub enum SaveKind {
     Screenshot,
     /// The Animate panel's timeline: the script as `facefit-animation/1` JSON.
     AnimationScript,
+    /// File > Export landmarks: the scan's six as 3D points (`.json`, `.pp` or `.csv`).
+    Landmarks,
 }
 
 impl SaveKind {
@@ -99,6 +108,7 @@ impl SaveKind {
             SaveKind::ExportGlb => "Export glTF binary (.glb)",
             SaveKind::Screenshot => "Save screenshot (PNG)",
             SaveKind::AnimationScript => "Save animation script (JSON)",
+            SaveKind::Landmarks => "Export landmarks (.json, .pp or .csv)",
         }
     }
 
@@ -114,6 +124,9 @@ impl SaveKind {
             SaveKind::Screenshot => dialog.add_filter("PNG image", &["png"]).save_file(),
             SaveKind::AnimationScript => dialog
                 .add_filter("facefit animation script", &["json"])
+                .save_file(),
+            SaveKind::Landmarks => dialog
+                .add_filter("landmarks", &["json", "pp", "csv"])
                 .save_file(),
         }
     }
@@ -224,6 +237,14 @@ impl Editor {
                         }
                     }
                 });
+                let placed = self.landmarks.scan.placed() == 6;
+                if ui
+                    .add_enabled(placed, egui::Button::new("Export landmarks..."))
+                    .on_disabled_hover_text("place the scan's six first")
+                    .clicked()
+                {
+                    self.save_prompt = Some(SavePrompt::new(SaveKind::Landmarks, String::new()));
+                }
                 if ui.button("Save screenshot...").clicked() {
                     self.save_prompt = Some(SavePrompt::new(SaveKind::Screenshot, String::new()));
                 }
@@ -393,6 +414,10 @@ impl Editor {
                     let scale = if prompt.double { 2 } else { 1 };
                     self.save_screenshot(&path, scale, time).map(|_| ())
                 }
+                SaveKind::Landmarks => self.export_landmarks(&path).map(|()| {
+                    let message = format!("exported the scan's landmarks to {}", path.display());
+                    self.notify(Level::Info, message, None, time);
+                }),
                 SaveKind::AnimationScript => self.save_script(&path).map(|()| {
                     let message = format!("saved the animation script to {}", path.display());
                     self.notify(Level::Info, message, None, time);

@@ -125,11 +125,10 @@ impl Opening {
                     let pipeline = current.scan.map(|s| prepare_pipeline(&part.model, &s));
                     Ok(Opened::Generic { part, pipeline })
                 }
-                // Read at once by `open_file_with`: a script is small and changes no meshes.
-                OpenKind::AnimationScript => Err(format!(
-                    "{}: an animation script is not opened on a worker",
-                    file.display()
-                )),
+                // Read at once by `open_file_with`: small files that change no meshes.
+                OpenKind::AnimationScript | OpenKind::Landmarks => {
+                    Err(format!("{}: not opened on a worker", file.display()))
+                }
             }
         });
         Self {
@@ -152,6 +151,16 @@ impl Editor {
         texture: Option<PathBuf>,
         time: f64,
     ) {
+        if kind == OpenKind::Landmarks {
+            match self.apply_landmarks_file(path, time) {
+                Ok(()) => {
+                    let message = format!("imported the scan's landmarks from {}", path.display());
+                    self.notify(Level::Info, message, None, time);
+                }
+                Err(message) => self.notify(Level::Error, message, None, time),
+            }
+            return;
+        }
         if kind == OpenKind::AnimationScript {
             match self.load_script(path) {
                 Ok(()) => {

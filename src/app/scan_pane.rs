@@ -212,7 +212,16 @@ impl Editor {
     /// snapped onto the scan, or its `pixels` on the image the scan pane shows now. Nothing is placed
     /// unless all six are.
     pub fn apply_landmarks_file(&mut self, path: &Path, time: f64) -> Result<(), String> {
-        let file = LandmarksFile::load(path).map_err(|e| e.to_string())?;
+        let mut file = LandmarksFile::load(path).map_err(|e| e.to_string())?;
+        // Pixels from a CSV name no image: they are on the one the scan pane shows.
+        if file.image.is_none() && !file.pixels.is_empty() {
+            let pane = self.scan_pane_source().ok_or("no scan is loaded")?;
+            file.image = Some(crate::io::landmarks::LandmarkImage {
+                path: String::new(),
+                width: pane.image.size[0] as u32,
+                height: pane.image.size[1] as u32,
+            });
+        }
         let (targets, both) =
             TargetLandmarks::from_file(&file).map_err(|m| format!("{}: {m}", path.display()))?;
         if both {
@@ -231,6 +240,24 @@ impl Editor {
         }
         self.after_edit(false, time);
         Ok(())
+    }
+
+    /// Writes the scan's six as 3D points to `path`, in the format its extension names (`.json`,
+    /// `.pp` or `.csv`), the form every other tool reads.
+    pub fn export_landmarks(&self, path: &Path) -> Result<(), String> {
+        let mut file = LandmarksFile {
+            format: crate::io::landmarks::LANDMARKS_FORMAT.into(),
+            ..Default::default()
+        };
+        for (name, pick) in crate::io::landmarks::LANDMARK_NAMES
+            .iter()
+            .zip(&self.landmarks.scan.picks)
+        {
+            let pick = pick.ok_or("place all six scan landmarks before exporting them")?;
+            file.points3d
+                .insert(name.to_string(), pick.point.to_array());
+        }
+        file.save(path).map_err(|e| e.to_string())
     }
 
     /// What `facefit edit --units U --landmarks L` asks for at start: the unit stated and the six
