@@ -12,6 +12,16 @@ use crate::io::mesh::load_mesh_with_limit;
 
 /// Arguments of `facefit adapt`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "\
+The paper's pipeline (Zhang, Sim & Tan 2004): the six landmarks located on the scan (§3.1, Eq. 1), \
+global adaptation (§3.2, Eqs. 2-16), local adaptation by cylindrical projection (§3.3, Eqs. 17-20) \
+and muscle adaptation (§3.4, Eqs. 21-25); `refined` adds closest-point iterations after §3.3.
+
+Examples:
+  facefit synth --out person --seed 2
+  facefit adapt --scan person/scan.obj --landmarks person/landmarks.json --out adapted
+  facefit adapt --scan head.stl --units mm --landmarks head.pp --method refined --out head-adapted
+  facefit adapt --scan head.obj --landmarks head.csv --out head-adapted --force --json > report.json")]
 pub struct AdaptArgs {
     /// The scan (OBJ, PLY, STL, glTF or GLB).
     #[arg(long)]

@@ -13,6 +13,9 @@ use crate::sim::Animator;
 /// Arguments of `facefit animate`.
 #[derive(Debug, clap::Args)]
 #[command(group(clap::ArgGroup::new("what").required(true).args(["expression", "muscles"])))]
+#[command(after_help = "\
+Examples:
+  facefit animate --model adapted --expression happiness --out happy.obj")]
 pub struct AnimateArgs {
     /// The model folder (the generic or an adapted model).
     #[arg(long, value_name = "DIR")]

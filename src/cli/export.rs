@@ -14,6 +14,12 @@ use crate::sim::Script;
 
 /// Arguments of `facefit export`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Examples:
+  facefit export --model adapted --out face.glb
+  facefit export --model adapted --out face-muscles.glb --morph-targets muscles
+  facefit export --model adapted --out talk.glb --animation talk.json
+  facefit export --model adapted --out copy --format obj")]
 pub struct ExportArgs {
     /// The model folder (generic or adapted).
     #[arg(long, value_name = "DIR")]
@@ -49,7 +55,7 @@ pub enum TargetsArg {
 pub enum FormatArg {
     /// Binary glTF 2.0.
     Glb,
-    /// The model folder of DESIGN §4 (skin.obj, eyes.obj, teeth.obj, ..., rig.json).
+    /// The model folder format (skin.obj, eyes.obj, teeth.obj, ..., rig.json).
     Obj,
 }
 

@@ -10,6 +10,10 @@ use crate::io::landmarks::LandmarksFile;
 
 /// `facefit landmarks ...`
 #[derive(Debug, Args)]
+#[command(after_help = "\
+Examples:
+  facefit landmarks convert picked.pp picked.json
+  facefit landmarks convert landmarks.json landmarks.csv")]
 pub struct LandmarksArgs {
     /// What to do with the landmarks.
     #[command(subcommand)]

@@ -17,6 +17,11 @@ use crate::render::{
 /// Arguments of `facefit render`.
 #[derive(Debug, clap::Args)]
 #[command(group(clap::ArgGroup::new("input").required(true).args(["model", "scan"])))]
+#[command(after_help = "\
+Examples:
+  facefit render --model adapted --view three-quarter --out face.png
+  facefit render --scan head.obj --view front --size 640x480 --out landmark-image.png
+  facefit render --scan head.stl --view side --out profile.png")]
 pub struct RenderArgs {
     /// A control model folder (skin, eyes, teeth, rig.json, albedo): the skin is textured with its
     /// albedo, the eyes drawn in their colours, the teeth in enamel.

@@ -13,6 +13,11 @@ use crate::synth::{generate, Atlas, Pose, SynthOptions, Units};
 
 /// Arguments of `facefit synth`.
 #[derive(Debug, Args)]
+#[command(after_help = "\
+Examples:
+  facefit synth --out person --seed 2
+  facefit synth --out stereo --seed 4 --atlas two-view --noise 0.1 --holes
+  facefit synth --out turned --pose random --units m --triangles 480000")]
 pub struct SynthArgs {
     /// Folder to write scan.obj, scan.mtl, reflectance.png, landmarks.json, truth.json and
     /// truth_surface.obj into (created if missing).
