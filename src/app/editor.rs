@@ -55,6 +55,8 @@ pub struct Editor {
     pub(super) show_shortcuts: bool,
     pub(super) prompt: Option<PathPrompt>,
     pub(super) recent: Vec<(OpenKind, PathBuf)>,
+    /// Where Recent files are kept across runs; `None`: in memory only.
+    pub(super) recent_file: Option<PathBuf>,
     /// The window's wgpu device, queue and egui renderer, for the 3D view.
     pub(super) render_state: Option<egui_wgpu::RenderState>,
     pub(super) view3d: Viewport3d,
@@ -125,6 +127,7 @@ impl Editor {
             show_shortcuts: false,
             prompt: None,
             recent: Vec::new(),
+            recent_file: None,
             render_state: None,
             view3d: Viewport3d::default(),
             stable_display: false,

@@ -19,6 +19,7 @@ pub mod muscle_overlay;
 pub mod opening;
 pub mod pipeline_panel;
 pub mod project;
+pub mod recent;
 pub mod runner;
 pub mod scan_pane;
 pub mod scan_panel;

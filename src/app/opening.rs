@@ -210,11 +210,12 @@ impl Editor {
         }
     }
 
-    /// Puts `path` first in Recent files.
-    pub(super) fn add_recent(&mut self, kind: OpenKind, path: &Path) {
+    /// Puts `path` first in Recent files (and saves the list where it is kept).
+    pub fn add_recent(&mut self, kind: OpenKind, path: &Path) {
         self.recent.retain(|(_, p)| p != path);
         self.recent.insert(0, (kind, path.to_path_buf()));
         self.recent.truncate(8);
+        self.save_recent();
     }
 
     /// The file an open in flight is reading.

@@ -352,6 +352,10 @@ pub fn run(source: SessionSource, options: EditorOptions) -> anyhow::Result<()> 
             if let Some(state) = cc.wgpu_render_state.clone() {
                 editor.set_render_state(state);
             }
+            // The smoke test is a scripted run and leaves the user's list alone.
+            if smoke.is_none() {
+                editor.persist_recent_in(&super::project::default_data_dir());
+            }
             if failed.is_none() {
                 failed = editor.apply_start_options(units.as_deref(), landmarks.as_deref());
             }
