@@ -10,7 +10,7 @@ use glam::{Vec2, Vec3};
 use super::session::{Locator, Pipeline, PipelineOutput, ProgressFn};
 use super::state::MethodChoice;
 use crate::adapt::landmarks::{locate_by_ray, locate_pixels, snap_points};
-use crate::adapt::{AdaptOptions, Control, Method, Prepared, TargetLandmarks};
+use crate::adapt::{AdaptOptions, Control, Prepared, TargetLandmarks};
 use crate::geom::bvh::MeshBvh;
 use crate::geom::TriMesh;
 use crate::model::FaceModel;
@@ -51,10 +51,7 @@ impl Pipeline for AdaptPipeline {
         let source = snap_points(&self.generic_bvh, &generic)
             .map_err(|e| format!("generic landmarks: {e}"))?;
         let options = AdaptOptions {
-            method: match method {
-                MethodChoice::Paper => Method::Paper,
-                MethodChoice::Refined => Method::Refined,
-            },
+            method: method.method(),
             ..AdaptOptions::default()
         };
         let adapted = crate::adapt::pipeline::run_prepared(

@@ -15,10 +15,9 @@ use std::sync::Arc;
 use std::thread::JoinHandle;
 
 use super::editor::Editor;
-use super::state::{Level, MethodChoice, StageMark};
+use super::state::{Level, StageMark};
 use crate::adapt::bake::DEFAULT_TEXTURE_SIZE;
 use crate::adapt::report::{adapted_albedo, build_report, model_with_units, write_adapted_folder};
-use crate::adapt::Method;
 use crate::geom::bvh::MeshBvh;
 use crate::sim::bake::ShapeSet;
 use crate::sim::gltf_export::{export_glb, png_image};
@@ -78,10 +77,7 @@ impl Editor {
             .meshes
             .clone()
             .ok_or("the session has no meshes to export")?;
-        let method = match self.method {
-            MethodChoice::Paper => Method::Paper,
-            MethodChoice::Refined => Method::Refined,
-        };
+        let method = self.method.method();
         let units = self.units.clone();
         let path = match kind {
             ExportKind::Folder => path.to_path_buf(),

@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 
 use super::editor::Editor;
 use super::session::SessionMeshes;
-use super::state::{Level, MethodChoice};
+use super::state::Level;
 use crate::adapt::bake::DEFAULT_TEXTURE_SIZE;
 use crate::adapt::fidelity::TextureFidelity;
 use crate::adapt::report::{adapted_albedo, build_report};
@@ -143,16 +143,17 @@ impl Editor {
             return;
         }
         self.skin_bake.cancel();
-        let method = match self.method {
-            MethodChoice::Paper => Method::Paper,
-            MethodChoice::Refined => Method::Refined,
+        let method = self.method.method();
+        // The session's cached scan BVH, not a new one per bake.
+        let Some(bvh) = self.scan_bvh() else {
+            return;
         };
         let cancel = Arc::new(AtomicBool::new(false));
         let handle = {
             let (adapted, cancel) = (adapted.clone(), cancel.clone());
             let repaint = ctx.cloned();
             std::thread::spawn(move || {
-                let baked = bake(&adapted, &meshes, method, &cancel);
+                let baked = bake(&adapted, &meshes, &bvh, method, &cancel);
                 if let Some(ctx) = repaint {
                     ctx.request_repaint();
                 }
@@ -196,18 +197,18 @@ impl Editor {
 fn bake(
     adapted: &Arc<Adapted>,
     meshes: &SessionMeshes,
+    bvh: &MeshBvh,
     method: Method,
     cancel: &AtomicBool,
 ) -> Result<SkinTexture, String> {
     let started = Instant::now();
-    let bvh = MeshBvh::from_mesh(&meshes.scan);
-    let mut report = build_report(adapted, method, &bvh, None);
+    let mut report = build_report(adapted, method, bvh, None);
     let progress = |_| {};
     let image = adapted_albedo(
         adapted,
         &mut report,
         &meshes.scan,
-        &bvh,
+        bvh,
         meshes.scan_texture.as_deref(),
         &meshes.generic,
         DEFAULT_TEXTURE_SIZE,

@@ -142,6 +142,16 @@ pub enum MethodChoice {
     Refined,
 }
 
+impl MethodChoice {
+    /// The pipeline's method for this choice.
+    pub fn method(self) -> crate::adapt::Method {
+        match self {
+            MethodChoice::Paper => crate::adapt::Method::Paper,
+            MethodChoice::Refined => crate::adapt::Method::Refined,
+        }
+    }
+}
+
 /// Which model the viewport shows: the generic, or the skin after a stage.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ShownStage {
