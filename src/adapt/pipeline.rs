@@ -201,6 +201,13 @@ pub struct Adapted {
     pub warnings: Vec<String>,
 }
 
+/// The warning of a fit where `count` skin vertices found no scan (the editor offers to show them).
+pub fn unmatched_warning(count: usize) -> String {
+    format!(
+        "{count} skin vertices had no scan under them (holes or beyond the scan's border); their displacement was filled smoothly from their neighbours"
+    )
+}
+
 fn ms(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
 }
@@ -349,9 +356,7 @@ pub fn run_prepared(
         .as_ref()
         .map(|_| fill_uvs(&matches, neighbours, &matched, &fill));
     if unmatched > 0 {
-        warnings.push(format!(
-            "{unmatched} skin vertices had no scan under them (holes or beyond the scan's border); their displacement was filled smoothly from their neighbours"
-        ));
+        warnings.push(unmatched_warning(unmatched));
     }
     timings.local = ms(t);
 

@@ -18,8 +18,8 @@ use super::runner::Runner;
 use super::scan_render::OrbitJob;
 use super::session::{PipelineOutput, Session};
 use super::state::{
-    landmark_label, Landmarks, Level, MethodChoice, Notice, Pick, ScanPaneMode, ShownStage, Side,
-    StageMark,
+    landmark_label, Landmarks, Level, MethodChoice, Notice, NoticeSource, Pick, ScanPaneMode,
+    ShownStage, Side, StageMark,
 };
 use super::tune_panel::{TunePanel, TunedModel};
 use super::undo::{EditState, UndoStack};
@@ -103,6 +103,8 @@ pub struct Editor {
     pub(super) units: Option<String>,
     /// The scan's colour baked onto the adapted skin.
     pub(super) skin_bake: super::skin_bake::SkinBake,
+    /// Files dropped on the window, waiting to open one after another.
+    pub(super) dropped: Vec<super::dropped::DroppedOpen>,
 }
 
 impl Editor {
@@ -151,11 +153,15 @@ impl Editor {
             scan_orbit: OrbitJob::default(),
             units: None,
             skin_bake: Default::default(),
+            dropped: Vec::new(),
         };
         editor.units = editor.session.scan_units.clone();
-        for warning in std::mem::take(&mut editor.session.warnings) {
-            editor.notify(Level::Error, warning, None, 0.0);
-        }
+        let warnings = std::mem::take(&mut editor.session.warnings);
+        editor.set_notices(
+            NoticeSource::Load,
+            warnings.into_iter().map(|w| (Level::Warning, w, None)),
+            0.0,
+        );
         editor.apply_generic_preset(0.0);
         // A new session has nothing unsaved.
         editor.mark_saved();
@@ -268,6 +274,11 @@ impl Editor {
         self.notify(Level::Error, message, None, 0.0);
     }
 
+    /// The central tab shown.
+    pub fn tab(&self) -> Tab {
+        self.tab
+    }
+
     /// Switches the central tab.
     pub fn set_tab(&mut self, tab: Tab) {
         self.tab = tab;
@@ -325,23 +336,6 @@ impl Editor {
     /// How many cancelled background runs have not stopped yet.
     pub fn stopping_runs(&self) -> usize {
         self.runner.stopping()
-    }
-
-    /// Adds a notice to the status bar (and beside the cursor when `at` is given).
-    pub(super) fn notify(&mut self, level: Level, text: String, at: Option<Vec2>, time: f64) {
-        match level {
-            Level::Info => log::info!("{text}"),
-            Level::Error => log::warn!("{text}"),
-        }
-        self.notices.push(Notice {
-            text,
-            level,
-            at,
-            time,
-        });
-        if self.notices.len() > 200 {
-            self.notices.remove(0);
-        }
     }
 
     /// Locates `pixel` on `side`'s mesh and stores it as landmark `index`.
@@ -458,18 +452,15 @@ impl Editor {
                 if self.shown == ShownStage::Generic {
                     self.shown = ShownStage::Muscles;
                 }
+                self.set_fit_notices(output.adapted.as_deref(), time);
                 self.output = Some(output);
             }
             Err(message) => {
                 for mark in self.marks.iter_mut().skip(1) {
                     *mark = StageMark::Failed(message.clone());
                 }
-                self.notify(
-                    Level::Error,
-                    format!("pipeline failed: {message}"),
-                    None,
-                    time,
-                );
+                let text = format!("pipeline failed: {message}");
+                self.set_notices(NoticeSource::Fit, [(Level::Error, text, None)], time);
             }
         }
     }
@@ -513,11 +504,13 @@ impl Editor {
             self.request_close(ui.ctx());
         }
         self.shortcuts(ui, time);
+        self.dropped_files_ui(ui.ctx(), time);
         self.step_animation(ui.ctx(), time);
         let before = self.edit_state();
 
         egui::Panel::top("menu_bar").show(ui, |ui| self.menu_ui(ui, time));
         egui::Panel::bottom("status_bar").show(ui, |ui| self.status_bar_ui(ui));
+        self.notices_ui(ui);
         egui::Panel::left("pipeline_panel")
             .default_size(260.0)
             .resizable(true)
@@ -636,85 +629,5 @@ impl Editor {
         }
         self.inputs_changed();
         self.after_edit(false, time);
-    }
-
-    /// Keyboard shortcuts (listed in Help > Shortcuts).
-    fn shortcuts(&mut self, ui: &egui::Ui, time: f64) {
-        use egui::{Key, Modifiers};
-        // A focused text field keeps Ctrl+Z for its own text.
-        if !ui.ctx().egui_wants_keyboard_input() {
-            let (redo, undo) = ui.input_mut(|i| {
-                // Ctrl+Shift+Z first: Ctrl+Z alone would match it too.
-                let redo = i.consume_key(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z)
-                    || i.consume_key(Modifiers::COMMAND, Key::Y);
-                (redo, i.consume_key(Modifiers::COMMAND, Key::Z))
-            });
-            if redo {
-                self.redo(time);
-            } else if undo {
-                self.undo(time);
-            }
-        }
-        let (save_as, save, open) = ui.input_mut(|i| {
-            (
-                i.consume_key(Modifiers::COMMAND | Modifiers::SHIFT, Key::S),
-                i.consume_key(Modifiers::COMMAND, Key::S),
-                i.consume_key(Modifiers::COMMAND, Key::O),
-            )
-        });
-        if save_as {
-            self.save_as_prompt();
-        } else if save {
-            self.save(time);
-        }
-        if open {
-            self.open_prompt(super::menu::OpenKind::Project);
-        }
-        let (run, tab3d, tablm, help) = ui.input_mut(|i| {
-            (
-                i.consume_key(Modifiers::COMMAND, Key::R),
-                i.consume_key(Modifiers::NONE, Key::F1),
-                i.consume_key(Modifiers::NONE, Key::F2),
-                i.consume_key(Modifiers::NONE, Key::F12),
-            )
-        });
-        if run {
-            self.run_pipeline(time);
-        }
-        if tab3d {
-            self.tab = Tab::View3d;
-        }
-        if tablm {
-            self.tab = Tab::Landmarks;
-        }
-        if help {
-            self.show_shortcuts = !self.show_shortcuts;
-        }
-        if ui.input(|i| i.key_pressed(Key::Escape)) && self.runner.busy() {
-            self.cancel_run(time);
-        }
-    }
-
-    /// The last notice raised at a cursor position, shown there for three seconds.
-    fn cursor_notice_ui(&self, ctx: &egui::Context, time: f64) {
-        let Some(notice) = self
-            .notices
-            .iter()
-            .rev()
-            .find(|n| n.at.is_some() && time - n.time < 3.0)
-        else {
-            return;
-        };
-        let Some(at) = notice.at else { return };
-        ctx.request_repaint();
-        egui::Area::new(egui::Id::unique("cursor_notice"))
-            .fixed_pos(egui::pos2(at.x + 16.0, at.y - 28.0))
-            .order(egui::Order::Tooltip)
-            .interactable(false)
-            .show(ctx, |ui| {
-                egui::Frame::popup(ui.style()).show(ui, |ui| {
-                    ui.colored_label(ui.visuals().error_fg_color, &notice.text);
-                });
-            });
     }
 }

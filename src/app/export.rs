@@ -15,7 +15,7 @@ use std::sync::Arc;
 use std::thread::JoinHandle;
 
 use super::editor::Editor;
-use super::state::{Level, StageMark};
+use super::state::{Level, NoticeSource, StageMark};
 use crate::adapt::bake::DEFAULT_TEXTURE_SIZE;
 use crate::adapt::report::{adapted_albedo, build_report, model_with_units, write_adapted_folder};
 use crate::geom::bvh::MeshBvh;
@@ -40,7 +40,8 @@ pub struct ExportJob {
     /// Shapes baked so far and in all (GLB); zeros while there is nothing to count.
     done: Arc<AtomicUsize>,
     total: Arc<AtomicUsize>,
-    handle: JoinHandle<Result<String, String>>,
+    /// The worker: what it wrote, and the report's warnings.
+    handle: JoinHandle<Result<(String, Vec<String>), String>>,
 }
 
 impl Editor {
@@ -67,7 +68,7 @@ impl Editor {
         };
         if !matches!(self.marks[3], StageMark::Done { .. }) {
             return Err(
-                "the fit is out of date with the landmarks: run the pipeline (Ctrl+R) before \
+                "the fit is out of date with the landmarks: press Run in the Pipeline panel before \
                  exporting"
                     .into(),
             );
@@ -123,7 +124,7 @@ impl Editor {
         let total = Arc::new(AtomicUsize::new(0));
         let (worker_done, worker_total) = (done.clone(), total.clone());
         let out = path.clone();
-        let handle = std::thread::spawn(move || -> Result<String, String> {
+        let handle = std::thread::spawn(move || -> Result<(String, Vec<String>), String> {
             let fail = |e: anyhow::Error| format!("cannot export to {}: {e:#}", out.display());
             let adapted = match tuned {
                 None => adapted,
@@ -151,11 +152,8 @@ impl Editor {
                 ExportKind::Folder => {
                     let written =
                         write_adapted_folder(&out, &adapted, &report, &albedo).map_err(fail)?;
-                    Ok(format!(
-                        "exported {} files to {}",
-                        written.len(),
-                        out.display()
-                    ))
+                    let text = format!("exported {} files to {}", written.len(), out.display());
+                    Ok((text, report.warnings))
                 }
                 ExportKind::Glb => {
                     let model = model_with_units(&adapted, &report);
@@ -173,13 +171,18 @@ impl Editor {
                         out.display(),
                         summary.targets
                     );
+                    let mut warnings = report.warnings;
                     if !summary.unconverged.is_empty() {
                         text.push_str(&format!(
                             " ({} did not fully converge)",
                             summary.unconverged.join(", ")
                         ));
+                        warnings.push(format!(
+                            "morph targets that did not fully converge: {}",
+                            summary.unconverged.join(", ")
+                        ));
                     }
-                    Ok(text)
+                    Ok((text, warnings))
                 }
             }
         });
@@ -224,16 +227,20 @@ impl Editor {
         let Some(job) = self.export.take() else {
             return;
         };
-        match job.handle.join() {
-            Ok(Ok(text)) => self.notify(Level::Info, text, None, time),
-            Ok(Err(message)) => self.notify(Level::Error, message, None, time),
-            Err(_) => self.notify(
-                Level::Error,
-                format!("{}: the export crashed", job.path.display()),
-                None,
-                time,
-            ),
-        }
+        // The report's warnings first: the status bar shows the newest line, what was written.
+        let items: Vec<_> = match job.handle.join() {
+            Ok(Ok((text, warnings))) => warnings
+                .into_iter()
+                .map(|w| (Level::Warning, w, None))
+                .chain([(Level::Info, text, None)])
+                .collect(),
+            Ok(Err(message)) => vec![(Level::Error, message, None)],
+            Err(_) => {
+                let text = format!("{}: the export crashed", job.path.display());
+                vec![(Level::Error, text, None)]
+            }
+        };
+        self.set_notices(NoticeSource::Export, items, time);
     }
 
     /// Renders the 3D view as it was last shown, at its size times `scale`, to the PNG `path`.

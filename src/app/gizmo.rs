@@ -265,9 +265,9 @@ impl Editor {
         };
         if response.hovered() {
             let keys = [
-                (egui::Key::G, GizmoMode::Move),
-                (egui::Key::R, GizmoMode::Rotate),
-                (egui::Key::S, GizmoMode::Scale),
+                (super::shortcuts::GIZMO_MOVE, GizmoMode::Move),
+                (super::shortcuts::GIZMO_ROTATE, GizmoMode::Rotate),
+                (super::shortcuts::GIZMO_SCALE, GizmoMode::Scale),
             ];
             for (key, mode) in keys {
                 if ui.input(|i| i.key_pressed(key) && i.modifiers.is_none()) {

@@ -1,10 +1,11 @@
 //! The menu bar, the open-file prompt (a typed path, with a Browse… button for the system dialog where
-//! one is available), Recent files and Help > Shortcuts.
+//! one is available) and Recent files.
 
 use std::path::PathBuf;
 
 use super::editor::{Editor, Tab};
 use super::export::ExportKind;
+use super::shortcuts::{self, menu_button};
 use super::state::Level;
 
 /// What a file is opened as.
@@ -38,7 +39,7 @@ impl OpenKind {
     /// The menu item's text.
     pub fn label(self) -> &'static str {
         match self {
-            OpenKind::Project => "Open project...  (Ctrl+O)",
+            OpenKind::Project => "Open project...",
             OpenKind::Scan => "Open scan...",
             OpenKind::Reflectance => "Open reflectance image...",
             OpenKind::Generic => "Open generic model folder...",
@@ -162,46 +163,30 @@ impl SavePrompt {
     }
 }
 
-/// The shortcuts Help > Shortcuts lists (keys, what they do).
-pub const SHORTCUTS: [(&str, &str); 13] = [
-    ("Ctrl+S", "save the project"),
-    ("Ctrl+Shift+S", "save the project as"),
-    ("Ctrl+O", "open a project"),
-    ("Ctrl+R", "run the pipeline"),
-    ("Ctrl+Z", "undo the last edit"),
-    ("Ctrl+Shift+Z / Ctrl+Y", "redo"),
-    ("Esc", "cancel a running pipeline"),
-    ("F1 / F2", "3D view / Landmarks tab"),
-    ("F12", "show or hide this list"),
-    (
-        "click / drag / right-click",
-        "place / move / remove a landmark",
-    ),
-    (
-        "wheel, right or middle drag",
-        "zoom about the cursor, pan (landmark panes)",
-    ),
-    ("double-click", "reset a pane's zoom and pan"),
-    (
-        "Space (over the 3D view)",
-        "play or pause the animation script",
-    ),
-];
-
 impl Editor {
     /// The menu bar.
     pub(super) fn menu_ui(&mut self, ui: &mut egui::Ui, time: f64) {
         egui::MenuBar::new().ui(ui, |ui| {
             ui.menu_button("File", |ui| {
                 for kind in OpenKind::ALL {
-                    if ui.button(kind.label()).clicked() {
+                    let button = match kind {
+                        OpenKind::Project => menu_button(ui, kind.label(), &shortcuts::OPEN),
+                        _ => egui::Button::new(kind.label()),
+                    };
+                    if ui.add(button).clicked() {
                         self.open_prompt(kind);
                     }
                     if kind == OpenKind::Project {
-                        if ui.button("Save project  (Ctrl+S)").clicked() {
+                        if ui
+                            .add(menu_button(ui, "Save project", &shortcuts::SAVE))
+                            .clicked()
+                        {
                             self.save(time);
                         }
-                        if ui.button("Save project as...  (Ctrl+Shift+S)").clicked() {
+                        if ui
+                            .add(menu_button(ui, "Save project as...", &shortcuts::SAVE_AS))
+                            .clicked()
+                        {
                             self.save_as_prompt();
                         }
                         ui.separator();
@@ -256,28 +241,37 @@ impl Editor {
             ui.menu_button("Edit", |ui| {
                 let (undo, redo) = self.undo_depth();
                 if ui
-                    .add_enabled(undo > 0, egui::Button::new("Undo  (Ctrl+Z)"))
+                    .add_enabled(undo > 0, menu_button(ui, "Undo", &shortcuts::UNDO))
                     .clicked()
                 {
                     self.undo(time);
                 }
                 if ui
-                    .add_enabled(redo > 0, egui::Button::new("Redo  (Ctrl+Shift+Z)"))
+                    .add_enabled(redo > 0, menu_button(ui, "Redo", &shortcuts::REDO))
                     .clicked()
                 {
                     self.redo(time);
                 }
             });
             ui.menu_button("View", |ui| {
-                if ui.button("3D view  (F1)").clicked() {
+                if ui
+                    .add(menu_button(ui, "3D view", &shortcuts::VIEW_3D))
+                    .clicked()
+                {
                     self.tab = Tab::View3d;
                 }
-                if ui.button("Landmarks  (F2)").clicked() {
+                if ui
+                    .add(menu_button(ui, "Landmarks", &shortcuts::VIEW_LANDMARKS))
+                    .clicked()
+                {
                     self.tab = Tab::Landmarks;
                 }
             });
             ui.menu_button("Help", |ui| {
-                if ui.button("Shortcuts  (F12)").clicked() {
+                if ui
+                    .add(menu_button(ui, "Shortcuts", &shortcuts::HELP))
+                    .clicked()
+                {
                     self.show_shortcuts = true;
                 }
             });
@@ -286,24 +280,7 @@ impl Editor {
 
     /// The floating windows: Shortcuts and the open-file prompt.
     pub(super) fn windows_ui(&mut self, ctx: &egui::Context, time: f64) {
-        let mut open = self.show_shortcuts;
-        egui::Window::new("Shortcuts")
-            .open(&mut open)
-            .resizable(false)
-            .collapsible(false)
-            .show(ctx, |ui| {
-                egui::Grid::new("shortcut_grid")
-                    .num_columns(2)
-                    .striped(true)
-                    .show(ui, |ui| {
-                        for (keys, what) in SHORTCUTS {
-                            ui.monospace(keys);
-                            ui.label(what);
-                            ui.end_row();
-                        }
-                    });
-            });
-        self.show_shortcuts = open;
+        self.shortcuts_window_ui(ctx);
 
         let Some(mut prompt) = self.prompt.take() else {
             return;

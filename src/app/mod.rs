@@ -7,6 +7,7 @@
 
 pub mod adapt_backend;
 pub mod animate;
+pub mod dropped;
 pub mod editor;
 pub mod export;
 pub mod gizmo;
@@ -16,6 +17,7 @@ pub mod landmarks_view;
 pub mod loader;
 pub mod menu;
 pub mod muscle_overlay;
+pub mod notices;
 pub mod opening;
 pub mod pipeline_panel;
 pub mod project;
@@ -25,6 +27,7 @@ pub mod scan_pane;
 pub mod scan_panel;
 pub mod scan_render;
 pub mod session;
+pub mod shortcuts;
 pub mod skin_bake;
 pub mod state;
 pub mod status_bar;

@@ -14,7 +14,7 @@ use super::loader::{
 };
 use super::menu::OpenKind;
 use super::session::{Pipeline, ScanOrigin, Session, SessionMeshes};
-use super::state::{Level, ShownStage, StageMark};
+use super::state::{Level, NoticeSource, ShownStage, StageMark};
 use crate::render::GpuContext;
 
 /// What a finished open produced.
@@ -300,9 +300,11 @@ impl Editor {
                     self.scan_orbit = Default::default();
                     self.scan_pane_choice = Default::default();
                 }
-                for warning in &part.warnings {
-                    self.notify(Level::Error, warning.clone(), None, 0.0);
-                }
+                let warnings = part
+                    .warnings
+                    .iter()
+                    .map(|w| (Level::Warning, w.clone(), None));
+                self.set_notices(NoticeSource::Load, warnings, 0.0);
                 if let Some(meshes) = self.session.meshes.as_mut() {
                     meshes.scan = part.mesh.clone();
                     meshes.scan_texture = part.texture.clone();
@@ -329,6 +331,7 @@ impl Editor {
                     self.session.pipeline = pipeline;
                     self.session.truth = None;
                     self.output = None;
+                    self.forget_fit_notices();
                     self.view3d.forget_scan();
                 }
                 self.textures[1] = None;
@@ -351,6 +354,7 @@ impl Editor {
                     self.loose.generic = Some(part);
                 }
                 self.output = None;
+                self.forget_fit_notices();
                 self.textures[0] = None;
                 self.views[0] = Default::default();
                 self.landmarks.generic = Default::default();

@@ -88,7 +88,10 @@ impl Editor {
             let can_run =
                 self.landmarks.complete() && self.session.pipeline.is_some() && !self.runner.busy();
             if ui
-                .add_enabled(can_run, egui::Button::new("Run  (Ctrl+R)"))
+                .add_enabled(
+                    can_run,
+                    super::shortcuts::menu_button(ui, "Run", &super::shortcuts::RUN),
+                )
                 .clicked()
             {
                 self.run_pipeline(time);

@@ -26,7 +26,9 @@ use super::animate::AnimControls;
 use super::editor::Editor;
 use super::menu::{OpenKind, SaveKind, SavePrompt};
 use super::session::{ScanOrigin, Session};
-use super::state::{LandmarkSet, Landmarks, Level, MethodChoice, Pick, ShownStage, StageMark};
+use super::state::{
+    LandmarkSet, Landmarks, Level, MethodChoice, NoticeSource, Pick, ShownStage, StageMark,
+};
 use super::undo::EditState;
 use crate::io::landmarks::LANDMARK_NAMES;
 use crate::io::project::{
@@ -455,9 +457,13 @@ impl Editor {
         self.units = self.session.scan_units.clone();
         self.scan_orbit = Default::default();
         self.scan_pane_choice = Default::default();
-        for warning in std::mem::take(&mut self.session.warnings) {
-            self.notify(Level::Error, warning, None, 0.0);
-        }
+        let warnings = std::mem::take(&mut self.session.warnings);
+        self.forget_fit_notices();
+        self.set_notices(
+            NoticeSource::Load,
+            warnings.into_iter().map(|w| (Level::Warning, w, None)),
+            0.0,
+        );
     }
 
     /// A close request from the window: goes through when there is nothing to lose, else it is held

@@ -1,9 +1,7 @@
 //! The Scan section of the left panel: the scan's unit. The unit is stated (by the scan file,
 //! `facefit edit --units`, this field or a project) or unknown; unknown, every export estimates it
 //! from the IOD of the scan's landmarks against the adult mean (`adapt::report::scan_units`), and the
-//! panel says so with the estimate and one click to state the unit it suggests.
-
-use egui::Color32;
+//! panel says so with the estimate (the Notices area offers to state the unit it suggests).
 
 use super::editor::Editor;
 use crate::adapt::report::{mm_per_named_unit, scan_units};
@@ -69,33 +67,22 @@ impl Editor {
         }
     }
 
-    /// The notice under an unknown unit: the estimate, and a button stating the nearest unit.
+    /// The line under an unknown unit: the estimate (the Notices area offers to state a unit).
     fn unknown_unit_notice_ui(&mut self, ui: &mut egui::Ui) {
-        let warn = Color32::from_rgb(240, 190, 80);
-        egui::Frame::group(ui.style())
-            .stroke(egui::Stroke::new(1.0, warn))
-            .show(ui, |ui| {
-                let Some(mm) = self.estimated_mm_per_unit() else {
-                    ui.colored_label(
-                        warn,
-                        "Unit unknown: it is estimated from the IOD once the scan's eye corners \
-                         are placed",
-                    );
-                    return;
-                };
-                ui.colored_label(
-                    warn,
-                    format!("Unit unknown: estimated {mm:.3} mm per unit from the IOD"),
-                );
-                let nearest = nearest_unit(mm);
-                if ui
-                    .button(format!("Set unit: {nearest}"))
-                    .on_hover_text("State the unit nearest the estimate; exports then say exact")
-                    .clicked()
-                {
-                    self.units = Some(nearest.to_owned());
-                }
-            });
+        let warn = ui.visuals().warn_fg_color;
+        match self.estimated_mm_per_unit() {
+            Some(mm) => ui.colored_label(
+                warn,
+                format!(
+                    "estimated {mm:.3} mm per unit from the IOD (nearest: {})",
+                    nearest_unit(mm)
+                ),
+            ),
+            None => ui.colored_label(
+                warn,
+                "estimated from the IOD once the eye corners are placed",
+            ),
+        };
     }
 }
 

@@ -190,17 +190,59 @@ impl ShownStage {
 pub enum Level {
     /// Something that happened.
     Info,
+    /// Something was assumed or unusual; the result stands.
+    Warning,
     /// Something was refused or went wrong; the editor kept its state.
     Error,
 }
 
-/// A message in the status bar (and, with `at`, beside the cursor where it happened).
+/// What raised a notice. Each source's notices are replaced when it runs again, so the Notices area
+/// shows the current load, fit and export, not the history.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NoticeSource {
+    /// Opening a scan, an image, a generic or a project.
+    Load,
+    /// A pipeline run.
+    Fit,
+    /// File > Export.
+    Export,
+    /// A click, a menu or a key: what the user just did.
+    Edit,
+}
+
+impl NoticeSource {
+    /// The tag the Notices area shows before the text.
+    pub fn tag(self) -> &'static str {
+        match self {
+            NoticeSource::Load => "load",
+            NoticeSource::Fit => "fit",
+            NoticeSource::Export => "export",
+            NoticeSource::Edit => "edit",
+        }
+    }
+}
+
+/// What the Notices area offers to do about a notice.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NoticeAction {
+    /// State the scan's unit (a menu of units, the estimate's nearest first).
+    SetUnit,
+    /// Show the fit's heat map, where unmatched vertices are grey.
+    ShowUnmatched,
+}
+
+/// A message in the status bar and the Notices area (and, with `at`, beside the cursor where it
+/// happened).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Notice {
     /// The text, one readable line.
     pub text: String,
-    /// Info or error.
+    /// Info, warning or error.
     pub level: Level,
+    /// What raised it.
+    pub source: NoticeSource,
+    /// What the Notices area offers to do about it.
+    pub action: Option<NoticeAction>,
     /// Screen position the notice refers to (a refused click), if any.
     pub at: Option<Vec2>,
     /// Seconds (of `egui` input time) when it was raised, to fade it.

@@ -57,6 +57,7 @@ impl Editor {
             if let Some(notice) = self.notices.last() {
                 let color = match notice.level {
                     Level::Info => ui.visuals().text_color(),
+                    Level::Warning => ui.visuals().warn_fg_color,
                     Level::Error => ui.visuals().error_fg_color,
                 };
                 ui.colored_label(color, &notice.text);

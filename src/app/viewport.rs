@@ -14,6 +14,7 @@ use super::gizmo::ViewProjection;
 use super::heatmap::{FitHeat, FitIssues};
 use super::image_pane::MARKER_COLORS;
 use super::muscle_overlay::{muscle_overlay, muscle_shapes, pick_muscle, MuscleShape};
+use super::shortcuts;
 use super::state::ShownStage;
 use crate::geom::bvh::MeshBvh;
 use crate::geom::quality::flipped_triangle_ids;
@@ -756,7 +757,9 @@ impl Editor {
                     view.preset = Some(preset);
                 }
             }
-            let frame_all = ui.button("Frame all (F)").clicked();
+            let frame_all = ui
+                .add(egui::Button::new("Frame all").shortcut_text(shortcuts::FRAME_ALL[1].name()))
+                .clicked();
             if let (Some(camera), Some(bounds), true) = (view.camera.as_mut(), bounds, frame_all) {
                 camera.frame(bounds);
             }
@@ -799,7 +802,7 @@ impl Editor {
         }
         self.view3d.last_size = Some(size);
         let camera = *camera;
-        if self.animating() && response.hovered() && ui.input(|i| i.key_pressed(egui::Key::Space)) {
+        if self.animating() && response.hovered() && ui.input(|i| i.key_pressed(shortcuts::PLAY)) {
             self.toggle_playback();
         }
         let scene = self.build_scene();
@@ -978,10 +981,10 @@ fn navigate(
         }
         let (frame_all, front, side, top) = ui.input(|i| {
             (
-                i.key_pressed(egui::Key::Home) || i.key_pressed(egui::Key::F),
-                i.key_pressed(egui::Key::Num1),
-                i.key_pressed(egui::Key::Num3),
-                i.key_pressed(egui::Key::Num7),
+                shortcuts::FRAME_ALL.iter().any(|k| i.key_pressed(*k)),
+                i.key_pressed(shortcuts::VIEW_FRONT),
+                i.key_pressed(shortcuts::VIEW_SIDE),
+                i.key_pressed(shortcuts::VIEW_TOP),
             )
         });
         for (pressed, preset) in [

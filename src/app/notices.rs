@@ -1,0 +1,279 @@
+//! What the editor tells the user: the status bar's newest line, the refusal beside the cursor, and
+//! the Notices area above the status bar. The area lists the warnings and errors of the current load,
+//! fit and export (each source's list is replaced when it runs again), plus a standing notice while
+//! the scan's unit is unknown, each with its action where one exists ("Set unit...", "Show
+//! unmatched").
+
+use glam::Vec2;
+
+use super::editor::{Editor, Tab};
+use super::scan_panel::{nearest_unit, UNIT_CHOICES};
+use super::state::{Level, Notice, NoticeAction, NoticeSource, ShownStage};
+use super::viewport::{AdaptedStyle, ScanStyle};
+use crate::adapt::pipeline::unmatched_warning;
+use crate::adapt::report::mm_per_named_unit;
+
+/// How many notices of what the user did are kept (the status bar shows the newest).
+const EDIT_NOTICES_KEPT: usize = 200;
+/// How many refused edits the Notices area lists (the newest).
+const EDIT_ERRORS_SHOWN: usize = 5;
+
+impl Editor {
+    /// Adds a notice of what the user just did to the status bar (and beside the cursor when `at`
+    /// is given).
+    pub(super) fn notify(&mut self, level: Level, text: String, at: Option<Vec2>, time: f64) {
+        log_notice(level, &text);
+        self.notices.push(Notice {
+            text,
+            level,
+            source: NoticeSource::Edit,
+            action: None,
+            at,
+            time,
+        });
+        let edits = self
+            .notices
+            .iter()
+            .filter(|n| n.source == NoticeSource::Edit)
+            .count();
+        if edits > EDIT_NOTICES_KEPT {
+            if let Some(first) = self
+                .notices
+                .iter()
+                .position(|n| n.source == NoticeSource::Edit)
+            {
+                self.notices.remove(first);
+            }
+        }
+    }
+
+    /// Replaces `source`'s notices by `items` (level, text, action): a new run's notices replace
+    /// the last run's.
+    pub(super) fn set_notices(
+        &mut self,
+        source: NoticeSource,
+        items: impl IntoIterator<Item = (Level, String, Option<NoticeAction>)>,
+        time: f64,
+    ) {
+        self.notices.retain(|n| n.source != source);
+        for (level, text, action) in items {
+            log_notice(level, &text);
+            self.notices.push(Notice {
+                text,
+                level,
+                source,
+                action,
+                at: None,
+                time,
+            });
+        }
+    }
+
+    /// Drops the fit's and the export's notices (their result is gone).
+    pub(super) fn forget_fit_notices(&mut self) {
+        self.set_notices(NoticeSource::Fit, [], 0.0);
+        self.set_notices(NoticeSource::Export, [], 0.0);
+    }
+
+    /// The fit's notices from a pipeline result: its warnings, the unmatched vertices' with "Show
+    /// unmatched".
+    pub(super) fn set_fit_notices(&mut self, adapted: Option<&crate::adapt::Adapted>, time: f64) {
+        let Some(adapted) = adapted else {
+            self.set_notices(NoticeSource::Fit, [], time);
+            return;
+        };
+        let unmatched = adapted.stages.matched.iter().filter(|m| !**m).count();
+        let unmatched_text = (unmatched > 0).then(|| unmatched_warning(unmatched));
+        let items: Vec<_> = adapted
+            .warnings
+            .iter()
+            .map(|w| {
+                let action =
+                    (Some(w) == unmatched_text.as_ref()).then_some(NoticeAction::ShowUnmatched);
+                (Level::Warning, w.clone(), action)
+            })
+            .collect();
+        self.set_notices(NoticeSource::Fit, items, time);
+    }
+
+    /// What the Notices area lists now, in order: the standing unit notice, then the warnings and
+    /// errors of the load, the fit, the export and the last few refused edits.
+    pub fn notice_area(&self) -> Vec<Notice> {
+        let mut shown = Vec::new();
+        if let Some(text) = self.unit_notice_text() {
+            shown.push(Notice {
+                text,
+                level: Level::Warning,
+                source: NoticeSource::Load,
+                action: Some(NoticeAction::SetUnit),
+                at: None,
+                time: 0.0,
+            });
+        }
+        let told = |source| {
+            self.notices
+                .iter()
+                .filter(move |n| n.source == source && n.level != Level::Info)
+        };
+        for source in [NoticeSource::Load, NoticeSource::Fit, NoticeSource::Export] {
+            shown.extend(told(source).cloned());
+        }
+        let edits: Vec<&Notice> = told(NoticeSource::Edit).collect();
+        let skip = edits.len().saturating_sub(EDIT_ERRORS_SHOWN);
+        shown.extend(edits.into_iter().skip(skip).cloned());
+        shown
+    }
+
+    /// Empties the Notices area of everything but the standing unit notice.
+    pub fn dismiss_notices(&mut self) {
+        self.notices.retain(|n| n.level == Level::Info);
+    }
+
+    /// The standing notice while the scan's unit is unknown (none without a scan).
+    fn unit_notice_text(&self) -> Option<String> {
+        if self.units.is_some() || self.session.meshes.is_none() {
+            return None;
+        }
+        Some(match self.estimated_mm_per_unit() {
+            Some(mm) => format!(
+                "Scan unit unknown: estimated {mm:.3} mm per unit from the IOD (adult mean 63 mm); \
+                 exports say \"estimated\""
+            ),
+            None => "Scan unit unknown: it is estimated from the IOD once the scan's eye corners \
+                     are placed"
+                .into(),
+        })
+    }
+
+    /// Does what a notice's button offers (`unit`: the unit chosen in "Set unit...").
+    pub fn notice_action(&mut self, action: NoticeAction, unit: Option<&str>) {
+        match action {
+            NoticeAction::SetUnit => {
+                if let Some(unit) = unit {
+                    self.units = Some(unit.to_owned());
+                }
+            }
+            NoticeAction::ShowUnmatched => {
+                // The heat map draws unmatched vertices grey; the scan would hide the skin.
+                self.tab = Tab::View3d;
+                if matches!(self.shown, ShownStage::Generic | ShownStage::Global) {
+                    self.shown = ShownStage::Muscles;
+                }
+                self.view3d.adapted_style = AdaptedStyle::Heatmap;
+                self.view3d.scan_style = ScanStyle::Hidden;
+            }
+        }
+    }
+
+    /// The Notices area: a collapsible list above the status bar, hidden while there is nothing to
+    /// tell.
+    pub(super) fn notices_ui(&mut self, ui: &mut egui::Ui) {
+        let shown = self.notice_area();
+        if shown.is_empty() {
+            return;
+        }
+        egui::Panel::bottom("notices").show(ui, |ui| {
+            let errors = shown.iter().filter(|n| n.level == Level::Error).count();
+            let title = match errors {
+                0 => format!("Notices ({})", shown.len()),
+                e => format!("Notices ({}, {e} errors)", shown.len()),
+            };
+            egui::CollapsingHeader::new(title)
+                .id_salt("notices_area")
+                .default_open(true)
+                .show(ui, |ui| {
+                    egui::ScrollArea::vertical()
+                        .max_height(120.0)
+                        .auto_shrink([false, true])
+                        .show(ui, |ui| {
+                            for notice in &shown {
+                                self.notice_row_ui(ui, notice);
+                            }
+                        });
+                    if ui
+                        .small_button("Dismiss")
+                        .on_hover_text("Clear the list until the next load, fit or export")
+                        .clicked()
+                    {
+                        self.dismiss_notices();
+                    }
+                });
+        });
+    }
+
+    /// One line of the Notices area: the source, the text and the action's button.
+    fn notice_row_ui(&mut self, ui: &mut egui::Ui, notice: &Notice) {
+        ui.horizontal(|ui| {
+            let color = match notice.level {
+                Level::Info => ui.visuals().text_color(),
+                Level::Warning => ui.visuals().warn_fg_color,
+                Level::Error => ui.visuals().error_fg_color,
+            };
+            ui.monospace(format!("{:<6}", notice.source.tag()));
+            if notice.action == Some(NoticeAction::SetUnit) {
+                self.set_unit_menu_ui(ui);
+            }
+            let show_unmatched = notice.action == Some(NoticeAction::ShowUnmatched)
+                && ui
+                    .button("Show unmatched")
+                    .on_hover_text("The heat map: unmatched vertices are grey")
+                    .clicked();
+            if show_unmatched {
+                self.notice_action(NoticeAction::ShowUnmatched, None);
+            }
+            ui.add(egui::Label::new(egui::RichText::new(&notice.text).color(color)).wrap());
+        });
+    }
+
+    /// "Set unit...": the units facefit knows, the one nearest the estimate first.
+    fn set_unit_menu_ui(&mut self, ui: &mut egui::Ui) {
+        let estimate = self.estimated_mm_per_unit();
+        let mut units = UNIT_CHOICES.to_vec();
+        if let Some(mm) = estimate {
+            let nearest = nearest_unit(mm);
+            units.sort_by_key(|u| *u != nearest);
+        }
+        ui.menu_button("Set unit...", |ui| {
+            for (k, unit) in units.into_iter().enumerate() {
+                let mm = mm_per_named_unit(unit).unwrap_or(1.0);
+                let label = match (k, estimate) {
+                    (0, Some(_)) => format!("{unit} ({mm} mm, nearest the estimate)"),
+                    _ => format!("{unit} ({mm} mm)"),
+                };
+                if ui.button(label).clicked() {
+                    self.notice_action(NoticeAction::SetUnit, Some(unit));
+                }
+            }
+        });
+    }
+
+    /// The last notice raised at a cursor position, shown there for three seconds.
+    pub(super) fn cursor_notice_ui(&self, ctx: &egui::Context, time: f64) {
+        let Some(notice) = self
+            .notices
+            .iter()
+            .rev()
+            .find(|n| n.at.is_some() && time - n.time < 3.0)
+        else {
+            return;
+        };
+        let Some(at) = notice.at else { return };
+        ctx.request_repaint();
+        egui::Area::new(egui::Id::unique("cursor_notice"))
+            .fixed_pos(egui::pos2(at.x + 16.0, at.y - 28.0))
+            .order(egui::Order::Tooltip)
+            .interactable(false)
+            .show(ctx, |ui| {
+                egui::Frame::popup(ui.style()).show(ui, |ui| {
+                    ui.colored_label(ui.visuals().error_fg_color, &notice.text);
+                });
+            });
+    }
+}
+
+fn log_notice(level: Level, text: &str) {
+    match level {
+        Level::Info => log::info!("{text}"),
+        Level::Warning | Level::Error => log::warn!("{text}"),
+    }
+}
