@@ -308,7 +308,7 @@ fn undo_returns_the_exact_previous_state_and_redo_reapplies_it() {
     // Edit > Undo does the same as Ctrl+Z, and is not itself recorded as an edit.
     harness.get_by_label("Edit").click();
     harness.run_steps(2);
-    harness.get_by_label("Undo  (Ctrl+Z)").click();
+    harness.get_by_label("Undo Ctrl+Z").click();
     harness.run_steps(2);
     assert_eq!(harness.state().edit_state(), states[4]);
     assert_eq!(harness.state().undo_depth(), (4, 1));

@@ -119,8 +119,10 @@ fn an_unstated_unit_and_unmatched_vertices_show_as_notices_with_their_actions() 
     assert!(!heat.issues.unmatched.is_empty());
 
     // "Set unit..." states the unit nearest the estimate (the synthetic scan is in mm).
+    app_common::settle_bake(&mut harness);
     harness.get_by_label("Set unit...").click();
     harness.run_steps(2);
+    harness.snapshot("notices_set_unit");
     harness
         .get_by_label_contains("nearest the estimate")
         .click();
@@ -204,6 +206,7 @@ fn help_shortcuts_lists_navigation_and_the_gizmo_keys_and_menus_show_shortcut_te
     };
     harness.key_press(egui::Key::F12);
     harness.run_steps(2);
+    harness.snapshot("help_shortcuts");
     for words in [
         "orbit",
         "right drag, Shift + middle drag",

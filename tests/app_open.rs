@@ -170,7 +170,8 @@ fn opening_a_broken_obj_names_the_file_and_keeps_the_old_scan() {
         Some("old scan")
     );
     harness.get_by_label("scan 2 triangles");
-    harness.get_by_label_contains("broken.obj");
+    // The status bar and the Notices area both name the file.
+    assert_eq!(harness.get_all_by_label_contains("broken.obj").count(), 2);
     assert!(
         !editor.recent_files().iter().any(|(_, p)| p == &broken),
         "a file that failed is not a recent file"

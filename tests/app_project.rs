@@ -127,7 +127,7 @@ fn a_saved_project_reopens_field_by_field_and_refits_to_the_same_result() {
     let path = dir.path().join("anna.facefit");
     first.get_by_label("File").click();
     first.run_steps(2);
-    first.get_by_label("Save project  (Ctrl+S)").click();
+    first.get_by_label("Save project Ctrl+S").click();
     first.run_steps(2);
     first.get_by_label("Path:").focus();
     first.step();
@@ -157,7 +157,7 @@ fn a_saved_project_reopens_field_by_field_and_refits_to_the_same_result() {
     let mut second = harness_of(empty_editor(Some(&rs), dir.path()));
     second.get_by_label("File").click();
     second.run_steps(2);
-    second.get_by_label("Open project...  (Ctrl+O)").click();
+    second.get_by_label("Open project... Ctrl+O").click();
     second.run_steps(2);
     second.get_by_label("Path:").focus();
     second.step();

@@ -353,13 +353,15 @@ fn points3d_landmarks_fit_the_unit_field_makes_the_report_exact_and_a_project_ke
     editor.run_pipeline(0.0);
     assert!(editor.reached_muscles(), "{:?}", editor.notices());
     let mut harness = harness_of(rs.clone(), editor);
-    // Unknown: the panel shows the estimate and offers the unit nearest it.
-    harness.get_by_label_contains("Unit unknown: estimated");
-    harness.get_by_label("Set unit: mm");
+    // Unknown: the panel and the Notices area show the estimate; the field states a unit.
+    harness.get_by_label_contains("mm per unit from the IOD (nearest: mm)");
+    harness.get_by_label_contains("Scan unit unknown: estimated");
     harness.get_by_label("cm").click();
     harness.run_steps(2);
     assert_eq!(harness.state().units(), Some("cm"));
-    assert!(harness.query_by_label_contains("Unit unknown").is_none());
+    assert!(harness
+        .query_by_label_contains("Scan unit unknown")
+        .is_none());
 
     let out = dir.path().join("adapted");
     harness

@@ -1,4 +1,5 @@
-//! The status bar: frame time, scan triangles, adapted vertices, last pipeline time, the newest message.
+//! The status bar: frame time, scan triangles, adapted vertices, last pipeline time, the newest message
+//! that is not a warning (those are in the Notices area).
 
 use super::editor::Editor;
 use super::state::Level;
@@ -54,7 +55,13 @@ impl Editor {
                 ui.label(text);
                 ui.separator();
             }
-            if let Some(notice) = self.notices.last() {
+            // Warnings are listed in the Notices area above; the bar keeps what happened and errors.
+            if let Some(notice) = self
+                .notices
+                .iter()
+                .rev()
+                .find(|n| n.level != Level::Warning)
+            {
                 let color = match notice.level {
                     Level::Info => ui.visuals().text_color(),
                     Level::Warning => ui.visuals().warn_fg_color,
