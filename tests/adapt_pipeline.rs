@@ -95,6 +95,25 @@ fn both_modes_fit_a_posed_noisy_scan_with_holes_without_nan_and_refined_is_close
             "holes and the border leave vertices unmatched"
         );
         assert!(report.insertion_off_skin_max_iod < 0.002);
+        // The lowest triangle quality, recomputed from the model's skin: the report reads the skin
+        // it writes, and a fit of this scan has no degenerate triangle.
+        let skin = &out.model.skin;
+        let worst = skin
+            .triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| skin.positions[i as usize].as_dvec3());
+                let squares =
+                    (b - c).length_squared() + (c - a).length_squared() + (a - b).length_squared();
+                4.0 * 3f64.sqrt() * 0.5 * (b - a).cross(c - a).length() / squares
+            })
+            .fold(1.0f64, f64::min);
+        assert!(
+            (report.min_triangle_quality - worst).abs() < 1e-4,
+            "{method:?}: {} vs {worst}",
+            report.min_triangle_quality
+        );
+        assert!(worst > 0.0 && worst < 1.0, "{method:?}: {worst}");
         rms.push(report.surface_distance_iod.rms);
         if method == adapt::Method::Refined {
             assert_eq!(report.flipped_triangles, 0);

@@ -82,6 +82,10 @@ pub struct Report {
     pub unmatched_vertices: usize,
     /// Triangles whose normal turned more than 90° from the global stage.
     pub flipped_triangles: usize,
+    /// The adapted skin's lowest triangle quality (`geom::quality::triangle_quality`: 1 equilateral,
+    /// 0 degenerate); slivers are what slow the explicit simulation.
+    #[serde(default)]
+    pub min_triangle_quality: f64,
     /// Target inter-ocular distance, scan units.
     pub iod: f64,
     /// The scan's unit (`"unknown"` when the file does not say).
@@ -214,6 +218,10 @@ pub fn build_report(
             &stages.global_skin,
             final_skin,
         ),
+        min_triangle_quality: f64::from(crate::geom::quality::min_triangle_quality(
+            &skin.triangles,
+            &skin.positions,
+        )),
         iod,
         units,
         mm_per_unit,

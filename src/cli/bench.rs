@@ -55,8 +55,11 @@ pub struct SizeTimings {
     pub refined_total: f64,
     /// The texture bake of the refined fit, `DEFAULT_TEXTURE_SIZE`² (PNG encoding excluded; all cores).
     pub bake: f64,
-    /// One animation frame (1/60 s of substeps) of the adapted skin.
+    /// One playback frame (1/60 s of substeps) of the generic, the mean over the first second of
+    /// happiness from rest.
     pub sim_frame: f64,
+    /// The same on the paper-mode fit of this scan.
+    pub sim_frame_adapted: f64,
     /// Peak resident memory of the process after this size, MiB.
     pub peak_rss_mib: f64,
 }
@@ -136,12 +139,8 @@ pub fn run(args: &BenchArgs, quiet: bool) -> anyhow::Result<()> {
                         s.local.push(tm.local);
                         s.muscles.push(tm.muscles);
                         s.paper_total.push(prepare + tm.total);
-                        let mut animator = crate::sim::animator::Animator::new(&adapted.model)?;
-                        let happy = crate::sim::expression::require("happiness")?;
-                        animator.set_expression(&happy)?;
-                        let t = Instant::now();
-                        animator.step(1.0 / 60.0);
-                        s.sim_frame.push(ms(t));
+                        s.sim_frame_adapted.push(playback_frame_ms(&adapted.model)?);
+                        s.sim_frame.push(playback_frame_ms(&generic)?);
                     }
                     Method::Refined => {
                         s.prepare_refined.push(prepare);
@@ -181,7 +180,7 @@ pub fn run(args: &BenchArgs, quiet: bool) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
         println!(
-            "{:>10} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8}",
+            "{:>10} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8}",
             "triangles",
             "load",
             "prep",
@@ -195,13 +194,15 @@ pub fn run(args: &BenchArgs, quiet: bool) -> anyhow::Result<()> {
             "refined",
             "bake",
             "sim",
+            "sim-adp",
             "rss MiB"
         );
         for r in &rows {
             println!(
-                "{:>10} {:>9.2} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>8.1} {:>8.3} {:>8.0}",
+                "{:>10} {:>9.2} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>8.1} {:>8.3} {:>8.3} {:>8.0}",
                 r.triangles, r.scan_load, r.prepare_paper, r.landmarks, r.global, r.local, r.muscles,
-                r.paper_total, r.prepare_refined, r.refine, r.refined_total, r.bake, r.sim_frame, r.peak_rss_mib
+                r.paper_total, r.prepare_refined, r.refine, r.refined_total, r.bake, r.sim_frame,
+                r.sim_frame_adapted, r.peak_rss_mib
             );
         }
         println!("(milliseconds, medians of {repeats} runs; one thread but the bake, which uses every core)");
@@ -224,6 +225,7 @@ struct Samples {
     refined_total: Vec<f64>,
     bake: Vec<f64>,
     sim_frame: Vec<f64>,
+    sim_frame_adapted: Vec<f64>,
 }
 
 impl Samples {
@@ -243,6 +245,7 @@ impl Samples {
             refined_total: median(self.refined_total),
             bake: median(self.bake),
             sim_frame: median(self.sim_frame),
+            sim_frame_adapted: median(self.sim_frame_adapted),
             peak_rss_mib: peak_rss_mib(),
         }
     }
@@ -263,6 +266,20 @@ pub fn bench_scan(charts: &GenericCharts, triangles: usize) -> SynthScan {
             ..Default::default()
         },
     )
+}
+
+/// Playback frames per timing: the first second of happiness from rest, where the skin moves most.
+const PLAYBACK_FRAMES: usize = 60;
+
+/// Mean milliseconds per 60 Hz playback frame of `model` over `PLAYBACK_FRAMES` of happiness.
+fn playback_frame_ms(model: &crate::model::FaceModel) -> anyhow::Result<f64> {
+    let mut animator = crate::sim::animator::Animator::new(model)?;
+    animator.set_expression(&crate::sim::expression::require("happiness")?)?;
+    let t = Instant::now();
+    for _ in 0..PLAYBACK_FRAMES {
+        animator.step(1.0 / 60.0);
+    }
+    Ok(ms(t) / PLAYBACK_FRAMES as f64)
 }
 
 fn ms(t: Instant) -> f64 {

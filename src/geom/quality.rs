@@ -19,6 +19,30 @@ pub fn triangle_angles_deg(a: Vec3, b: Vec3, c: Vec3) -> [f32; 3] {
     ]
 }
 
+/// Shape quality of a triangle, `4√3 A / (a² + b² + c²)`: 1 for an equilateral triangle, 0 for a
+/// degenerate one (a sliver tends to 0 whichever edge collapses).
+pub fn triangle_quality(a: Vec3, b: Vec3, c: Vec3) -> f32 {
+    let (a, b, c) = (a.as_dvec3(), b.as_dvec3(), c.as_dvec3());
+    let squares = (b - a).length_squared() + (c - b).length_squared() + (a - c).length_squared();
+    if squares <= 0.0 {
+        return 0.0;
+    }
+    let area = 0.5 * (b - a).cross(c - a).length();
+    (4.0 * 3f64.sqrt() * area / squares) as f32
+}
+
+/// The lowest `triangle_quality` of a mesh (1 for a mesh without triangles); triangles referring to a
+/// missing vertex are skipped.
+pub fn min_triangle_quality(triangles: &[[u32; 3]], positions: &[Vec3]) -> f32 {
+    triangles
+        .iter()
+        .filter_map(|t| {
+            let p = |i: u32| positions.get(i as usize).copied();
+            Some(triangle_quality(p(t[0])?, p(t[1])?, p(t[2])?))
+        })
+        .fold(1.0, f32::min)
+}
+
 /// How many triangles turned over between `before` and `after` (two position sets of the same mesh): their
 /// normals are more than 90° apart. Triangles that are degenerate in either pose, or refer to a vertex
 /// missing from either set, are not counted.
@@ -207,6 +231,20 @@ mod tests {
             }
         }
         (positions, triangles)
+    }
+
+    #[test]
+    fn quality_is_one_for_equilateral_and_falls_to_zero_for_slivers() {
+        let h = 3f32.sqrt() / 2.0;
+        let equilateral = triangle_quality(Vec3::ZERO, Vec3::X, Vec3::new(0.5, h, 0.0));
+        assert!((equilateral - 1.0).abs() < 1e-6, "{equilateral}");
+        let right = triangle_quality(Vec3::ZERO, Vec3::X, Vec3::Y);
+        assert!((right - 0.866).abs() < 1e-3, "{right}");
+        let sliver = triangle_quality(Vec3::ZERO, Vec3::X, Vec3::new(0.5, 0.01, 0.0));
+        assert!(sliver < 0.03, "{sliver}");
+        assert_eq!(triangle_quality(Vec3::ONE, Vec3::ONE, Vec3::ONE), 0.0);
+        let (positions, triangles) = grid();
+        assert!((min_triangle_quality(&triangles, &positions) - right).abs() < 1e-6);
     }
 
     #[test]
