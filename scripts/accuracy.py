@@ -39,23 +39,29 @@ def main():
             place_on_truth(os.path.join(tmp, f"fit{seed}-paper"), os.path.join(scan, "truth.json"), floor)
             rows.append(dict(seed=seed, method="truth", report=None, eval=facefit_cli.evaluate(floor, scan)))
     lines = [
-        "| seed | mode | surface_rms_iod | correspondence_rms_iod | correspondence_max_iod | flipped | unmatched | insertion off skin (× IOD) | total ms |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| seed | mode | anatomy mean | anatomy max | surface_rms_iod | surface ÷ floor | correspondence_rms_iod | covered | correspondence_max_iod | flipped | unmatched (inconsistent) | total ms |",
+        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
     for r in rows:
         rep, ev = r["report"], r["eval"]
         if rep is None:
-            lines.append(f"| {r['seed']} | truth (floor) | {ev['surface_rms_iod']:.5f} | 0 | 0 | | | | |")
+            lines.append(f"| {r['seed']} | truth (floor) | {ev['evaluation_points_mean_iod']:.4f} | "
+                         f"{ev['evaluation_points_max_iod']:.4f} | {ev['surface_rms_iod']:.5f} | {ev['surface_over_floor']:.2f} | "
+                         f"{ev['correspondence_rms_iod']:.4f} | {ev['correspondence_rms_iod_covered']:.4f} | "
+                         f"{ev['correspondence_max_iod']:.4f} | | | |")
             continue
         lines.append(
-            f"| {r['seed']} | {r['method']} | {ev['surface_rms_iod']:.5f} | {ev['correspondence_rms_iod']:.4f} | "
-            f"{ev['correspondence_max_iod']:.4f} | {rep['flipped_triangles']} | {rep['unmatched_vertices']} | "
-            f"{rep['insertion_off_skin_max_iod']:.2e} | {rep['timings_ms']['total']:.1f} |")
+            f"| {r['seed']} | {r['method']} | {ev['evaluation_points_mean_iod']:.4f} | {ev['evaluation_points_max_iod']:.4f} | "
+            f"{ev['surface_rms_iod']:.5f} | {ev['surface_over_floor']:.2f} | {ev['correspondence_rms_iod']:.4f} | "
+            f"{ev['correspondence_rms_iod_covered']:.4f} | {ev['correspondence_max_iod']:.4f} | {rep['flipped_triangles']} | "
+            f"{rep['unmatched_vertices']} ({rep.get('inconsistent_matches', 0)}) | {rep['timings_ms']['total']:.1f} |")
     summary = []
     for method in ("paper", "refined"):
         sel = [r for r in rows if r["method"] == method]
         summary.append(
-            f"- {method}: surface_rms_iod mean {statistics.mean(r['eval']['surface_rms_iod'] for r in sel):.5f} "
+            f"- {method}: anatomy mean {statistics.mean(r['eval']['evaluation_points_mean_iod'] for r in sel):.4f} "
+            f"(worst point {max(r['eval']['evaluation_points_max_iod'] for r in sel):.4f}), surface ÷ floor max "
+            f"{max(r['eval']['surface_over_floor'] for r in sel):.2f}, surface_rms_iod mean {statistics.mean(r['eval']['surface_rms_iod'] for r in sel):.5f} "
             f"(max {max(r['eval']['surface_rms_iod'] for r in sel):.5f}), correspondence_rms_iod mean "
             f"{statistics.mean(r['eval']['correspondence_rms_iod'] for r in sel):.4f} "
             f"(max {max(r['eval']['correspondence_rms_iod'] for r in sel):.4f}), flipped total "

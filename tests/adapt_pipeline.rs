@@ -94,7 +94,7 @@ fn both_modes_fit_a_posed_noisy_scan_with_holes_without_nan_and_refined_is_close
             report.unmatched_vertices > 0,
             "holes and the border leave vertices unmatched"
         );
-        assert!(report.insertion_off_skin_max_iod < 0.002);
+        muscles_follow_the_skin(&g, &out, report.iod as f32);
         // The lowest triangle quality, recomputed from the model's skin: the report reads the skin
         // it writes, and a fit of this scan has no degenerate triangle.
         let skin = &out.model.skin;
@@ -120,6 +120,47 @@ fn both_modes_fit_a_posed_noisy_scan_with_holes_without_nan_and_refined_is_close
         }
     }
     assert!(rms[1] < rms[0], "refined {} vs paper {}", rms[1], rms[0]);
+}
+
+/// Eqs. 21–28 recomputed in the scan's frame from the generic's rig: each insertion keeps its surface
+/// point (Eq. 22), and each attachment and sphincter axis point keeps the offset to the skin point above
+/// it that it had after the global stage (Eqs. 23–28).
+fn muscles_follow_the_skin(generic: &FaceModel, out: &adapt::Adapted, iod: f32) {
+    use facefit::io::rig::Muscle;
+    let stages = &out.stages;
+    let final_skin = stages.refined_skin.as_ref().unwrap_or(&stages.local_skin);
+    let triangles = &generic.skin.triangles;
+    let expected = |generic_point: [f32; 3], skin: &facefit::geom::SurfacePoint| {
+        let global = stages.scan_from_aligned.point(
+            stages
+                .global
+                .aligned_from_generic
+                .point(Vec3::from_array(generic_point)),
+        );
+        let offset = skin.position(&stages.global_skin, triangles) - global;
+        skin.position(final_skin, triangles) - offset
+    };
+    let off = |got: [f32; 3], want: Vec3| Vec3::from_array(got).distance(want) / iod;
+    assert_eq!(generic.rig.muscles.len(), out.model.rig.muscles.len());
+    for (g, a) in generic.rig.muscles.iter().zip(&out.model.rig.muscles) {
+        match (g, a) {
+            (Muscle::Linear(g), Muscle::Linear(a)) => {
+                assert_eq!(g.insertion, a.insertion, "{}", g.name);
+                let e = off(a.attachment, expected(g.attachment, &g.attachment_skin));
+                assert!(e < 1e-3, "{}'s attachment is {e} x IOD off Eq. 26", g.name);
+            }
+            (Muscle::Sphincter(g), Muscle::Sphincter(a)) => {
+                for (got, point, skin) in [
+                    (a.axis_point_a, g.axis_point_a, &g.axis_point_a_skin),
+                    (a.axis_point_b, g.axis_point_b, &g.axis_point_b_skin),
+                ] {
+                    let e = off(got, expected(point, skin));
+                    assert!(e < 1e-3, "{}'s axis point is {e} x IOD off Eq. 28", g.name);
+                }
+            }
+            _ => panic!("muscle kinds differ"),
+        }
+    }
 }
 
 #[test]

@@ -108,6 +108,7 @@ fn an_unstated_unit_and_unmatched_vertices_show_as_notices_with_their_actions() 
     harness.get_by_label_contains("skin vertices had no scan under them");
 
     // "Show unmatched" shows the heat map, where they are grey.
+    app_common::settle_bake(&mut harness);
     harness.get_by_label("Show unmatched").click();
     harness.run_steps(3);
     assert_eq!(harness.state().tab(), Tab::View3d);
@@ -119,7 +120,6 @@ fn an_unstated_unit_and_unmatched_vertices_show_as_notices_with_their_actions() 
     assert!(!heat.issues.unmatched.is_empty());
 
     // "Set unit..." states the unit nearest the estimate (the synthetic scan is in mm).
-    app_common::settle_bake(&mut harness);
     harness.get_by_label("Set unit...").click();
     harness.run_steps(2);
     harness.snapshot("notices_set_unit");

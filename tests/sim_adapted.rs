@@ -290,7 +290,9 @@ fn playback_of_an_adapted_model_is_finite_and_settles_on_the_equilibrium() {
             .sqrt()
             / iod;
         let late_speed = a.skin().mean_speed();
-        // Where the dynamics came to rest is an equilibrium: Newton from there stays put.
+        // Where the dynamics came to rest is an equilibrium: Newton from there stays put (within
+        // 0.01 IOD: it walks 0.4 mm along the flat valley under the jaw), and what still moves
+        // creeps at a hundredth of the speed of the first half second (happiness: 1 µm/s).
         let mut settled = a.clone();
         settled.solve_equilibrium();
         let residual = apart(&a.skin_positions(), &settled.skin_positions());
@@ -302,18 +304,19 @@ fn playback_of_an_adapted_model_is_finite_and_settles_on_the_equilibrium() {
             a.skin().last_substeps()
         );
         assert!(
-            late_speed < 2e-3 * early_speed && residual < 1e-3,
+            late_speed < 1e-2 * early_speed && residual < 1e-2,
             "{expression}: not at rest after 15 s (speed {early_speed} -> {late_speed} IOD/s, \
              {residual} IOD from an equilibrium)"
         );
-        // This model has neighbouring minima where its skin is slack: the slivers under the jaw
-        // (surprise: 2.4 mm apart at the worst vertex) and the outer corner of the left lower lid
-        // (happiness: 2.5 mm). Where the dynamics come to rest there depends on the path, and any
-        // change of rig moves it (the tissue anchors carried from the generic, and orbicularis
-        // oculi's corrected ellipse, took these two from 0.6 and 1.4 mm). Over the face the two
-        // states agree to about a tenth of a millimetre RMS (0.11 and 0.14 mm).
+        // This model has neighbouring minima where its skin is slack: under the jaw, where the
+        // scan's neck took no match and the fill placed the skin (surprise: 4.8 mm apart at the
+        // worst vertex, and Newton from the resting state walks 0.4 mm along the flat valley) and
+        // the outer corner of the left lower lid (happiness: 2.5 mm). Where the dynamics come to
+        // rest there depends on the path, and any change of rig or fit moves it (the slivers that
+        // used to hold the skin under the jaw kept surprise to 2.4 mm). Over the face the two
+        // states agree to a third of a millimetre RMS (0.35 and 0.14 mm).
         assert!(
-            late < 0.045 && rms < 2.5e-3,
+            late < 0.08 && rms < 6e-3,
             "{expression}: {early} IOD from the equilibrium at 0.5 s, {late} at 15 s (RMS {rms})"
         );
     }

@@ -23,7 +23,13 @@ pub struct GroundTruth<'a> {
     pub evaluation_points: &'a BTreeMap<String, [f32; 3]>,
     /// The noise-free truth surface.
     pub surface: &'a TriMesh,
+    /// The scan itself (holes, border), when at hand: decides which vertices' truth it covers.
+    pub scan: Option<&'a TriMesh>,
 }
+
+/// A vertex's truth lies on the scan when the scan passes within this fraction of the IOD of it (about
+/// 0.6 mm on an adult: well over the capture noise, well under a hole's width).
+pub const COVERED_IOD: f64 = 0.01;
 
 /// The figures `facefit eval` prints (keys fixed by DESIGN §5).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -32,14 +38,29 @@ pub struct Evaluation {
     pub correspondence_rms_iod: f64,
     /// Largest such distance / IOD.
     pub correspondence_max_iod: f64,
-    /// RMS distance from truth-surface points inside the skin's region to the adapted skin / IOD.
+    /// RMS distance of the vertices whose truth the scan covers (`COVERED_IOD`) / IOD; absent without the
+    /// scan.
+    pub correspondence_rms_iod_covered: Option<f64>,
+    /// How many vertices that is.
+    pub covered_vertices: Option<usize>,
+    /// RMS distance from the truth-surface points of the region (those the skin covers with every vertex
+    /// on its true correspondence: one region per scan, for every fit) to the adapted skin / IOD.
     pub surface_rms_iod: f64,
     /// Largest such distance / IOD.
     pub surface_max_iod: f64,
-    /// How many truth-surface points were inside the skin's region.
+    /// How many truth-surface points the region holds.
     pub surface_samples: usize,
+    /// `surface_rms_iod` of the skin with every vertex on its true correspondence: the floor this skin's
+    /// resolution allows, which no fit reaches.
+    pub surface_floor_rms_iod: f64,
+    /// `surface_rms_iod / surface_floor_rms_iod`.
+    pub surface_over_floor: f64,
     /// Error of each evaluation point / IOD.
     pub evaluation_points_iod: BTreeMap<String, f64>,
+    /// Their mean and largest error / IOD.
+    pub evaluation_points_mean_iod: f64,
+    /// See `evaluation_points_mean_iod`.
+    pub evaluation_points_max_iod: f64,
     /// Error of each of the six landmarks on the adapted skin / IOD.
     pub landmarks_iod: BTreeMap<String, f64>,
     /// The truth's IOD (scan units).
@@ -117,29 +138,72 @@ pub fn evaluate(
         }
     }
 
-    let surface = surface_distances(skin, &truth.surface.positions);
+    let covered: Option<Vec<f64>> = truth.scan.map(|scan| {
+        let truths: Vec<Vec3> = truth
+            .correspondence
+            .iter()
+            .map(|c| Vec3::from_array(*c))
+            .collect();
+        MeshBvh::from_mesh(scan)
+            .closest_points(&truths)
+            .into_iter()
+            .zip(&d)
+            .filter(|(hit, _)| hit.is_some_and(|h| (h.distance as f64) <= COVERED_IOD * iod))
+            .map(|(_, e)| *e)
+            .collect()
+    });
+
+    let floor_skin = TriMesh::new(
+        truth
+            .correspondence
+            .iter()
+            .map(|c| Vec3::from_array(*c))
+            .collect(),
+        skin.triangles.clone(),
+    );
+    let region: Vec<Vec3> = covered_region(&floor_skin, &truth.surface.positions);
+    let surface = distances_to(skin, &region);
+    let floor = distances_to(&floor_skin, &region);
+    let points: Vec<f64> = evaluation_points_iod.values().copied().collect();
     Ok(Evaluation {
         correspondence_rms_iod: rms(&d) / iod,
         correspondence_max_iod: max(&d) / iod,
+        correspondence_rms_iod_covered: covered.as_ref().map(|c| rms(c) / iod),
+        covered_vertices: covered.as_ref().map(Vec::len),
         surface_rms_iod: rms(&surface) / iod,
         surface_max_iod: max(&surface) / iod,
         surface_samples: surface.len(),
+        surface_floor_rms_iod: rms(&floor) / iod,
+        surface_over_floor: rms(&surface) / rms(&floor),
+        evaluation_points_mean_iod: points.iter().sum::<f64>() / points.len().max(1) as f64,
+        evaluation_points_max_iod: max(&points),
         evaluation_points_iod,
         landmarks_iod,
         iod,
     })
 }
 
-/// Distances from `points` to `skin`, for the points whose closest skin point is not on the skin's
-/// boundary (those lie outside the region the skin covers: beyond its border, in the eye openings or the
-/// mouth slit).
-pub fn surface_distances(skin: &TriMesh, points: &[Vec3]) -> Vec<f64> {
+/// The `points` inside the region `skin` covers: those whose closest skin point is not on the skin's
+/// boundary (the rest lie beyond its border, in the eye openings or the mouth slit).
+pub fn covered_region(skin: &TriMesh, points: &[Vec3]) -> Vec<Vec3> {
     let bvh = MeshBvh::from_mesh(skin);
     let boundary = boundary_edges(&skin.triangles);
     bvh.closest_points(points)
         .into_iter()
+        .zip(points)
+        .filter_map(|(hit, p)| {
+            let hit = hit?;
+            (!on_boundary(skin.triangles[hit.triangle as usize], hit.bary, &boundary)).then_some(*p)
+        })
+        .collect()
+}
+
+/// The distance from each of `points` to `skin`'s surface.
+pub fn distances_to(skin: &TriMesh, points: &[Vec3]) -> Vec<f64> {
+    MeshBvh::from_mesh(skin)
+        .closest_points(points)
+        .into_iter()
         .flatten()
-        .filter(|hit| !on_boundary(skin.triangles[hit.triangle as usize], hit.bary, &boundary))
         .map(|hit| hit.distance as f64)
         .collect()
 }
@@ -155,8 +219,9 @@ mod tests {
             vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y],
             vec![[0, 1, 2], [0, 2, 3]],
         );
-        let d = surface_distances(&skin, &[Vec3::new(0.5, 0.4, 0.1), Vec3::new(2.0, 0.5, 0.0)]);
-        assert_eq!(d.len(), 1);
+        let inside = covered_region(&skin, &[Vec3::new(0.5, 0.4, 0.1), Vec3::new(2.0, 0.5, 0.0)]);
+        assert_eq!(inside, vec![Vec3::new(0.5, 0.4, 0.1)]);
+        let d = distances_to(&skin, &inside);
         assert!((d[0] - 0.1).abs() < 1e-6);
     }
 }

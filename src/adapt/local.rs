@@ -33,6 +33,14 @@ use crate::geom::{SurfacePoint, TriMesh};
 /// position stays unmatched.
 pub const MAX_LAYER_GAP: f32 = 0.2;
 
+/// A triangle whose three matches give it a quality (`geom::quality::triangle_quality`) below this,
+/// while the global stage left it at twice this or more, spans two scan layers or a fold: one of its
+/// matches is inconsistent with its neighbours (`drop_inconsistent_matches`).
+pub const SLIVER_QUALITY: f32 = 0.2;
+
+/// Rounds of `drop_inconsistent_matches` (each followed by a refill) at most.
+pub const CONSISTENCY_ROUNDS: usize = 4;
+
 /// Which scan layer a generic vertex takes when its radial ray crosses several.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum LayerRule {
@@ -199,6 +207,58 @@ pub fn match_vertices(
             })
         })
         .collect()
+}
+
+/// Unmatches the vertices whose Eq. 19 position makes a sliver of a triangle the global stage left
+/// sound: in each such triangle of `local` (Eq. 19 where matched, the fill elsewhere), the matched
+/// corner whose displacement from `global` departs most from the mean of its neighbours'. Those
+/// vertices took a layer their neighbours did not (the chin's front against the neck below it) or a
+/// fold; the fill then places them smoothly, as it does holes. Eq. 19 stays for every other match, and
+/// a scan whose matches agree loses none. Returns how many were unmatched.
+pub fn drop_inconsistent_matches(
+    matches: &mut [Option<ScanMatch>],
+    local: &[Vec3],
+    global: &[Vec3],
+    triangles: &[[u32; 3]],
+    neighbours: &[Vec<u32>],
+) -> usize {
+    use crate::geom::quality::triangle_quality;
+    let quality = |p: &[Vec3], t: &[u32; 3]| {
+        triangle_quality(p[t[0] as usize], p[t[1] as usize], p[t[2] as usize])
+    };
+    let departure = |v: usize| {
+        let ring = &neighbours[v];
+        if ring.is_empty() {
+            return 0.0;
+        }
+        let mean = ring
+            .iter()
+            .map(|&w| local[w as usize] - global[w as usize])
+            .sum::<Vec3>()
+            / ring.len() as f32;
+        (local[v] - global[v]).distance(mean)
+    };
+    let normal = |p: &[Vec3], t: &[u32; 3]| {
+        let [a, b, c] = t.map(|v| p[v as usize]);
+        (b - a).cross(c - a)
+    };
+    let mut drop = Vec::new();
+    for t in triangles {
+        let squeezed = quality(local, t) < SLIVER_QUALITY;
+        let flipped = normal(local, t).dot(normal(global, t)) < 0.0;
+        if !(squeezed || flipped) || quality(global, t) < 2.0 * SLIVER_QUALITY {
+            continue;
+        }
+        let worst = t
+            .iter()
+            .map(|&v| v as usize)
+            .filter(|&v| matches[v].is_some())
+            .max_by(|&x, &y| departure(x).total_cmp(&departure(y)));
+        drop.extend(worst);
+    }
+    drop.into_iter()
+        .filter(|&v| matches[v].take().is_some())
+        .count()
 }
 
 /// The best layer found so far for one generic vertex.
@@ -585,5 +645,64 @@ mod tests {
                 "{uv} vs {want}"
             );
         }
+    }
+
+    /// A 9 × 9 vertex grid in z = 0 (the global stage), its triangles, and the ring of each vertex.
+    fn flat_grid() -> (Vec<Vec3>, Vec<[u32; 3]>, Vec<Vec<u32>>) {
+        let n = 9u32;
+        let positions: Vec<Vec3> = (0..n * n)
+            .map(|i| Vec3::new((i % n) as f32, (i / n) as f32, 0.0))
+            .collect();
+        let mut triangles = Vec::new();
+        for y in 0..n - 1 {
+            for x in 0..n - 1 {
+                let v = y * n + x;
+                triangles.push([v, v + 1, v + n + 1]);
+                triangles.push([v, v + n + 1, v + n]);
+            }
+        }
+        let mesh = TriMesh::new(positions.clone(), triangles.clone());
+        (positions, triangles, mesh.vertex_neighbours())
+    }
+
+    fn matched_at(local: &[Vec3]) -> Vec<Option<ScanMatch>> {
+        local
+            .iter()
+            .map(|&position| {
+                Some(ScanMatch {
+                    surface: SurfacePoint {
+                        triangle: 0,
+                        bary: [1.0, 0.0, 0.0],
+                    },
+                    position,
+                    uv: None,
+                })
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_match_on_another_layer_goes_to_the_fill_and_consistent_ones_stay() {
+        let (global, triangles, neighbours) = flat_grid();
+        // A smooth bulge: every match agrees with its neighbours, none is dropped.
+        let bulge: Vec<Vec3> = global
+            .iter()
+            .map(|p| *p + Vec3::Z * 0.3 * ((p.x - 4.0).powi(2) + (p.y - 4.0).powi(2)).sqrt())
+            .collect();
+        let mut matches = matched_at(&bulge);
+        let dropped =
+            drop_inconsistent_matches(&mut matches, &bulge, &global, &triangles, &neighbours);
+        assert_eq!(dropped, 0);
+        assert!(matches.iter().all(Option::is_some));
+
+        // One vertex met a layer far behind the rest and sideways: its triangles are slivers or folds.
+        let mut layered = global.clone();
+        let odd = 4 * 9 + 4;
+        layered[odd] += Vec3::new(1.6, 0.0, -6.0);
+        let mut matches = matched_at(&layered);
+        let dropped =
+            drop_inconsistent_matches(&mut matches, &layered, &global, &triangles, &neighbours);
+        assert_eq!(dropped, 1, "only the odd vertex goes");
+        assert!(matches[odd].is_none());
     }
 }

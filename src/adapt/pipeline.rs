@@ -11,7 +11,7 @@ use super::fill::{harmonic_fill, HarmonicFill};
 use super::global::{global_fit, Affine, GlobalFit};
 use super::keypoints::{check_landmarks, LandmarkError, Landmarks};
 use super::landmarks::{facing_away, locate_pixels, snap_points, source_from_rig, LocateError};
-use super::local::{match_vertices, LayerRule};
+use super::local::{drop_inconsistent_matches, match_vertices, LayerRule, CONSISTENCY_ROUNDS};
 use super::muscles::{adapt_muscles, transform_muscles};
 use super::place::{
     follow_skin, lid_clearance, loop_centre_and_width, place_behind_loop, Placement,
@@ -182,6 +182,9 @@ pub struct Stages {
     pub refined_skin: Option<Vec<Vec3>>,
     /// Whether the scan was found under each skin vertex (§3.3).
     pub matched: Vec<bool>,
+    /// How many of the unmatched vertices met the scan, but on a layer or fold their neighbours did not
+    /// (`local::drop_inconsistent_matches`), and were filled instead.
+    pub inconsistent_matches: usize,
     /// Eq. 20: the scan's texture coordinate under each skin vertex after the local stage (filled where
     /// unmatched), when the scan has UVs. Bookkeeping only: the adapted skin keeps the generic's UVs and
     /// gets its texture from the bake (`adapt::bake`), which an atlas seam cannot tear.
@@ -205,6 +208,14 @@ pub struct Adapted {
 pub fn unmatched_warning(count: usize) -> String {
     format!(
         "{count} skin vertices had no scan under them (holes or beyond the scan's border); their displacement was filled smoothly from their neighbours"
+    )
+}
+
+/// The warning of a fit where `count` skin vertices met the scan where their neighbours did not (the
+/// editor offers to show them with the rest of the unmatched).
+pub fn inconsistent_warning(count: usize) -> String {
+    format!(
+        "{count} skin vertices met the scan on a layer or fold their neighbours did not (they would have made slivers); the fill placed them"
     )
 }
 
@@ -328,7 +339,7 @@ pub fn run_prepared(
     let t = Instant::now();
     let radius = options.axis_depth_iod * target_keys.iod();
     // The scan enters the aligned frame inside the matching, which reads each scan vertex once.
-    let matches = match_vertices(
+    let mut matches = match_vertices(
         &fit.cylinder,
         radius,
         &fit.aligned_from_scan,
@@ -336,27 +347,52 @@ pub fn run_prepared(
         &global_aligned,
         options.layer_rule,
     );
-    let matched: Vec<bool> = matches.iter().map(Option::is_some).collect();
-    let mut displacement: Vec<Vec3> = matches
-        .iter()
-        .zip(&global_aligned)
-        .map(|(m, g)| m.map_or(Vec3::ZERO, |m| m.position - *g))
-        .collect();
     let neighbours = &prepared.bindings.neighbours;
-    let fill = HarmonicFill::new(neighbours, &matched);
-    fill.apply(neighbours, &mut displacement);
+    // Eq. 19 and the fill, then the matches that make slivers go to the fill too (a few rounds: a
+    // refill can squeeze the next triangle).
+    let mut inconsistent = 0;
+    let mut fill_rounds = 0;
+    let (matched, fill, local_aligned) = loop {
+        let matched: Vec<bool> = matches.iter().map(Option::is_some).collect();
+        let mut displacement: Vec<Vec3> = matches
+            .iter()
+            .zip(&global_aligned)
+            .map(|(m, g)| m.map_or(Vec3::ZERO, |m| m.position - *g))
+            .collect();
+        let fill = HarmonicFill::new(neighbours, &matched);
+        fill.apply(neighbours, &mut displacement);
+        let local: Vec<Vec3> = global_aligned
+            .iter()
+            .zip(&displacement)
+            .map(|(g, d)| *g + *d)
+            .collect();
+        fill_rounds += 1;
+        let dropped = if fill_rounds <= CONSISTENCY_ROUNDS {
+            drop_inconsistent_matches(
+                &mut matches,
+                &local,
+                &global_aligned,
+                &generic.skin.triangles,
+                neighbours,
+            )
+        } else {
+            0
+        };
+        if dropped == 0 {
+            break (matched, fill, local);
+        }
+        inconsistent += dropped;
+    };
     let unmatched = fill.unknown_count();
-    let local_aligned: Vec<Vec3> = global_aligned
-        .iter()
-        .zip(&displacement)
-        .map(|(g, d)| *g + *d)
-        .collect();
     let scan_uvs = scan
         .uvs
         .as_ref()
         .map(|_| fill_uvs(&matches, neighbours, &matched, &fill));
-    if unmatched > 0 {
-        warnings.push(unmatched_warning(unmatched));
+    if unmatched > inconsistent {
+        warnings.push(unmatched_warning(unmatched - inconsistent));
+    }
+    if inconsistent > 0 {
+        warnings.push(inconsistent_warning(inconsistent));
     }
     timings.local = ms(t);
 
@@ -528,6 +564,7 @@ pub fn run_prepared(
             .as_ref()
             .map(|r| r.iter().map(|&p| scan_from_aligned.point(p)).collect()),
         matched,
+        inconsistent_matches: inconsistent,
         scan_uvs,
     };
     let model = FaceModel {

@@ -80,6 +80,10 @@ pub struct Report {
     pub skin_vertices: usize,
     /// Skin vertices with no scan under them, filled from their neighbours.
     pub unmatched_vertices: usize,
+    /// Of those, the ones that met the scan on a layer or fold their neighbours did not: filled, because
+    /// their match would have folded the skin.
+    #[serde(default)]
+    pub inconsistent_matches: usize,
     /// Triangles whose normal turned more than 90° from the global stage.
     pub flipped_triangles: usize,
     /// The adapted skin's lowest triangle quality (`geom::quality::triangle_quality`: 1 equilateral,
@@ -102,8 +106,6 @@ pub struct Report {
     pub landmark_residuals: BTreeMap<String, f64>,
     /// The same / IOD.
     pub landmark_residuals_iod: BTreeMap<String, f64>,
-    /// Largest distance of a muscle insertion point to the adapted skin / IOD (0 by Eq. 22).
-    pub insertion_off_skin_max_iod: f64,
     /// The baked albedo's colour against the scan's own (`adapt::fidelity`); `None` for a scan
     /// without colour.
     #[serde(default)]
@@ -186,21 +188,6 @@ pub fn build_report(
         landmark_residuals.insert(name.to_string(), r);
         landmark_residuals_iod.insert(name.to_string(), r / iod);
     }
-    let skin_bvh = crate::geom::bvh::MeshBvh::from_mesh(skin);
-    let insertion_off_skin_max_iod = adapted
-        .model
-        .rig
-        .muscles
-        .iter()
-        .filter_map(|m| match m {
-            crate::io::rig::Muscle::Linear(l) => Some(l.insertion),
-            crate::io::rig::Muscle::Sphincter(_) => None,
-        })
-        .filter_map(|sp| {
-            let p = sp.position(&skin.positions, &skin.triangles);
-            skin_bvh.closest_point(p).map(|c| c.distance as f64 / iod)
-        })
-        .fold(0.0, f64::max);
     let mut warnings = adapted.warnings.clone();
     if estimated {
         warnings.push(format!(
@@ -213,6 +200,7 @@ pub fn build_report(
         timings_ms: adapted.timings.clone(),
         skin_vertices: skin.positions.len(),
         unmatched_vertices: stages.matched.iter().filter(|m| !**m).count(),
+        inconsistent_matches: stages.inconsistent_matches,
         flipped_triangles: crate::geom::quality::flipped_triangles(
             &skin.triangles,
             &stages.global_skin,
@@ -230,7 +218,6 @@ pub fn build_report(
         surface_distance: surface,
         landmark_residuals,
         landmark_residuals_iod,
-        insertion_off_skin_max_iod,
         texture_fidelity: None,
         texture_bake: None,
         warnings,

@@ -10,7 +10,7 @@ use super::editor::{Editor, Tab};
 use super::scan_panel::{nearest_unit, UNIT_CHOICES};
 use super::state::{Level, Notice, NoticeAction, NoticeSource, ShownStage};
 use super::viewport::{AdaptedStyle, ScanStyle};
-use crate::adapt::pipeline::unmatched_warning;
+use crate::adapt::pipeline::{inconsistent_warning, unmatched_warning};
 use crate::adapt::report::mm_per_named_unit;
 
 /// How many notices of what the user did are kept (the status bar shows the newest).
@@ -83,13 +83,20 @@ impl Editor {
             return;
         };
         let unmatched = adapted.stages.matched.iter().filter(|m| !**m).count();
-        let unmatched_text = (unmatched > 0).then(|| unmatched_warning(unmatched));
+        let inconsistent = adapted.stages.inconsistent_matches;
+        let show_unmatched = [
+            unmatched_warning(unmatched.saturating_sub(inconsistent)),
+            inconsistent_warning(inconsistent),
+        ];
+        // One "Show unmatched" (it shows both kinds), on the first of the two notices.
+        let mut offered = false;
         let items: Vec<_> = adapted
             .warnings
             .iter()
             .map(|w| {
-                let action =
-                    (Some(w) == unmatched_text.as_ref()).then_some(NoticeAction::ShowUnmatched);
+                let offer = !offered && show_unmatched.contains(w);
+                offered |= offer;
+                let action = offer.then_some(NoticeAction::ShowUnmatched);
                 (Level::Warning, w.clone(), action)
             })
             .collect();

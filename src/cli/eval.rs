@@ -16,7 +16,8 @@ pub struct EvalArgs {
     /// The `truth.json` written by `facefit synth`: adds the accuracy figures.
     #[arg(long)]
     pub truth: Option<PathBuf>,
-    /// The scan the model was adapted to: adds `texture_fidelity`.
+    /// The scan the model was adapted to: adds `texture_fidelity`, and with `--truth` decides which
+    /// vertices' truth it covers (default there: the `scan.obj` beside truth.json).
     #[arg(long)]
     pub scan: Option<PathBuf>,
     /// The scan's texture (default: the one the scan file names).
@@ -31,15 +32,28 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
     }
     let model = crate::model::folder::load_model(&args.adapted)
         .with_context(|| format!("cannot load the adapted model {}", args.adapted.display()))?;
+    let scan_path = args.scan.clone().or_else(|| {
+        let beside = args.truth.as_ref()?.parent()?.join("scan.obj");
+        beside.is_file().then_some(beside)
+    });
+    let scan = scan_path
+        .as_deref()
+        .map(crate::io::mesh::load_mesh)
+        .transpose()?;
     let mut figures = serde_json::Map::new();
     if let Some(truth_path) = &args.truth {
-        let evaluation = truth_figures(&model, truth_path, &args.adapted)?;
+        let evaluation = truth_figures(
+            &model,
+            truth_path,
+            scan.as_ref().map(|s| &s.mesh),
+            &args.adapted,
+        )?;
         if let serde_json::Value::Object(map) = serde_json::to_value(&evaluation)? {
             figures.extend(map);
         }
     }
-    if let Some(scan) = &args.scan {
-        let fidelity = scan_texture_fidelity(&model, scan, args.texture.as_deref())?;
+    if let (Some(path), Some(loaded)) = (&args.scan, &scan) {
+        let fidelity = scan_texture_fidelity(&model, path, loaded, args.texture.as_deref())?;
         figures.insert("texture_fidelity".into(), serde_json::to_value(fidelity)?);
     }
     println!("{}", serde_json::to_string_pretty(&figures)?);
@@ -50,6 +64,7 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
 fn truth_figures(
     model: &crate::model::FaceModel,
     truth_path: &Path,
+    scan: Option<&crate::geom::TriMesh>,
     adapted: &Path,
 ) -> anyhow::Result<crate::adapt::eval::Evaluation> {
     let truth = crate::synth::truth::Truth::load(truth_path)?;
@@ -66,6 +81,7 @@ fn truth_figures(
             correspondence: &truth.correspondence,
             evaluation_points: &truth.evaluation_points,
             surface: &surface,
+            scan,
         },
     )
     .with_context(|| {
@@ -82,10 +98,10 @@ fn truth_figures(
 fn scan_texture_fidelity(
     model: &crate::model::FaceModel,
     scan_path: &Path,
+    loaded: &crate::io::mesh::LoadedMesh,
     texture: Option<&Path>,
 ) -> anyhow::Result<Option<crate::adapt::fidelity::TextureFidelity>> {
     use crate::adapt::texture::{ScanColour, Texels};
-    let loaded = crate::io::mesh::load_mesh(scan_path)?;
     let scan_texture = match (texture, &loaded.texture) {
         (Some(t), _) => Some(crate::io::image::load_image(t)?),
         (None, Some(source)) => Some(crate::io::image::load_texture(source)?),
