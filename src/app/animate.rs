@@ -359,6 +359,7 @@ impl Editor {
             contractions,
             jaw_deg: self.anim.jaw_deg,
             eyelids: self.anim.eyelids,
+            eyelids_each: [0.0; 2],
         })
     }
 

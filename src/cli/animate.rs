@@ -12,10 +12,11 @@ use crate::sim::Animator;
 
 /// Arguments of `facefit animate`.
 #[derive(Debug, clap::Args)]
-#[command(group(clap::ArgGroup::new("what").required(true).args(["expression", "muscles"])))]
+#[command(group(clap::ArgGroup::new("what").required(true).args(["expression", "muscles", "arkit"])))]
 #[command(after_help = "\
 Examples:
-  facefit animate --model adapted --expression happiness --out happy.obj")]
+  facefit animate --model adapted --expression happiness --out happy.obj
+  facefit animate --model adapted --arkit eyeBlinkLeft --out blink.obj")]
 pub struct AnimateArgs {
     /// The model folder (the generic or an adapted model).
     #[arg(long, value_name = "DIR")]
@@ -27,6 +28,9 @@ pub struct AnimateArgs {
     /// name sets both sides).
     #[arg(long, value_name = "NAME=A,...")]
     pub muscles: Option<String>,
+    /// One of ARKit's blendshapes as `--morph-targets arkit` bakes it (e.g. `mouthSmileLeft`).
+    #[arg(long, value_name = "NAME", conflicts_with_all = ["jaw", "eyelids"])]
+    pub arkit: Option<String>,
     /// Jaw opening in degrees (overrides the expression's; clamped to the rig's limit).
     #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
     pub jaw: Option<f32>,
@@ -41,6 +45,7 @@ pub struct AnimateArgs {
 /// The controls the arguments ask for.
 pub fn requested_expression(args: &AnimateArgs) -> anyhow::Result<Expression> {
     let mut e = match (&args.expression, &args.muscles) {
+        (None, None) if args.arkit.is_some() => Expression::default(),
         (Some(name), _) => expression::require(name)?,
         (None, Some(list)) => Expression {
             muscles: expression::parse_muscle_list(list)?,
@@ -72,9 +77,25 @@ pub fn run(args: &AnimateArgs, quiet: bool) -> anyhow::Result<()> {
         .with_context(|| format!("cannot load the model {}", args.model.display()))?;
     let mut animator = Animator::new(&model)
         .with_context(|| format!("cannot animate the model {}", args.model.display()))?;
-    animator
-        .set_expression(&expression)
-        .with_context(|| format!("{}", args.model.display()))?;
+    match &args.arkit {
+        Some(name) => {
+            let shapes = crate::sim::arkit::ArkitShapes::bundled()?;
+            let shape = shapes.made().find(|s| s.name == *name).with_context(|| {
+                let made: Vec<&str> = shapes.made().map(|s| s.name.as_str()).collect();
+                format!(
+                    "--arkit {name}: not one of the ARKit shapes facefit makes ({})",
+                    made.join(", ")
+                )
+            })?;
+            let controls = shape
+                .controls(&animator)
+                .with_context(|| format!("{}", args.model.display()))?;
+            animator.set_controls(controls);
+        }
+        None => animator
+            .set_expression(&expression)
+            .with_context(|| format!("{}", args.model.display()))?,
+    }
     let start = Instant::now();
     let report = animator.solve_equilibrium_from_rest();
     let elapsed_ms = start.elapsed().as_secs_f64() * 1e3;
@@ -123,7 +144,10 @@ pub fn run(args: &AnimateArgs, quiet: bool) -> anyhow::Result<()> {
             .fold(0.0f32, f32::max);
         eprintln!(
             "{} at equilibrium in {elapsed_ms:.1} ms ({} Newton iterations): skin moved up to {:.3} × IOD → {}",
-            args.expression.as_deref().unwrap_or("muscles"),
+            args.expression
+                .as_deref()
+                .or(args.arkit.as_deref())
+                .unwrap_or("muscles"),
             report.iterations,
             moved / animator.iod(),
             args.out.display()

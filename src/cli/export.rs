@@ -48,6 +48,9 @@ pub enum TargetsArg {
     Expressions,
     /// One per muscle at full contraction, plus jaw_open and eyelids_closed.
     Muscles,
+    /// ARKit's blendshapes by their exact names (eyeBlinkLeft ... noseSneerRight), made by the
+    /// muscle model as assets/arkit.json sets them (the README lists which are approximate).
+    Arkit,
 }
 
 /// `--format` values.
@@ -120,6 +123,7 @@ pub fn run(args: &ExportArgs, quiet: bool) -> anyhow::Result<()> {
             let set = match args.morph_targets {
                 TargetsArg::Expressions => ShapeSet::Expressions,
                 TargetsArg::Muscles => ShapeSet::Muscles,
+                TargetsArg::Arkit => ShapeSet::Arkit,
             };
             let bar = crate::cli::progress::bar(0, "baking", quiet);
             let texture = texture_image(&model)?;

@@ -34,8 +34,10 @@ pub struct Controls {
     pub contractions: Vec<f32>,
     /// Jaw opening, degrees.
     pub jaw_deg: f32,
-    /// Eyelid closure (see `pose`).
+    /// Eyelid closure of both eyes (see `pose`).
     pub eyelids: f32,
+    /// Closure added to one eye: the subject's right, then the left (a blink, a wink).
+    pub eyelids_each: [f32; 2],
 }
 
 /// The parts of a posed face, in the model's coordinates.
@@ -119,6 +121,7 @@ impl Animator {
             contractions: vec![0.0; muscles.len()],
             jaw_deg: 0.0,
             eyelids: 0.0,
+            eyelids_each: [0.0; 2],
         };
         let mut animator = Self {
             model: model.clone(),
@@ -214,6 +217,7 @@ impl Animator {
             contractions,
             jaw_deg: expression.jaw_deg,
             eyelids: expression.eyelids,
+            eyelids_each: [0.0; 2],
         })
     }
 
@@ -229,12 +233,18 @@ impl Animator {
     pub fn set_controls(&mut self, mut controls: Controls) {
         controls.contractions.resize(self.muscles.len(), 0.0);
         let jaw = self.jaw_pose_for(controls.jaw_deg);
-        let closure = self.palpebral.map(|m| {
+        let mut closure = [0.0; 2];
+        for ((lid, m), each) in closure
+            .iter_mut()
+            .zip(self.palpebral)
+            .zip(controls.eyelids_each)
+        {
             let contraction = m
                 .and_then(|m| controls.contractions.get(m))
                 .map_or(0.0, |c| c.clamp(0.0, 1.0));
-            controls.eyelids + PALPEBRAL_CLOSURE * contraction
-        });
+            let each = if each.is_finite() { each } else { 0.0 };
+            *lid = controls.eyelids + each + PALPEBRAL_CLOSURE * contraction;
+        }
         let tissue = self.pose.tissue_pose(&jaw, closure);
         self.skin.set_tissue_pose(&tissue);
         let pulls = self.muscles.pulls(&controls.contractions, &jaw, &self.skin);

@@ -12,6 +12,7 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 use super::animator::{Animator, Controls};
+use super::arkit::ArkitShapes;
 use super::error::SimError;
 use super::expression::{require, EXPRESSION_NAMES};
 use super::skin::EquilibriumReport;
@@ -30,6 +31,9 @@ pub enum ShapeSet {
     /// One per rig muscle at full contraction (full muscle names), then `jaw_open` and
     /// `eyelids_closed`, so that any control setting is a weighted sum of the shapes.
     Muscles,
+    /// ARKit's blendshapes by their exact names, as the bundled `assets/arkit.json` makes them
+    /// (`sim::arkit`; the omitted ones are left out).
+    Arkit,
 }
 
 /// One baked shape.
@@ -63,6 +67,7 @@ pub fn shape_controls(
         contractions: vec![0.0; animator.muscles().len()],
         jaw_deg: 0.0,
         eyelids: 0.0,
+        eyelids_each: [0.0; 2],
     };
     match set {
         ShapeSet::Expressions => EXPRESSION_NAMES
@@ -97,6 +102,10 @@ pub fn shape_controls(
             ));
             Ok(out)
         }
+        ShapeSet::Arkit => ArkitShapes::bundled()?
+            .made()
+            .map(|shape| Ok((shape.name.clone(), shape.controls(animator)?)))
+            .collect(),
     }
 }
 
@@ -125,6 +134,7 @@ pub fn bake_with_progress(
         contractions: vec![0.0; animator.muscles().len()],
         jaw_deg: 0.0,
         eyelids: 0.0,
+        eyelids_each: [0.0; 2],
     };
     let (neutral, shapes) = rayon::join(
         || solve(relaxed).0,

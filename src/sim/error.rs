@@ -50,4 +50,7 @@ pub enum SimError {
     /// A malformed animation script.
     #[error("{0}")]
     Script(String),
+    /// A malformed ARKit shape file (`sim::arkit`).
+    #[error("{0}")]
+    Shapes(String),
 }

@@ -300,6 +300,12 @@ fn builtin_expression(key: &Keyframe) -> anyhow::Result<&'static str> {
 /// Checks that every keyframe of `script` resolves on `model`'s rig and can be expressed through
 /// the targets of `set`, before the minutes of baking.
 pub fn check_script(model: &FaceModel, set: ShapeSet, script: &Script) -> anyhow::Result<()> {
+    if set == ShapeSet::Arkit {
+        anyhow::bail!(
+            "--animation keys expressions and muscles, which --morph-targets arkit does not carry; \
+             export with --morph-targets expressions or muscles, or play the ARKit weights in the engine"
+        );
+    }
     let animator = Animator::new(model)?;
     for key in &script.keyframes {
         animator.controls_for(&key.expression)?;

@@ -14,6 +14,7 @@
 
 pub mod anchor;
 pub mod animator;
+pub mod arkit;
 pub mod bake;
 pub mod compare;
 pub mod error;

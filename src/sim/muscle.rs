@@ -20,7 +20,8 @@
 //! epicentre to `m^a` and `m^b`, so any orientation of an adapted model works), with
 //! `ρ² = (s/a)² + (t/b)²`: the weight rises from 0 at the epicentre (where "toward the centre" has no
 //! direction) to 1 at `ρ = 0.3`, stays 1 out to the ring `ρ = 1` and falls to 0 at `ρ = 1.3`. Skin
-//! farther than `max(a, b)` from the ellipse's plane is outside the zone.
+//! farther than `max(a, b)` from the ellipse's plane is outside the zone. A sphincter that is its own
+//! mirror image (the mouth's) takes its plane facing the skin around it, so its zone is symmetric.
 
 use std::f64::consts::FRAC_PI_2;
 
@@ -107,8 +108,6 @@ impl MuscleField {
                     let o = frame.to_sim(glam::Vec3::from(m.centre));
                     let pa = frame.to_sim(glam::Vec3::from(m.axis_point_a));
                     let pb = frame.to_sim(glam::Vec3::from(m.axis_point_b));
-                    let e_a = (pa - o).normalize_or(DVec3::X);
-                    let e_b = ((pb - o) - e_a * (pb - o).dot(e_a)).normalize_or(DVec3::Y);
                     let a = f64::from(m.semi_axis_a) / frame.length;
                     let b = f64::from(m.semi_axis_b) / frame.length;
                     if !(a > 0.0 && b > 0.0) {
@@ -117,6 +116,27 @@ impl MuscleField {
                             m.name, m.semi_axis_a, m.semi_axis_b
                         )));
                     }
+                    let (e_a, e_b) = if m.mirror.is_none() {
+                        // Its own mirror image (the mouth's): `m^a` lies back on the curved skin,
+                        // and a plane through it would lean to that side. The plane faces along the
+                        // skin's mean normal around the epicentre instead, `e_b` in it, then `e_a`.
+                        let reach = a.max(b);
+                        let facing = rest
+                            .iter()
+                            .enumerate()
+                            .filter(|(_, p)| p.distance(o) <= reach)
+                            .map(|(v, _)| skin.tissue_normal(v))
+                            .sum::<DVec3>()
+                            .normalize_or(DVec3::Z);
+                        let reject = |v: DVec3, n: DVec3| v - n * v.dot(n);
+                        let e_b = reject(pb - o, facing).normalize_or(DVec3::Y);
+                        let e_a = reject(reject(pa - o, facing), e_b).normalize_or(DVec3::X);
+                        (e_a, e_b)
+                    } else {
+                        let e_a = (pa - o).normalize_or(DVec3::X);
+                        let e_b = ((pb - o) - e_a * (pb - o).dot(e_a)).normalize_or(DVec3::Y);
+                        (e_a, e_b)
+                    };
                     Zone {
                         name: m.name.clone(),
                         strength: f64::from(m.strength),
