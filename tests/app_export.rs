@@ -15,6 +15,7 @@ use facefit::app::loader::bundled_generic;
 use facefit::app::state::Level;
 use facefit::app::viewport::{AdaptedStyle, ScanStyle};
 use facefit::app::{build_session, Editor, SessionSource, Tab};
+use facefit::sim::bake::ShapeSet;
 use facefit::sim::expression::EXPRESSION_NAMES;
 
 mod app_common;
@@ -137,7 +138,10 @@ fn exports_and_screenshots_write_files_that_load_back() {
     let glb = dir.path().join("anna.glb");
     harness
         .state_mut()
-        .start_export(ExportKind::Glb, &dir.path().join("anna"))
+        .start_export(
+            ExportKind::Glb(ShapeSet::Expressions),
+            &dir.path().join("anna"),
+        )
         .expect("the export starts");
     harness.step();
     wait_for_export(&mut harness);
@@ -169,6 +173,52 @@ fn exports_and_screenshots_write_files_that_load_back() {
     );
     // And facefit's own loader reads it back.
     facefit::io::mesh::load_mesh(&glb).expect("facefit loads the GLB");
+
+    // ARKit's blendshapes, chosen in the glTF prompt: the targets carry ARKit's names.
+    let arkit = dir.path().join("anna-arkit.glb");
+    harness.get_by_label("File").click();
+    harness.run_steps(2);
+    harness.get_by_label("Export").click();
+    harness.run_steps(2);
+    harness.get_by_label("glTF binary (.glb)...").click();
+    harness.run_steps(2);
+    harness.get_by_label("ARKit").click();
+    harness.step();
+    harness.get_by_label("Path:").focus();
+    harness.step();
+    harness
+        .get_by_label("Path:")
+        .type_text(&arkit.display().to_string());
+    harness.step();
+    harness.get_by_label("Save").click();
+    harness.run_steps(2);
+    wait_for_export(&mut harness);
+    let notice = harness.state().notices().last().unwrap().clone();
+    assert_eq!(notice.level, Level::Info, "{}", notice.text);
+    let document = gltf::Gltf::from_slice(&std::fs::read(&arkit).expect("the GLB is written"))
+        .expect("the GLB parses");
+    let skin = document
+        .meshes()
+        .find(|m| m.name() == Some("skin"))
+        .expect("a skin mesh");
+    let names = skin
+        .extras()
+        .as_ref()
+        .map(|raw| serde_json::from_str::<serde_json::Value>(raw.get()).unwrap())
+        .expect("the skin's extras");
+    let names: Vec<&str> = names["targetNames"]
+        .as_array()
+        .expect("targetNames")
+        .iter()
+        .map(|n| n.as_str().unwrap())
+        .collect();
+    for name in ["eyeBlinkLeft", "jawOpen", "mouthSmileRight", "browInnerUp"] {
+        assert!(names.contains(&name), "{name} not in {names:?}");
+    }
+    assert_eq!(
+        skin.primitives().next().unwrap().morph_targets().count(),
+        names.len()
+    );
 
     // The screenshot, at the view's size and twice it.
     let one = dir.path().join("view.png");

@@ -27,8 +27,8 @@ use crate::sim::gltf_export::{export_glb, png_image};
 pub enum ExportKind {
     /// The adapted model folder.
     Folder,
-    /// One `.glb` file.
-    Glb,
+    /// One `.glb` file with this set of morph targets.
+    Glb(ShapeSet),
 }
 
 /// An export in flight.
@@ -82,10 +82,10 @@ impl Editor {
         let units = self.units.clone();
         let path = match kind {
             ExportKind::Folder => path.to_path_buf(),
-            ExportKind::Glb if path.extension().is_none() => path.with_extension("glb"),
-            ExportKind::Glb => path.to_path_buf(),
+            ExportKind::Glb(_) if path.extension().is_none() => path.with_extension("glb"),
+            ExportKind::Glb(_) => path.to_path_buf(),
         };
-        if kind == ExportKind::Glb && path.is_dir() {
+        if matches!(kind, ExportKind::Glb(_)) && path.is_dir() {
             return Err(format!(
                 "{} is a folder; the glTF export writes one file (e.g. face.glb)",
                 path.display()
@@ -117,7 +117,7 @@ impl Editor {
                 ExportKind::Folder => {
                     check_output_folder(&path, OutputKind::Adapted, &inputs, true)
                 }
-                ExportKind::Glb => check_output_file(&path, &inputs),
+                ExportKind::Glb(_) => check_output_file(&path, &inputs),
             }?;
         }
         let done = Arc::new(AtomicUsize::new(0));
@@ -155,7 +155,7 @@ impl Editor {
                     let text = format!("exported {} files to {}", written.len(), out.display());
                     Ok((text, report.warnings))
                 }
-                ExportKind::Glb => {
+                ExportKind::Glb(shapes) => {
                     let model = model_with_units(&adapted, &report);
                     let rgba = image::DynamicImage::ImageRgb8(albedo).to_rgba8();
                     let image = Some(png_image(&rgba).map_err(fail)?);
@@ -164,8 +164,7 @@ impl Editor {
                         worker_done.fetch_add(1, Ordering::Relaxed);
                     };
                     let summary =
-                        export_glb(&out, &model, ShapeSet::Expressions, image, None, &on_shape)
-                            .map_err(fail)?;
+                        export_glb(&out, &model, shapes, image, None, &on_shape).map_err(fail)?;
                     let mut text = format!(
                         "exported {}: {} morph targets",
                         out.display(),
@@ -210,8 +209,8 @@ impl Editor {
             job.total.load(Ordering::Relaxed),
         );
         Some(match job.kind {
-            ExportKind::Glb if total > 0 => format!(
-                "exporting {}: baking expression {}/{total}...",
+            ExportKind::Glb(_) if total > 0 => format!(
+                "exporting {}: baking morph target {}/{total}...",
                 job.path.display(),
                 (done + 1).min(total)
             ),

@@ -7,6 +7,7 @@ use super::editor::{Editor, Tab};
 use super::export::ExportKind;
 use super::shortcuts::{self, menu_button};
 use super::state::Level;
+use crate::sim::bake::ShapeSet;
 
 /// What a file is opened as.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -90,7 +91,7 @@ pub enum SaveKind {
     Project,
     /// File > Export > Adapted model folder: OBJ + MTL + texture + rig.json + report.json.
     ExportFolder,
-    /// File > Export > glTF binary: one `.glb` with the expressions as morph targets.
+    /// File > Export > glTF binary: one `.glb` with morph targets (expressions, muscles or ARKit's).
     ExportGlb,
     /// File > Save screenshot: the 3D view as PNG.
     Screenshot,
@@ -142,6 +143,8 @@ pub struct SavePrompt {
     pub text: String,
     /// Screenshots: twice the view's size.
     pub double: bool,
+    /// glTF: which morph targets to bake.
+    pub shapes: ShapeSet,
 }
 
 impl SavePrompt {
@@ -151,6 +154,7 @@ impl SavePrompt {
             kind,
             text,
             double: false,
+            shapes: ShapeSet::Expressions,
         }
     }
 
@@ -359,6 +363,32 @@ impl Editor {
                 if prompt.kind == SaveKind::Screenshot {
                     ui.checkbox(&mut prompt.double, "2x the view's size");
                 }
+                if prompt.kind == SaveKind::ExportGlb {
+                    ui.horizontal(|ui| {
+                        ui.label("Morph targets:");
+                        for (set, label, hover) in [
+                            (
+                                ShapeSet::Expressions,
+                                "Expressions",
+                                "the seven built-in expressions",
+                            ),
+                            (
+                                ShapeSet::Muscles,
+                                "Muscles",
+                                "one per muscle at full contraction, jaw_open and eyelids_closed",
+                            ),
+                            (
+                                ShapeSet::Arkit,
+                                "ARKit",
+                                "ARKit's blendshapes by their exact names (eyeBlinkLeft ...), for \
+                                 engines and face-capture apps",
+                            ),
+                        ] {
+                            ui.radio_value(&mut prompt.shapes, set, label)
+                                .on_hover_text(hover);
+                        }
+                    });
+                }
                 ui.horizontal(|ui| {
                     if ui.button("Save").clicked() || entered {
                         chosen = Some(PathBuf::from(prompt.text.trim()));
@@ -386,7 +416,7 @@ impl Editor {
                     saved
                 }
                 SaveKind::ExportFolder => self.start_export(ExportKind::Folder, &path),
-                SaveKind::ExportGlb => self.start_export(ExportKind::Glb, &path),
+                SaveKind::ExportGlb => self.start_export(ExportKind::Glb(prompt.shapes), &path),
                 SaveKind::Screenshot => {
                     let scale = if prompt.double { 2 } else { 1 };
                     self.save_screenshot(&path, scale, time).map(|_| ())
