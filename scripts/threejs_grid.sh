@@ -20,25 +20,4 @@ for set in generic adapted; do
         node "$ROOT/.ci/threejs/run.mjs" "$WORK/$set.glb" "$WORK/$set-$name.png" "{\"$name\": 1}" >/dev/null
     done
 done
-python3 - "$WORK" "$ROOT/docs/images/arkit-threejs.png" "${SHAPES[@]}" <<'PY'
-import sys
-from PIL import Image, ImageDraw, ImageFont
-work, out, names = sys.argv[1], sys.argv[2], sys.argv[3:]
-crop = (120, 100, 520, 620)
-tiles = {(s, n): Image.open(f"{work}/{s}-{n}.png").convert("RGB").crop(crop) for s in ("generic", "adapted") for n in names}
-w, h = crop[2] - crop[0], crop[3] - crop[1]
-label = 28
-grid = Image.new("RGB", (w * len(names), 2 * (h + label)), "white")
-draw = ImageDraw.Draw(grid)
-try:
-    font = ImageFont.truetype("DejaVuSans.ttf", 18)
-except OSError:
-    font = ImageFont.load_default()
-for row, s in enumerate(("generic", "adapted")):
-    for col, n in enumerate(names):
-        x, y = col * w, row * (h + label)
-        draw.text((x + 8, y + 4), f"{n} ({s})" if col == 0 else n, fill="black", font=font)
-        grid.paste(tiles[(s, n)], (x, y + label))
-grid.save(out)
-print(out)
-PY
+python3 "$ROOT/scripts/shape_grid.py" "$WORK" "$ROOT/docs/images/arkit-threejs.png" '{set}-{shape}.png' 120,100,520,620 "${SHAPES[@]}"

@@ -195,6 +195,28 @@ fn export_writes_the_arkit_names_into_the_gltf() {
         .made()
         .count();
     assert_eq!(names.len(), made);
+    // Engines play ARKit weights by name and turn no jaw node: the lower teeth carry the same
+    // targets, and jawOpen lowers them.
+    let (document, buffers, _) = gltf::import_slice(&glb).unwrap();
+    let teeth = document
+        .meshes()
+        .find(|m| m.name() == Some("teeth_lower"))
+        .expect("the lower teeth");
+    let teeth_names: serde_json::Value =
+        serde_json::from_str(teeth.extras().as_ref().expect("extras").get()).unwrap();
+    assert_eq!(teeth_names["targetNames"], skin["extras"]["targetNames"]);
+    let primitive = teeth.primitives().next().unwrap();
+    let reader = primitive.reader(|b| Some(&buffers[b.index()]));
+    let jaw = names.iter().position(|n| *n == "jawOpen").unwrap();
+    let (deltas, _, _) = reader.read_morph_targets().nth(jaw).unwrap();
+    let mean_dy = {
+        let d: Vec<[f32; 3]> = deltas.unwrap().collect();
+        d.iter().map(|v| v[1]).sum::<f32>() / d.len() as f32
+    };
+    assert!(
+        mean_dy < -0.003,
+        "jawOpen moves the lower teeth {mean_dy} m in y"
+    );
     // With an animation script there is nothing to key the ARKit weights by: refused, one line.
     let clip = dir.path().join("clip.json");
     std::fs::write(

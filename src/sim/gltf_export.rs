@@ -12,7 +12,9 @@
 //! ```
 //! Morph target names are in `skin`'s `mesh.extras.targetNames`; `mesh.extras.targetJawDeg` gives
 //! the jaw opening each target was baked with, so an engine can turn `jaw` with the target's weight
-//! (the skin in a target already follows the jaw; the lower teeth follow only the `jaw` node).
+//! (the skin in a target already follows the jaw; the lower teeth follow only the `jaw` node). With
+//! ARKit's targets, which engines play by name alone, `teeth_lower` carries the same targets, each
+//! turning the teeth as that shape turns the jaw.
 //! A script's clip plays through the target weights and the jaw's rotation, keyed at the script's
 //! keyframes and linearly interpolated between them, as the script itself is.
 
@@ -66,7 +68,7 @@ pub fn export_glb(
         );
         unconverged.push(s.name.clone());
     }
-    let document = glb_document(model, &baked, texture, script)?;
+    let document = glb_document(model, set, &baked, texture, script)?;
     write_glb(out, &document)?;
     Ok(GlbSummary {
         skin_vertices: model.skin.vertex_count(),
@@ -124,10 +126,11 @@ fn metres_per_unit(model: &FaceModel) -> anyhow::Result<f32> {
     Ok(mm / 1000.0)
 }
 
-/// The whole GLB: the scene tree of the module doc, the skin's morph targets from `baked`, and the
-/// clip of `script`.
+/// The whole GLB: the scene tree of the module doc, the skin's morph targets from `baked` (of `set`),
+/// and the clip of `script`.
 pub fn glb_document(
     model: &FaceModel,
+    set: ShapeSet,
     baked: &Baked,
     texture: Option<GltfImage>,
     script: Option<(&str, &Script)>,
@@ -224,6 +227,11 @@ pub fn glb_document(
         },
         GltfMesh {
             name: "teeth_lower".into(),
+            targets: if set == ShapeSet::Arkit {
+                teeth_following_the_jaw(model, baked, s)?
+            } else {
+                Vec::new()
+            },
             mesh: with_normals(&model.teeth_lower),
             material: Some(2),
             ..Default::default()
@@ -314,6 +322,41 @@ pub fn check_script(model: &FaceModel, set: ShapeSet, script: &Script) -> anyhow
         }
     }
     Ok(())
+}
+
+/// ARKit's weights drive meshes by target name and nothing turns the `jaw` node, so the lower teeth
+/// get the skin's targets too: each shape's jaw opening applied to them, in metres.
+fn teeth_following_the_jaw(
+    model: &FaceModel,
+    baked: &Baked,
+    metres_per_unit: f32,
+) -> anyhow::Result<Vec<MorphTarget>> {
+    let animator = Animator::new(model)?;
+    let teeth = &model.teeth_lower;
+    let rest_normals = teeth.compute_vertex_normals();
+    Ok(baked
+        .shapes
+        .iter()
+        .map(|shape| {
+            let jaw = animator.jaw_transform(shape.controls.jaw_deg);
+            let moved = |p: Vec3| jaw.transform_point3(p.as_dvec3()).as_vec3();
+            let turned = |n: Vec3| jaw.transform_vector3(n.as_dvec3()).as_vec3();
+            MorphTarget {
+                name: shape.name.clone(),
+                position_deltas: teeth
+                    .positions
+                    .iter()
+                    .map(|&p| (moved(p) - p) * metres_per_unit)
+                    .collect(),
+                normal_deltas: Some(
+                    rest_normals
+                        .iter()
+                        .map(|&n| turned(n).normalize_or_zero() - n.normalize_or_zero())
+                        .collect(),
+                ),
+            }
+        })
+        .collect())
 }
 
 /// Index of the `skin` and `jaw` nodes in `glb_document`'s tree.
