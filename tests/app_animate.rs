@@ -302,3 +302,80 @@ fn the_timeline_keys_the_sliders_plays_the_script_and_saves_it() {
     harness.run_steps(2);
     assert_eq!(harness.state().script(), Some(&script));
 }
+
+#[test]
+fn the_arkit_section_drives_one_shape_and_poses_the_face_from_a_capture_file() {
+    let mut harness = harness();
+    let model = generic();
+    let rest = harness.state().posed_skin().expect("the physics is set up");
+    harness.get_by_label("ARKit").click();
+    harness.run_steps(2);
+
+    // One shape, picked by its ARKit name: a left blink closes the subject's left lid only.
+    harness.get_by_label("Shape").click();
+    harness.run_steps(2);
+    harness.get_by_label("eyeBlinkLeft").click();
+    harness.run_steps(2);
+    let controls = harness.state().anim_controls().clone();
+    assert_eq!(controls.eyelids_each, [0.0, 1.0], "right eye, then left");
+    let posed = settled_pose(&mut harness);
+    let left_lid = (0..rest.len())
+        .max_by(|&a, &b| {
+            rest[a]
+                .distance(posed[a])
+                .total_cmp(&rest[b].distance(posed[b]))
+        })
+        .unwrap();
+    assert!(
+        model.skin.positions[left_lid].x > 0.0,
+        "the blink moved the right eye"
+    );
+
+    // A Live Link Face capture: capitalised names after a timecode; its first frame poses the face.
+    let dir = tempfile::tempdir().unwrap();
+    let capture = dir.path().join("take.csv");
+    std::fs::write(
+        &capture,
+        "Timecode,BlendShapeCount,MouthSmileLeft,MouthSmileRight,JawOpen,TongueOut\n\
+         00:00:01:00.000,52,0.8,0.8,0.2,0.5\n00:00:01:01.000,52,0.1,0.1,0.0,0.0\n",
+    )
+    .unwrap();
+    harness.get_by_label("Weights file").focus();
+    harness.step();
+    harness
+        .get_by_label("Weights file")
+        .type_text(&capture.display().to_string());
+    harness.step();
+    harness.get_by_label("Load weights...").click();
+    harness.run_steps(2);
+    let controls = harness.state().anim_controls().clone();
+    let zyg = muscle(&model, "zygomaticus_major_left");
+    assert!(
+        (controls.contractions[zyg] - 0.8).abs() < 1e-6,
+        "mouthSmileLeft 0.8 pulls zygomaticus major at 0.8: {:?}",
+        controls.contractions
+    );
+    assert!(
+        (controls.jaw_deg - 0.2 * 25.0).abs() < 1e-4,
+        "{}",
+        controls.jaw_deg
+    );
+    assert_eq!(controls.eyelids_each, [0.0, 0.0], "the blink is gone");
+    let notice = harness.state().notices().last().unwrap().clone();
+    assert!(
+        notice.text.contains("take.csv")
+            && notice.text.contains("tongueOut")
+            && notice.text.contains("Timecode"),
+        "{}",
+        notice.text
+    );
+    // A file that is not ARKit weights: one line naming it, the sliders kept.
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(&bad, "x,y,z\n1,2,3\n").unwrap();
+    assert!(harness
+        .state_mut()
+        .load_arkit_weights(&bad)
+        .unwrap_err()
+        .contains("bad.csv"));
+    assert_eq!(harness.state().anim_controls().contractions[zyg], 0.8);
+}

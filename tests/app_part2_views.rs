@@ -62,6 +62,69 @@ fn the_animate_panel_poses_the_adapted_face_with_the_muscle_overlay() {
 }
 
 #[test]
+fn the_arkit_section_poses_the_adapted_face_by_an_arkit_name() {
+    let Some(mut harness) = fitted() else { return };
+    harness.state_mut().view3d_mut().adapted_style = AdaptedStyle::Shaded;
+    harness.state_mut().set_side_panel(SidePanel::Animate);
+    harness.run_steps(2);
+    let rest = harness.state().posed_skin().expect("the physics runs");
+    harness.get_by_label("ARKit").click();
+    harness.run_steps(2);
+    harness.get_by_label("Shape").click();
+    harness.run_steps(2);
+    harness.get_by_label("mouthSmileLeft").click();
+    harness.run_steps(2);
+    assert!(harness.state().posing(), "the smile is solved on a worker");
+    let t = std::time::Instant::now();
+    while harness.state().posing() {
+        assert!(t.elapsed().as_secs() < 120, "the pose never arrived");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        harness.step();
+    }
+    harness.run_steps(2);
+    let posed = harness.state().posed_skin().expect("posed");
+    let skin = &harness
+        .state()
+        .output()
+        .unwrap()
+        .model
+        .as_ref()
+        .unwrap()
+        .skin;
+    let (most, moved) = rest
+        .iter()
+        .zip(posed.iter())
+        .map(|(a, b)| a.distance(*b))
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap();
+    assert!(
+        moved > 1.0,
+        "the smile moves the adapted skin by {moved} mm"
+    );
+    // The subject's left is +x in the model's frame, whatever the scan's pose: compare with the
+    // left mouth corner's side of the midline.
+    let corner = |name: &str| {
+        let rig = &harness
+            .state()
+            .output()
+            .unwrap()
+            .model
+            .as_ref()
+            .unwrap()
+            .rig;
+        rig.landmarks[name].position(&skin.positions, &skin.triangles)
+    };
+    let (left, right) = (corner("mouth_left"), corner("mouth_right"));
+    assert!(
+        skin.positions[most].distance(left) < skin.positions[most].distance(right),
+        "mouthSmileLeft moves the right side of the mouth most"
+    );
+    app_common::settle_bake(&mut harness);
+    harness.snapshot_options("animate_arkit_smile", &tight());
+}
+
+#[test]
 fn the_heatmap_colours_the_fit_and_its_legend_reads_in_scan_units_and_iod() {
     let Some(mut harness) = fitted() else { return };
     harness.state_mut().view3d_mut().adapted_style = AdaptedStyle::Heatmap;

@@ -29,6 +29,8 @@ pub struct AnimControls {
     pub jaw_deg: f32,
     /// Eyelid closure: 0 as modelled, 1 closed, negative wider open.
     pub eyelids: f32,
+    /// Closure added to one eye, the subject's right then left (set by ARKit's shapes).
+    pub eyelids_each: [f32; 2],
     /// A slider of one side moves its mirror twin too.
     pub mirror: bool,
     /// The expression the blend starts from (an index into `EXPRESSION_NAMES`).
@@ -41,12 +43,23 @@ pub struct AnimControls {
     pub script: Option<Script>,
 }
 
+impl AnimControls {
+    /// Takes resolved controls as the panel's values (the sliders show them).
+    pub fn set_controls(&mut self, controls: Controls) {
+        self.contractions = controls.contractions;
+        self.jaw_deg = controls.jaw_deg;
+        self.eyelids = controls.eyelids;
+        self.eyelids_each = controls.eyelids_each;
+    }
+}
+
 impl Default for AnimControls {
     fn default() -> Self {
         Self {
             contractions: Vec::new(),
             jaw_deg: 0.0,
             eyelids: 0.0,
+            eyelids_each: [0.0; 2],
             mirror: true,
             current: 0,
             // Fear: the expression beyond the paper's six.
@@ -173,7 +186,7 @@ impl Editor {
 
     /// Sets up the simulation of the model the panel animates, unless it is already set up for it;
     /// false (with a notice, back on the Pipeline panel) when the model cannot be animated.
-    fn ensure_anim_runtime(&mut self, time: f64) -> bool {
+    pub(super) fn ensure_anim_runtime(&mut self, time: f64) -> bool {
         let Some(model) = self.animated_model() else {
             return false;
         };
@@ -231,9 +244,7 @@ impl Editor {
         let resolved = runtime.resolver.controls_for(&mixed);
         match resolved {
             Ok(controls) => {
-                self.anim.contractions = controls.contractions;
-                self.anim.jaw_deg = controls.jaw_deg;
-                self.anim.eyelids = controls.eyelids;
+                self.anim.set_controls(controls);
             }
             Err(e) => self.notify(Level::Error, format!("expression: {e}"), None, 0.0),
         }
@@ -359,7 +370,7 @@ impl Editor {
             contractions,
             jaw_deg: self.anim.jaw_deg,
             eyelids: self.anim.eyelids,
-            eyelids_each: [0.0; 2],
+            eyelids_each: self.anim.eyelids_each,
         })
     }
 
@@ -388,6 +399,7 @@ impl Editor {
             self.anim.contractions.clone(),
             self.anim.jaw_deg,
             self.anim.eyelids,
+            self.anim.eyelids_each,
         );
         ui.horizontal(|ui| {
             if posing {
@@ -433,6 +445,9 @@ impl Editor {
         reblend |= ui
             .add(egui::Slider::new(&mut self.anim.blend, 0.0..=1.0).text("blend"))
             .changed();
+        egui::CollapsingHeader::new("ARKit")
+            .default_open(false)
+            .show(ui, |ui| self.arkit_section_ui(ui));
         ui.separator();
         egui::CollapsingHeader::new("Timeline")
             .default_open(true)
@@ -448,6 +463,7 @@ impl Editor {
                 self.anim.contractions.iter_mut().for_each(|c| *c = 0.0);
                 self.anim.jaw_deg = 0.0;
                 self.anim.eyelids = 0.0;
+                self.anim.eyelids_each = [0.0; 2];
                 self.anim.current = 0;
                 self.anim.blend = 0.0;
             }
@@ -534,6 +550,7 @@ impl Editor {
             self.anim.contractions.clone(),
             self.anim.jaw_deg,
             self.anim.eyelids,
+            self.anim.eyelids_each,
         );
         if sliders_after != sliders_before {
             // The user posed the face by hand: the sliders take it back from the timeline.

@@ -70,6 +70,8 @@ pub struct Editor {
     pub(super) anim: AnimControls,
     /// The simulation behind the Animate panel.
     pub(super) anim_runtime: Option<AnimRuntime>,
+    /// The Animate panel's ARKit section.
+    pub(super) arkit: super::arkit_panel::ArkitPanel,
     /// Undo / redo of the edits.
     pub(super) undo: UndoStack<EditState>,
     /// Set by `undo` / `redo` for the rest of the frame.
@@ -137,6 +139,7 @@ impl Editor {
             side_panel: SidePanel::Pipeline,
             anim: AnimControls::default(),
             anim_runtime: None,
+            arkit: Default::default(),
             undo: UndoStack::default(),
             history_moved: false,
             opening: None,

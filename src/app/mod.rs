@@ -7,6 +7,7 @@
 
 pub mod adapt_backend;
 pub mod animate;
+pub mod arkit_panel;
 pub mod dropped;
 pub mod editor;
 pub mod export;

@@ -142,6 +142,9 @@ pub struct AnimationRecord {
     /// Eyelid closure: 0 as modelled, 1 closed, negative wider open.
     #[serde(default)]
     pub eyelids: f32,
+    /// Closure added to one eye, the subject's right then left (ARKit's blinks).
+    #[serde(default)]
+    pub eyelids_each: [f32; 2],
     /// The mirror lock of paired sliders.
     #[serde(default = "yes")]
     pub mirror: bool,
@@ -163,6 +166,7 @@ impl Default for AnimationRecord {
             contractions: BTreeMap::new(),
             jaw_deg: 0.0,
             eyelids: 0.0,
+            eyelids_each: [0.0; 2],
             mirror: true,
             current: "neutral".into(),
             target: "fear".into(),
@@ -275,6 +279,8 @@ impl ProjectFile {
         for (key, value, range) in [
             ("jaw_deg", a.jaw_deg, -90.0..=90.0),
             ("eyelids", a.eyelids, -1.0..=1.0),
+            ("eyelids_each[0]", a.eyelids_each[0], -1.0..=1.0),
+            ("eyelids_each[1]", a.eyelids_each[1], -1.0..=1.0),
             ("blend", a.blend, 0.0..=1.0),
         ] {
             if !range.contains(&value) {

@@ -208,6 +208,140 @@ impl ArkitShape {
     }
 }
 
+/// A set of ARKit weights read from a file, and what in it facefit does not make.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ArkitWeights {
+    /// Weight per exact ARKit name.
+    pub weights: BTreeMap<String, f32>,
+    /// ARKit names in the file that facefit omits (`tongueOut`, `cheekPuff`, ...).
+    pub not_made: Vec<String>,
+    /// Columns or keys that are not ARKit names (a capture's timecode, head rotation), skipped.
+    pub skipped: Vec<String>,
+}
+
+/// The exact ARKit name `key` stands for: capture apps write `EyeBlinkLeft` or `eyeBlinkLeft`.
+pub fn arkit_name(key: &str) -> Option<&'static str> {
+    let key = key.trim();
+    ARKIT_NAMES
+        .iter()
+        .copied()
+        .find(|n| n.eq_ignore_ascii_case(key))
+}
+
+impl ArkitWeights {
+    /// Reads weights from a file's text: JSON `{name: weight}`, a CSV of `name,weight` rows, or a
+    /// capture CSV (Live Link Face: a header of names, one row per frame; `frame` picks the row, 0
+    /// the first). `source` names the file in errors.
+    pub fn parse(
+        text: &str,
+        source: &str,
+        shapes: &ArkitShapes,
+        frame: usize,
+    ) -> Result<Self, SimError> {
+        let bad = |why: String| SimError::Shapes(format!("{source}: {why}"));
+        // Each key with its weight (`None`: not a number).
+        let pairs: Vec<(String, Option<f32>)> = if text.trim_start().starts_with('{') {
+            let map: BTreeMap<String, serde_json::Value> = serde_json::from_str(text)
+                .map_err(|e| bad(format!("not a JSON object of ARKit weights: {e}")))?;
+            map.into_iter()
+                .map(|(k, v)| {
+                    let w = v.as_f64().map(|w| w as f32);
+                    (k, w)
+                })
+                .collect()
+        } else {
+            let rows: Vec<Vec<&str>> = text
+                .lines()
+                .filter(|l| !l.trim().is_empty())
+                .map(|l| l.split(',').map(str::trim).collect())
+                .collect();
+            let header_is_names = rows.first().is_some_and(|r| {
+                r.len() > 2 && r.iter().filter(|c| arkit_name(c).is_some()).count() > 1
+            });
+            if header_is_names {
+                let row = rows.get(1 + frame).ok_or_else(|| {
+                    bad(format!(
+                        "frame {frame} asked for, but the capture has {} rows",
+                        rows.len().saturating_sub(1)
+                    ))
+                })?;
+                rows[0]
+                    .iter()
+                    .zip(row)
+                    .map(|(name, value)| ((*name).to_owned(), value.parse::<f32>().ok()))
+                    .collect()
+            } else {
+                rows.iter()
+                    .enumerate()
+                    .filter_map(|(line, r)| match r.as_slice() {
+                        [name, value] => match value.parse::<f32>() {
+                            Ok(w) => Some(Ok(((*name).to_owned(), Some(w)))),
+                            // A header row ("name,weight").
+                            Err(_) if line == 0 => None,
+                            Err(_) => Some(Err(bad(format!(
+                                "line {}: \"{value}\" is not a weight",
+                                line + 1
+                            )))),
+                        },
+                        _ => Some(Err(bad(format!(
+                            "line {}: expected name,weight (or a capture CSV with a header of ARKit names)",
+                            line + 1
+                        )))),
+                    })
+                    .collect::<Result<_, SimError>>()?
+            }
+        };
+        let mut out = Self::default();
+        for (key, w) in pairs {
+            match arkit_name(&key) {
+                Some(name) if shapes.made().any(|s| s.name == name) => {
+                    let w = w
+                        .filter(|w| w.is_finite())
+                        .ok_or_else(|| bad(format!("the weight of {name} is not a number")))?;
+                    out.weights.insert(name.to_owned(), w.clamp(0.0, 1.0));
+                }
+                Some(name) => out.not_made.push(name.to_owned()),
+                None => out.skipped.push(key),
+            }
+        }
+        if out.weights.is_empty() {
+            return Err(bad("no ARKit weight in it".into()));
+        }
+        Ok(out)
+    }
+}
+
+impl ArkitShapes {
+    /// The controls of a weighted mix of shapes on `animator`'s rig: each shape's controls times its
+    /// weight, summed (contractions clamped to [0, 1]), as an engine sums the morph targets.
+    pub fn mix(
+        &self,
+        weights: &BTreeMap<String, f32>,
+        animator: &Animator,
+    ) -> Result<Controls, SimError> {
+        let mut mixed = animator.controls_for(&Expression::default())?;
+        for shape in self.made() {
+            let Some(&w) = weights.get(&shape.name) else {
+                continue;
+            };
+            let c = shape.controls(animator)?;
+            for (m, v) in mixed.contractions.iter_mut().zip(&c.contractions) {
+                *m += w * v;
+            }
+            mixed.jaw_deg += w * c.jaw_deg;
+            mixed.eyelids += w * c.eyelids;
+            for (m, v) in mixed.eyelids_each.iter_mut().zip(c.eyelids_each) {
+                *m += w * v;
+            }
+        }
+        mixed
+            .contractions
+            .iter_mut()
+            .for_each(|c| *c = c.clamp(0.0, 1.0));
+        Ok(mixed)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -239,5 +373,34 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("twice"), "{err}");
+    }
+
+    #[test]
+    fn capture_files_read_by_name_whatever_their_case_and_extra_columns() {
+        let shapes = ArkitShapes::bundled().unwrap();
+        let json = r#"{"eyeBlinkLeft": 0.5, "jawOpen": 2, "tongueOut": 1, "headYaw": 0.1}"#;
+        let w = ArkitWeights::parse(json, "w.json", &shapes, 0).unwrap();
+        assert_eq!(w.weights["eyeBlinkLeft"], 0.5);
+        assert_eq!(w.weights["jawOpen"], 1.0, "clamped to 1");
+        assert_eq!(w.not_made, ["tongueOut"]);
+        assert_eq!(w.skipped, ["headYaw"]);
+        let pairs = "name,weight\nmouthSmileLeft,0.8\nbrowInnerUp,0.25\n";
+        let w = ArkitWeights::parse(pairs, "w.csv", &shapes, 0).unwrap();
+        assert_eq!(w.weights.len(), 2);
+        // Live Link Face: a header of capitalised names after a timecode, one row per frame.
+        let capture = "Timecode,BlendShapeCount,EyeBlinkLeft,JawOpen,TongueOut\n\
+                       00:00:00:01,52,0.1,0.2,0\n00:00:00:02,52,0.9,0.4,0\n";
+        let w = ArkitWeights::parse(capture, "take.csv", &shapes, 1).unwrap();
+        assert_eq!(w.weights["eyeBlinkLeft"], 0.9);
+        assert_eq!(w.weights["jawOpen"], 0.4);
+        assert_eq!(w.skipped, ["Timecode", "BlendShapeCount"]);
+        let err = ArkitWeights::parse(capture, "take.csv", &shapes, 5)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("take.csv") && err.contains("frame 5"), "{err}");
+        let err = ArkitWeights::parse("a,b,c\n", "x.csv", &shapes, 0)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("x.csv"), "{err}");
     }
 }

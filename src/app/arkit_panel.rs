@@ -1,0 +1,170 @@
+//! The Animate panel's ARKit section: one of ARKit's shapes driven by its weight, or the face posed
+//! from a set of ARKit weights loaded from a file (JSON, `name,weight` CSV, or a frame of a capture
+//! such as Live Link Face's CSV), through the controls `facefit export --morph-targets arkit` bakes.
+//! Either sets the muscle sliders, as an expression does.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use super::editor::Editor;
+use super::state::Level;
+use crate::sim::arkit::{ArkitShapes, ArkitWeights};
+
+/// The section's state.
+#[derive(Clone, Debug, Default)]
+pub struct ArkitPanel {
+    /// The shape the slider drives (an ARKit name; empty until one is picked).
+    pub shape: String,
+    /// Its weight.
+    pub weight: f32,
+    /// The typed path of a weights file.
+    pub path: String,
+    /// What the last loaded file held: its name and weights.
+    pub loaded: Option<(String, BTreeMap<String, f32>)>,
+}
+
+impl Editor {
+    /// Poses the face with ARKit `weights` (exact names): the sliders take the mixed controls.
+    pub fn apply_arkit_weights(&mut self, weights: &BTreeMap<String, f32>) -> Result<(), String> {
+        if !self.ensure_anim_runtime(0.0) {
+            return Err("open a generic model to animate it".into());
+        }
+        let Some(runtime) = self.anim_runtime.as_ref() else {
+            return Err("open a generic model to animate it".into());
+        };
+        let shapes = ArkitShapes::bundled().map_err(|e| e.to_string())?;
+        let controls = shapes
+            .mix(weights, &runtime.resolver)
+            .map_err(|e| e.to_string())?;
+        self.anim.set_controls(controls);
+        self.anim.blend = 0.0;
+        // The sliders now pose the face, not the timeline.
+        self.playback.engaged = false;
+        self.playback.playing = false;
+        Ok(())
+    }
+
+    /// Loads ARKit weights from `path` (the first frame of a capture) and poses the face with them.
+    /// What the file holds that facefit does not make or read is said in a notice.
+    pub fn load_arkit_weights(&mut self, path: &Path) -> Result<(), String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let shapes = ArkitShapes::bundled().map_err(|e| e.to_string())?;
+        let source = path.display().to_string();
+        let read = ArkitWeights::parse(&text, &source, &shapes, 0).map_err(|e| e.to_string())?;
+        self.apply_arkit_weights(&read.weights)?;
+        let mut text = format!(
+            "posed from {} ARKit weights in {}",
+            read.weights.len(),
+            path.display()
+        );
+        if !read.not_made.is_empty() {
+            text.push_str(&format!(
+                "; not made by this model: {}",
+                read.not_made.join(", ")
+            ));
+        }
+        if !read.skipped.is_empty() {
+            text.push_str(&format!("; skipped: {}", read.skipped.join(", ")));
+        }
+        self.notify(Level::Info, text, None, 0.0);
+        let name = path
+            .file_name()
+            .map_or(source.clone(), |n| n.to_string_lossy().into_owned());
+        self.arkit.loaded = Some((name, read.weights));
+        Ok(())
+    }
+
+    /// The ARKit section of the Animate panel.
+    pub(super) fn arkit_section_ui(&mut self, ui: &mut egui::Ui) {
+        let shapes = match ArkitShapes::bundled() {
+            Ok(shapes) => shapes,
+            Err(e) => {
+                ui.colored_label(ui.visuals().error_fg_color, e.to_string());
+                return;
+            }
+        };
+        let made: Vec<String> = shapes.made().map(|s| s.name.clone()).collect();
+        let mut drive = false;
+        ui.horizontal(|ui| {
+            let label = ui.label("Shape");
+            let shown = if self.arkit.shape.is_empty() {
+                "pick one".to_owned()
+            } else {
+                self.arkit.shape.clone()
+            };
+            egui::ComboBox::from_id_salt("arkit_shape")
+                .selected_text(shown)
+                // Tall enough for the whole list on a laptop screen, so no name hides below a scroll.
+                .height(900.0)
+                .show_ui(ui, |ui| {
+                    for name in &made {
+                        drive |= ui
+                            .selectable_value(&mut self.arkit.shape, name.clone(), name)
+                            .changed();
+                    }
+                })
+                .response
+                .labelled_by(label.id);
+        });
+        if drive && self.arkit.weight == 0.0 {
+            self.arkit.weight = 1.0;
+        }
+        drive |= ui
+            .add_enabled(
+                !self.arkit.shape.is_empty(),
+                egui::Slider::new(&mut self.arkit.weight, 0.0..=1.0).text("weight"),
+            )
+            .changed();
+        if let Some(note) = shapes
+            .made()
+            .find(|s| s.name == self.arkit.shape)
+            .and_then(|s| s.approximate.as_ref())
+        {
+            ui.weak(format!("approximate: {note}"));
+        }
+        if drive && !self.arkit.shape.is_empty() {
+            let weights = BTreeMap::from([(self.arkit.shape.clone(), self.arkit.weight)]);
+            if let Err(e) = self.apply_arkit_weights(&weights) {
+                self.notify(Level::Error, e, None, 0.0);
+            }
+        }
+        ui.horizontal(|ui| {
+            let label = ui.label("Weights file");
+            let entered = ui
+                .text_edit_singleline(&mut self.arkit.path)
+                .labelled_by(label.id)
+                .lost_focus()
+                && ui.input(|i| i.key_pressed(egui::Key::Enter));
+            let mut chosen = entered.then(|| self.arkit.path.trim().into());
+            if ui
+                .button("Load weights...")
+                .on_hover_text("ARKit weights: JSON {name: weight}, name,weight CSV, or a capture CSV (its first frame)")
+                .clicked()
+            {
+                chosen = match self.arkit.path.trim() {
+                    "" => rfd::FileDialog::new()
+                        .add_filter("ARKit weights", &["json", "csv"])
+                        .pick_file(),
+                    typed => Some(typed.into()),
+                };
+            }
+            if let Some(path) = chosen {
+                let path: std::path::PathBuf = path;
+                self.arkit.path = path.display().to_string();
+                if let Err(e) = self.load_arkit_weights(&path) {
+                    self.notify(Level::Error, e, None, 0.0);
+                }
+            }
+        });
+        if let Some((name, weights)) = &self.arkit.loaded {
+            let strongest = weights
+                .iter()
+                .filter(|(_, w)| **w > 0.0)
+                .max_by(|a, b| a.1.total_cmp(b.1))
+                .map(|(n, w)| format!(", strongest {n} {w:.2}"))
+                .unwrap_or_default();
+            ui.weak(format!("{name}: {} weights{strongest}", weights.len()));
+        }
+    }
+}
