@@ -108,14 +108,7 @@ fn an_expression_button_sets_the_sliders_and_the_physics_moves_the_mouth() {
 /// Waits for the worker's equilibrium solve and returns the posed skin.
 fn settled_pose(harness: &mut Harness<'static, Editor>) -> Arc<Vec<Vec3>> {
     harness.run_steps(2);
-    let t = std::time::Instant::now();
-    while harness.state().posing() {
-        assert!(t.elapsed().as_secs() < 120, "the pose never arrived");
-        std::thread::sleep(std::time::Duration::from_millis(20));
-        harness.step();
-    }
-    harness.run_steps(2);
-    harness.state().posed_skin().expect("posed")
+    app_common::settle_pose(harness)
 }
 
 /// What `facefit animate --expression NAME` writes: the skin at rest under the expression.

@@ -38,14 +38,8 @@ fn the_animate_panel_poses_the_adapted_face_with_the_muscle_overlay() {
     harness.get_by_label("fear").click();
     harness.run_steps(2);
     assert!(harness.state().posing(), "the pose is solved on a worker");
-    while harness.state().posing() {
-        assert!(t.elapsed().as_secs() < 120, "the pose never arrived");
-        std::thread::sleep(std::time::Duration::from_millis(20));
-        harness.step();
-    }
-    harness.run_steps(2);
+    let posed = app_common::settle_pose(&mut harness);
     eprintln!("fear posed in {:.0} ms", t.elapsed().as_secs_f64() * 1e3);
-    let posed = harness.state().posed_skin().expect("posed");
     assert!(
         posed.iter().all(|p| p.is_finite()),
         "{:?}",
@@ -75,14 +69,7 @@ fn the_arkit_section_poses_the_adapted_face_by_an_arkit_name() {
     harness.get_by_label("mouthSmileLeft").click();
     harness.run_steps(2);
     assert!(harness.state().posing(), "the smile is solved on a worker");
-    let t = std::time::Instant::now();
-    while harness.state().posing() {
-        assert!(t.elapsed().as_secs() < 120, "the pose never arrived");
-        std::thread::sleep(std::time::Duration::from_millis(20));
-        harness.step();
-    }
-    harness.run_steps(2);
-    let posed = harness.state().posed_skin().expect("posed");
+    let posed = app_common::settle_pose(&mut harness);
     let skin = &harness
         .state()
         .output()

@@ -126,3 +126,16 @@ pub fn settle_bake(harness: &mut Harness<'_, Editor>) {
     harness.state_mut().wait_for_skin_bake(0.0);
     harness.step();
 }
+
+/// Waits for the Animate panel's equilibrium solve on its worker (the UI keeps drawing meanwhile)
+/// and returns the posed skin.
+pub fn settle_pose(harness: &mut Harness<'_, Editor>) -> std::sync::Arc<Vec<glam::Vec3>> {
+    let t = std::time::Instant::now();
+    while harness.state().posing() {
+        assert!(t.elapsed().as_secs() < 120, "the pose never arrived");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        harness.step();
+    }
+    harness.run_steps(2);
+    harness.state().posed_skin().expect("posed")
+}
