@@ -138,12 +138,12 @@ pub fn evaluate(
         }
     }
 
+    let truths: Vec<Vec3> = truth
+        .correspondence
+        .iter()
+        .map(|c| Vec3::from_array(*c))
+        .collect();
     let covered: Option<Vec<f64>> = truth.scan.map(|scan| {
-        let truths: Vec<Vec3> = truth
-            .correspondence
-            .iter()
-            .map(|c| Vec3::from_array(*c))
-            .collect();
         MeshBvh::from_mesh(scan)
             .closest_points(&truths)
             .into_iter()
@@ -153,14 +153,7 @@ pub fn evaluate(
             .collect()
     });
 
-    let floor_skin = TriMesh::new(
-        truth
-            .correspondence
-            .iter()
-            .map(|c| Vec3::from_array(*c))
-            .collect(),
-        skin.triangles.clone(),
-    );
+    let floor_skin = TriMesh::new(truths, skin.triangles.clone());
     let region: Vec<Vec3> = covered_region(&floor_skin, &truth.surface.positions);
     let surface = distances_to(skin, &region);
     let floor = distances_to(&floor_skin, &region);

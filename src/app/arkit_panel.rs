@@ -51,7 +51,7 @@ impl Editor {
             .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
         let shapes = ArkitShapes::bundled().map_err(|e| e.to_string())?;
         let source = path.display().to_string();
-        let read = ArkitWeights::parse(&text, &source, &shapes, 0).map_err(|e| e.to_string())?;
+        let read = ArkitWeights::parse(&text, &source, shapes, 0).map_err(|e| e.to_string())?;
         self.apply_arkit_weights(&read.weights)?;
         let mut text = format!(
             "posed from {} ARKit weights in {}",

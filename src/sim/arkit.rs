@@ -119,9 +119,14 @@ pub struct ArkitShape {
 }
 
 impl ArkitShapes {
-    /// The bundled tuning (`assets/arkit.json`).
-    pub fn bundled() -> Result<Self, SimError> {
-        Self::parse(BUNDLED, "the bundled assets/arkit.json")
+    /// The bundled tuning (`assets/arkit.json`), parsed once: the editor's panel reads it every frame.
+    pub fn bundled() -> Result<&'static Self, SimError> {
+        static PARSED: std::sync::OnceLock<Result<ArkitShapes, SimError>> =
+            std::sync::OnceLock::new();
+        PARSED
+            .get_or_init(|| Self::parse(BUNDLED, "the bundled assets/arkit.json"))
+            .as_ref()
+            .map_err(Clone::clone)
     }
 
     /// Reads and checks a shape file's text; `source` names it in errors.
@@ -379,26 +384,26 @@ mod tests {
     fn capture_files_read_by_name_whatever_their_case_and_extra_columns() {
         let shapes = ArkitShapes::bundled().unwrap();
         let json = r#"{"eyeBlinkLeft": 0.5, "jawOpen": 2, "tongueOut": 1, "headYaw": 0.1}"#;
-        let w = ArkitWeights::parse(json, "w.json", &shapes, 0).unwrap();
+        let w = ArkitWeights::parse(json, "w.json", shapes, 0).unwrap();
         assert_eq!(w.weights["eyeBlinkLeft"], 0.5);
         assert_eq!(w.weights["jawOpen"], 1.0, "clamped to 1");
         assert_eq!(w.not_made, ["tongueOut"]);
         assert_eq!(w.skipped, ["headYaw"]);
         let pairs = "name,weight\nmouthSmileLeft,0.8\nbrowInnerUp,0.25\n";
-        let w = ArkitWeights::parse(pairs, "w.csv", &shapes, 0).unwrap();
+        let w = ArkitWeights::parse(pairs, "w.csv", shapes, 0).unwrap();
         assert_eq!(w.weights.len(), 2);
         // Live Link Face: a header of capitalised names after a timecode, one row per frame.
         let capture = "Timecode,BlendShapeCount,EyeBlinkLeft,JawOpen,TongueOut\n\
                        00:00:00:01,52,0.1,0.2,0\n00:00:00:02,52,0.9,0.4,0\n";
-        let w = ArkitWeights::parse(capture, "take.csv", &shapes, 1).unwrap();
+        let w = ArkitWeights::parse(capture, "take.csv", shapes, 1).unwrap();
         assert_eq!(w.weights["eyeBlinkLeft"], 0.9);
         assert_eq!(w.weights["jawOpen"], 0.4);
         assert_eq!(w.skipped, ["Timecode", "BlendShapeCount"]);
-        let err = ArkitWeights::parse(capture, "take.csv", &shapes, 5)
+        let err = ArkitWeights::parse(capture, "take.csv", shapes, 5)
             .unwrap_err()
             .to_string();
         assert!(err.contains("take.csv") && err.contains("frame 5"), "{err}");
-        let err = ArkitWeights::parse("a,b,c\n", "x.csv", &shapes, 0)
+        let err = ArkitWeights::parse("a,b,c\n", "x.csv", shapes, 0)
             .unwrap_err()
             .to_string();
         assert!(err.contains("x.csv"), "{err}");

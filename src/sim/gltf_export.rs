@@ -331,14 +331,14 @@ fn teeth_following_the_jaw(
     baked: &Baked,
     metres_per_unit: f32,
 ) -> anyhow::Result<Vec<MorphTarget>> {
-    let animator = Animator::new(model)?;
+    let pose = crate::sim::pose::PoseRig::new(&model.rig, &model.skin.positions)?;
     let teeth = &model.teeth_lower;
     let rest_normals = teeth.compute_vertex_normals();
     Ok(baked
         .shapes
         .iter()
         .map(|shape| {
-            let jaw = animator.jaw_transform(shape.controls.jaw_deg);
+            let jaw = pose.jaw(shape.controls.jaw_deg).transform(1.0);
             let moved = |p: Vec3| jaw.transform_point3(p.as_dvec3()).as_vec3();
             let turned = |n: Vec3| jaw.transform_vector3(n.as_dvec3()).as_vec3();
             MorphTarget {
