@@ -8,7 +8,10 @@ mod app_common;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Duration;
+
+/// How long a worker (open, render, export) may take here.
+const WORKER_LIMIT: Duration = Duration::from_secs(300);
 
 use egui_kittest::kittest::Queryable as _;
 use egui_kittest::wgpu::WgpuTestRenderer;
@@ -53,17 +56,6 @@ fn editor_on(rs: &egui_wgpu::RenderState, obj: &Path, data: &Path) -> Editor {
     editor.set_data_dir(data.to_path_buf());
     editor.set_stable_display(true);
     editor
-}
-
-/// Steps the UI until `done` holds (a worker's open).
-fn wait_until(harness: &mut Harness<'_, Editor>, what: &str, done: impl Fn(&Editor) -> bool) {
-    let deadline = Instant::now() + Duration::from_secs(300);
-    while !done(harness.state()) {
-        assert!(Instant::now() < deadline, "{what} never finished");
-        std::thread::sleep(Duration::from_millis(20));
-        harness.step();
-    }
-    harness.run_steps(2);
 }
 
 #[test]
@@ -173,7 +165,7 @@ fn a_scan_dropped_with_its_landmarks_opens_and_gets_them() {
             .push(Arc::new(Dropped(path)));
     }
     harness.step();
-    wait_until(&mut harness, "the dropped scan", |e| {
+    app_common::wait_until(&mut harness, "the dropped scan", WORKER_LIMIT, |e| {
         e.opening().is_none() && e.dropped_queue().is_empty()
     });
     let editor = harness.state();

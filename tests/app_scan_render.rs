@@ -8,7 +8,10 @@
 #![cfg(feature = "gui")]
 
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+use std::time::Duration;
+
+/// How long a worker (open, render, export) may take here.
+const WORKER_LIMIT: Duration = Duration::from_secs(300);
 
 use egui::{Event, Modifiers, PointerButton, Pos2};
 use egui_kittest::kittest::Queryable as _;
@@ -79,17 +82,6 @@ fn harness_of(rs: egui_wgpu::RenderState, editor: Editor) -> Harness<'static, Ed
         .build_ui_state(|ui, editor: &mut Editor| editor.ui(ui), editor);
     harness.run_steps(3);
     harness
-}
-
-/// Steps the UI until `done` holds (a worker's render, open or export).
-fn wait_until(harness: &mut Harness<'_, Editor>, what: &str, done: impl Fn(&Editor) -> bool) {
-    let deadline = Instant::now() + Duration::from_secs(300);
-    while !done(harness.state()) {
-        assert!(Instant::now() < deadline, "{what} never finished");
-        std::thread::sleep(Duration::from_millis(20));
-        harness.step();
-    }
-    harness.run_steps(2);
 }
 
 /// The nearest hit of the ray `origin + t dir` on `mesh`, by testing every triangle.
@@ -199,7 +191,7 @@ fn an_untextured_scan_opens_on_its_render_and_clicks_place_landmarks_on_the_mesh
     let from = screen + egui::vec2(40.0, 60.0);
     let to = from + egui::vec2(90.0, 0.0);
     side_drag(&mut harness, from, to);
-    wait_until(&mut harness, "the orbit's render", |e| {
+    app_common::wait_until(&mut harness, "the orbit's render", WORKER_LIMIT, |e| {
         !e.scan_render_busy()
     });
     let turned = harness.state().session().scan_render.clone().unwrap();
@@ -226,7 +218,9 @@ fn an_untextured_scan_opens_on_its_render_and_clicks_place_landmarks_on_the_mesh
     // Front turns it back.
     harness.get_by_label("Front").click();
     harness.step();
-    wait_until(&mut harness, "the front render", |e| !e.scan_render_busy());
+    app_common::wait_until(&mut harness, "the front render", WORKER_LIMIT, |e| {
+        !e.scan_render_busy()
+    });
     let front = harness.state().session().scan_render.clone().unwrap();
     assert_eq!(front.shown.orbit, (0.0, 0.0));
 
@@ -368,7 +362,9 @@ fn points3d_landmarks_fit_the_unit_field_makes_the_report_exact_and_a_project_ke
         .state_mut()
         .start_export(ExportKind::Folder, &out)
         .expect("the export starts");
-    wait_until(&mut harness, "the export", |e| e.exporting().is_none());
+    app_common::wait_until(&mut harness, "the export", WORKER_LIMIT, |e| {
+        e.exporting().is_none()
+    });
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
     assert_eq!(report["units"], "cm");
@@ -391,7 +387,9 @@ fn points3d_landmarks_fit_the_unit_field_makes_the_report_exact_and_a_project_ke
         .with_size([1400.0, 900.0])
         .build_ui_state(|ui, editor: &mut Editor| editor.ui(ui), empty);
     second.state_mut().open_project(&project, 0.0);
-    wait_until(&mut second, "the open", |e| e.opening().is_none());
+    app_common::wait_until(&mut second, "the open", WORKER_LIMIT, |e| {
+        e.opening().is_none()
+    });
     assert_eq!(
         second.state().units(),
         Some("cm"),

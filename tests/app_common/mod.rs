@@ -127,15 +127,33 @@ pub fn settle_bake(harness: &mut Harness<'_, Editor>) {
     harness.step();
 }
 
-/// Waits for the Animate panel's equilibrium solve on its worker (the UI keeps drawing meanwhile)
-/// and returns the posed skin.
-pub fn settle_pose(harness: &mut Harness<'_, Editor>) -> std::sync::Arc<Vec<glam::Vec3>> {
-    let t = std::time::Instant::now();
-    while harness.state().posing() {
-        assert!(t.elapsed().as_secs() < 120, "the pose never arrived");
+/// Steps the UI until `done` holds (a worker's open, render, export or pose), for at most `limit`.
+pub fn wait_until(
+    harness: &mut Harness<'_, Editor>,
+    what: &str,
+    limit: std::time::Duration,
+    done: impl Fn(&Editor) -> bool,
+) {
+    let deadline = std::time::Instant::now() + limit;
+    while !done(harness.state()) {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "{what} never finished"
+        );
         std::thread::sleep(std::time::Duration::from_millis(20));
         harness.step();
     }
     harness.run_steps(2);
+}
+
+/// Waits for the Animate panel's equilibrium solve on its worker (the UI keeps drawing meanwhile)
+/// and returns the posed skin.
+pub fn settle_pose(harness: &mut Harness<'_, Editor>) -> std::sync::Arc<Vec<glam::Vec3>> {
+    wait_until(
+        harness,
+        "the pose",
+        std::time::Duration::from_secs(120),
+        |e| !e.posing(),
+    );
     harness.state().posed_skin().expect("posed")
 }
