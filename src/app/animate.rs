@@ -1,4 +1,4 @@
-//! The Animate panel (issue 7): the expression presets as buttons, a blend slider from the current to a
+//! The Animate panel: the expression presets as buttons, a blend slider from the current to a
 //! target expression, the 23 muscle sliders grouped by region with a mirror lock for pairs, jaw and
 //! eyelid sliders, Reset. The physics (`sim::animator::Animator`) runs live in the 3D view on the adapted
 //! model, or on the generic before adaptation.

@@ -1,4 +1,4 @@
-//! The Tune panel's gizmo in the 3D view (issue 7): the selected eyeball or teeth row shows the face
+//! The Tune panel's gizmo in the 3D view: the selected eyeball or teeth row shows the face
 //! frame's three axes at its pivot (x red, y green, z blue, `model::tune`); dragging an axis moves the
 //! part along it (Move), turns it about it (Rotate) or scales it (Scale), with the axis drawn through
 //! the pivot and the value beside the pointer while the drag lasts. G, R and S over the view pick the

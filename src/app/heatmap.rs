@@ -1,4 +1,4 @@
-//! Fit quality (issue 7): the adapted skin coloured by each vertex's distance to the scan, with the
+//! Fit quality: the adapted skin coloured by each vertex's distance to the scan, with the
 //! legend's scale in scan units and in % of the IOD, the distance histogram, the face areas that fit
 //! worst, and the unmatched vertices (grey) and flipped triangles (magenta) drawn over the colours.
 

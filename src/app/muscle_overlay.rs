@@ -1,4 +1,4 @@
-//! The muscle overlay of the 3D view (issue 7): each linear muscle as a line from its attachment on the
+//! The muscle overlay of the 3D view: each linear muscle as a line from its attachment on the
 //! skull to its insertion in the skin, coloured by its activation, the sphincters as their ellipses
 //! (Eqs. 27–30), and the attachment and insertion points, through the renderer's line and point overlays.
 //! Drawn over the skin (x-ray) or hidden by it, by a toggle. Hovering a line names the muscle; clicking

@@ -1,4 +1,4 @@
-//! The Animate panel's timeline (issue 7): plays, pauses and scrubs an animation script
+//! The Animate panel's timeline: plays, pauses and scrubs an animation script
 //! (`sim::script`, the `facefit-animation/1` JSON of the animation issue), keys the sliders into it at
 //! the playhead, deletes keys, and loads and saves the script.
 //!

@@ -1,4 +1,4 @@
-//! The Tune panel (issue 7): select an eyeball or a teeth row of the adapted model and translate, rotate
+//! The Tune panel: select an eyeball or a teeth row of the adapted model and translate, rotate
 //! or scale it with numeric fields (face-frame axes, millimetres and degrees: `model::tune`), mirror edits
 //! between the eyes, put a part back where adaptation auto-placed it, and see the clipping check (an
 //! eyeball through the lids, teeth through the lips) as it changes.

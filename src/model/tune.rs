@@ -1,4 +1,4 @@
-//! Fine-tuning of the rigid parts (issue 7's Tune panel): the user's translate / rotate / scale of each
+//! Fine-tuning of the rigid parts (the editor's Tune panel): the user's translate / rotate / scale of each
 //! eyeball and teeth row on top of where adaptation auto-placed them (`adapt::place`), and the clipping
 //! check that says when an eyeball pokes through the lids or the teeth through the lips.
 //!

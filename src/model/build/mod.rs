@@ -1,4 +1,4 @@
-//! The procedural builder of the bundled generic control model (issue 3): skin, skull and mandible,
+//! The procedural builder of the bundled generic control model: skin, skull and mandible,
 //! eyes, teeth, the 23 muscles, landmarks, evaluation points and regions, and the albedo texture.
 //! Deterministic: the same build writes the same bytes (`facefit model build`).
 
