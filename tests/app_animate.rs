@@ -12,7 +12,7 @@ use egui::accesskit::Role;
 use egui::Modifiers;
 use egui_kittest::kittest::Queryable as _;
 use egui_kittest::Harness;
-use facefit::app::animate::SidePanel;
+use facefit::app::state::SidePanel;
 use facefit::app::{Editor, PaneSource, Session, SessionMeshes};
 use facefit::geom::TriMesh;
 use facefit::model::FaceModel;

@@ -6,7 +6,7 @@
 
 mod app_common;
 
-use facefit::app::menu::OpenKind;
+use facefit::app::prompts::OpenKind;
 use facefit::app::{build_session, Editor, SessionSource};
 
 #[test]

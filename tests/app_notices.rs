@@ -18,7 +18,7 @@ use egui_kittest::wgpu::WgpuTestRenderer;
 use egui_kittest::Harness;
 use facefit::app::loader::bundled_generic;
 use facefit::app::state::{NoticeAction, Side};
-use facefit::app::viewport::AdaptedStyle;
+use facefit::app::viewport_state::AdaptedStyle;
 use facefit::app::{build_session, Editor, SessionSource, Tab};
 use facefit::synth::{GenericCharts, SynthOptions, SynthScan};
 use glam::Vec2;

@@ -13,7 +13,7 @@ mod app_common;
 
 use egui_kittest::kittest::Queryable as _;
 use egui_kittest::Harness;
-use facefit::app::menu::OpenKind;
+use facefit::app::prompts::OpenKind;
 use facefit::app::state::{Level, Side};
 use facefit::app::{Editor, PaneSource, Session, SessionMeshes};
 use facefit::geom::TriMesh;

@@ -11,9 +11,9 @@ mod app_common;
 use app_common::{button, click, drag};
 use egui_kittest::kittest::Queryable as _;
 use egui_kittest::{Harness, SnapshotOptions};
-use facefit::app::animate::SidePanel;
 use facefit::app::state::ShownStage;
-use facefit::app::viewport::AdaptedStyle;
+use facefit::app::state::SidePanel;
+use facefit::app::viewport_state::AdaptedStyle;
 use facefit::app::Editor;
 
 /// The sample fitted (paper mode), in a harness that renders with the editor's own device.

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use facefit::app::menu::OpenKind;
+use facefit::app::prompts::OpenKind;
 use facefit::app::{Editor, Session};
 
 #[test]

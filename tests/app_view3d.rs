@@ -9,7 +9,7 @@ mod app_common;
 use egui::Pos2;
 use egui_kittest::SnapshotOptions;
 use facefit::app::state::ShownStage;
-use facefit::app::viewport::AdaptedStyle;
+use facefit::app::viewport_state::AdaptedStyle;
 
 /// Pixels of the rendered window (inside the 3D view's area) whose colour is not the view's background.
 fn face_pixels(image: &image::RgbaImage) -> Vec<(u32, u32, [u8; 4])> {

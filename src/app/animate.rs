@@ -2,136 +2,20 @@
 //! target expression, the 23 muscle sliders grouped by region with a mirror lock for pairs, jaw and
 //! eyelid sliders, Reset. The physics (`sim::animator::Animator`) runs live in the 3D view on the adapted
 //! model, or on the generic before adaptation.
-//!
-//! `AnimControls` is plain data and part of the undo state; `AnimRuntime` is the simulation built for one
-//! model and is rebuilt when the model changes.
 
 use std::sync::Arc;
 
 use glam::Vec3;
 
+use super::anim_runtime::AnimRuntime;
 use super::editor::Editor;
-use super::state::{Level, ShownStage};
+use super::state::{AnimControls, Level, ShownStage, SidePanel};
 use crate::model::FaceModel;
-use crate::sim::animator::{Animator, Controls};
+use crate::sim::animator::Controls;
 use crate::sim::expression::{blend, by_name, Expression, EXPRESSION_NAMES};
-use crate::sim::script::Script;
 
 /// The regions the muscle sliders are grouped by, top of the face first (the rig's `region` values).
 const REGIONS: [&str; 6] = ["brow", "eye", "nose", "cheek", "mouth", "chin"];
-
-/// The Animate panel's values: what the user set, not what the simulation made of it.
-#[derive(Clone, Debug, PartialEq)]
-pub struct AnimControls {
-    /// Contraction in [0, 1] per rig muscle, in the rig's order (empty: all relaxed).
-    pub contractions: Vec<f32>,
-    /// Jaw opening, degrees.
-    pub jaw_deg: f32,
-    /// Eyelid closure: 0 as modelled, 1 closed, negative wider open.
-    pub eyelids: f32,
-    /// Closure added to one eye, the subject's right then left (set by ARKit's shapes).
-    pub eyelids_each: [f32; 2],
-    /// A slider of one side moves its mirror twin too.
-    pub mirror: bool,
-    /// The expression the blend starts from (an index into `EXPRESSION_NAMES`).
-    pub current: usize,
-    /// The expression the blend goes to.
-    pub target: usize,
-    /// Blend from `current` (0) to `target` (1).
-    pub blend: f32,
-    /// The timeline's animation script (`app::timeline`).
-    pub script: Option<Script>,
-}
-
-impl AnimControls {
-    /// Takes resolved controls as the panel's values (the sliders show them).
-    pub fn set_controls(&mut self, controls: Controls) {
-        self.contractions = controls.contractions;
-        self.jaw_deg = controls.jaw_deg;
-        self.eyelids = controls.eyelids;
-        self.eyelids_each = controls.eyelids_each;
-    }
-}
-
-impl Default for AnimControls {
-    fn default() -> Self {
-        Self {
-            contractions: Vec::new(),
-            jaw_deg: 0.0,
-            eyelids: 0.0,
-            eyelids_each: [0.0; 2],
-            mirror: true,
-            current: 0,
-            // Fear: the expression beyond the paper's six.
-            target: EXPRESSION_NAMES.len() - 1,
-            blend: 0.0,
-            script: None,
-        }
-    }
-}
-
-/// The simulation of one model, and what the panel needs to know about its rig.
-pub struct AnimRuntime {
-    /// The model's address, to notice when the shown model changes.
-    key: usize,
-    /// The simulation; away on the worker while it solves.
-    animator: Option<Animator>,
-    /// A copy at rest that resolves expressions to controls while the simulation is on the worker.
-    pub(super) resolver: Animator,
-    /// The equilibrium solve in flight.
-    job: Option<std::thread::JoinHandle<(Animator, Vec<Vec3>)>>,
-    /// The controls last given to the animator.
-    applied: Option<Controls>,
-    /// Rig muscle names, in rig order.
-    pub names: Vec<String>,
-    /// Each muscle's region.
-    pub regions: Vec<String>,
-    /// Each muscle's mirror twin, by index.
-    pub mirror: Vec<Option<usize>>,
-    /// The posed skin, model coordinates, with a counter that changes when it does.
-    pub posed: (usize, Arc<Vec<Vec3>>),
-    /// The largest jaw opening of the rig, degrees.
-    pub max_jaw_deg: f32,
-    /// The jaw opening of the posed skin, degrees (the lower teeth and mandible follow it).
-    pub posed_jaw_deg: f32,
-}
-
-impl AnimRuntime {
-    /// Sets up the simulation of `model`.
-    fn new(model: &Arc<FaceModel>) -> Result<Self, String> {
-        let animator =
-            Animator::new(model).map_err(|e| format!("cannot animate the model: {e}"))?;
-        let muscles = &model.rig.muscles;
-        let names: Vec<String> = muscles.iter().map(|m| m.name().to_owned()).collect();
-        let (regions, mirror) = muscles
-            .iter()
-            .map(|m| {
-                let (region, twin) = match m {
-                    crate::io::rig::Muscle::Linear(l) => (&l.region, &l.mirror),
-                    crate::io::rig::Muscle::Sphincter(s) => (&s.region, &s.mirror),
-                };
-                let twin = twin
-                    .as_ref()
-                    .and_then(|t| names.iter().position(|n| n == t));
-                (region.clone(), twin)
-            })
-            .unzip();
-        let posed = Arc::new(animator.skin_positions());
-        Ok(Self {
-            key: Arc::as_ptr(model) as usize,
-            max_jaw_deg: animator.max_jaw_deg(),
-            resolver: animator.clone(),
-            animator: Some(animator),
-            job: None,
-            applied: None,
-            names,
-            regions,
-            mirror,
-            posed: (1, posed),
-            posed_jaw_deg: 0.0,
-        })
-    }
-}
 
 /// A muscle's slider label: the name without the side, which the column says.
 fn short_name(name: &str) -> String {
@@ -145,7 +29,7 @@ impl Editor {
     /// generic.
     fn animated_model(&self) -> Option<Arc<FaceModel>> {
         self.adapted_model()
-            .or_else(|| self.session.meshes.as_ref().map(|m| m.generic.clone()))
+            .or_else(|| self.doc.session.meshes.as_ref().map(|m| m.generic.clone()))
     }
 
     /// The posed skin to show instead of the stage's, while the Animate panel is open.
@@ -153,19 +37,19 @@ impl Editor {
         if !self.animating() {
             return None;
         }
-        let runtime = self.anim_runtime.as_ref()?;
+        let runtime = self.jobs.anim_runtime.as_ref()?;
         let (count, positions) = &runtime.posed;
         Some((usize::MAX - *count, positions.as_slice()))
     }
 
     /// True while the Animate panel drives the 3D view.
     pub fn animating(&self) -> bool {
-        self.side_panel == SidePanel::Animate
+        self.view.side_panel == SidePanel::Animate
     }
 
     /// The Animate panel's values.
     pub fn anim_controls(&self) -> &AnimControls {
-        &self.anim
+        &self.doc.anim
     }
 
     /// Where the mandible and lower teeth are while the Animate panel poses the face (`None` at rest
@@ -174,14 +58,14 @@ impl Editor {
         if !self.animating() {
             return None;
         }
-        let runtime = self.anim_runtime.as_ref()?;
+        let runtime = self.jobs.anim_runtime.as_ref()?;
         let jaw_deg = runtime.posed_jaw_deg;
         (jaw_deg != 0.0).then(|| (jaw_deg, runtime.resolver.jaw_transform(jaw_deg)))
     }
 
     /// The posed skin positions (model coordinates), once the panel has run the physics.
     pub fn posed_skin(&self) -> Option<Arc<Vec<Vec3>>> {
-        self.anim_runtime.as_ref().map(|r| r.posed.1.clone())
+        self.jobs.anim_runtime.as_ref().map(|r| r.posed.1.clone())
     }
 
     /// Sets up the simulation of the model the panel animates, unless it is already set up for it;
@@ -191,21 +75,21 @@ impl Editor {
             return false;
         };
         let key = Arc::as_ptr(&model) as usize;
-        if self.anim_runtime.as_ref().map(|r| r.key) == Some(key) {
+        if self.jobs.anim_runtime.as_ref().map(|r| r.key) == Some(key) {
             return true;
         }
         match AnimRuntime::new(&model) {
             Ok(runtime) => {
-                self.anim.contractions.resize(runtime.names.len(), 0.0);
-                self.anim_runtime = Some(runtime);
+                self.doc.anim.contractions.resize(runtime.names.len(), 0.0);
+                self.jobs.anim_runtime = Some(runtime);
             }
             Err(message) => {
                 self.notify(Level::Error, message, None, time);
-                self.side_panel = SidePanel::Pipeline;
+                self.view.side_panel = SidePanel::Pipeline;
                 return false;
             }
         }
-        self.shown = if self.output.is_some() {
+        self.view.shown = if self.doc.output.is_some() {
             ShownStage::Muscles
         } else {
             ShownStage::Generic
@@ -219,15 +103,15 @@ impl Editor {
             return;
         }
         if let Some(index) = EXPRESSION_NAMES.iter().position(|n| *n == name) {
-            self.anim.current = index;
-            self.anim.blend = 0.0;
+            self.doc.anim.current = index;
+            self.doc.anim.blend = 0.0;
             self.set_from_expression();
         }
     }
 
     /// Sets the sliders from the blend of the current and target expressions.
     fn set_from_expression(&mut self) {
-        let Some(runtime) = self.anim_runtime.as_ref() else {
+        let Some(runtime) = self.jobs.anim_runtime.as_ref() else {
             return;
         };
         let expr = |i: usize| {
@@ -237,14 +121,14 @@ impl Editor {
                 .unwrap_or_default()
         };
         let mixed: Expression = blend(
-            &expr(self.anim.current),
-            &expr(self.anim.target),
-            self.anim.blend,
+            &expr(self.doc.anim.current),
+            &expr(self.doc.anim.target),
+            self.doc.anim.blend,
         );
         let resolved = runtime.resolver.controls_for(&mixed);
         match resolved {
             Ok(controls) => {
-                self.anim.set_controls(controls);
+                self.doc.anim.set_controls(controls);
             }
             Err(e) => self.notify(Level::Error, format!("expression: {e}"), None, 0.0),
         }
@@ -256,7 +140,7 @@ impl Editor {
         if !self.animating() || !self.ensure_anim_runtime(time) {
             return;
         }
-        let Some(runtime) = self.anim_runtime.as_mut() else {
+        let Some(runtime) = self.jobs.anim_runtime.as_mut() else {
             return;
         };
         if runtime.job.as_ref().is_some_and(|j| j.is_finished()) {
@@ -282,8 +166,8 @@ impl Editor {
                     }
                     Err(_) => {
                         self.notify(Level::Error, "the simulation crashed".into(), None, time);
-                        self.anim_runtime = None;
-                        self.side_panel = SidePanel::Pipeline;
+                        self.jobs.anim_runtime = None;
+                        self.view.side_panel = SidePanel::Pipeline;
                     }
                 }
             }
@@ -293,8 +177,8 @@ impl Editor {
             Ok(controls) => controls,
             Err(message) => {
                 // A key names a muscle this rig lacks: the sliders take the face back.
-                self.playback.engaged = false;
-                self.playback.playing = false;
+                self.view.playback.engaged = false;
+                self.view.playback.playing = false;
                 self.notify(
                     Level::Error,
                     format!("animation script: {message}"),
@@ -304,7 +188,7 @@ impl Editor {
                 return;
             }
         };
-        let Some(runtime) = self.anim_runtime.as_mut() else {
+        let Some(runtime) = self.jobs.anim_runtime.as_mut() else {
             return;
         };
         if runtime.job.is_some() {
@@ -353,9 +237,9 @@ impl Editor {
     /// The controls that pose the face now: the timeline's at the playhead while it is engaged, else
     /// the sliders'. Errs when a script key does not resolve on this rig.
     pub(super) fn posing_controls(&self) -> Result<Controls, String> {
-        let count = self.anim_runtime.as_ref().map_or(0, |r| r.names.len());
+        let count = self.jobs.anim_runtime.as_ref().map_or(0, |r| r.names.len());
         if let (Some(expression), Some(runtime)) =
-            (self.timeline_expression(), self.anim_runtime.as_ref())
+            (self.timeline_expression(), self.jobs.anim_runtime.as_ref())
         {
             let mut controls = runtime
                 .resolver
@@ -364,28 +248,31 @@ impl Editor {
             controls.contractions.resize(count, 0.0);
             return Ok(controls);
         }
-        let mut contractions = self.anim.contractions.clone();
+        let mut contractions = self.doc.anim.contractions.clone();
         contractions.resize(count, 0.0);
         Ok(Controls {
             contractions,
-            jaw_deg: self.anim.jaw_deg,
-            eyelids: self.anim.eyelids,
-            eyelids_each: self.anim.eyelids_each,
+            jaw_deg: self.doc.anim.jaw_deg,
+            eyelids: self.doc.anim.eyelids,
+            eyelids_each: self.doc.anim.eyelids_each,
         })
     }
 
     /// True while the simulation is posing the face for changed controls.
     pub fn posing(&self) -> bool {
-        self.anim_runtime.as_ref().is_some_and(|r| r.job.is_some())
+        self.jobs
+            .anim_runtime
+            .as_ref()
+            .is_some_and(|r| r.job.is_some())
     }
 
     /// The Animate panel.
     pub(super) fn animate_panel_ui(&mut self, ui: &mut egui::Ui) {
-        let Some(runtime) = self.anim_runtime.as_ref() else {
+        let Some(runtime) = self.jobs.anim_runtime.as_ref() else {
             ui.weak("Open a generic model to animate it.");
             return;
         };
-        ui.label(if self.output.is_some() {
+        ui.label(if self.doc.output.is_some() {
             "Animating the adapted model"
         } else {
             "Animating the generic (no fit yet)"
@@ -396,10 +283,10 @@ impl Editor {
         let regions = runtime.regions.clone();
         let mirror = runtime.mirror.clone();
         let sliders_before = (
-            self.anim.contractions.clone(),
-            self.anim.jaw_deg,
-            self.anim.eyelids,
-            self.anim.eyelids_each,
+            self.doc.anim.contractions.clone(),
+            self.doc.anim.jaw_deg,
+            self.doc.anim.eyelids,
+            self.doc.anim.eyelids_each,
         );
         ui.horizontal(|ui| {
             if posing {
@@ -415,7 +302,10 @@ impl Editor {
         ui.horizontal_wrapped(|ui| {
             for (index, name) in EXPRESSION_NAMES.iter().enumerate() {
                 if ui
-                    .selectable_label(self.anim.current == index && self.anim.blend == 0.0, *name)
+                    .selectable_label(
+                        self.doc.anim.current == index && self.doc.anim.blend == 0.0,
+                        *name,
+                    )
                     .clicked()
                 {
                     chosen = Some(*name);
@@ -428,14 +318,14 @@ impl Editor {
             egui::ComboBox::from_id_salt("blend_target")
                 .selected_text(
                     EXPRESSION_NAMES
-                        .get(self.anim.target)
+                        .get(self.doc.anim.target)
                         .copied()
                         .unwrap_or(""),
                 )
                 .show_ui(ui, |ui| {
                     for (index, name) in EXPRESSION_NAMES.iter().enumerate() {
                         reblend |= ui
-                            .selectable_value(&mut self.anim.target, index, *name)
+                            .selectable_value(&mut self.doc.anim.target, index, *name)
                             .changed();
                     }
                 })
@@ -443,7 +333,7 @@ impl Editor {
                 .labelled_by(label.id);
         });
         reblend |= ui
-            .add(egui::Slider::new(&mut self.anim.blend, 0.0..=1.0).text("blend"))
+            .add(egui::Slider::new(&mut self.doc.anim.blend, 0.0..=1.0).text("blend"))
             .changed();
         egui::CollapsingHeader::new("ARKit")
             .default_open(false)
@@ -454,18 +344,18 @@ impl Editor {
             .show(ui, |ui| self.timeline_ui(ui));
         ui.separator();
 
-        ui.add(egui::Slider::new(&mut self.anim.jaw_deg, 0.0..=max_jaw).text("jaw (deg)"));
-        ui.add(egui::Slider::new(&mut self.anim.eyelids, -0.5..=1.0).text("eyelids"));
+        ui.add(egui::Slider::new(&mut self.doc.anim.jaw_deg, 0.0..=max_jaw).text("jaw (deg)"));
+        ui.add(egui::Slider::new(&mut self.doc.anim.eyelids, -0.5..=1.0).text("eyelids"));
         ui.horizontal(|ui| {
-            ui.checkbox(&mut self.anim.mirror, "Mirror lock")
+            ui.checkbox(&mut self.doc.anim.mirror, "Mirror lock")
                 .on_hover_text("A slider of one side moves its twin on the other side too");
             if ui.button("Reset").clicked() {
-                self.anim.contractions.iter_mut().for_each(|c| *c = 0.0);
-                self.anim.jaw_deg = 0.0;
-                self.anim.eyelids = 0.0;
-                self.anim.eyelids_each = [0.0; 2];
-                self.anim.current = 0;
-                self.anim.blend = 0.0;
+                self.doc.anim.contractions.iter_mut().for_each(|c| *c = 0.0);
+                self.doc.anim.jaw_deg = 0.0;
+                self.doc.anim.eyelids = 0.0;
+                self.doc.anim.eyelids_each = [0.0; 2];
+                self.doc.anim.current = 0;
+                self.doc.anim.blend = 0.0;
             }
         });
         ui.separator();
@@ -487,16 +377,16 @@ impl Editor {
                     if members.is_empty() {
                         continue;
                     }
-                    let selected = self.view3d.selected_muscle;
+                    let selected = self.view.view3d.selected_muscle;
                     // A muscle clicked in the view opens its region to show its slider.
-                    let reveal = self.view3d.scroll_to_muscle
+                    let reveal = self.view.view3d.scroll_to_muscle
                         && selected.is_some_and(|s| members.contains(&s));
                     egui::CollapsingHeader::new(format!("{region} ({})", members.len()))
                         .default_open(true)
                         .open(reveal.then_some(true))
                         .show(ui, |ui| {
                             for i in members {
-                                let Some(value) = self.anim.contractions.get_mut(i) else {
+                                let Some(value) = self.doc.anim.contractions.get_mut(i) else {
                                     continue;
                                 };
                                 let side = if names[i].ends_with("_left") {
@@ -519,23 +409,23 @@ impl Editor {
                                 }
                                 .on_hover_text(&names[i]);
                                 if selected == Some(i)
-                                    && std::mem::take(&mut self.view3d.scroll_to_muscle)
+                                    && std::mem::take(&mut self.view.view3d.scroll_to_muscle)
                                 {
                                     response.scroll_to_me(Some(egui::Align::Center));
                                 }
                                 if response.changed() {
                                     moved = Some((i, *value));
                                     // The slider in hand is the muscle the overlay shows white.
-                                    self.view3d.selected_muscle = Some(i);
+                                    self.view.view3d.selected_muscle = Some(i);
                                 }
                             }
                         });
                 }
             });
         if let Some((i, value)) = moved {
-            if self.anim.mirror {
+            if self.doc.anim.mirror {
                 if let Some(Some(twin)) = mirror.get(i) {
-                    if let Some(slot) = self.anim.contractions.get_mut(*twin) {
+                    if let Some(slot) = self.doc.anim.contractions.get_mut(*twin) {
                         *slot = value;
                     }
                 }
@@ -547,26 +437,15 @@ impl Editor {
             self.set_from_expression();
         }
         let sliders_after = (
-            self.anim.contractions.clone(),
-            self.anim.jaw_deg,
-            self.anim.eyelids,
-            self.anim.eyelids_each,
+            self.doc.anim.contractions.clone(),
+            self.doc.anim.jaw_deg,
+            self.doc.anim.eyelids,
+            self.doc.anim.eyelids_each,
         );
         if sliders_after != sliders_before {
             // The user posed the face by hand: the sliders take it back from the timeline.
-            self.playback.engaged = false;
-            self.playback.playing = false;
+            self.view.playback.engaged = false;
+            self.view.playback.playing = false;
         }
     }
-}
-
-/// What the left panel shows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SidePanel {
-    /// The adaptation pipeline.
-    Pipeline,
-    /// Expressions and muscle sliders.
-    Animate,
-    /// Eye and teeth fine-tuning.
-    Tune,
 }

@@ -10,37 +10,24 @@ use super::editor::Editor;
 use super::state::Level;
 use crate::sim::arkit::{ArkitShapes, ArkitWeights};
 
-/// The section's state.
-#[derive(Clone, Debug, Default)]
-pub struct ArkitPanel {
-    /// The shape the slider drives (an ARKit name; empty until one is picked).
-    pub shape: String,
-    /// Its weight.
-    pub weight: f32,
-    /// The typed path of a weights file.
-    pub path: String,
-    /// What the last loaded file held: its name and weights.
-    pub loaded: Option<(String, BTreeMap<String, f32>)>,
-}
-
 impl Editor {
     /// Poses the face with ARKit `weights` (exact names): the sliders take the mixed controls.
     pub fn apply_arkit_weights(&mut self, weights: &BTreeMap<String, f32>) -> Result<(), String> {
         if !self.ensure_anim_runtime(0.0) {
             return Err("open a generic model to animate it".into());
         }
-        let Some(runtime) = self.anim_runtime.as_ref() else {
+        let Some(runtime) = self.jobs.anim_runtime.as_ref() else {
             return Err("open a generic model to animate it".into());
         };
         let shapes = ArkitShapes::bundled().map_err(|e| e.to_string())?;
         let controls = shapes
             .mix(weights, &runtime.resolver)
             .map_err(|e| e.to_string())?;
-        self.anim.set_controls(controls);
-        self.anim.blend = 0.0;
+        self.doc.anim.set_controls(controls);
+        self.doc.anim.blend = 0.0;
         // The sliders now pose the face, not the timeline.
-        self.playback.engaged = false;
-        self.playback.playing = false;
+        self.view.playback.engaged = false;
+        self.view.playback.playing = false;
         Ok(())
     }
 
@@ -71,7 +58,7 @@ impl Editor {
         let name = path
             .file_name()
             .map_or(source.clone(), |n| n.to_string_lossy().into_owned());
-        self.arkit.loaded = Some((name, read.weights));
+        self.view.arkit.loaded = Some((name, read.weights));
         Ok(())
     }
 
@@ -88,10 +75,10 @@ impl Editor {
         let mut drive = false;
         ui.horizontal(|ui| {
             let label = ui.label("Shape");
-            let shown = if self.arkit.shape.is_empty() {
+            let shown = if self.view.arkit.shape.is_empty() {
                 "pick one".to_owned()
             } else {
-                self.arkit.shape.clone()
+                self.view.arkit.shape.clone()
             };
             egui::ComboBox::from_id_salt("arkit_shape")
                 .selected_text(shown)
@@ -100,31 +87,31 @@ impl Editor {
                 .show_ui(ui, |ui| {
                     for name in &made {
                         drive |= ui
-                            .selectable_value(&mut self.arkit.shape, name.clone(), name)
+                            .selectable_value(&mut self.view.arkit.shape, name.clone(), name)
                             .changed();
                     }
                 })
                 .response
                 .labelled_by(label.id);
         });
-        if drive && self.arkit.weight == 0.0 {
-            self.arkit.weight = 1.0;
+        if drive && self.view.arkit.weight == 0.0 {
+            self.view.arkit.weight = 1.0;
         }
         drive |= ui
             .add_enabled(
-                !self.arkit.shape.is_empty(),
-                egui::Slider::new(&mut self.arkit.weight, 0.0..=1.0).text("weight"),
+                !self.view.arkit.shape.is_empty(),
+                egui::Slider::new(&mut self.view.arkit.weight, 0.0..=1.0).text("weight"),
             )
             .changed();
         if let Some(note) = shapes
             .made()
-            .find(|s| s.name == self.arkit.shape)
+            .find(|s| s.name == self.view.arkit.shape)
             .and_then(|s| s.approximate.as_ref())
         {
             ui.weak(format!("approximate: {note}"));
         }
-        if drive && !self.arkit.shape.is_empty() {
-            let weights = BTreeMap::from([(self.arkit.shape.clone(), self.arkit.weight)]);
+        if drive && !self.view.arkit.shape.is_empty() {
+            let weights = BTreeMap::from([(self.view.arkit.shape.clone(), self.view.arkit.weight)]);
             if let Err(e) = self.apply_arkit_weights(&weights) {
                 self.notify(Level::Error, e, None, 0.0);
             }
@@ -132,17 +119,17 @@ impl Editor {
         ui.horizontal(|ui| {
             let label = ui.label("Weights file");
             let entered = ui
-                .text_edit_singleline(&mut self.arkit.path)
+                .text_edit_singleline(&mut self.view.arkit.path)
                 .labelled_by(label.id)
                 .lost_focus()
                 && ui.input(|i| i.key_pressed(egui::Key::Enter));
-            let mut chosen = entered.then(|| self.arkit.path.trim().into());
+            let mut chosen = entered.then(|| self.view.arkit.path.trim().into());
             if ui
                 .button("Load weights...")
                 .on_hover_text("ARKit weights: JSON {name: weight}, name,weight CSV, or a capture CSV (its first frame)")
                 .clicked()
             {
-                chosen = match self.arkit.path.trim() {
+                chosen = match self.view.arkit.path.trim() {
                     "" => rfd::FileDialog::new()
                         .add_filter("ARKit weights", &["json", "csv"])
                         .pick_file(),
@@ -151,13 +138,13 @@ impl Editor {
             }
             if let Some(path) = chosen {
                 let path: std::path::PathBuf = path;
-                self.arkit.path = path.display().to_string();
+                self.view.arkit.path = path.display().to_string();
                 if let Err(e) = self.load_arkit_weights(&path) {
                     self.notify(Level::Error, e, None, 0.0);
                 }
             }
         });
-        if let Some((name, weights)) = &self.arkit.loaded {
+        if let Some((name, weights)) = &self.view.arkit.loaded {
             let strongest = weights
                 .iter()
                 .filter(|(_, w)| **w > 0.0)

@@ -5,161 +5,59 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use egui::TextureHandle;
 use glam::Vec2;
 
-use super::animate::{AnimControls, AnimRuntime, SidePanel};
-use super::export::ExportJob;
-use super::image_pane::{PaneMapping, PaneView};
-use super::menu::{OpenKind, PathPrompt, SavePrompt};
-use super::opening::{LooseParts, Opening};
-use super::project::ProjectState;
+use super::document::Document;
+use super::jobs::Jobs;
+use super::project_state::{ProjectState, AUTOSAVE_SECONDS};
+use super::prompts::OpenKind;
 use super::runner::Runner;
-use super::scan_render::OrbitJob;
 use super::session::{PipelineOutput, Session};
 use super::state::{
-    landmark_label, Landmarks, Level, MethodChoice, Notice, NoticeSource, Pick, ScanPaneMode,
-    ShownStage, Side, StageMark,
+    landmark_label, Landmarks, Level, MethodChoice, Notice, NoticeSource, Pick, ShownStage, Side,
+    SidePanel, StageMark,
 };
-use super::tune_panel::{TunePanel, TunedModel};
 use super::undo::{EditState, UndoStack};
-use super::viewport::Viewport3d;
-use crate::model::tune::Tuning;
+use super::view_state::{Tab, ViewState};
+use super::viewport_state::Viewport3d;
 
-/// The central area's tabs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Tab {
-    /// The 3D viewport.
-    View3d,
-    /// The two landmark image panes.
-    Landmarks,
-}
-
-/// The editor window's state.
+/// The editor window: the document, the work in flight and the view of it.
 pub struct Editor {
-    pub(super) session: Session,
-    pub(super) landmarks: Landmarks,
-    pub(super) views: [PaneView; 2],
-    pub(super) mappings: [Option<PaneMapping>; 2],
-    pub(super) textures: [Option<TextureHandle>; 2],
-    pub(super) tab: Tab,
-    pub(super) method: MethodChoice,
-    pub(super) live: bool,
-    pub(super) shown: ShownStage,
-    pub(super) marks: [StageMark; 4],
-    pub(super) output: Option<PipelineOutput>,
-    pub(super) notices: Vec<Notice>,
-    pub(super) frame_ms: f32,
-    pub(super) last_frame: Option<Instant>,
-    pub(super) runner: Runner,
-    pub(super) show_shortcuts: bool,
-    pub(super) prompt: Option<PathPrompt>,
+    /// What is saved, undone and fitted.
+    pub(super) doc: Document,
+    /// The fit, opens, export, bake and simulation in flight.
+    pub(super) jobs: Jobs,
+    /// Tabs, panes, cameras, toggles, prompts and notices.
+    pub(super) view: ViewState,
+    /// Undo / redo of the edits.
+    pub(super) undo: UndoStack<EditState>,
+    /// Set by `undo` / `redo` for the rest of the frame.
+    pub(super) history_moved: bool,
+    /// The project file, autosave, recovery and close state.
+    pub(super) project: ProjectState,
+    /// Recent files, newest first.
     pub(super) recent: Vec<(OpenKind, PathBuf)>,
     /// Where Recent files are kept across runs; `None`: in memory only.
     pub(super) recent_file: Option<PathBuf>,
     /// The window's wgpu device, queue and egui renderer, for the 3D view.
     pub(super) render_state: Option<egui_wgpu::RenderState>,
-    pub(super) view3d: Viewport3d,
-    /// Wall-clock figures (frame, stage and pipeline times) shown as dashes, for pixel-exact snapshots.
-    pub(super) stable_display: bool,
-    /// The stage marks before a background run started, restored if it is cancelled.
-    pub(super) marks_before_run: Option<[StageMark; 4]>,
-    /// What the left panel shows.
-    pub(super) side_panel: SidePanel,
-    /// The Animate panel's values.
-    pub(super) anim: AnimControls,
-    /// The simulation behind the Animate panel.
-    pub(super) anim_runtime: Option<AnimRuntime>,
-    /// The Animate panel's ARKit section.
-    pub(super) arkit: super::arkit_panel::ArkitPanel,
-    /// Undo / redo of the edits.
-    pub(super) undo: UndoStack<EditState>,
-    /// Set by `undo` / `redo` for the rest of the frame.
-    pub(super) history_moved: bool,
-    /// A file being opened on a worker.
-    pub(super) opening: Option<Opening>,
-    /// One side of a session opened before the other exists.
-    pub(super) loose: LooseParts,
-    /// The Tune panel's eye and teeth edits.
-    pub(super) tuning: Tuning,
-    /// The Tune panel's part choice and mirror lock.
-    pub(super) tune_panel: TunePanel,
-    /// The pipeline's model with `tuning` applied, and its clipping check.
-    pub(super) tuned: Option<TunedModel>,
-    /// The project file, autosave, recovery and close state.
-    pub(super) project: ProjectState,
-    /// The save prompt (Save As, Export, Save screenshot).
-    pub(super) save_prompt: Option<SavePrompt>,
-    /// An export in flight.
-    pub(super) export: Option<ExportJob>,
-    /// The timeline's playhead.
-    pub(super) playback: super::timeline::Playback,
-    /// A drag of the Tune gizmo in progress.
-    pub(super) tune_drag: Option<super::gizmo::AxisDrag>,
-    /// The scan pane's choice between the reflectance image and the render (where both exist).
-    pub(super) scan_pane_choice: ScanPaneMode,
-    /// The scan render's orbit and the view rendering on a worker.
-    pub(super) scan_orbit: OrbitJob,
-    /// The scan's unit as stated (by its file, `--units`, the Scan panel or a project); `None`:
-    /// unknown, estimated from the IOD.
-    pub(super) units: Option<String>,
-    /// The scan's colour baked onto the adapted skin.
-    pub(super) skin_bake: super::skin_bake::SkinBake,
-    /// Files dropped on the window, waiting to open one after another.
-    pub(super) dropped: Vec<super::dropped::DroppedOpen>,
 }
 
 impl Editor {
     /// An editor on `session`, with the generic's six preset from the rig.
-    pub fn new(session: Session) -> Self {
+    pub fn new(mut session: Session) -> Self {
+        let warnings = std::mem::take(&mut session.warnings);
         let mut editor = Self {
-            session,
-            landmarks: Landmarks::default(),
-            views: [PaneView::default(); 2],
-            mappings: [None, None],
-            textures: [None, None],
-            tab: Tab::Landmarks,
-            method: MethodChoice::Paper,
-            live: true,
-            shown: ShownStage::Generic,
-            marks: std::array::from_fn(|_| StageMark::Pending),
-            output: None,
-            notices: Vec::new(),
-            frame_ms: 0.0,
-            last_frame: None,
-            runner: Runner::default(),
-            show_shortcuts: false,
-            prompt: None,
+            doc: Document::new(session),
+            jobs: Jobs::default(),
+            view: ViewState::default(),
+            undo: UndoStack::default(),
+            history_moved: false,
+            project: ProjectState::default(),
             recent: Vec::new(),
             recent_file: None,
             render_state: None,
-            view3d: Viewport3d::default(),
-            stable_display: false,
-            marks_before_run: None,
-            side_panel: SidePanel::Pipeline,
-            anim: AnimControls::default(),
-            anim_runtime: None,
-            arkit: Default::default(),
-            undo: UndoStack::default(),
-            history_moved: false,
-            opening: None,
-            loose: LooseParts::default(),
-            tuning: Tuning::default(),
-            tune_panel: TunePanel::default(),
-            tuned: None,
-            project: ProjectState::default(),
-            save_prompt: None,
-            export: None,
-            playback: Default::default(),
-            tune_drag: None,
-            scan_pane_choice: ScanPaneMode::Image,
-            scan_orbit: OrbitJob::default(),
-            units: None,
-            skin_bake: Default::default(),
-            dropped: Vec::new(),
         };
-        editor.units = editor.session.scan_units.clone();
-        let warnings = std::mem::take(&mut editor.session.warnings);
         editor.set_notices(
             NoticeSource::Load,
             warnings.into_iter().map(|w| (Level::Warning, w, None)),
@@ -173,7 +71,7 @@ impl Editor {
 
     /// Places the generic's six where the rig puts them.
     pub(super) fn apply_generic_preset(&mut self, time: f64) {
-        let preset = self.session.generic_preset;
+        let preset = self.doc.session.generic_preset;
         for (index, pixel) in preset.iter().enumerate() {
             if let Some(pixel) = pixel {
                 if let Err(message) = self.place(Side::Generic, index, *pixel, time) {
@@ -190,17 +88,17 @@ impl Editor {
 
     /// Both sides' landmarks.
     pub fn landmarks(&self) -> &Landmarks {
-        &self.landmarks
+        &self.doc.landmarks
     }
 
     /// The state mark of each stage, in `Stage::ALL` order.
     pub fn marks(&self) -> &[StageMark; 4] {
-        &self.marks
+        &self.doc.marks
     }
 
     /// The last pipeline result, if any.
     pub fn output(&self) -> Option<&PipelineOutput> {
-        self.output.as_ref()
+        self.doc.output.as_ref()
     }
 
     /// Recent files, newest first (what File > Recent files lists).
@@ -210,7 +108,7 @@ impl Editor {
 
     /// The notices raised so far (newest last).
     pub fn notices(&self) -> &[Notice] {
-        &self.notices
+        &self.view.notices
     }
 
     /// Where image pixel `pixel` of `side`'s pane was drawn in the last Landmarks frame (for tests and
@@ -220,7 +118,7 @@ impl Editor {
             Side::Generic => 0,
             Side::Scan => 1,
         };
-        self.mappings[slot].map(|m| m.to_screen(pixel))
+        self.view.mappings[slot].map(|m| m.to_screen(pixel))
     }
 
     /// Gives the 3D view the window's wgpu renderer (eframe's `Frame::wgpu_render_state`).
@@ -230,17 +128,17 @@ impl Editor {
 
     /// The 3D view's state (camera, display toggles, muscle hover and selection).
     pub fn view3d(&self) -> &Viewport3d {
-        &self.view3d
+        &self.view.view3d
     }
 
     /// The 3D view's state, to change.
     pub fn view3d_mut(&mut self) -> &mut Viewport3d {
-        &mut self.view3d
+        &mut self.view.view3d
     }
 
     /// The session the editor was opened on.
     pub fn session(&self) -> &Session {
-        &self.session
+        &self.doc.session
     }
 
     /// Places landmark `index` of `side` at image pixel `pixel`, as a click there would (without
@@ -257,7 +155,7 @@ impl Editor {
 
     /// Places the scan's six at the sample's true pixels (the smoke test; nothing without a truth).
     pub fn place_sample_truth(&mut self, time: f64) {
-        let Some(truth) = self.session.truth else {
+        let Some(truth) = self.doc.session.truth else {
             return;
         };
         for (index, pixel) in truth.pixels.iter().enumerate() {
@@ -279,66 +177,62 @@ impl Editor {
 
     /// The central tab shown.
     pub fn tab(&self) -> Tab {
-        self.tab
+        self.view.tab
     }
 
     /// Switches the central tab.
     pub fn set_tab(&mut self, tab: Tab) {
-        self.tab = tab;
+        self.view.tab = tab;
     }
 
     /// Chooses which stage's skin the 3D view shows (as the Pipeline panel's selector does).
     pub fn set_shown(&mut self, stage: ShownStage) {
-        self.shown = stage;
+        self.view.shown = stage;
     }
 
     /// What the left panel shows.
     pub fn side_panel(&self) -> SidePanel {
-        self.side_panel
+        self.view.side_panel
     }
 
     /// Switches the left panel (Pipeline or Animate); Animate shows its physics in the 3D view.
     pub fn set_side_panel(&mut self, panel: SidePanel) {
-        self.side_panel = panel;
+        self.view.side_panel = panel;
         if panel == SidePanel::Animate {
-            self.tab = Tab::View3d;
+            self.view.tab = Tab::View3d;
         }
     }
 
     /// Switches the adaptation method.
     pub fn set_method(&mut self, method: MethodChoice) {
-        self.method = method;
+        self.doc.method = method;
     }
 
     /// True when every stage is done for the current landmarks.
     pub fn reached_muscles(&self) -> bool {
-        matches!(self.marks[3], StageMark::Done { .. })
+        self.doc.reached_muscles()
     }
 
     /// True while a background run is in flight.
     pub fn busy(&self) -> bool {
-        self.runner.busy()
+        self.jobs.runner.busy()
     }
 
     /// Shows wall-clock figures (frame, stage and pipeline times) as dashes, so that two renders of the
     /// same state are the same pixels (the committed snapshot tests).
     pub fn set_stable_display(&mut self, on: bool) {
-        self.stable_display = on;
+        self.view.stable_display = on;
     }
 
     /// A wall-clock figure in milliseconds as the panels print it (`"  12.3 ms"`), or dashes in the
     /// stable display.
     pub(super) fn ms_text(&self, ms: f64, width: usize) -> String {
-        if self.stable_display {
-            format!("{:>width$} ms", "-")
-        } else {
-            format!("{ms:width$.1} ms")
-        }
+        self.view.ms_text(ms, width)
     }
 
     /// How many cancelled background runs have not stopped yet.
     pub fn stopping_runs(&self) -> usize {
-        self.runner.stopping()
+        self.jobs.runner.stopping()
     }
 
     /// Locates `pixel` on `side`'s mesh and stores it as landmark `index`.
@@ -350,12 +244,13 @@ impl Editor {
         _time: f64,
     ) -> Result<(), String> {
         let source = match side {
-            Side::Generic => self.session.generic.clone(),
+            Side::Generic => self.doc.session.generic.clone(),
             Side::Scan => self.scan_pane_source(),
         }
         .ok_or_else(|| format!("no {} image is loaded", side.title()))?;
         let point = (source.locate)(pixel)?;
         let slot = self
+            .doc
             .landmarks
             .side_mut(side)
             .picks
@@ -368,7 +263,7 @@ impl Editor {
 
     /// Removes landmark `index` on `side`.
     pub(super) fn remove(&mut self, side: Side, index: usize) {
-        if let Some(slot) = self.landmarks.side_mut(side).picks.get_mut(index) {
+        if let Some(slot) = self.doc.landmarks.side_mut(side).picks.get_mut(index) {
             *slot = None;
             self.inputs_changed();
         }
@@ -376,22 +271,12 @@ impl Editor {
 
     /// Marks results stale after an edit of the landmarks or the method.
     pub(super) fn inputs_changed(&mut self) {
-        for mark in self.marks.iter_mut().skip(1) {
-            *mark = match mark {
-                StageMark::Done { ms } | StageMark::Stale { ms } => StageMark::Stale { ms: *ms },
-                _ => StageMark::Pending,
-            };
-        }
-        self.marks[0] = if self.landmarks.complete() {
-            StageMark::Done { ms: 0.0 }
-        } else {
-            StageMark::Pending
-        };
+        self.doc.inputs_changed();
     }
 
     /// Runs the pipeline now: inline in paper mode, on the worker in refined mode.
     pub fn run_pipeline(&mut self, time: f64) {
-        let Some(pipeline) = self.session.pipeline.clone() else {
+        let Some(pipeline) = self.doc.session.pipeline.clone() else {
             self.notify(
                 Level::Error,
                 "no pipeline: load a scan and a generic model first".into(),
@@ -401,10 +286,11 @@ impl Editor {
             return;
         };
         let (Some(generic), Some(scan)) = (
-            self.landmarks.generic.points(),
-            self.landmarks.scan.points(),
+            self.doc.landmarks.generic.points(),
+            self.doc.landmarks.scan.points(),
         ) else {
-            let missing = 12 - self.landmarks.generic.placed() - self.landmarks.scan.placed();
+            let missing =
+                12 - self.doc.landmarks.generic.placed() - self.doc.landmarks.scan.placed();
             self.notify(
                 Level::Error,
                 format!("place all twelve landmarks first ({missing} missing)"),
@@ -413,31 +299,33 @@ impl Editor {
             );
             return;
         };
-        match self.method {
+        match self.doc.method {
             MethodChoice::Paper => {
-                let result = Runner::run_inline(pipeline.as_ref(), self.method, generic, scan);
+                let result = Runner::run_inline(pipeline.as_ref(), self.doc.method, generic, scan);
                 self.finish(result, time);
             }
             MethodChoice::Refined => {
                 // A run replacing a run in flight keeps the marks from before the first.
-                if self.marks_before_run.is_none() {
-                    self.marks_before_run = Some(self.marks.clone());
+                if self.jobs.marks_before_run.is_none() {
+                    self.jobs.marks_before_run = Some(self.doc.marks.clone());
                 }
-                for mark in self.marks.iter_mut().skip(1) {
+                for mark in self.doc.marks.iter_mut().skip(1) {
                     *mark = StageMark::Running;
                 }
-                self.runner.start(pipeline, self.method, generic, scan);
+                self.jobs
+                    .runner
+                    .start(pipeline, self.doc.method, generic, scan);
             }
         }
     }
 
     /// Cancels a background run.
     pub(super) fn cancel_run(&mut self, time: f64) {
-        if self.runner.busy() {
-            self.runner.cancel();
+        if self.jobs.runner.busy() {
+            self.jobs.runner.cancel();
             // The result still shown is the one before the run: its marks come back, out of date.
-            if let Some(marks) = self.marks_before_run.take() {
-                self.marks = marks;
+            if let Some(marks) = self.jobs.marks_before_run.take() {
+                self.doc.marks = marks;
             }
             self.inputs_changed();
             self.notify(Level::Info, "pipeline cancelled".into(), None, time);
@@ -446,20 +334,20 @@ impl Editor {
 
     /// Records a pipeline result (or its error) in the stage marks.
     fn finish(&mut self, result: Result<PipelineOutput, String>, time: f64) {
-        self.marks_before_run = None;
+        self.jobs.marks_before_run = None;
         match result {
             Ok(output) => {
-                for (mark, ms) in self.marks.iter_mut().skip(1).zip(output.stage_ms) {
+                for (mark, ms) in self.doc.marks.iter_mut().skip(1).zip(output.stage_ms) {
                     *mark = StageMark::Done { ms };
                 }
-                if self.shown == ShownStage::Generic {
-                    self.shown = ShownStage::Muscles;
+                if self.view.shown == ShownStage::Generic {
+                    self.view.shown = ShownStage::Muscles;
                 }
                 self.set_fit_notices(output.adapted.as_deref(), time);
-                self.output = Some(output);
+                self.doc.output = Some(output);
             }
             Err(message) => {
-                for mark in self.marks.iter_mut().skip(1) {
+                for mark in self.doc.marks.iter_mut().skip(1) {
                     *mark = StageMark::Failed(message.clone());
                 }
                 let text = format!("pipeline failed: {message}");
@@ -470,7 +358,7 @@ impl Editor {
 
     /// Polls the worker and records its result.
     fn poll_runner(&mut self, time: f64) {
-        if let Some(result) = self.runner.poll() {
+        if let Some(result) = self.jobs.runner.poll() {
             self.finish(result, time);
         }
     }
@@ -478,16 +366,16 @@ impl Editor {
     /// The whole editor frame.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         let now = Instant::now();
-        if let Some(last) = self.last_frame {
+        if let Some(last) = self.view.last_frame {
             let ms = now.duration_since(last).as_secs_f32() * 1000.0;
             // Smoothed so the number is readable.
-            self.frame_ms = if self.frame_ms == 0.0 {
+            self.view.frame_ms = if self.view.frame_ms == 0.0 {
                 ms
             } else {
-                self.frame_ms * 0.9 + ms * 0.1
+                self.view.frame_ms * 0.9 + ms * 0.1
             };
         }
-        self.last_frame = Some(now);
+        self.view.last_frame = Some(now);
         let time = ui.input(|i| i.time);
         self.poll_runner(time);
         self.poll_opening(time);
@@ -495,12 +383,7 @@ impl Editor {
         self.poll_export(time);
         self.poll_scan_render(ui.ctx(), time);
         self.poll_skin_bake(Some(ui.ctx()), time);
-        if self.runner.busy()
-            || self.runner.stopping() > 0
-            || self.opening.is_some()
-            || self.export.is_some()
-            || self.skin_bake.busy()
-        {
+        if self.jobs.active() {
             ui.ctx().request_repaint();
         }
         if ui.input(|i| i.viewport().close_requested()) {
@@ -519,23 +402,23 @@ impl Editor {
             .resizable(true)
             .show(ui, |ui| {
                 ui.horizontal(|ui| {
-                    ui.selectable_value(&mut self.side_panel, SidePanel::Pipeline, "Pipeline");
+                    ui.selectable_value(&mut self.view.side_panel, SidePanel::Pipeline, "Pipeline");
                     if ui
-                        .selectable_value(&mut self.side_panel, SidePanel::Animate, "Animate")
+                        .selectable_value(&mut self.view.side_panel, SidePanel::Animate, "Animate")
                         .clicked()
                     {
                         // The physics shows in the 3D view.
-                        self.tab = Tab::View3d;
+                        self.view.tab = Tab::View3d;
                     }
                     if ui
-                        .selectable_value(&mut self.side_panel, SidePanel::Tune, "Tune")
+                        .selectable_value(&mut self.view.side_panel, SidePanel::Tune, "Tune")
                         .clicked()
                     {
-                        self.tab = Tab::View3d;
+                        self.view.tab = Tab::View3d;
                     }
                 });
                 ui.separator();
-                match self.side_panel {
+                match self.view.side_panel {
                     SidePanel::Pipeline => self.pipeline_panel_ui(ui, time),
                     SidePanel::Animate => self.animate_panel_ui(ui),
                     SidePanel::Tune => self.tune_panel_ui(ui),
@@ -543,11 +426,11 @@ impl Editor {
             });
         egui::CentralPanel::default().show(ui, |ui| {
             ui.horizontal(|ui| {
-                ui.selectable_value(&mut self.tab, Tab::View3d, "3D view");
-                ui.selectable_value(&mut self.tab, Tab::Landmarks, "Landmarks");
+                ui.selectable_value(&mut self.view.tab, Tab::View3d, "3D view");
+                ui.selectable_value(&mut self.view.tab, Tab::Landmarks, "Landmarks");
             });
             ui.separator();
-            match self.tab {
+            match self.view.tab {
                 Tab::View3d => self.viewport_ui(ui),
                 Tab::Landmarks => self.landmarks_view_ui(ui, time),
             }
@@ -568,22 +451,13 @@ impl Editor {
         // The autosave clock runs on input time: keep frames coming while there is work to keep.
         if self.dirty() {
             ui.ctx()
-                .request_repaint_after(std::time::Duration::from_secs_f64(
-                    super::project::AUTOSAVE_SECONDS,
-                ));
+                .request_repaint_after(std::time::Duration::from_secs_f64(AUTOSAVE_SECONDS));
         }
     }
 
     /// The editable state an undo step restores.
     pub fn edit_state(&self) -> EditState {
-        EditState {
-            landmarks: self.landmarks,
-            method: self.method,
-            live: self.live,
-            anim: self.anim.clone(),
-            tuning: self.tuning,
-            units: self.units.clone(),
-        }
+        self.doc.edit_state()
     }
 
     /// Goes back one edit (Ctrl+Z); false when there is nothing to undo.
@@ -619,13 +493,13 @@ impl Editor {
     fn restore(&mut self, state: EditState, time: f64) {
         self.history_moved = true;
         // Only a change of the fit's inputs refits; an animation slider does not.
-        let refit = self.landmarks != state.landmarks || self.method != state.method;
-        self.landmarks = state.landmarks;
-        self.method = state.method;
-        self.live = state.live;
-        self.anim = state.anim;
-        self.tuning = state.tuning;
-        self.units = state.units;
+        let refit = self.doc.landmarks != state.landmarks || self.doc.method != state.method;
+        self.doc.landmarks = state.landmarks;
+        self.doc.method = state.method;
+        self.doc.live = state.live;
+        self.doc.anim = state.anim;
+        self.doc.tuning = state.tuning;
+        self.doc.units = state.units;
         self.refresh_tuned();
         if !refit {
             return;

@@ -9,64 +9,42 @@
 //! The screenshot renders the 3D view's scene with its camera offscreen at the view's size or twice
 //! it, and writes a PNG (atomically, like every file facefit writes).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
-use std::thread::JoinHandle;
 
 use super::editor::Editor;
+use super::export_job::{ExportJob, ExportKind};
 use super::state::{Level, NoticeSource, StageMark};
 use crate::adapt::bake::DEFAULT_TEXTURE_SIZE;
 use crate::adapt::report::{adapted_albedo, build_report, model_with_units, write_adapted_folder};
 use crate::geom::bvh::MeshBvh;
-use crate::sim::bake::ShapeSet;
 use crate::sim::gltf_export::{export_glb, png_image};
-
-/// What File > Export writes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ExportKind {
-    /// The adapted model folder.
-    Folder,
-    /// One `.glb` file with this set of morph targets.
-    Glb(ShapeSet),
-}
-
-/// An export in flight.
-pub struct ExportJob {
-    /// What is written.
-    pub kind: ExportKind,
-    /// Where.
-    pub path: PathBuf,
-    /// Shapes baked so far and in all (GLB); zeros while there is nothing to count.
-    done: Arc<AtomicUsize>,
-    total: Arc<AtomicUsize>,
-    /// The worker: what it wrote, and the report's warnings.
-    handle: JoinHandle<Result<(String, Vec<String>), String>>,
-}
 
 impl Editor {
     /// Starts exporting the adapted model to `path` on a worker. Refused (with the reason) without a
     /// current result, or while another export runs.
     pub fn start_export(&mut self, kind: ExportKind, path: &Path) -> Result<(), String> {
-        if let Some(job) = &self.export {
+        if let Some(job) = &self.jobs.export {
             return Err(format!(
                 "still exporting {}; wait for it to finish",
                 job.path.display()
             ));
         }
         let adapted = self
+            .doc
             .output
             .as_ref()
             .and_then(|o| o.adapted.clone())
             .ok_or("nothing to export yet: place the twelve landmarks and run the pipeline")?;
         // The eyes and teeth as the Tune panel left them: the model the 3D view shows.
         self.refresh_tuned();
-        let tuned = if self.tuning.is_identity() {
+        let tuned = if self.doc.tuning.is_identity() {
             None
         } else {
             self.adapted_model()
         };
-        if !matches!(self.marks[3], StageMark::Done { .. }) {
+        if !matches!(self.doc.marks[3], StageMark::Done { .. }) {
             return Err(
                 "the fit is out of date with the landmarks: press Run in the Pipeline panel before \
                  exporting"
@@ -74,12 +52,13 @@ impl Editor {
             );
         }
         let meshes = self
+            .doc
             .session
             .meshes
             .clone()
             .ok_or("the session has no meshes to export")?;
-        let method = self.method.method();
-        let units = self.units.clone();
+        let method = self.doc.method.method();
+        let units = self.doc.units.clone();
         let path = match kind {
             ExportKind::Folder => path.to_path_buf(),
             ExportKind::Glb(_) if path.extension().is_none() => path.with_extension("glb"),
@@ -103,14 +82,14 @@ impl Editor {
             use crate::io::guard::{check_output_file, check_output_folder, Input, OutputKind};
             let mut inputs = Vec::new();
             if let Some(super::session::ScanOrigin::File { path, texture }) =
-                &self.session.scan_origin
+                &self.doc.session.scan_origin
             {
                 inputs.push(Input::new("the scan", path));
                 if let Some(texture) = texture {
                     inputs.push(Input::new("the scan's texture", texture));
                 }
             }
-            if let Some(generic) = &self.session.generic_dir {
+            if let Some(generic) = &self.doc.session.generic_dir {
                 inputs.push(Input::new("the generic model", generic));
             }
             match kind {
@@ -186,7 +165,7 @@ impl Editor {
             }
         });
         log::info!("exporting {}", path.display());
-        self.export = Some(ExportJob {
+        self.jobs.export = Some(ExportJob {
             kind,
             path,
             done,
@@ -198,12 +177,12 @@ impl Editor {
 
     /// The export in flight, if any.
     pub fn exporting(&self) -> Option<&Path> {
-        self.export.as_ref().map(|j| j.path.as_path())
+        self.jobs.export.as_ref().map(|j| j.path.as_path())
     }
 
     /// The status bar's line for the export in flight.
     pub(super) fn export_progress_text(&self) -> Option<String> {
-        let job = self.export.as_ref()?;
+        let job = self.jobs.export.as_ref()?;
         let (done, total) = (
             job.done.load(Ordering::Relaxed),
             job.total.load(Ordering::Relaxed),
@@ -220,10 +199,15 @@ impl Editor {
 
     /// Applies a finished export; called every frame.
     pub(super) fn poll_export(&mut self, time: f64) {
-        if !self.export.as_ref().is_some_and(|j| j.handle.is_finished()) {
+        if !self
+            .jobs
+            .export
+            .as_ref()
+            .is_some_and(|j| j.handle.is_finished())
+        {
             return;
         }
-        let Some(job) = self.export.take() else {
+        let Some(job) = self.jobs.export.take() else {
             return;
         };
         // The report's warnings first: the status bar shows the newest line, what was written.
@@ -258,7 +242,8 @@ impl Editor {
         let gpu = self
             .gpu_context()
             .ok_or("a screenshot needs the window's GPU renderer")?;
-        let (Some((w, h)), Some(camera)) = (self.view3d.last_size, self.view3d.camera) else {
+        let (Some((w, h)), Some(camera)) = (self.view.view3d.last_size, self.view.view3d.camera)
+        else {
             return Err("show the 3D view (F1) before saving a screenshot of it".into());
         };
         let size = (w * scale.max(1), h * scale.max(1));

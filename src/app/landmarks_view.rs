@@ -22,10 +22,11 @@ impl Editor {
     /// The side and landmark the next click is for: the scan's first missing landmark, else the
     /// generic's (whose six normally come preset).
     pub fn next_to_place(&self) -> Option<(Side, usize)> {
-        if let Some(i) = self.landmarks.scan.next_missing() {
+        if let Some(i) = self.doc.landmarks.scan.next_missing() {
             return Some((Side::Scan, i));
         }
-        self.landmarks
+        self.doc
+            .landmarks
             .generic
             .next_missing()
             .map(|i| (Side::Generic, i))
@@ -66,10 +67,10 @@ impl Editor {
             let rect = rects[slot];
             let header = Rect::from_min_size(rect.min, EVec2::new(rect.width(), 20.0));
             let body = Rect::from_min_max(Pos2::new(rect.left(), header.bottom() + 2.0), rect.max);
-            let placed = self.landmarks.side(side).placed();
+            let placed = self.doc.landmarks.side(side).placed();
             let rendered = side == Side::Scan && self.scan_pane_mode() == ScanPaneMode::Render;
             let name = match side {
-                Side::Generic => self.session.generic.as_ref().map(|s| s.name.clone()),
+                Side::Generic => self.doc.session.generic.as_ref().map(|s| s.name.clone()),
                 Side::Scan => self.scan_pane_source().map(|s| s.name),
             };
             let title = if rendered {
@@ -92,7 +93,7 @@ impl Editor {
                     self.scan_pane_header_ui(ui)
                 });
             }
-            let Some(texture) = self.textures[slot].clone() else {
+            let Some(texture) = self.view.textures[slot].clone() else {
                 ui.painter().rect_filled(body, 0.0, Color32::from_gray(28));
                 ui.painter().text(
                     body.center(),
@@ -106,7 +107,7 @@ impl Editor {
                 );
                 continue;
             };
-            let set = *self.landmarks.side(side);
+            let set = *self.doc.landmarks.side(side);
             let markers = std::array::from_fn(|i| match (side, &set.picks[i]) {
                 (Side::Scan, Some(pick)) => self.scan_marker_pixel(pick),
                 (_, pick) => pick.map(|p| p.pixel),
@@ -118,17 +119,17 @@ impl Editor {
                 next: set.next_missing(),
                 orbits: rendered,
             };
-            self.mappings[slot] = Some(super::image_pane::PaneMapping::new(
+            self.view.mappings[slot] = Some(super::image_pane::PaneMapping::new(
                 body,
                 content.size,
-                &self.views[slot],
+                &self.view.views[slot],
             ));
             let events = pane_ui(
                 ui,
                 ui.scope_id().with(("landmark_pane", slot)),
                 body,
                 &content,
-                &mut self.views[slot],
+                &mut self.view.views[slot],
             );
             for event in events {
                 self.pane_event(side, event, time);
@@ -149,7 +150,7 @@ impl Editor {
     fn pane_event(&mut self, side: Side, event: PaneEvent, time: f64) {
         match event {
             PaneEvent::Click { pixel, screen } => {
-                let Some(index) = self.landmarks.side(side).next_missing() else {
+                let Some(index) = self.doc.landmarks.side(side).next_missing() else {
                     self.notify(
                         Level::Info,
                         "all six are placed here: drag a marker to move it, right-click to remove it".into(),
@@ -194,10 +195,10 @@ impl Editor {
 
     /// With Live on: reruns paper mode at once (every drag frame); refined mode only when a drag ends.
     pub(super) fn after_edit(&mut self, dragging: bool, time: f64) {
-        if !self.live || !self.landmarks.complete() || self.session.pipeline.is_none() {
+        if !self.doc.live || !self.doc.landmarks.complete() || self.doc.session.pipeline.is_none() {
             return;
         }
-        if self.method == MethodChoice::Paper || !dragging {
+        if self.doc.method == MethodChoice::Paper || !dragging {
             self.run_pipeline(time);
         }
     }
@@ -205,13 +206,13 @@ impl Editor {
     /// Uploads the pane images once.
     fn ensure_textures(&mut self, ctx: &egui::Context) {
         let scan = self.scan_pane_source();
-        for (slot, source) in [self.session.generic.as_ref(), scan.as_ref()]
+        for (slot, source) in [self.doc.session.generic.as_ref(), scan.as_ref()]
             .into_iter()
             .enumerate()
         {
-            if self.textures[slot].is_none() {
+            if self.view.textures[slot].is_none() {
                 if let Some(source) = source {
-                    self.textures[slot] = Some(ctx.load_texture(
+                    self.view.textures[slot] = Some(ctx.load_texture(
                         format!("landmark_pane_{slot}"),
                         source.image.clone(),
                         TextureOptions::LINEAR,
@@ -269,7 +270,7 @@ impl Editor {
                 for (index, color) in MARKER_COLORS.iter().enumerate() {
                     ui.colored_label(*color, format!("{} {}", index + 1, landmark_label(index)));
                     for side in [Side::Generic, Side::Scan] {
-                        match self.landmarks.side(side).picks[index] {
+                        match self.doc.landmarks.side(side).picks[index] {
                             Some(p) => ui.monospace(format!(
                                 "({:6.1}, {:6.1}) -> ({:7.2}, {:7.2}, {:7.2})",
                                 p.pixel.x, p.pixel.y, p.point.x, p.point.y, p.point.z

@@ -3,169 +3,13 @@
 
 use std::path::PathBuf;
 
-use super::editor::{Editor, Tab};
-use super::export::ExportKind;
+use super::editor::Editor;
+use super::export_job::ExportKind;
+use super::prompts::{OpenKind, PathPrompt, SaveKind, SavePrompt};
 use super::shortcuts::{self, menu_button};
 use super::state::Level;
+use super::view_state::Tab;
 use crate::sim::bake::ShapeSet;
-
-/// What a file is opened as.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum OpenKind {
-    /// A `.facefit` project (DESIGN section 4): replaces the whole session and its edits.
-    Project,
-    /// A scan mesh (OBJ, PLY, STL, glTF/GLB) with the texture it names: replaces the scan side.
-    Scan,
-    /// The scan's reflectance image (PNG, JPEG, BMP, TIFF or TGA): the right landmark pane.
-    Reflectance,
-    /// A generic model folder (DESIGN section 4): replaces the generic side.
-    Generic,
-    /// A `facefit-animation/1` script: the Animate panel's timeline.
-    AnimationScript,
-    /// The scan's six landmarks: `facefit-landmarks/1` JSON, MeshLab `.pp` or `.csv`.
-    Landmarks,
-}
-
-impl OpenKind {
-    /// The kinds in menu order.
-    pub const ALL: [OpenKind; 6] = [
-        OpenKind::Project,
-        OpenKind::Scan,
-        OpenKind::Reflectance,
-        OpenKind::Generic,
-        OpenKind::AnimationScript,
-        OpenKind::Landmarks,
-    ];
-
-    /// The menu item's text.
-    pub fn label(self) -> &'static str {
-        match self {
-            OpenKind::Project => "Open project...",
-            OpenKind::Scan => "Open scan...",
-            OpenKind::Reflectance => "Open reflectance image...",
-            OpenKind::Generic => "Open generic model folder...",
-            OpenKind::AnimationScript => "Open animation script...",
-            OpenKind::Landmarks => "Import landmarks (.json, .pp, .csv)...",
-        }
-    }
-
-    /// The system dialog for this kind: a file with these extensions, or a folder.
-    fn browse(self) -> Option<PathBuf> {
-        let dialog = rfd::FileDialog::new();
-        match self {
-            OpenKind::Project => dialog
-                .add_filter("facefit project", &["facefit"])
-                .pick_file(),
-            OpenKind::Scan => dialog
-                .add_filter("scan mesh", &crate::io::mesh::MESH_EXTENSIONS)
-                .pick_file(),
-            OpenKind::Reflectance => dialog
-                .add_filter("image", &crate::io::image::IMAGE_EXTENSIONS)
-                .pick_file(),
-            OpenKind::Generic => dialog.pick_folder(),
-            OpenKind::AnimationScript => dialog
-                .add_filter("facefit animation script", &["json"])
-                .pick_file(),
-            OpenKind::Landmarks => dialog
-                .add_filter("landmarks", &["json", "pp", "csv"])
-                .pick_file(),
-        }
-    }
-}
-
-/// The open-file prompt's state.
-#[derive(Clone, Debug, PartialEq)]
-pub struct PathPrompt {
-    /// What is being opened.
-    pub kind: OpenKind,
-    /// The typed path.
-    pub text: String,
-    /// For a scan: its reflectance image, when it is not the texture the mesh file names.
-    pub texture: String,
-}
-
-/// What a path typed into the save prompt is for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SaveKind {
-    /// File > Save As: the `.facefit` project.
-    Project,
-    /// File > Export > Adapted model folder: OBJ + MTL + texture + rig.json + report.json.
-    ExportFolder,
-    /// File > Export > glTF binary: one `.glb` with morph targets (expressions, muscles or ARKit's).
-    ExportGlb,
-    /// File > Save screenshot: the 3D view as PNG.
-    Screenshot,
-    /// The Animate panel's timeline: the script as `facefit-animation/1` JSON.
-    AnimationScript,
-    /// File > Export landmarks: the scan's six as 3D points (`.json`, `.pp` or `.csv`).
-    Landmarks,
-}
-
-impl SaveKind {
-    /// The prompt's title.
-    pub fn title(self) -> &'static str {
-        match self {
-            SaveKind::Project => "Save project as",
-            SaveKind::ExportFolder => "Export adapted model folder",
-            SaveKind::ExportGlb => "Export glTF binary (.glb)",
-            SaveKind::Screenshot => "Save screenshot (PNG)",
-            SaveKind::AnimationScript => "Save animation script (JSON)",
-            SaveKind::Landmarks => "Export landmarks (.json, .pp or .csv)",
-        }
-    }
-
-    /// The system dialog for this kind.
-    fn browse(self) -> Option<PathBuf> {
-        let dialog = rfd::FileDialog::new();
-        match self {
-            SaveKind::Project => dialog
-                .add_filter("facefit project", &["facefit"])
-                .save_file(),
-            SaveKind::ExportFolder => dialog.pick_folder(),
-            SaveKind::ExportGlb => dialog.add_filter("glTF binary", &["glb"]).save_file(),
-            SaveKind::Screenshot => dialog.add_filter("PNG image", &["png"]).save_file(),
-            SaveKind::AnimationScript => dialog
-                .add_filter("facefit animation script", &["json"])
-                .save_file(),
-            SaveKind::Landmarks => dialog
-                .add_filter("landmarks", &["json", "pp", "csv"])
-                .save_file(),
-        }
-    }
-}
-
-/// The save prompt's state: a typed path (and, for a screenshot, its scale).
-#[derive(Clone, Debug, PartialEq)]
-pub struct SavePrompt {
-    /// What is saved.
-    pub kind: SaveKind,
-    /// The typed path.
-    pub text: String,
-    /// Screenshots: twice the view's size.
-    pub double: bool,
-    /// glTF: which morph targets to bake.
-    pub shapes: ShapeSet,
-}
-
-impl SavePrompt {
-    /// A prompt for `kind` with `text` typed in.
-    pub fn new(kind: SaveKind, text: String) -> Self {
-        Self {
-            kind,
-            text,
-            double: false,
-            shapes: ShapeSet::Expressions,
-        }
-    }
-
-    /// A prompt for `kind` with `path` (where the file was last saved, if anywhere) typed in.
-    pub fn at(kind: SaveKind, path: Option<&std::path::Path>) -> Self {
-        Self::new(
-            kind,
-            path.map(|p| p.display().to_string()).unwrap_or_default(),
-        )
-    }
-}
 
 impl Editor {
     /// The menu bar.
@@ -208,7 +52,11 @@ impl Editor {
                 });
                 ui.separator();
                 ui.menu_button("Export", |ui| {
-                    let ready = self.output.as_ref().is_some_and(|o| o.adapted.is_some());
+                    let ready = self
+                        .doc
+                        .output
+                        .as_ref()
+                        .is_some_and(|o| o.adapted.is_some());
                     let busy = self.exporting().is_some();
                     for (kind, label) in [
                         (
@@ -222,20 +70,22 @@ impl Editor {
                             .on_disabled_hover_text("run the pipeline first (one export at a time)")
                             .clicked()
                         {
-                            self.save_prompt = Some(SavePrompt::new(kind, String::new()));
+                            self.view.save_prompt = Some(SavePrompt::new(kind, String::new()));
                         }
                     }
                 });
-                let placed = self.landmarks.scan.placed() == 6;
+                let placed = self.doc.landmarks.scan.placed() == 6;
                 if ui
                     .add_enabled(placed, egui::Button::new("Export landmarks..."))
                     .on_disabled_hover_text("place the scan's six first")
                     .clicked()
                 {
-                    self.save_prompt = Some(SavePrompt::new(SaveKind::Landmarks, String::new()));
+                    self.view.save_prompt =
+                        Some(SavePrompt::new(SaveKind::Landmarks, String::new()));
                 }
                 if ui.button("Save screenshot...").clicked() {
-                    self.save_prompt = Some(SavePrompt::new(SaveKind::Screenshot, String::new()));
+                    self.view.save_prompt =
+                        Some(SavePrompt::new(SaveKind::Screenshot, String::new()));
                 }
                 ui.separator();
                 if ui.button("Quit").clicked() {
@@ -262,13 +112,13 @@ impl Editor {
                     .add(menu_button(ui, "3D view", &shortcuts::VIEW_3D))
                     .clicked()
                 {
-                    self.tab = Tab::View3d;
+                    self.view.tab = Tab::View3d;
                 }
                 if ui
                     .add(menu_button(ui, "Landmarks", &shortcuts::VIEW_LANDMARKS))
                     .clicked()
                 {
-                    self.tab = Tab::Landmarks;
+                    self.view.tab = Tab::Landmarks;
                 }
             });
             ui.menu_button("Help", |ui| {
@@ -276,7 +126,7 @@ impl Editor {
                     .add(menu_button(ui, "Shortcuts", &shortcuts::HELP))
                     .clicked()
                 {
-                    self.show_shortcuts = true;
+                    self.view.show_shortcuts = true;
                 }
             });
         });
@@ -286,7 +136,7 @@ impl Editor {
     pub(super) fn windows_ui(&mut self, ctx: &egui::Context, time: f64) {
         self.shortcuts_window_ui(ctx);
 
-        let Some(mut prompt) = self.prompt.take() else {
+        let Some(mut prompt) = self.view.prompt.take() else {
             return;
         };
         let mut keep = true;
@@ -331,13 +181,13 @@ impl Editor {
             keep = false;
         }
         if keep {
-            self.prompt = Some(prompt);
+            self.view.prompt = Some(prompt);
         }
     }
 
     /// Opens the open-file prompt for `kind` (File > Open..., Ctrl+O).
     pub fn open_prompt(&mut self, kind: OpenKind) {
-        self.prompt = Some(PathPrompt {
+        self.view.prompt = Some(PathPrompt {
             kind,
             text: String::new(),
             texture: String::new(),
@@ -346,7 +196,7 @@ impl Editor {
 
     /// The save prompt (Save As, Export, Save screenshot).
     pub(super) fn save_prompt_ui(&mut self, ctx: &egui::Context, time: f64) {
-        let Some(mut prompt) = self.save_prompt.take() else {
+        let Some(mut prompt) = self.view.save_prompt.take() else {
             return;
         };
         let mut keep = true;
@@ -435,7 +285,7 @@ impl Editor {
             }
         }
         if keep {
-            self.save_prompt = Some(prompt);
+            self.view.save_prompt = Some(prompt);
         }
     }
 }

@@ -6,22 +6,31 @@
 //! `egui_kittest` tests drive the same `Editor`.
 
 pub mod adapt_backend;
+pub mod anim_runtime;
 pub mod animate;
 pub mod arkit_panel;
+pub mod document;
+pub mod drop_plan;
 pub mod dropped;
 pub mod editor;
 pub mod export;
+pub mod export_job;
 pub mod gizmo;
+pub mod gizmo_math;
 pub mod heatmap;
 pub mod image_pane;
+pub mod jobs;
 pub mod landmarks_view;
 pub mod loader;
 pub mod menu;
 pub mod muscle_overlay;
 pub mod notices;
+pub mod open_job;
 pub mod opening;
 pub mod pipeline_panel;
 pub mod project;
+pub mod project_state;
+pub mod prompts;
 pub mod recent;
 pub mod runner;
 pub mod scan_pane;
@@ -30,17 +39,21 @@ pub mod scan_render;
 pub mod session;
 pub mod shortcuts;
 pub mod skin_bake;
+pub mod skin_bake_job;
 pub mod state;
 pub mod status_bar;
 pub mod timeline;
 pub mod tune_panel;
 pub mod undo;
+pub mod view_state;
 pub mod viewport;
+pub mod viewport_state;
 pub mod window;
 
-pub use editor::{Editor, Tab};
+pub use editor::Editor;
 pub use loader::{build_session, SessionSource};
 pub use session::{
     Locator, PaneSource, Pipeline, PipelineOutput, SampleTruth, Session, SessionMeshes,
 };
+pub use view_state::Tab;
 pub use window::{run, EditorOptions};

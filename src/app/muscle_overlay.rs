@@ -139,7 +139,7 @@ pub fn pick_muscle(
             let (Some(a), Some(b)) = (project(*a), project(*b)) else {
                 continue;
             };
-            let d = super::gizmo::distance_to_segment(pointer, a, b);
+            let d = super::gizmo_math::distance_to_segment(pointer, a, b);
             if d <= PICK_RADIUS_PX && best.is_none_or(|(bd, _)| d < bd) {
                 best = Some((d, shape.index));
             }

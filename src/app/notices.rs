@@ -6,10 +6,11 @@
 
 use glam::Vec2;
 
-use super::editor::{Editor, Tab};
+use super::editor::Editor;
 use super::scan_panel::{nearest_unit, UNIT_CHOICES};
 use super::state::{Level, Notice, NoticeAction, NoticeSource, ShownStage};
-use super::viewport::{AdaptedStyle, ScanStyle};
+use super::view_state::Tab;
+use super::viewport_state::{AdaptedStyle, ScanStyle};
 use crate::adapt::pipeline::{inconsistent_warning, unmatched_warning};
 use crate::adapt::report::mm_per_named_unit;
 
@@ -23,7 +24,7 @@ impl Editor {
     /// is given).
     pub(super) fn notify(&mut self, level: Level, text: String, at: Option<Vec2>, time: f64) {
         log_notice(level, &text);
-        self.notices.push(Notice {
+        self.view.notices.push(Notice {
             text,
             level,
             source: NoticeSource::Edit,
@@ -32,17 +33,19 @@ impl Editor {
             time,
         });
         let edits = self
+            .view
             .notices
             .iter()
             .filter(|n| n.source == NoticeSource::Edit)
             .count();
         if edits > EDIT_NOTICES_KEPT {
             if let Some(first) = self
+                .view
                 .notices
                 .iter()
                 .position(|n| n.source == NoticeSource::Edit)
             {
-                self.notices.remove(first);
+                self.view.notices.remove(first);
             }
         }
     }
@@ -55,10 +58,10 @@ impl Editor {
         items: impl IntoIterator<Item = (Level, String, Option<NoticeAction>)>,
         time: f64,
     ) {
-        self.notices.retain(|n| n.source != source);
+        self.view.notices.retain(|n| n.source != source);
         for (level, text, action) in items {
             log_notice(level, &text);
-            self.notices.push(Notice {
+            self.view.notices.push(Notice {
                 text,
                 level,
                 source,
@@ -118,7 +121,8 @@ impl Editor {
             });
         }
         let told = |source| {
-            self.notices
+            self.view
+                .notices
                 .iter()
                 .filter(move |n| n.source == source && n.level != Level::Info)
         };
@@ -133,12 +137,12 @@ impl Editor {
 
     /// Empties the Notices area of everything but the standing unit notice.
     pub fn dismiss_notices(&mut self) {
-        self.notices.retain(|n| n.level == Level::Info);
+        self.view.notices.retain(|n| n.level == Level::Info);
     }
 
     /// The standing notice while the scan's unit is unknown (none without a scan).
     fn unit_notice_text(&self) -> Option<String> {
-        if self.units.is_some() || self.session.meshes.is_none() {
+        if self.doc.units.is_some() || self.doc.session.meshes.is_none() {
             return None;
         }
         Some(match self.estimated_mm_per_unit() {
@@ -157,17 +161,17 @@ impl Editor {
         match action {
             NoticeAction::SetUnit => {
                 if let Some(unit) = unit {
-                    self.units = Some(unit.to_owned());
+                    self.doc.units = Some(unit.to_owned());
                 }
             }
             NoticeAction::ShowUnmatched => {
                 // The heat map draws unmatched vertices grey; the scan would hide the skin.
-                self.tab = Tab::View3d;
-                if matches!(self.shown, ShownStage::Generic | ShownStage::Global) {
-                    self.shown = ShownStage::Muscles;
+                self.view.tab = Tab::View3d;
+                if matches!(self.view.shown, ShownStage::Generic | ShownStage::Global) {
+                    self.view.shown = ShownStage::Muscles;
                 }
-                self.view3d.adapted_style = AdaptedStyle::Heatmap;
-                self.view3d.scan_style = ScanStyle::Hidden;
+                self.view.view3d.adapted_style = AdaptedStyle::Heatmap;
+                self.view.view3d.scan_style = ScanStyle::Hidden;
             }
         }
     }
@@ -257,6 +261,7 @@ impl Editor {
     /// The last notice raised at a cursor position, shown there for three seconds.
     pub(super) fn cursor_notice_ui(&self, ctx: &egui::Context, time: f64) {
         let Some(notice) = self
+            .view
             .notices
             .iter()
             .rev()

@@ -15,7 +15,7 @@ impl Editor {
             .num_columns(3)
             .spacing([8.0, 6.0])
             .show(ui, |ui| {
-                for (stage, mark) in Stage::ALL.iter().zip(self.marks.clone()) {
+                for (stage, mark) in Stage::ALL.iter().zip(self.doc.marks.clone()) {
                     // A painted dot, not a glyph: the bundled fonts have no geometric shapes.
                     let (filled, color, what) = match &mark {
                         StageMark::Pending => {
@@ -51,8 +51,8 @@ impl Editor {
                     if *stage == Stage::Landmarks {
                         ui.label(format!(
                             "Landmarks {}/6 + {}/6",
-                            self.landmarks.generic.placed(),
-                            self.landmarks.scan.placed()
+                            self.doc.landmarks.generic.placed(),
+                            self.doc.landmarks.scan.placed()
                         ));
                     } else {
                         ui.label(stage.label());
@@ -70,23 +70,24 @@ impl Editor {
         ui.separator();
 
         ui.label("Method");
-        let before = self.method;
+        let before = self.doc.method;
         ui.horizontal(|ui| {
-            ui.radio_value(&mut self.method, MethodChoice::Paper, "paper")
+            ui.radio_value(&mut self.doc.method, MethodChoice::Paper, "paper")
                 .on_hover_text("The paper as printed: fast, reruns live while dragging");
-            ui.radio_value(&mut self.method, MethodChoice::Refined, "refined")
+            ui.radio_value(&mut self.doc.method, MethodChoice::Refined, "refined")
                 .on_hover_text("Beyond the paper: runs on a worker thread");
         });
-        if self.method != before {
+        if self.doc.method != before {
             self.inputs_changed();
         }
-        ui.checkbox(&mut self.live, "Live").on_hover_text(
+        ui.checkbox(&mut self.doc.live, "Live").on_hover_text(
             "Rerun the pipeline while a landmark is dragged (refined: when the drag ends)",
         );
         ui.add_space(4.0);
         ui.horizontal(|ui| {
-            let can_run =
-                self.landmarks.complete() && self.session.pipeline.is_some() && !self.runner.busy();
+            let can_run = self.doc.landmarks.complete()
+                && self.doc.session.pipeline.is_some()
+                && !self.jobs.runner.busy();
             if ui
                 .add_enabled(
                     can_run,
@@ -96,19 +97,19 @@ impl Editor {
             {
                 self.run_pipeline(time);
             }
-            if self.runner.busy() && ui.button("Cancel").clicked() {
+            if self.jobs.runner.busy() && ui.button("Cancel").clicked() {
                 self.cancel_run(time);
             }
         });
-        if self.runner.busy() {
-            let progress = self.runner.progress();
+        if self.jobs.runner.busy() {
+            let progress = self.jobs.runner.progress();
             ui.add(egui::ProgressBar::new(progress.fraction).text(format!(
                 "{}  {:.0}%",
                 progress.stage,
                 progress.fraction * 100.0
             )));
         }
-        if self.runner.stopping() > 0 {
+        if self.jobs.runner.stopping() > 0 {
             ui.weak("stopping the cancelled run...");
         }
         ui.separator();
@@ -116,9 +117,9 @@ impl Editor {
         ui.label("Show the model after");
         ui.horizontal_wrapped(|ui| {
             for stage in ShownStage::ALL {
-                let available = stage == ShownStage::Generic || self.output.is_some();
+                let available = stage == ShownStage::Generic || self.doc.output.is_some();
                 ui.add_enabled_ui(available, |ui| {
-                    ui.selectable_value(&mut self.shown, stage, stage.label());
+                    ui.selectable_value(&mut self.view.shown, stage, stage.label());
                 });
             }
         });

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use super::editor::Editor;
-use super::menu::OpenKind;
+use super::prompts::OpenKind;
 
 /// The file's name inside the data folder.
 const RECENT_FILE: &str = "recent.json";

@@ -25,37 +25,38 @@ const ORBIT_RAD_PER_POINT: f32 = std::f32::consts::PI / 600.0;
 impl Editor {
     /// What the scan pane shows now: the render where the scan has no image, else the user's choice.
     pub fn scan_pane_mode(&self) -> ScanPaneMode {
-        match (&self.session.scan, &self.session.scan_render) {
+        match (&self.doc.session.scan, &self.doc.session.scan_render) {
             (None, Some(_)) => ScanPaneMode::Render,
-            (Some(_), Some(_)) => self.scan_pane_choice,
+            (Some(_), Some(_)) => self.view.scan_pane_choice,
             _ => ScanPaneMode::Image,
         }
     }
 
     /// Switches the scan pane between the reflectance image and the render (where both exist).
     pub fn set_scan_pane_mode(&mut self, mode: ScanPaneMode) {
-        if mode != self.scan_pane_choice {
-            self.scan_pane_choice = mode;
+        if mode != self.view.scan_pane_choice {
+            self.view.scan_pane_choice = mode;
             // Another image: upload it, and fit it to the pane afresh.
-            self.textures[1] = None;
-            self.views[1] = Default::default();
+            self.view.textures[1] = None;
+            self.view.views[1] = Default::default();
         }
     }
 
     /// The scan pane's image and locator for what it shows now.
     pub(super) fn scan_pane_source(&self) -> Option<PaneSource> {
-        match (self.scan_pane_mode(), &self.session.scan_render) {
+        match (self.scan_pane_mode(), &self.doc.session.scan_render) {
             (ScanPaneMode::Render, Some(render)) => {
                 let name = self
+                    .doc
                     .session
                     .scan
                     .as_ref()
                     .map(|s| s.name.clone())
-                    .or_else(|| scan_file_name(&self.session))
+                    .or_else(|| scan_file_name(&self.doc.session))
                     .unwrap_or_else(|| "scan".into());
                 Some(render.pane(name))
             }
-            _ => self.session.scan.clone(),
+            _ => self.doc.session.scan.clone(),
         }
     }
 
@@ -63,11 +64,11 @@ impl Editor {
     /// image keeps the clicked pixel unless the point was placed elsewhere (on the render, in the 3D
     /// view), when its texture coordinates say where. `None` when the render's view hides it.
     pub(super) fn scan_marker_pixel(&self, pick: &Pick) -> Option<Vec2> {
-        let render = self.session.scan_render.as_ref();
+        let render = self.doc.session.scan_render.as_ref();
         match (self.scan_pane_mode(), render) {
             (ScanPaneMode::Render, Some(render)) => render.project(pick.point),
             (ScanPaneMode::Image, Some(render)) => {
-                let size = self.session.scan.as_ref().map(|s| s.image.size)?;
+                let size = self.doc.session.scan.as_ref().map(|s| s.image.size)?;
                 let size = (size[0] as u32, size[1] as u32);
                 match uv_pixel(render.mesh(), render.bvh(), pick.point, size) {
                     // Within a few pixels: the click itself, exact.
@@ -82,43 +83,44 @@ impl Editor {
     /// Where the scan pane draws scan landmark `index` now, in its image's pixels (for tests and
     /// scripted clicks); `None` when not placed or hidden in the render's view.
     pub fn scan_marker(&self, index: usize) -> Option<Vec2> {
-        let pick = self.landmarks.scan.picks.get(index)?.as_ref()?;
+        let pick = self.doc.landmarks.scan.picks.get(index)?.as_ref()?;
         self.scan_marker_pixel(pick)
     }
 
     /// Turns the scan's render by `delta = (yaw, pitch)` radians; the new view renders on a worker.
     pub fn orbit_scan_pane(&mut self, delta: (f32, f32)) {
-        self.scan_orbit.turn(delta);
+        self.jobs.scan_orbit.turn(delta);
     }
 
     /// Turns the scan's render back to the front.
     pub fn scan_pane_front(&mut self) {
-        self.scan_orbit.front();
+        self.jobs.scan_orbit.front();
     }
 
     /// True while a view of the scan's render is being made.
     pub fn scan_render_busy(&self) -> bool {
-        self.scan_orbit.busy()
+        self.jobs.scan_orbit.busy()
             || self
+                .doc
                 .session
                 .scan_render
                 .as_ref()
-                .is_some_and(|r| r.shown.orbit != self.scan_orbit.wanted)
+                .is_some_and(|r| r.shown.orbit != self.jobs.scan_orbit.wanted)
     }
 
     /// Collects a finished view of the scan's render and starts the next; called every frame.
     pub(super) fn poll_scan_render(&mut self, ctx: &egui::Context, time: f64) {
-        let Some(render) = self.session.scan_render.as_ref() else {
+        let Some(render) = self.doc.session.scan_render.as_ref() else {
             return;
         };
-        let finished = self.scan_orbit.poll(render);
+        let finished = self.jobs.scan_orbit.poll(render);
         match finished {
             Some(Ok(view)) => {
-                if let Some(render) = self.session.scan_render.as_mut() {
+                if let Some(render) = self.doc.session.scan_render.as_mut() {
                     render.shown = view;
                 }
                 if self.scan_pane_mode() == ScanPaneMode::Render {
-                    self.textures[1] = None;
+                    self.view.textures[1] = None;
                 }
             }
             Some(Err(message)) => self.notify(Level::Error, message, None, time),
@@ -144,7 +146,7 @@ impl Editor {
             pixel: Vec2::ZERO,
             point,
         };
-        let pixel = match (self.scan_pane_mode(), &self.session.scan_render) {
+        let pixel = match (self.scan_pane_mode(), &self.doc.session.scan_render) {
             (ScanPaneMode::Render, Some(render)) => render
                 .shown
                 .camera
@@ -153,6 +155,7 @@ impl Editor {
             _ => self.scan_marker_pixel(&provisional).unwrap_or(Vec2::ZERO),
         };
         let slot = self
+            .doc
             .landmarks
             .scan
             .picks
@@ -174,7 +177,7 @@ impl Editor {
         screen: Vec2,
         time: f64,
     ) -> bool {
-        let Some(index) = self.landmarks.scan.next_missing() else {
+        let Some(index) = self.doc.landmarks.scan.next_missing() else {
             return false;
         };
         let Some(bvh) = self.scan_bvh() else {
@@ -199,13 +202,13 @@ impl Editor {
 
     /// The scan's BVH: the render's where there is one, else built once for the 3D view.
     pub(super) fn scan_bvh(&mut self) -> Option<std::sync::Arc<MeshBvh>> {
-        let meshes = self.session.meshes.as_ref()?;
-        if let Some(render) = &self.session.scan_render {
+        let meshes = self.doc.session.meshes.as_ref()?;
+        if let Some(render) = &self.doc.session.scan_render {
             if std::sync::Arc::ptr_eq(render.mesh(), &meshes.scan) {
                 return Some(render.bvh().clone());
             }
         }
-        Some(self.view3d.scan_bvh_for(&meshes.scan))
+        Some(self.view.view3d.scan_bvh_for(&meshes.scan))
     }
 
     /// Places the scan's six from the landmarks file `path` (`facefit-landmarks/1`): its `points3d`
@@ -231,10 +234,10 @@ impl Editor {
             );
             self.notify(Level::Info, text, None, time);
         }
-        let before = self.landmarks.scan;
+        let before = self.doc.landmarks.scan;
         let result = self.place_targets(&targets);
         if let Err(message) = result {
-            self.landmarks.scan = before;
+            self.doc.landmarks.scan = before;
             self.inputs_changed();
             return Err(format!("{}: {message}", path.display()));
         }
@@ -251,7 +254,7 @@ impl Editor {
         };
         for (name, pick) in crate::io::landmarks::LANDMARK_NAMES
             .iter()
-            .zip(&self.landmarks.scan.picks)
+            .zip(&self.doc.landmarks.scan.picks)
         {
             let pick = pick.ok_or("place all six scan landmarks before exporting them")?;
             file.points3d
@@ -329,7 +332,7 @@ impl Editor {
                     ui.spinner();
                 }
             }
-            if self.session.scan.is_some() && self.session.scan_render.is_some() {
+            if self.doc.session.scan.is_some() && self.doc.session.scan_render.is_some() {
                 let mut choice = mode;
                 ui.selectable_value(&mut choice, ScanPaneMode::Render, "Render")
                     .on_hover_text(

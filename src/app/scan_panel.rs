@@ -12,7 +12,7 @@ pub const UNIT_CHOICES: [&str; 4] = ["mm", "cm", "m", "in"];
 impl Editor {
     /// The scan's unit as stated, or `None` when unknown.
     pub fn units(&self) -> Option<&str> {
-        self.units.as_deref()
+        self.doc.units.as_deref()
     }
 
     /// States the scan's unit (`None`: unknown, estimated from the IOD). Refused for a name facefit
@@ -24,7 +24,7 @@ impl Editor {
                 UNIT_CHOICES.join(", ")
             )),
             _ => {
-                self.units = units.map(str::to_owned);
+                self.doc.units = units.map(str::to_owned);
                 Ok(())
             }
         }
@@ -33,7 +33,7 @@ impl Editor {
     /// Millimetres per scan unit as an export would estimate them without a stated unit: from the
     /// IOD of the scan's four eye corners. `None` until those are placed.
     pub fn estimated_mm_per_unit(&self) -> Option<f64> {
-        let picks = &self.landmarks.scan.picks;
+        let picks = &self.doc.landmarks.scan.picks;
         let corner = |i: usize| picks[i].map(|p| p.point.as_dvec3());
         let right = (corner(0)? + corner(1)?) * 0.5;
         let left = (corner(2)? + corner(3)?) * 0.5;
@@ -44,7 +44,7 @@ impl Editor {
     /// The Scan section: the unit field and, while the unit is unknown, the estimate.
     pub(super) fn scan_panel_ui(&mut self, ui: &mut egui::Ui) {
         ui.label("Scan unit");
-        let mut choice = self.units.clone();
+        let mut choice = self.doc.units.clone();
         ui.horizontal_wrapped(|ui| {
             ui.selectable_value(&mut choice, None, "unknown")
                 .on_hover_text("Estimated from the IOD (adult mean 63 mm) when exporting");
@@ -52,10 +52,10 @@ impl Editor {
                 ui.selectable_value(&mut choice, Some(unit.to_owned()), unit);
             }
         });
-        if choice != self.units {
-            self.units = choice;
+        if choice != self.doc.units {
+            self.doc.units = choice;
         }
-        let Some(stated) = self.units.clone() else {
+        let Some(stated) = self.doc.units.clone() else {
             self.unknown_unit_notice_ui(ui);
             return;
         };

@@ -4,7 +4,8 @@
 
 use egui::{Key, KeyboardShortcut, Modifiers};
 
-use super::editor::{Editor, Tab};
+use super::editor::Editor;
+use super::view_state::Tab;
 
 /// Save the project.
 pub const SAVE: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::S);
@@ -227,7 +228,7 @@ impl Editor {
             self.save(time);
         }
         if open {
-            self.open_prompt(super::menu::OpenKind::Project);
+            self.open_prompt(super::prompts::OpenKind::Project);
         }
         let (run, tab3d, tablm, help) = ui.input_mut(|i| {
             (
@@ -241,22 +242,22 @@ impl Editor {
             self.run_pipeline(time);
         }
         if tab3d {
-            self.tab = Tab::View3d;
+            self.view.tab = Tab::View3d;
         }
         if tablm {
-            self.tab = Tab::Landmarks;
+            self.view.tab = Tab::Landmarks;
         }
         if help {
-            self.show_shortcuts = !self.show_shortcuts;
+            self.view.show_shortcuts = !self.view.show_shortcuts;
         }
-        if ui.input(|i| i.key_pressed(CANCEL.logical_key)) && self.runner.busy() {
+        if ui.input(|i| i.key_pressed(CANCEL.logical_key)) && self.jobs.runner.busy() {
             self.cancel_run(time);
         }
     }
 
     /// Help > Shortcuts: every binding, by where it acts.
     pub(super) fn shortcuts_window_ui(&mut self, ctx: &egui::Context) {
-        let mut open = self.show_shortcuts;
+        let mut open = self.view.show_shortcuts;
         egui::Window::new("Shortcuts")
             .open(&mut open)
             .resizable(false)
@@ -274,6 +275,6 @@ impl Editor {
                         }
                     });
             });
-        self.show_shortcuts = open;
+        self.view.show_shortcuts = open;
     }
 }

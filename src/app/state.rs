@@ -1,9 +1,19 @@
 //! The editor's plain state: the six landmarks on each side, the pipeline's stage marks, what the
 //! viewport shows and the notices. No egui types here, so the state can be saved, compared and undone.
 
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::Arc;
+
 use glam::{Vec2, Vec3};
 
+use super::gizmo_math::GizmoMode;
 use crate::io::landmarks::LANDMARK_NAMES;
+use crate::model::tune::{Clipping, Part, Tuning};
+use crate::model::FaceModel;
+use crate::sim::animator::Controls;
+use crate::sim::expression::EXPRESSION_NAMES;
+use crate::sim::script::Script;
 
 /// Which image pane a landmark belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -307,4 +317,128 @@ mod tests {
         assert_eq!(landmark_label(0), "right eye outer");
         assert_eq!(landmark_label(5), "mouth left");
     }
+}
+
+/// What the left panel shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SidePanel {
+    /// The adaptation pipeline.
+    Pipeline,
+    /// Expressions and muscle sliders.
+    Animate,
+    /// Eye and teeth fine-tuning.
+    Tune,
+}
+
+/// The Animate panel's values: what the user set, not what the simulation made of it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AnimControls {
+    /// Contraction in [0, 1] per rig muscle, in the rig's order (empty: all relaxed).
+    pub contractions: Vec<f32>,
+    /// Jaw opening, degrees.
+    pub jaw_deg: f32,
+    /// Eyelid closure: 0 as modelled, 1 closed, negative wider open.
+    pub eyelids: f32,
+    /// Closure added to one eye, the subject's right then left (set by ARKit's shapes).
+    pub eyelids_each: [f32; 2],
+    /// A slider of one side moves its mirror twin too.
+    pub mirror: bool,
+    /// The expression the blend starts from (an index into `EXPRESSION_NAMES`).
+    pub current: usize,
+    /// The expression the blend goes to.
+    pub target: usize,
+    /// Blend from `current` (0) to `target` (1).
+    pub blend: f32,
+    /// The timeline's animation script (`app::timeline`).
+    pub script: Option<Script>,
+}
+
+impl AnimControls {
+    /// Takes resolved controls as the panel's values (the sliders show them).
+    pub fn set_controls(&mut self, controls: Controls) {
+        self.contractions = controls.contractions;
+        self.jaw_deg = controls.jaw_deg;
+        self.eyelids = controls.eyelids;
+        self.eyelids_each = controls.eyelids_each;
+    }
+}
+
+impl Default for AnimControls {
+    fn default() -> Self {
+        Self {
+            contractions: Vec::new(),
+            jaw_deg: 0.0,
+            eyelids: 0.0,
+            eyelids_each: [0.0; 2],
+            mirror: true,
+            current: 0,
+            // Fear: the expression beyond the paper's six.
+            target: EXPRESSION_NAMES.len() - 1,
+            blend: 0.0,
+            script: None,
+        }
+    }
+}
+
+/// The section's state.
+#[derive(Clone, Debug, Default)]
+pub struct ArkitPanel {
+    /// The shape the slider drives (an ARKit name; empty until one is picked).
+    pub shape: String,
+    /// Its weight.
+    pub weight: f32,
+    /// The typed path of a weights file.
+    pub path: String,
+    /// What the last loaded file held: its name and weights.
+    pub loaded: Option<(String, BTreeMap<String, f32>)>,
+}
+
+/// The playhead and what the timeline is doing (not undo state).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Playback {
+    /// The playhead, seconds.
+    pub time: f32,
+    /// Playing (the playhead advances with the clock).
+    pub playing: bool,
+    /// At the last keyframe playback starts over rather than stopping.
+    pub looping: bool,
+    /// The timeline, not the sliders, poses the face.
+    pub engaged: bool,
+    /// The clock at the last played frame.
+    pub(super) last_tick: Option<f64>,
+    /// Where the script was loaded from or last saved to.
+    pub path: Option<PathBuf>,
+}
+
+/// The panel's own choices (not undo state): which part the fields edit, and the mirror lock.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TunePanel {
+    /// The part the fields edit.
+    pub part: Part,
+    /// An edit of one eye moves the other as its mirror image.
+    pub mirror: bool,
+    /// What dragging a gizmo axis in the 3D view does.
+    pub mode: GizmoMode,
+}
+
+impl Default for TunePanel {
+    fn default() -> Self {
+        Self {
+            part: Part::RightEye,
+            mirror: true,
+            mode: GizmoMode::Move,
+        }
+    }
+}
+
+/// The pipeline's model with the tuning applied, and its clipping check.
+pub struct TunedModel {
+    /// The address of the pipeline's model it was derived from.
+    pub(super) source: usize,
+    /// The tuning it carries.
+    pub(super) tuning: Tuning,
+    /// The tuned model.
+    pub model: Arc<FaceModel>,
+    /// What pokes through the skin.
+    pub clipping: Clipping,
 }

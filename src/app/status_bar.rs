@@ -10,12 +10,15 @@ impl Editor {
         ui.horizontal(|ui| {
             ui.monospace(format!(
                 "frame {}",
-                self.ms_text(f64::from(self.frame_ms), 5)
+                self.ms_text(f64::from(self.view.frame_ms), 5)
             ));
             ui.separator();
-            ui.monospace(format!("scan {} triangles", self.session.scan_triangles));
+            ui.monospace(format!(
+                "scan {} triangles",
+                self.doc.session.scan_triangles
+            ));
             ui.separator();
-            match &self.output {
+            match &self.doc.output {
                 Some(out) => {
                     ui.monospace(format!("adapted {} vertices", out.skin_vertices));
                     ui.separator();
@@ -36,7 +39,7 @@ impl Editor {
                 ui.spinner();
                 ui.label("baking the skin's texture...");
                 ui.separator();
-            } else if let Some(fidelity) = self.skin_bake.shown().and_then(|b| b.fidelity) {
+            } else if let Some(fidelity) = self.jobs.skin_bake.shown().and_then(|b| b.fidelity) {
                 // How closely the baked skin shows the scan's colour (0–255 differences).
                 ui.monospace(format!(
                     "texture median {:.1}, {:.2} % off",
@@ -57,6 +60,7 @@ impl Editor {
             }
             // Warnings are listed in the Notices area above; the bar keeps what happened and errors.
             if let Some(notice) = self
+                .view
                 .notices
                 .iter()
                 .rev()

@@ -8,11 +8,12 @@
 //! sees), paused it shows the script's pose at the playhead at rest (the equilibrium, as the sliders
 //! do). Touching a slider or an expression hands the face back to the sliders.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use egui::{Color32, Sense, Stroke};
 
 use super::editor::Editor;
+use super::state::Playback;
 use crate::sim::expression::Expression;
 use crate::sim::script::{Keyframe, Script};
 
@@ -23,32 +24,15 @@ pub const NEW_SCRIPT_FPS: f32 = 30.0;
 /// machine, a window dragged) slows playback down instead of asking the physics for a huge step.
 const MAX_PLAYBACK_STEP_S: f64 = 0.05;
 
-/// The playhead and what the timeline is doing (not undo state).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Playback {
-    /// The playhead, seconds.
-    pub time: f32,
-    /// Playing (the playhead advances with the clock).
-    pub playing: bool,
-    /// At the last keyframe playback starts over rather than stopping.
-    pub looping: bool,
-    /// The timeline, not the sliders, poses the face.
-    pub engaged: bool,
-    /// The clock at the last played frame.
-    last_tick: Option<f64>,
-    /// Where the script was loaded from or last saved to.
-    pub path: Option<PathBuf>,
-}
-
 impl Editor {
     /// The playhead and playback state.
     pub fn playback(&self) -> &Playback {
-        &self.playback
+        &self.view.playback
     }
 
     /// The animation script being edited, if any.
     pub fn script(&self) -> Option<&Script> {
-        self.anim.script.as_ref()
+        self.doc.anim.script.as_ref()
     }
 
     /// Loads a `facefit-animation/1` script as the timeline's (an undoable edit), with the playhead at
@@ -59,7 +43,7 @@ impl Editor {
         let script =
             Script::parse(&text, &path.display().to_string()).map_err(|e| e.to_string())?;
         // Every key must name muscles this rig has, or playback would fail at that key.
-        if let Some(runtime) = self.anim_runtime.as_ref() {
+        if let Some(runtime) = self.jobs.anim_runtime.as_ref() {
             for (index, key) in script.keyframes.iter().enumerate() {
                 runtime
                     .resolver
@@ -67,10 +51,10 @@ impl Editor {
                     .map_err(|e| format!("{}: keyframe {index}: {e}", path.display()))?;
             }
         }
-        self.anim.script = Some(script);
-        self.playback = Playback {
+        self.doc.anim.script = Some(script);
+        self.view.playback = Playback {
             engaged: true,
-            looping: self.playback.looping,
+            looping: self.view.playback.looping,
             path: Some(path.to_path_buf()),
             ..Playback::default()
         };
@@ -79,42 +63,43 @@ impl Editor {
 
     /// Writes the script to `path` (atomically) as `facefit-animation/1` JSON.
     pub fn save_script(&mut self, path: &Path) -> Result<(), String> {
-        let Some(script) = self.anim.script.as_ref() else {
+        let Some(script) = self.doc.anim.script.as_ref() else {
             return Err("there is no animation script to save: key the sliders first".into());
         };
         crate::io::atomic::write_atomic_bytes(path, script.to_json().as_bytes())
             .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-        self.playback.path = Some(path.to_path_buf());
+        self.view.playback.path = Some(path.to_path_buf());
         Ok(())
     }
 
     /// Starts or pauses playback; a play at the end starts from the beginning.
     pub fn toggle_playback(&mut self) {
-        let Some(script) = self.anim.script.as_ref() else {
+        let Some(script) = self.doc.anim.script.as_ref() else {
             return;
         };
-        if self.playback.playing {
-            self.playback.playing = false;
+        if self.view.playback.playing {
+            self.view.playback.playing = false;
             return;
         }
-        if self.playback.time >= script.duration() {
-            self.playback.time = 0.0;
+        if self.view.playback.time >= script.duration() {
+            self.view.playback.time = 0.0;
         }
-        self.playback.playing = true;
-        self.playback.engaged = true;
-        self.playback.last_tick = None;
+        self.view.playback.playing = true;
+        self.view.playback.engaged = true;
+        self.view.playback.last_tick = None;
     }
 
     /// Moves the playhead to `time` and pauses there: the face shows the script's pose at that time.
     pub fn scrub_to(&mut self, time: f32) {
-        self.playback.time = time.max(0.0);
-        self.playback.playing = false;
-        self.playback.engaged = true;
+        self.view.playback.time = time.max(0.0);
+        self.view.playback.playing = false;
+        self.view.playback.engaged = true;
     }
 
     /// The sliders as a keyframe's controls (every muscle by its full name).
     fn slider_expression(&self) -> Expression {
         let names = self
+            .jobs
             .anim_runtime
             .as_ref()
             .map(|r| r.names.clone())
@@ -122,10 +107,10 @@ impl Editor {
         Expression {
             muscles: names
                 .into_iter()
-                .zip(self.anim.contractions.iter().copied())
+                .zip(self.doc.anim.contractions.iter().copied())
                 .collect(),
-            jaw_deg: self.anim.jaw_deg,
-            eyelids: self.anim.eyelids,
+            jaw_deg: self.doc.anim.jaw_deg,
+            eyelids: self.doc.anim.eyelids,
         }
     }
 
@@ -133,13 +118,13 @@ impl Editor {
     /// when there is none.
     pub fn key_sliders(&mut self) {
         let expression = self.slider_expression();
-        let time = self.playback.time;
-        match self.anim.script.as_mut() {
+        let time = self.view.playback.time;
+        match self.doc.anim.script.as_mut() {
             Some(script) => {
                 script.set_key(time, expression);
             }
             None => {
-                self.anim.script = Some(Script {
+                self.doc.anim.script = Some(Script {
                     fps: NEW_SCRIPT_FPS,
                     keyframes: vec![Keyframe { time, expression }],
                 });
@@ -149,8 +134,9 @@ impl Editor {
 
     /// Deletes the key at the playhead (within half a frame); a script keeps its last key.
     pub fn delete_key(&mut self) -> bool {
-        let time = self.playback.time;
-        self.anim
+        let time = self.view.playback.time;
+        self.doc
+            .anim
             .script
             .as_mut()
             .is_some_and(|s| s.remove_key_near(time))
@@ -158,37 +144,43 @@ impl Editor {
 
     /// The controls the timeline poses the face with now, while it is engaged.
     pub(super) fn timeline_expression(&self) -> Option<Expression> {
-        if !self.playback.engaged {
+        if !self.view.playback.engaged {
             return None;
         }
-        Some(self.anim.script.as_ref()?.sample(self.playback.time))
+        Some(
+            self.doc
+                .anim
+                .script
+                .as_ref()?
+                .sample(self.view.playback.time),
+        )
     }
 
     /// Advances the playhead by the clock while playing; returns the step of the dynamics to take
     /// (seconds), `None` when not playing.
     pub(super) fn advance_playhead(&mut self, now: f64) -> Option<f64> {
-        if !self.playback.playing {
+        if !self.view.playback.playing {
             return None;
         }
-        let Some(duration) = self.anim.script.as_ref().map(Script::duration) else {
-            self.playback.playing = false;
+        let Some(duration) = self.doc.anim.script.as_ref().map(Script::duration) else {
+            self.view.playback.playing = false;
             return None;
         };
-        let dt = match self.playback.last_tick {
+        let dt = match self.view.playback.last_tick {
             Some(last) => (now - last).clamp(0.0, MAX_PLAYBACK_STEP_S),
             None => 0.0,
         };
-        self.playback.last_tick = Some(now);
-        let mut time = self.playback.time + dt as f32;
+        self.view.playback.last_tick = Some(now);
+        let mut time = self.view.playback.time + dt as f32;
         if time > duration {
-            if self.playback.looping && duration > 0.0 {
+            if self.view.playback.looping && duration > 0.0 {
                 time %= duration;
             } else {
                 time = duration;
-                self.playback.playing = false;
+                self.view.playback.playing = false;
             }
         }
-        self.playback.time = time;
+        self.view.playback.time = time;
         Some(dt)
     }
 
@@ -200,20 +192,20 @@ impl Editor {
                 .on_hover_text("Open a facefit-animation/1 JSON script")
                 .clicked()
             {
-                self.open_prompt(super::menu::OpenKind::AnimationScript);
+                self.open_prompt(super::prompts::OpenKind::AnimationScript);
             }
-            let has_script = self.anim.script.is_some();
+            let has_script = self.doc.anim.script.is_some();
             if ui
                 .add_enabled(has_script, egui::Button::new("Save..."))
                 .on_hover_text("Write the script as facefit-animation/1 JSON")
                 .clicked()
             {
-                self.save_prompt = Some(super::menu::SavePrompt::at(
-                    super::menu::SaveKind::AnimationScript,
-                    self.playback.path.as_deref(),
+                self.view.save_prompt = Some(super::prompts::SavePrompt::at(
+                    super::prompts::SaveKind::AnimationScript,
+                    self.view.playback.path.as_deref(),
                 ));
             }
-            if let Some(path) = &self.playback.path {
+            if let Some(path) = &self.view.playback.path {
                 ui.weak(
                     path.file_name()
                         .map(|n| n.to_string_lossy().into_owned())
@@ -221,7 +213,7 @@ impl Editor {
                 );
             }
         });
-        let Some(script) = self.anim.script.clone() else {
+        let Some(script) = self.doc.anim.script.clone() else {
             ui.weak(
                 "No script yet: \"Key sliders\" starts one at the playhead, Load... opens one.",
             );
@@ -239,7 +231,7 @@ impl Editor {
             {
                 self.scrub_to(0.0);
             }
-            let play = if self.playback.playing {
+            let play = if self.view.playback.playing {
                 "Pause"
             } else {
                 "Play"
@@ -251,15 +243,15 @@ impl Editor {
             {
                 self.toggle_playback();
             }
-            ui.checkbox(&mut self.playback.looping, "Loop");
+            ui.checkbox(&mut self.view.playback.looping, "Loop");
             ui.monospace(format!(
                 "{:.2} / {:.2} s  frame {}",
-                self.playback.time,
+                self.view.playback.time,
                 duration,
-                (self.playback.time * script.fps).round() as usize
+                (self.view.playback.time * script.fps).round() as usize
             ));
         });
-        if let Some(time) = track_ui(ui, &script, self.playback.time) {
+        if let Some(time) = track_ui(ui, &script, self.view.playback.time) {
             self.scrub_to(time);
         }
         ui.horizontal(|ui| {
@@ -270,7 +262,7 @@ impl Editor {
             {
                 self.key_sliders();
             }
-            let at_key = script.key_near(self.playback.time).is_some();
+            let at_key = script.key_near(self.view.playback.time).is_some();
             if ui
                 .add_enabled(
                     at_key && script.keyframes.len() > 1,
@@ -286,7 +278,7 @@ impl Editor {
                 script.fps
             ));
         });
-        if self.playback.engaged {
+        if self.view.playback.engaged {
             ui.colored_label(
                 ui.visuals().warn_fg_color,
                 "The timeline poses the face; move a slider to take over.",

@@ -10,57 +10,18 @@
 use std::sync::Arc;
 
 use super::editor::Editor;
-use super::gizmo::GizmoMode;
+use super::gizmo_math::{GizmoMode, MAX_ROTATE_DEG, MAX_TRANSLATE_MM, SCALE_RANGE};
+use super::state::TunedModel;
 use crate::model::tune::{self, Clipping, Part, PartTune, Tuning};
 use crate::model::FaceModel;
-
-/// The panel's own choices (not undo state): which part the fields edit, and the mirror lock.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TunePanel {
-    /// The part the fields edit.
-    pub part: Part,
-    /// An edit of one eye moves the other as its mirror image.
-    pub mirror: bool,
-    /// What dragging a gizmo axis in the 3D view does.
-    pub mode: GizmoMode,
-}
-
-impl Default for TunePanel {
-    fn default() -> Self {
-        Self {
-            part: Part::RightEye,
-            mirror: true,
-            mode: GizmoMode::Move,
-        }
-    }
-}
-
-/// The pipeline's model with the tuning applied, and its clipping check.
-pub struct TunedModel {
-    /// The address of the pipeline's model it was derived from.
-    source: usize,
-    /// The tuning it carries.
-    tuning: Tuning,
-    /// The tuned model.
-    pub model: Arc<FaceModel>,
-    /// What pokes through the skin.
-    pub clipping: Clipping,
-}
-
-/// Range of the translation fields (and the gizmo's moves), millimetres.
-pub(super) const MAX_TRANSLATE_MM: f32 = 20.0;
-/// Range of the rotation fields, degrees.
-pub(super) const MAX_ROTATE_DEG: f32 = 45.0;
-/// Range of the scale field.
-pub(super) const SCALE_RANGE: std::ops::RangeInclusive<f32> = 0.5..=1.5;
 
 impl Editor {
     /// The adapted model as the user tuned it (the pipeline's own while nothing is tuned), once the
     /// pipeline has reached the muscle stage.
     pub fn adapted_model(&self) -> Option<Arc<FaceModel>> {
-        let model = self.output.as_ref()?.model.clone()?;
-        match &self.tuned {
-            Some(t) if t.source == Arc::as_ptr(&model) as usize && t.tuning == self.tuning => {
+        let model = self.doc.output.as_ref()?.model.clone()?;
+        match &self.doc.tuned {
+            Some(t) if t.source == Arc::as_ptr(&model) as usize && t.tuning == self.doc.tuning => {
                 Some(t.model.clone())
             }
             _ => Some(model),
@@ -69,18 +30,18 @@ impl Editor {
 
     /// The clipping check of the tuned model (empty before a fit).
     pub fn clipping(&self) -> Option<&Clipping> {
-        self.tuned.as_ref().map(|t| &t.clipping)
+        self.doc.tuned.as_ref().map(|t| &t.clipping)
     }
 
     /// The eye and teeth edits.
     pub fn tuning(&self) -> &Tuning {
-        &self.tuning
+        &self.doc.tuning
     }
 
     /// Replaces the eye and teeth edits (an undoable edit, like one made in the panel).
     pub fn set_tuning(&mut self, tuning: Tuning) {
         let before = self.edit_state();
-        self.tuning = tuning;
+        self.doc.tuning = tuning;
         self.refresh_tuned();
         let after = self.edit_state();
         self.undo.observe(&before, &after, false);
@@ -88,24 +49,24 @@ impl Editor {
 
     /// Rebuilds the tuned model when the pipeline's model or the tuning changed.
     pub(super) fn refresh_tuned(&mut self) {
-        let Some(model) = self.output.as_ref().and_then(|o| o.model.clone()) else {
-            self.tuned = None;
+        let Some(model) = self.doc.output.as_ref().and_then(|o| o.model.clone()) else {
+            self.doc.tuned = None;
             return;
         };
         let source = Arc::as_ptr(&model) as usize;
-        if matches!(&self.tuned, Some(t) if t.source == source && t.tuning == self.tuning) {
+        if matches!(&self.doc.tuned, Some(t) if t.source == source && t.tuning == self.doc.tuning) {
             return;
         }
         // An untuned model stays the pipeline's own Arc, so nothing downstream rebuilds.
-        let tuned = if self.tuning.is_identity() {
+        let tuned = if self.doc.tuning.is_identity() {
             model
         } else {
-            Arc::new(tune::apply(&model, &self.tuning))
+            Arc::new(tune::apply(&model, &self.doc.tuning))
         };
         let clipping = tune::clipping(&tuned);
-        self.tuned = Some(TunedModel {
+        self.doc.tuned = Some(TunedModel {
             source,
-            tuning: self.tuning,
+            tuning: self.doc.tuning,
             model: tuned,
             clipping,
         });
@@ -122,18 +83,18 @@ impl Editor {
         }
         ui.horizontal_wrapped(|ui| {
             for part in Part::ALL {
-                ui.selectable_value(&mut self.tune_panel.part, part, part.label());
+                ui.selectable_value(&mut self.view.tune_panel.part, part, part.label());
             }
         });
-        let part = self.tune_panel.part;
+        let part = self.view.tune_panel.part;
         ui.horizontal(|ui| {
             for (mode, label) in GizmoMode::ALL {
-                ui.selectable_value(&mut self.tune_panel.mode, mode, label);
+                ui.selectable_value(&mut self.view.tune_panel.mode, mode, label);
             }
         });
         ui.weak("Drag an axis of the gizmo in the 3D view (x red, y green, z blue).");
         ui.separator();
-        let before = *self.tuning.get(part);
+        let before = *self.doc.tuning.get(part);
         let mut edit = before;
         egui::Grid::new("tune_fields")
             .num_columns(4)
@@ -182,7 +143,7 @@ impl Editor {
             self.set_part(part, edit);
         }
         if let Some(twin) = part.twin() {
-            ui.checkbox(&mut self.tune_panel.mirror, "Mirror eye edits")
+            ui.checkbox(&mut self.view.tune_panel.mirror, "Mirror eye edits")
                 .on_hover_text("An edit of one eye moves the other as its mirror image");
             if ui
                 .button(format!(
@@ -191,7 +152,7 @@ impl Editor {
                 ))
                 .clicked()
             {
-                *self.tuning.get_mut(twin) = self.tuning.get(part).mirrored();
+                *self.doc.tuning.get_mut(twin) = self.doc.tuning.get(part).mirrored();
                 self.refresh_tuned();
             }
         }
@@ -209,7 +170,7 @@ impl Editor {
                 .clicked()
             {
                 // Recorded for undo by the frame, like every panel edit.
-                self.tuning = Tuning::default();
+                self.doc.tuning = Tuning::default();
                 self.refresh_tuned();
             }
         });
@@ -226,10 +187,10 @@ impl Editor {
 
     /// Sets one part's edit, and with the mirror lock its twin's mirror image.
     pub(super) fn set_part(&mut self, part: Part, edit: PartTune) {
-        *self.tuning.get_mut(part) = edit;
-        if self.tune_panel.mirror {
+        *self.doc.tuning.get_mut(part) = edit;
+        if self.view.tune_panel.mirror {
             if let Some(twin) = part.twin() {
-                *self.tuning.get_mut(twin) = edit.mirrored();
+                *self.doc.tuning.get_mut(twin) = edit.mirrored();
             }
         }
         self.refresh_tuned();

@@ -6,8 +6,7 @@
 //! (twelve landmarks, a few choices, the animation sliders), so whole snapshots are simpler and exact where commands
 //! would have to invert each edit.
 
-use super::animate::AnimControls;
-use super::state::{Landmarks, MethodChoice};
+use super::state::{AnimControls, Landmarks, MethodChoice};
 
 /// Everything an undo step restores: the user's edits, not what was computed from them.
 #[derive(Clone, Debug, PartialEq)]

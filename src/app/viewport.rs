@@ -10,13 +10,13 @@ use egui::{Color32, Sense};
 use glam::{Vec2, Vec3};
 
 use super::editor::Editor;
-use super::gizmo::ViewProjection;
+use super::gizmo_math::ViewProjection;
 use super::heatmap::{FitHeat, FitIssues};
 use super::image_pane::MARKER_COLORS;
-use super::muscle_overlay::{muscle_overlay, muscle_shapes, pick_muscle, MuscleShape};
+use super::muscle_overlay::{muscle_overlay, muscle_shapes, pick_muscle};
 use super::shortcuts;
 use super::state::ShownStage;
-use crate::geom::bvh::MeshBvh;
+use super::viewport_state::{display_texture, AdaptedStyle, JawMeshes, ScanStyle, ViewportGpu};
 use crate::geom::quality::flipped_triangle_ids;
 use crate::geom::TriMesh;
 use crate::render::context::msaa_samples;
@@ -26,257 +26,20 @@ use crate::render::{
     SceneRenderer, Surface, ViewPreset,
 };
 
-/// How the scan is drawn.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ScanStyle {
-    /// In its own colour: its reflectance image, else its vertex colours (else clay).
-    Textured,
-    /// Clay-shaded.
-    Shaded,
-    /// Not drawn.
-    Hidden,
-}
-
-/// How the adapted skin (or the generic's, before a run) is drawn.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum AdaptedStyle {
-    /// Clay-shaded in a colour that stands apart from the scan.
-    Shaded,
-    /// With the generic's albedo (same topology, same UVs).
-    Textured,
-    /// Edges only, over whatever is behind.
-    Wireframe,
-    /// Coloured by each vertex's distance to the scan (fit quality), with a legend and histogram.
-    Heatmap,
-    /// Not drawn.
-    Hidden,
-}
-
-/// The adapted skin's clay: a cool tone, so it reads against a warm textured or clay scan.
-const ADAPTED_CLAY: [f32; 4] = [0.62, 0.72, 0.86, 1.0];
-/// The scan's clay when shaded.
-const SCAN_CLAY: [f32; 4] = [0.80, 0.74, 0.68, 1.0];
-/// Wireframe colour of the adapted skin.
-const WIRE: [f32; 4] = [0.15, 0.85, 1.0, 1.0];
-
-/// Bone, for the translucent skull layer.
-const BONE: [f32; 4] = [0.93, 0.89, 0.80, 1.0];
-/// Opacity of the skull layer: the skin's inside stays readable through it.
-const BONE_ALPHA: f32 = 0.6;
-/// Opacity of the skin while the skull layer shows.
-const SKIN_OVER_SKULL_ALPHA: f32 = 0.45;
-
-/// The translucent style of the skull layer.
-fn bone_style() -> MeshStyle {
-    MeshStyle {
-        surface: Surface::Shaded(BONE),
-        alpha: BONE_ALPHA,
-        ..MeshStyle::default()
-    }
-}
-
-/// What rides on the mandible, moved to one jaw opening: the lower teeth (while the jaw is open) and
-/// the mandible itself (while the skull layer shows). Rebuilt as the jaw moves, so only what is drawn.
-struct JawMeshes {
-    mandible: Option<Arc<TriMesh>>,
-    teeth_lower: Option<Arc<TriMesh>>,
-}
-
-/// `mesh` moved by `jaw` from rest (as it is at rest without one), normals to be recomputed.
-fn on_jaw(mesh: &TriMesh, jaw: Option<glam::DAffine3>) -> Arc<TriMesh> {
-    let mut m = mesh.clone();
-    if let Some(t) = jaw {
-        m.map_positions(|p| t.transform_point3(p.as_dvec3()).as_vec3());
-    }
-    m.normals = None;
-    Arc::new(m)
-}
-
-/// GPU objects of the view, made once the window's device is known.
-struct ViewportGpu {
-    renderer: SceneRenderer,
-    target: OffscreenTarget,
-    /// What egui samples: egui-wgpu wants `Rgba8Unorm` textures holding sRGB-encoded bytes, while the
-    /// target is `Rgba8UnormSrgb`; a copy between the two keeps the bytes and so the colours.
-    display: wgpu::Texture,
-    texture: egui::TextureId,
-}
-
-/// A texture of `size` that egui can show and the target can be copied into.
-fn display_texture(device: &wgpu::Device, size: (u32, u32)) -> wgpu::Texture {
-    device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("facefit 3D view display"),
-        size: wgpu::Extent3d {
-            width: size.0,
-            height: size.1,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Rgba8Unorm,
-        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-        view_formats: &[],
-    })
-}
-
-/// The 3D view's state.
-pub struct Viewport3d {
-    /// The camera; `None` until the first frame frames the scene.
-    pub camera: Option<Camera>,
-    /// Scan display.
-    pub scan_style: ScanStyle,
-    /// Show the whole generic model (skin, eyes, teeth) in its own coordinates.
-    pub show_generic: bool,
-    /// Adapted skin display.
-    pub adapted_style: AdaptedStyle,
-    /// Landmark markers (the scan's six as picked).
-    pub show_landmarks: bool,
-    /// A view direction to turn to (and frame) at the next frame.
-    pub preset: Option<ViewPreset>,
-    /// The muscle overlay (lines, ellipses, attachment and insertion points).
-    pub show_muscles: bool,
-    /// The overlay drawn over the skin (x-ray) rather than hidden by it.
-    pub muscles_on_top: bool,
-    /// The skull and mandible as a translucent layer.
-    pub show_skull: bool,
-    /// The Tune gizmo's axis under the pointer.
-    pub hovered_axis: Option<usize>,
-    /// The muscle under the pointer (by rig index), named beside it.
-    pub hovered_muscle: Option<usize>,
-    /// The muscle clicked in the view, selected in the Animate panel's list.
-    pub selected_muscle: Option<usize>,
-    /// The Animate panel scrolls the selected muscle's slider into view once.
-    pub(super) scroll_to_muscle: bool,
-    /// This frame's muscle shapes, for picking.
-    muscle_shapes: Vec<MuscleShape>,
-    /// The skull layer of the model in the key (it does not move with the jaw).
-    skull: Option<(usize, SceneMesh)>,
-    /// Mandible and lower teeth for the model, jaw opening and skull toggle in the key.
-    jaw_meshes: Option<((usize, u32, bool), JawMeshes)>,
-    gpu: Option<ViewportGpu>,
-    /// The skin mesh for the shown stage, rebuilt when the stage or the result changes.
-    skin: Option<(usize, ShownStage, Arc<TriMesh>)>,
-    /// The generic's parts, built once.
-    generic_parts: Option<Vec<SceneMesh>>,
-    /// Eyes and teeth of the model the shown stage belongs to, keyed by that model's address.
-    parts: Option<(usize, Vec<SceneMesh>)>,
-    /// Why the view cannot draw, shown in its place.
-    problem: Option<String>,
-    /// The scan's BVH for the heatmap, keyed by the scan's address.
-    scan_bvh: Option<(usize, Arc<MeshBvh>)>,
-    /// The heatmap of the shown skin, keyed like `skin`, with the coloured mesh.
-    heat: Option<(usize, Arc<FitHeat>, Arc<TriMesh>)>,
-    /// The view's size in pixels at its last frame (what File > Save screenshot renders at).
-    pub(super) last_size: Option<(u32, u32)>,
-    /// The view's rectangle (points) and camera at its last frame.
-    last_view: Option<(egui::Rect, Camera)>,
-}
-
-impl Default for Viewport3d {
-    fn default() -> Self {
-        Self {
-            camera: None,
-            scan_style: ScanStyle::Shaded,
-            show_generic: false,
-            adapted_style: AdaptedStyle::Wireframe,
-            show_landmarks: true,
-            preset: None,
-            show_muscles: false,
-            muscles_on_top: true,
-            show_skull: false,
-            hovered_axis: None,
-            hovered_muscle: None,
-            selected_muscle: None,
-            scroll_to_muscle: false,
-            muscle_shapes: Vec::new(),
-            skull: None,
-            jaw_meshes: None,
-            gpu: None,
-            skin: None,
-            generic_parts: None,
-            parts: None,
-            problem: None,
-            scan_bvh: None,
-            heat: None,
-            last_size: None,
-            last_view: None,
-        }
-    }
-}
-
-impl Viewport3d {
-    /// Where the overlay drew the muscle called `name` at the last frame: the middle of its line (a
-    /// sphincter: of its first segment), in window points. `None` when the overlay is off or the
-    /// muscle is not in view.
-    pub fn muscle_on_screen(&self, name: &str) -> Option<egui::Pos2> {
-        let shape = self.muscle_shapes.iter().find(|s| s.name == name)?;
-        let [a, b] = *shape.segments.first()?;
-        self.on_screen((a + b) * 0.5)
-    }
-
-    /// Where the model point `p` appeared at the last frame, in window points, if inside the view.
-    pub fn on_screen(&self, p: Vec3) -> Option<egui::Pos2> {
-        let view = self.last_projection()?;
-        let p = view.point(p)?;
-        let pos = egui::pos2(p.x, p.y);
-        view.rect.contains(pos).then_some(pos)
-    }
-
-    /// The last frame's camera, rectangle and size.
-    fn last_projection(&self) -> Option<ViewProjection> {
-        let (rect, camera) = self.last_view?;
-        Some(ViewProjection {
-            camera,
-            rect,
-            size: self.last_size?,
-        })
-    }
-
-    /// The BVH of `scan`, built at the first call for it (the heatmap and clicks on the scan).
-    pub(super) fn scan_bvh_for(&mut self, scan: &Arc<TriMesh>) -> Arc<MeshBvh> {
-        let key = Arc::as_ptr(scan) as usize;
-        match &self.scan_bvh {
-            Some((k, bvh)) if *k == key => bvh.clone(),
-            _ => {
-                let bvh = Arc::new(MeshBvh::from_mesh(scan));
-                self.scan_bvh = Some((key, bvh.clone()));
-                bvh
-            }
-        }
-    }
-
-    /// Drops what was built for the old scan: the camera frames the new one at the next frame.
-    pub fn forget_scan(&mut self) {
-        self.scan_bvh = None;
-        self.heat = None;
-        self.camera = None;
-        self.skin = None;
-        self.parts = None;
-    }
-
-    /// Drops what was built from the old generic model.
-    pub fn forget_generic(&mut self) {
-        self.skin = None;
-        self.parts = None;
-        self.generic_parts = None;
-    }
-}
-
 impl Editor {
     /// The skin positions the stage selector shows, with a key that changes when they do.
     fn shown_skin(&self) -> Option<(usize, &[Vec3])> {
-        let meshes = self.session.meshes.as_ref()?;
+        let meshes = self.doc.session.meshes.as_ref()?;
         if let Some(posed) = self.animated_skin() {
             return Some(posed);
         }
-        let stage = match self.shown {
+        let stage = match self.view.shown {
             ShownStage::Generic => None,
             ShownStage::Global => Some(0),
             ShownStage::Local => Some(1),
             ShownStage::Muscles => Some(2),
         };
-        match (stage, &self.output) {
+        match (stage, &self.doc.output) {
             (Some(i), Some(out)) => {
                 let positions = &out.stage_positions[i];
                 Some((Arc::as_ptr(positions) as usize, positions.as_slice()))
@@ -291,10 +54,10 @@ impl Editor {
             background: BACKGROUND,
             ..Scene::default()
         };
-        let Some(meshes) = self.session.meshes.clone() else {
+        let Some(meshes) = self.doc.session.meshes.clone() else {
             return scene;
         };
-        let view = &self.view3d;
+        let view = &self.view.view3d;
         // The scan.
         let scan_surface = match view.scan_style {
             ScanStyle::Textured if meshes.scan_texture.is_some() => Surface::Textured,
@@ -316,7 +79,7 @@ impl Editor {
         scene.meshes.push(scan);
         // The whole generic, in its own frame.
         if view.show_generic {
-            let parts = self.view3d.generic_parts.get_or_insert_with(|| {
+            let parts = self.view.view3d.generic_parts.get_or_insert_with(|| {
                 crate::render::model_scene::model_scene(
                     &meshes.generic,
                     meshes.generic_albedo.clone(),
@@ -334,24 +97,23 @@ impl Editor {
         }
         // The skin at the shown stage.
         if let Some((key, positions)) = self.shown_skin() {
-            let stale =
-                !matches!(&self.view3d.skin, Some((k, s, _)) if *k == key && *s == self.shown);
+            let stale = !matches!(&self.view.view3d.skin, Some((k, s, _)) if *k == key && *s == self.view.shown);
             if stale && positions.len() == meshes.generic.skin.positions.len() {
                 let mut skin = meshes.generic.skin.clone();
                 skin.positions = positions.to_vec();
                 skin.normals = None;
-                self.view3d.skin = Some((key, self.shown, Arc::new(skin)));
+                self.view.view3d.skin = Some((key, self.view.shown, Arc::new(skin)));
             }
         }
         // Eyes and teeth: the generic's before a run, the adapted model's after the muscle stage.
-        let parts_model = match (self.shown, &self.output) {
+        let parts_model = match (self.view.shown, &self.doc.output) {
             (ShownStage::Generic, _) => Some(meshes.generic.clone()),
             (ShownStage::Muscles, Some(_)) => self.adapted_model(),
             _ => None,
         };
         if let Some(model) = parts_model {
             let key = Arc::as_ptr(&model) as usize;
-            if !matches!(&self.view3d.parts, Some((k, _)) if *k == key) {
+            if !matches!(&self.view.view3d.parts, Some((k, _)) if *k == key) {
                 let parts = crate::render::model_scene::model_scene(&model, None)
                     .meshes
                     .into_iter()
@@ -361,28 +123,28 @@ impl Editor {
                         m
                     })
                     .collect();
-                self.view3d.parts = Some((key, parts));
+                self.view.view3d.parts = Some((key, parts));
             }
             // The mandible and the lower teeth follow the posed jaw; the skull layer on demand.
             let jaw = self.posed_jaw().map(|(deg, t)| (deg.to_bits(), t));
-            let show_skull = self.view3d.show_skull;
+            let show_skull = self.view.view3d.show_skull;
             let jaw_key = (key, jaw.map_or(0, |(bits, _)| bits), show_skull);
             if (jaw.is_some() || show_skull)
-                && self.view3d.jaw_meshes.as_ref().map(|(k, _)| *k) != Some(jaw_key)
+                && self.view.view3d.jaw_meshes.as_ref().map(|(k, _)| *k) != Some(jaw_key)
             {
                 let t = jaw.map(|(_, t)| t);
                 let meshes = JawMeshes {
                     mandible: show_skull.then(|| on_jaw(&model.jaw, t)),
                     teeth_lower: t.map(|t| on_jaw(&model.teeth_lower, Some(t))),
                 };
-                self.view3d.jaw_meshes = Some((jaw_key, meshes));
+                self.view.view3d.jaw_meshes = Some((jaw_key, meshes));
             }
-            let (mandible, teeth_lower) = match &self.view3d.jaw_meshes {
+            let (mandible, teeth_lower) = match &self.view.view3d.jaw_meshes {
                 Some((k, m)) if *k == jaw_key => (m.mandible.clone(), m.teeth_lower.clone()),
                 _ => (None, None),
             };
-            if self.view3d.adapted_style != AdaptedStyle::Hidden {
-                if let Some((_, parts)) = &self.view3d.parts {
+            if self.view.view3d.adapted_style != AdaptedStyle::Hidden {
+                if let Some((_, parts)) = &self.view.view3d.parts {
                     let lower = format!("model {}", crate::render::model_scene::TEETH_LOWER);
                     for part in parts {
                         let mut part = part.clone();
@@ -394,12 +156,12 @@ impl Editor {
                 }
             }
             if show_skull {
-                if self.view3d.skull.as_ref().map(|(k, _)| *k) != Some(key) {
+                if self.view.view3d.skull.as_ref().map(|(k, _)| *k) != Some(key) {
                     let skull =
                         SceneMesh::new("skull", Arc::new(model.skull.clone()), bone_style());
-                    self.view3d.skull = Some((key, skull));
+                    self.view.view3d.skull = Some((key, skull));
                 }
-                if let Some((_, skull)) = &self.view3d.skull {
+                if let Some((_, skull)) = &self.view.view3d.skull {
                     scene.meshes.push(skull.clone());
                 }
                 if let Some(mandible) = mandible {
@@ -408,10 +170,10 @@ impl Editor {
                         .push(SceneMesh::new("mandible", mandible, bone_style()));
                 }
             }
-            self.view3d.muscle_shapes.clear();
-            if self.view3d.show_muscles {
+            self.view.view3d.muscle_shapes.clear();
+            if self.view.view3d.show_muscles {
                 if let Some((_, skin)) = self.shown_skin() {
-                    let depth = if self.view3d.muscles_on_top {
+                    let depth = if self.view.view3d.muscles_on_top {
                         Depth::OnTop
                     } else {
                         Depth::Occluded
@@ -425,20 +187,22 @@ impl Editor {
                         Vec::new()
                     };
                     let shapes = muscle_shapes(&model, skin);
-                    let highlight: Vec<usize> =
-                        [self.view3d.hovered_muscle, self.view3d.selected_muscle]
-                            .into_iter()
-                            .flatten()
-                            .collect();
+                    let highlight: Vec<usize> = [
+                        self.view.view3d.hovered_muscle,
+                        self.view.view3d.selected_muscle,
+                    ]
+                    .into_iter()
+                    .flatten()
+                    .collect();
                     let (lines, points) = muscle_overlay(&shapes, &contractions, &highlight, depth);
-                    self.view3d.muscle_shapes = shapes;
+                    self.view.view3d.muscle_shapes = shapes;
                     scene.lines.extend(lines);
                     scene.points.extend(points);
                 }
             }
         }
         let heat_mesh = self.heat_mesh(&meshes);
-        let view = &self.view3d;
+        let view = &self.view.view3d;
         if let Some((_, _, skin)) = &view.skin {
             let style = match view.adapted_style {
                 AdaptedStyle::Heatmap if heat_mesh.is_some() => MeshStyle {
@@ -454,7 +218,7 @@ impl Editor {
                     ..MeshStyle::default()
                 },
                 AdaptedStyle::Textured
-                    if meshes.generic_albedo.is_some() || self.skin_bake.shown().is_some() =>
+                    if meshes.generic_albedo.is_some() || self.jobs.skin_bake.shown().is_some() =>
                 {
                     MeshStyle {
                         surface: Surface::Textured,
@@ -483,7 +247,7 @@ impl Editor {
             let skin = heat_mesh.unwrap_or_else(|| skin.clone());
             let mut mesh = SceneMesh::new("adapted skin", skin, style);
             // The scan's colour baked onto the skin once there is a bake, the generic's before.
-            let albedo = self.skin_bake.shown().map(|b| b.image.clone());
+            let albedo = self.jobs.skin_bake.shown().map(|b| b.image.clone());
             if let Some(albedo) = albedo.or_else(|| meshes.generic_albedo.clone()) {
                 mesh = mesh.with_texture(albedo);
             }
@@ -492,9 +256,9 @@ impl Editor {
         let (gizmo_lines, gizmo_points) = self.gizmo_overlay();
         scene.lines.extend(gizmo_lines);
         scene.points.extend(gizmo_points);
-        let view = &self.view3d;
+        let view = &self.view.view3d;
         if view.show_landmarks {
-            for (index, pick) in self.landmarks.scan.picks.iter().enumerate() {
+            for (index, pick) in self.doc.landmarks.scan.picks.iter().enumerate() {
                 if let Some(pick) = pick {
                     let c = MARKER_COLORS[index];
                     scene.points.push(PointSet {
@@ -517,17 +281,20 @@ impl Editor {
     /// The shown skin coloured by its distance to the scan, when the heatmap is chosen and the skin is
     /// in the scan's frame (a stage of a fit, not the generic in its own).
     fn heat_mesh(&mut self, meshes: &super::session::SessionMeshes) -> Option<Arc<TriMesh>> {
-        if self.view3d.adapted_style != AdaptedStyle::Heatmap || self.shown == ShownStage::Generic {
+        if self.view.view3d.adapted_style != AdaptedStyle::Heatmap
+            || self.view.shown == ShownStage::Generic
+        {
             return None;
         }
-        let (key, _, skin) = self.view3d.skin.clone()?;
-        if let Some((k, _, mesh)) = &self.view3d.heat {
+        let (key, _, skin) = self.view.view3d.skin.clone()?;
+        if let Some((k, _, mesh)) = &self.view.view3d.heat {
             if *k == key {
                 return Some(mesh.clone());
             }
         }
         let bvh = self.scan_bvh()?;
         let iod = self
+            .doc
             .output
             .as_ref()
             .and_then(|o| o.model.as_ref())
@@ -538,7 +305,9 @@ impl Editor {
             .unwrap_or(0.0);
         let mut heat = FitHeat::measure(&skin.positions, &bvh, iod);
         // Unmatched vertices and flipped triangles belong to the local stage and what follows it.
-        if let (Some(out), ShownStage::Local | ShownStage::Muscles) = (&self.output, self.shown) {
+        if let (Some(out), ShownStage::Local | ShownStage::Muscles) =
+            (&self.doc.output, self.view.shown)
+        {
             let matched = out.adapted.as_ref().map(|a| &a.stages.matched);
             let global = &out.stage_positions[0];
             let g = &meshes.generic;
@@ -560,16 +329,16 @@ impl Editor {
         let mut colored = (*skin).clone();
         colored.colors = Some(heat.colors(&skin.triangles));
         let colored = Arc::new(colored);
-        self.view3d.heat = Some((key, Arc::new(heat), colored.clone()));
+        self.view.view3d.heat = Some((key, Arc::new(heat), colored.clone()));
         Some(colored)
     }
 
     /// The heatmap's figures, while it is shown.
     pub fn fit_heat(&self) -> Option<Arc<FitHeat>> {
-        let (key, _, _) = self.view3d.skin.as_ref()?;
-        match &self.view3d.heat {
+        let (key, _, _) = self.view.view3d.skin.as_ref()?;
+        match &self.view.view3d.heat {
             Some((k, heat, _))
-                if k == key && self.view3d.adapted_style == AdaptedStyle::Heatmap =>
+                if k == key && self.view.view3d.adapted_style == AdaptedStyle::Heatmap =>
             {
                 Some(heat.clone())
             }
@@ -676,7 +445,7 @@ impl Editor {
 
     /// Bounds of what the view frames: the scan, else the shown skin.
     fn view_bounds(&self) -> Option<(Vec3, Vec3)> {
-        let meshes = self.session.meshes.as_ref()?;
+        let meshes = self.doc.session.meshes.as_ref()?;
         meshes
             .scan
             .bounds()
@@ -686,7 +455,7 @@ impl Editor {
     /// The view's toolbar: display toggles and camera buttons.
     fn viewport_toolbar_ui(&mut self, ui: &mut egui::Ui) {
         let bounds = self.view_bounds();
-        let view = &mut self.view3d;
+        let view = &mut self.view.view3d;
         ui.horizontal_wrapped(|ui| {
             let scan_label = ui.label("Scan");
             egui::ComboBox::from_id_salt("scan_style")
@@ -784,23 +553,24 @@ impl Editor {
             (rect.width() * ppp).round().max(1.0) as u32,
             (rect.height() * ppp).round().max(1.0) as u32,
         );
-        let projection = self
-            .view3d
-            .camera
-            .map(|camera| ViewProjection { camera, rect, size });
+        let projection =
+            self.view
+                .view3d
+                .camera
+                .map(|camera| ViewProjection { camera, rect, size });
         // A grabbed gizmo axis holds the pointer: the view does not orbit under it.
         let gizmo_drag = self.gizmo_input(ui, &response, projection.as_ref());
-        let camera = self.view3d.camera.get_or_insert_with(|| {
+        let camera = self.view.view3d.camera.get_or_insert_with(|| {
             Camera::preset(ViewPreset::Front, bounds, Projection::Perspective)
         });
-        if let Some(preset) = self.view3d.preset.take() {
+        if let Some(preset) = self.view.view3d.preset.take() {
             camera.set_view(preset);
             camera.frame(bounds);
         }
         if gizmo_drag.is_none() {
             navigate(ui, &response, camera, bounds, rect, ppp, size);
         }
-        self.view3d.last_size = Some(size);
+        self.view.view3d.last_size = Some(size);
         let camera = *camera;
         if self.animating() && response.hovered() && ui.input(|i| i.key_pressed(shortcuts::PLAY)) {
             self.toggle_playback();
@@ -814,26 +584,26 @@ impl Editor {
                     egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
                     Color32::WHITE,
                 );
-                self.view3d.problem = None;
+                self.view.view3d.problem = None;
             }
             Err(message) => {
                 placeholder(ui, rect, &message);
-                self.view3d.problem = Some(message);
+                self.view.view3d.problem = Some(message);
             }
         }
         ui.painter().text(
             rect.left_top() + egui::vec2(8.0, 6.0),
             egui::Align2::LEFT_TOP,
-            format!("showing: {}", self.shown.label()),
+            format!("showing: {}", self.view.shown.label()),
             egui::FontId::proportional(14.0),
             Color32::from_gray(220),
         );
-        self.view3d.last_view = Some((rect, camera));
+        self.view.view3d.last_view = Some((rect, camera));
         self.muscle_picking(ui, &response);
         // A click on the scan (not on a muscle) places its next missing landmark.
-        let on_scan = self.view3d.scan_style != ScanStyle::Hidden
-            && self.view3d.hovered_muscle.is_none()
-            && self.tune_drag.is_none();
+        let on_scan = self.view.view3d.scan_style != ScanStyle::Hidden
+            && self.view.view3d.hovered_muscle.is_none()
+            && self.view.tune_drag.is_none();
         if let (true, true, Some(pos)) =
             (on_scan, response.clicked(), response.interact_pointer_pos())
         {
@@ -852,27 +622,33 @@ impl Editor {
     /// panel's muscle list (a click elsewhere clears the selection).
     fn muscle_picking(&mut self, ui: &egui::Ui, response: &egui::Response) {
         let pointer = response.hover_pos().filter(|_| !response.dragged());
-        let view = self.view3d.last_projection();
-        let hovered = match (pointer, view, self.view3d.show_muscles) {
-            (Some(pos), Some(view), true) => {
-                pick_muscle(&self.view3d.muscle_shapes, Vec2::new(pos.x, pos.y), |p| {
-                    view.point(p)
-                })
-            }
+        let view = self.view.view3d.last_projection();
+        let hovered = match (pointer, view, self.view.view3d.show_muscles) {
+            (Some(pos), Some(view), true) => pick_muscle(
+                &self.view.view3d.muscle_shapes,
+                Vec2::new(pos.x, pos.y),
+                |p| view.point(p),
+            ),
             _ => None,
         };
-        self.view3d.hovered_muscle = hovered;
-        if response.clicked() && self.view3d.show_muscles {
-            self.view3d.selected_muscle = hovered;
+        self.view.view3d.hovered_muscle = hovered;
+        if response.clicked() && self.view.view3d.show_muscles {
+            self.view.view3d.selected_muscle = hovered;
             if hovered.is_some() {
-                self.side_panel = super::animate::SidePanel::Animate;
-                self.view3d.scroll_to_muscle = true;
+                self.view.side_panel = super::state::SidePanel::Animate;
+                self.view.view3d.scroll_to_muscle = true;
             }
         }
         let (Some(index), Some(pos)) = (hovered, pointer) else {
             return;
         };
-        let Some(shape) = self.view3d.muscle_shapes.iter().find(|s| s.index == index) else {
+        let Some(shape) = self
+            .view
+            .view3d
+            .muscle_shapes
+            .iter()
+            .find(|s| s.index == index)
+        else {
             return;
         };
         let activation = if self.animating() {
@@ -896,7 +672,7 @@ impl Editor {
         size: (u32, u32),
     ) -> Result<egui::TextureId, String> {
         let device = &rs.device;
-        if self.view3d.gpu.is_none() {
+        if self.view.view3d.gpu.is_none() {
             let samples = msaa_samples(&rs.adapter);
             let target = OffscreenTarget::new(device, size, samples).map_err(|e| e.to_string())?;
             let display = display_texture(device, size);
@@ -905,7 +681,7 @@ impl Editor {
                 &display.create_view(&wgpu::TextureViewDescriptor::default()),
                 wgpu::FilterMode::Linear,
             );
-            self.view3d.gpu = Some(ViewportGpu {
+            self.view.view3d.gpu = Some(ViewportGpu {
                 renderer: SceneRenderer::new(device, samples),
                 target,
                 display,
@@ -913,6 +689,7 @@ impl Editor {
             });
         }
         let gpu = self
+            .view
             .view3d
             .gpu
             .as_mut()
@@ -945,6 +722,43 @@ impl Editor {
         rs.queue.submit([encoder.finish()]);
         Ok(gpu.texture)
     }
+}
+
+/// The adapted skin's clay: a cool tone, so it reads against a warm textured or clay scan.
+const ADAPTED_CLAY: [f32; 4] = [0.62, 0.72, 0.86, 1.0];
+
+/// The scan's clay when shaded.
+const SCAN_CLAY: [f32; 4] = [0.80, 0.74, 0.68, 1.0];
+
+/// Wireframe colour of the adapted skin.
+const WIRE: [f32; 4] = [0.15, 0.85, 1.0, 1.0];
+
+/// Bone, for the translucent skull layer.
+const BONE: [f32; 4] = [0.93, 0.89, 0.80, 1.0];
+
+/// Opacity of the skull layer: the skin's inside stays readable through it.
+const BONE_ALPHA: f32 = 0.6;
+
+/// Opacity of the skin while the skull layer shows.
+const SKIN_OVER_SKULL_ALPHA: f32 = 0.45;
+
+/// The translucent style of the skull layer.
+fn bone_style() -> MeshStyle {
+    MeshStyle {
+        surface: Surface::Shaded(BONE),
+        alpha: BONE_ALPHA,
+        ..MeshStyle::default()
+    }
+}
+
+/// `mesh` moved by `jaw` from rest (as it is at rest without one), normals to be recomputed.
+fn on_jaw(mesh: &TriMesh, jaw: Option<glam::DAffine3>) -> Arc<TriMesh> {
+    let mut m = mesh.clone();
+    if let Some(t) = jaw {
+        m.map_positions(|p| t.transform_point3(p.as_dvec3()).as_vec3());
+    }
+    m.normals = None;
+    Arc::new(m)
 }
 
 /// Orbit, pan, zoom and the view keys, from this frame's input over the view.

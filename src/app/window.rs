@@ -7,11 +7,12 @@ use std::sync::{Arc, Mutex};
 
 use anyhow::Context as _;
 
-use super::editor::{Editor, Tab};
+use super::editor::Editor;
 use super::loader::{build_session, SessionSource};
 use super::session::Session;
 use super::state::Level;
-use super::viewport::{AdaptedStyle, ScanStyle};
+use super::view_state::Tab;
+use super::viewport_state::{AdaptedStyle, ScanStyle};
 use crate::render::GpuContext;
 use crate::render::ViewPreset;
 
@@ -201,7 +202,7 @@ impl EditorApp {
 /// Sets the editor up to show `shot`: every toggle a shot uses is set, so shots do not depend on
 /// their order.
 fn show_shot(editor: &mut Editor, shot: Shot) {
-    use super::animate::SidePanel;
+    use super::state::SidePanel;
     let tab = if shot == Shot::Landmarks {
         Tab::Landmarks
     } else {
@@ -263,7 +264,7 @@ fn show_shot(editor: &mut Editor, shot: Shot) {
             }
         }
         Shot::TuneEye => {
-            editor.tune_panel.part = crate::model::tune::Part::LeftEye;
+            editor.view.tune_panel.part = crate::model::tune::Part::LeftEye;
             let mut tuning = *editor.tuning();
             tuning.left_eye.translate_mm = [0.0, 0.0, 2.0];
             tuning.right_eye = tuning.left_eye.mirrored();
@@ -354,7 +355,7 @@ pub fn run(source: SessionSource, options: EditorOptions) -> anyhow::Result<()> 
             }
             // The smoke test is a scripted run and leaves the user's list alone.
             if smoke.is_none() {
-                editor.persist_recent_in(&super::project::default_data_dir());
+                editor.persist_recent_in(&super::project_state::default_data_dir());
             }
             if failed.is_none() {
                 failed = editor.apply_start_options(units.as_deref(), landmarks.as_deref());

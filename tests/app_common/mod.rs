@@ -8,7 +8,7 @@ use std::sync::Arc;
 use egui::{Event, Modifiers, PointerButton, Pos2};
 use egui_kittest::wgpu::{create_render_state, default_wgpu_setup, WgpuTestRenderer};
 use egui_kittest::Harness;
-use facefit::app::viewport::ScanStyle;
+use facefit::app::viewport_state::ScanStyle;
 use facefit::app::{build_session, Editor, PaneSource, SessionSource, Tab};
 use facefit::render::{gpu_available_or_skip, GpuContext};
 use glam::{Vec2, Vec3};
