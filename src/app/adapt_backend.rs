@@ -1,15 +1,13 @@
-//! The editor's seams (`session`) implemented with the real layers: `adapt` for the pipeline,
-//! `adapt::landmarks::locate_pixels` for clicks on the reflectance image, and `locate_by_ray` for clicks
-//! on a rendered image of the generic.
+//! The editor's pipeline seam (`session::Pipeline`) implemented with the real `adapt` layer.
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-use glam::{Vec2, Vec3};
+use glam::Vec3;
 
-use super::session::{Locator, Pipeline, PipelineOutput, ProgressFn};
+use super::session::{Pipeline, PipelineOutput, ProgressFn};
 use super::state::MethodChoice;
-use crate::adapt::landmarks::{locate_by_ray, locate_pixels, snap_points};
+use crate::adapt::landmarks::snap_points;
 use crate::adapt::{AdaptOptions, Control, Prepared, TargetLandmarks};
 use crate::geom::bvh::MeshBvh;
 use crate::geom::TriMesh;
@@ -82,37 +80,5 @@ impl Pipeline for AdaptPipeline {
             model: Some(Arc::new(adapted.model.clone())),
             adapted: Some(Arc::new(adapted)),
         })
-    }
-}
-
-/// Clicks on the scan's reflectance image (`image_size` pixels) -> scan surface points, through its UVs.
-pub fn reflectance_locator(scan: Arc<TriMesh>, image_size: (u32, u32)) -> Locator {
-    Arc::new(move |pixel: Vec2| {
-        // `locate_pixels` takes all six at once; one click is the same pixel six times (one pass).
-        let located = locate_pixels(&scan, &[pixel; 6], image_size, Vec3::Z)
-            .map_err(|e| miss_message(&e.to_string()))?;
-        Ok(located[0].position)
-    })
-}
-
-/// Clicks on a rendered image of `mesh` (whose BVH is `bvh`) -> surface points, given the render's
-/// pixel -> ray mapping.
-pub fn ray_locator(
-    mesh: Arc<TriMesh>,
-    bvh: Arc<MeshBvh>,
-    ray_through_pixel: Arc<dyn Fn(Vec2) -> (Vec3, Vec3) + Send + Sync>,
-) -> Locator {
-    Arc::new(move |pixel: Vec2| {
-        let (origin, dir) = ray_through_pixel(pixel);
-        let sp = locate_by_ray(&bvh, origin, dir).map_err(|e| e.to_string())?;
-        Ok(sp.position(&mesh.positions, &mesh.triangles))
-    })
-}
-
-/// `locate_pixels` names the landmark it was given; for a single click the name is noise.
-fn miss_message(message: &str) -> String {
-    match message.split_once(" at pixel ") {
-        Some((_, rest)) => format!("pixel {rest}"),
-        None => message.to_owned(),
     }
 }

@@ -10,9 +10,10 @@ use std::time::Instant;
 
 use glam::{Vec2, Vec3};
 
-use super::adapt_backend::{ray_locator, reflectance_locator, AdaptPipeline};
+use super::adapt_backend::AdaptPipeline;
+use super::locate::{ray_locator, reflectance_locator, PaneSource, LANDMARK_IMAGE_SIZE};
 use super::scan_render::ScanRender;
-use super::session::{PaneSource, Pipeline, SampleTruth, ScanOrigin, Session, SessionMeshes};
+use super::session::{Pipeline, SampleTruth, ScanOrigin, Session, SessionMeshes};
 use crate::geom::bvh::MeshBvh;
 use crate::geom::TriMesh;
 use crate::io::landmarks::LANDMARK_NAMES;
@@ -21,9 +22,6 @@ use crate::model::FaceModel;
 use crate::render::landmark_image::render_landmark_image;
 use crate::render::GpuContext;
 use crate::synth::{GenericCharts, SynthOptions};
-
-/// Size of the generic's landmark image: portrait, like a face.
-pub const LANDMARK_IMAGE_SIZE: (u32, u32) = (600, 720);
 
 /// Triangles of the sample scan: dense enough to look like a scan, small enough to open in well under
 /// two seconds.

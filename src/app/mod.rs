@@ -22,6 +22,7 @@ pub mod image_pane;
 pub mod jobs;
 pub mod landmarks_view;
 pub mod loader;
+pub mod locate;
 pub mod menu;
 pub mod muscle_overlay;
 pub mod notices;
@@ -52,8 +53,7 @@ pub mod window;
 
 pub use editor::Editor;
 pub use loader::{build_session, SessionSource};
-pub use session::{
-    Locator, PaneSource, Pipeline, PipelineOutput, SampleTruth, Session, SessionMeshes,
-};
+pub use locate::{Locator, PaneSource};
+pub use session::{Pipeline, PipelineOutput, SampleTruth, Session, SessionMeshes};
 pub use view_state::Tab;
 pub use window::{run, EditorOptions};

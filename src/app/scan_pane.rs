@@ -8,8 +8,8 @@ use std::path::Path;
 use glam::{Vec2, Vec3};
 
 use super::editor::Editor;
+use super::locate::PaneSource;
 use super::scan_render::SCAN_RENDER_SIZE;
-use super::session::PaneSource;
 use super::state::{landmark_label, Level, Pick, ScanPaneMode, Side};
 use crate::adapt::landmarks::snap_points;
 use crate::adapt::TargetLandmarks;

@@ -4,22 +4,21 @@
 //! view is rendered on a worker through one kept `ImageRenderer`, so the scan is uploaded once.
 //!
 //! A click maps through the camera of the image shown, exactly as on the generic's landmark image
-//! (`adapt_backend::ray_locator`); a placed landmark, a 3D point, is drawn where that camera projects it.
+//! (`locate::ray_locator`); a placed landmark, a 3D point, is drawn where that camera projects it.
 
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
 use glam::{Vec2, Vec3};
 
-use super::adapt_backend::ray_locator;
-use super::session::PaneSource;
+use super::locate::{ray_locator, PaneSource, LANDMARK_IMAGE_SIZE};
 use crate::geom::bvh::MeshBvh;
 use crate::geom::TriMesh;
 use crate::render::landmark_image::{landmark_camera, scan_landmark_scene};
 use crate::render::{Camera, GpuContext, ImageRenderer, Scene};
 
 /// Size of the scan's render: portrait, like the generic's landmark image.
-pub const SCAN_RENDER_SIZE: (u32, u32) = super::loader::LANDMARK_IMAGE_SIZE;
+pub const SCAN_RENDER_SIZE: (u32, u32) = LANDMARK_IMAGE_SIZE;
 
 /// One rendered view of the scan.
 #[derive(Clone)]

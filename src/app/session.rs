@@ -9,20 +9,7 @@ use glam::{Vec2, Vec3};
 
 use super::state::MethodChoice;
 
-/// Turns an image pixel into the 3D surface point it shows, or a readable message when the pixel
-/// misses the mesh (background, a hole).
-pub type Locator = Arc<dyn Fn(Vec2) -> Result<Vec3, String> + Send + Sync>;
-
-/// One landmark pane's input: the image and how to locate a pixel on the mesh it shows.
-#[derive(Clone)]
-pub struct PaneSource {
-    /// A short name for the pane header (file name, "sample").
-    pub name: String,
-    /// The image, RGBA8.
-    pub image: Arc<egui::ColorImage>,
-    /// Pixel -> surface point.
-    pub locate: Locator,
-}
+use super::locate::PaneSource;
 
 /// The pipeline's answer for one set of landmarks.
 #[derive(Clone, Debug, PartialEq)]
