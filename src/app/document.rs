@@ -1,10 +1,15 @@
 //! The document: what the user edits, saves, undoes and fits. The session it was opened on, the twelve
 //! landmarks, the method, the animation and tuning edits, the unit, and what the fit made of them.
 
+use std::sync::Arc;
+
 use super::session::{PipelineOutput, Session};
 use super::state::{AnimControls, Landmarks, MethodChoice, StageMark, TunedModel};
 use super::undo::EditState;
-use crate::model::tune::Tuning;
+
+use crate::adapt::report::scan_units;
+use crate::model::tune::{self, Tuning};
+use crate::model::FaceModel;
 
 /// The editor's document.
 pub struct Document {
@@ -66,6 +71,17 @@ impl Document {
         matches!(self.marks[3], StageMark::Done { .. })
     }
 
+    /// Millimetres per scan unit as an export would estimate them without a stated unit: from the
+    /// IOD of the scan's four eye corners. `None` until those are placed.
+    pub fn estimated_mm_per_unit(&self) -> Option<f64> {
+        let picks = &self.landmarks.scan.picks;
+        let corner = |i: usize| picks[i].map(|p| p.point.as_dvec3());
+        let right = (corner(0)? + corner(1)?) * 0.5;
+        let left = (corner(2)? + corner(3)?) * 0.5;
+        let iod = right.distance(left);
+        (iod.is_finite() && iod > 0.0).then(|| scan_units(None, iod).1)
+    }
+
     /// Marks results stale after an edit of the landmarks or the method.
     pub fn inputs_changed(&mut self) {
         for mark in self.marks.iter_mut().skip(1) {
@@ -79,5 +95,42 @@ impl Document {
         } else {
             StageMark::Pending
         };
+    }
+
+    /// The adapted model as the user tuned it (the pipeline's own while nothing is tuned), once the
+    /// pipeline has reached the muscle stage.
+    pub fn adapted_model(&self) -> Option<Arc<FaceModel>> {
+        let model = self.output.as_ref()?.model.clone()?;
+        match &self.tuned {
+            Some(t) if t.source == Arc::as_ptr(&model) as usize && t.tuning == self.tuning => {
+                Some(t.model.clone())
+            }
+            _ => Some(model),
+        }
+    }
+
+    /// Rebuilds the tuned model when the pipeline's model or the tuning changed.
+    pub fn refresh_tuned(&mut self) {
+        let Some(model) = self.output.as_ref().and_then(|o| o.model.clone()) else {
+            self.tuned = None;
+            return;
+        };
+        let source = Arc::as_ptr(&model) as usize;
+        if matches!(&self.tuned, Some(t) if t.source == source && t.tuning == self.tuning) {
+            return;
+        }
+        // An untuned model stays the pipeline's own Arc, so nothing downstream rebuilds.
+        let tuned = if self.tuning.is_identity() {
+            model
+        } else {
+            Arc::new(tune::apply(&model, &self.tuning))
+        };
+        let clipping = tune::clipping(&tuned);
+        self.tuned = Some(TunedModel {
+            source,
+            tuning: self.tuning,
+            model: tuned,
+            clipping,
+        });
     }
 }

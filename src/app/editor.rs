@@ -9,6 +9,7 @@ use glam::Vec2;
 
 use super::document::Document;
 use super::jobs::Jobs;
+use super::pipeline_panel::pipeline_panel_ui;
 use super::project_state::{ProjectState, AUTOSAVE_SECONDS};
 use super::prompts::OpenKind;
 use super::runner::Runner;
@@ -17,6 +18,8 @@ use super::state::{
     landmark_label, Landmarks, Level, MethodChoice, Notice, NoticeSource, Pick, ShownStage, Side,
     SidePanel, StageMark,
 };
+use super::status_bar::status_bar_ui;
+use super::tune_panel::tune_panel_ui;
 use super::undo::{EditState, UndoStack};
 use super::view_state::{Tab, ViewState};
 use super::viewport_state::Viewport3d;
@@ -224,12 +227,6 @@ impl Editor {
         self.view.stable_display = on;
     }
 
-    /// A wall-clock figure in milliseconds as the panels print it (`"  12.3 ms"`), or dashes in the
-    /// stable display.
-    pub(super) fn ms_text(&self, ms: f64, width: usize) -> String {
-        self.view.ms_text(ms, width)
-    }
-
     /// How many cancelled background runs have not stopped yet.
     pub fn stopping_runs(&self) -> usize {
         self.jobs.runner.stopping()
@@ -379,7 +376,7 @@ impl Editor {
         let time = ui.input(|i| i.time);
         self.poll_runner(time);
         self.poll_opening(time);
-        self.refresh_tuned();
+        self.doc.refresh_tuned();
         self.poll_export(time);
         self.poll_scan_render(ui.ctx(), time);
         self.poll_skin_bake(Some(ui.ctx()), time);
@@ -395,7 +392,9 @@ impl Editor {
         let before = self.edit_state();
 
         egui::Panel::top("menu_bar").show(ui, |ui| self.menu_ui(ui, time));
-        egui::Panel::bottom("status_bar").show(ui, |ui| self.status_bar_ui(ui));
+        egui::Panel::bottom("status_bar").show(ui, |ui| {
+            status_bar_ui(ui, &self.doc, &self.jobs, &self.view)
+        });
         self.notices_ui(ui);
         egui::Panel::left("pipeline_panel")
             .default_size(260.0)
@@ -419,9 +418,17 @@ impl Editor {
                 });
                 ui.separator();
                 match self.view.side_panel {
-                    SidePanel::Pipeline => self.pipeline_panel_ui(ui, time),
+                    SidePanel::Pipeline => {
+                        let mut out = Vec::new();
+                        pipeline_panel_ui(ui, &self.doc, &self.jobs, &mut self.view, &mut out);
+                        self.apply_all(out, time);
+                    }
                     SidePanel::Animate => self.animate_panel_ui(ui),
-                    SidePanel::Tune => self.tune_panel_ui(ui),
+                    SidePanel::Tune => {
+                        let mut out = Vec::new();
+                        tune_panel_ui(ui, &self.doc, &mut self.view, &mut out);
+                        self.apply_all(out, time);
+                    }
                 }
             });
         egui::CentralPanel::default().show(ui, |ui| {
@@ -500,7 +507,7 @@ impl Editor {
         self.doc.anim = state.anim;
         self.doc.tuning = state.tuning;
         self.doc.units = state.units;
-        self.refresh_tuned();
+        self.doc.refresh_tuned();
         if !refit {
             return;
         }

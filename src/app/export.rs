@@ -38,7 +38,7 @@ impl Editor {
             .and_then(|o| o.adapted.clone())
             .ok_or("nothing to export yet: place the twelve landmarks and run the pipeline")?;
         // The eyes and teeth as the Tune panel left them: the model the 3D view shows.
-        self.refresh_tuned();
+        self.doc.refresh_tuned();
         let tuned = if self.doc.tuning.is_identity() {
             None
         } else {
@@ -178,23 +178,6 @@ impl Editor {
     /// The export in flight, if any.
     pub fn exporting(&self) -> Option<&Path> {
         self.jobs.export.as_ref().map(|j| j.path.as_path())
-    }
-
-    /// The status bar's line for the export in flight.
-    pub(super) fn export_progress_text(&self) -> Option<String> {
-        let job = self.jobs.export.as_ref()?;
-        let (done, total) = (
-            job.done.load(Ordering::Relaxed),
-            job.total.load(Ordering::Relaxed),
-        );
-        Some(match job.kind {
-            ExportKind::Glb(_) if total > 0 => format!(
-                "exporting {}: baking morph target {}/{total}...",
-                job.path.display(),
-                (done + 1).min(total)
-            ),
-            _ => format!("exporting {}...", job.path.display()),
-        })
     }
 
     /// Applies a finished export; called every frame.

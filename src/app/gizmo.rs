@@ -6,6 +6,7 @@
 
 use glam::Vec2;
 
+use super::command::Command;
 use super::editor::Editor;
 use super::gizmo_math::{
     grab_axis, AxisDrag, GizmoFrame, GizmoMode, ViewProjection, ACTIVE_AXIS, AXIS_COLORS,
@@ -168,7 +169,15 @@ impl Editor {
             .unwrap_or(drag.start_pointer);
         let edit = drag.edit_at(p, frame.mm_per_unit);
         if edit != *self.doc.tuning.get(drag.part) {
-            self.set_part(drag.part, edit);
+            let mirror = self.view.tune_panel.mirror;
+            let _ = self.apply(
+                Command::TunePart {
+                    part: drag.part,
+                    edit,
+                    mirror,
+                },
+                0.0,
+            );
             // The Tune panel's fields drew before this change: show it in them next frame.
             ui.ctx().request_repaint();
         }

@@ -8,7 +8,9 @@
 pub mod adapt_backend;
 pub mod anim_runtime;
 pub mod animate;
+pub mod apply;
 pub mod arkit_panel;
+pub mod command;
 pub mod document;
 pub mod drop_plan;
 pub mod dropped;

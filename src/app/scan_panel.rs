@@ -3,8 +3,10 @@
 //! from the IOD of the scan's landmarks against the adult mean (`adapt::report::scan_units`), and the
 //! panel says so with the estimate (the Notices area offers to state the unit it suggests).
 
+use super::command::Command;
+use super::document::Document;
 use super::editor::Editor;
-use crate::adapt::report::{mm_per_named_unit, scan_units};
+use crate::adapt::report::mm_per_named_unit;
 
 /// The units the field offers, by the names `report.json` and `--units` use.
 pub const UNIT_CHOICES: [&str; 4] = ["mm", "cm", "m", "in"];
@@ -33,57 +35,52 @@ impl Editor {
     /// Millimetres per scan unit as an export would estimate them without a stated unit: from the
     /// IOD of the scan's four eye corners. `None` until those are placed.
     pub fn estimated_mm_per_unit(&self) -> Option<f64> {
-        let picks = &self.doc.landmarks.scan.picks;
-        let corner = |i: usize| picks[i].map(|p| p.point.as_dvec3());
-        let right = (corner(0)? + corner(1)?) * 0.5;
-        let left = (corner(2)? + corner(3)?) * 0.5;
-        let iod = right.distance(left);
-        (iod.is_finite() && iod > 0.0).then(|| scan_units(None, iod).1)
+        self.doc.estimated_mm_per_unit()
     }
+}
 
-    /// The Scan section: the unit field and, while the unit is unknown, the estimate.
-    pub(super) fn scan_panel_ui(&mut self, ui: &mut egui::Ui) {
-        ui.label("Scan unit");
-        let mut choice = self.doc.units.clone();
-        ui.horizontal_wrapped(|ui| {
-            ui.selectable_value(&mut choice, None, "unknown")
-                .on_hover_text("Estimated from the IOD (adult mean 63 mm) when exporting");
-            for unit in UNIT_CHOICES {
-                ui.selectable_value(&mut choice, Some(unit.to_owned()), unit);
-            }
-        });
-        if choice != self.doc.units {
-            self.doc.units = choice;
+/// The Scan section: the unit field and, while the unit is unknown, the estimate.
+pub fn scan_panel_ui(ui: &mut egui::Ui, doc: &Document, out: &mut Vec<Command>) {
+    ui.label("Scan unit");
+    let mut choice = doc.units.clone();
+    ui.horizontal_wrapped(|ui| {
+        ui.selectable_value(&mut choice, None, "unknown")
+            .on_hover_text("Estimated from the IOD (adult mean 63 mm) when exporting");
+        for unit in UNIT_CHOICES {
+            ui.selectable_value(&mut choice, Some(unit.to_owned()), unit);
         }
-        let Some(stated) = self.doc.units.clone() else {
-            self.unknown_unit_notice_ui(ui);
-            return;
-        };
-        // A unit from the file may be spelled another way ("millimeters"); say what it means.
-        if !UNIT_CHOICES.contains(&stated.as_str()) {
-            if let Some(mm) = mm_per_named_unit(&stated) {
-                ui.weak(format!("{stated}: {mm} mm per unit"));
-            }
+    });
+    if choice != doc.units {
+        out.push(Command::SetUnits(choice.clone()));
+    }
+    let Some(stated) = choice else {
+        unknown_unit_notice_ui(ui, doc);
+        return;
+    };
+    // A unit from the file may be spelled another way ("millimeters"); say what it means.
+    if !UNIT_CHOICES.contains(&stated.as_str()) {
+        if let Some(mm) = mm_per_named_unit(&stated) {
+            ui.weak(format!("{stated}: {mm} mm per unit"));
         }
     }
+}
 
-    /// The line under an unknown unit: the estimate (the Notices area offers to state a unit).
-    fn unknown_unit_notice_ui(&mut self, ui: &mut egui::Ui) {
-        let warn = ui.visuals().warn_fg_color;
-        match self.estimated_mm_per_unit() {
-            Some(mm) => ui.colored_label(
-                warn,
-                format!(
-                    "estimated {mm:.3} mm per unit from the IOD (nearest: {})",
-                    nearest_unit(mm)
-                ),
+/// The line under an unknown unit: the estimate (the Notices area offers to state a unit).
+fn unknown_unit_notice_ui(ui: &mut egui::Ui, doc: &Document) {
+    let warn = ui.visuals().warn_fg_color;
+    match doc.estimated_mm_per_unit() {
+        Some(mm) => ui.colored_label(
+            warn,
+            format!(
+                "estimated {mm:.3} mm per unit from the IOD (nearest: {})",
+                nearest_unit(mm)
             ),
-            None => ui.colored_label(
-                warn,
-                "estimated from the IOD once the eye corners are placed",
-            ),
-        };
-    }
+        ),
+        None => ui.colored_label(
+            warn,
+            "estimated from the IOD once the eye corners are placed",
+        ),
+    };
 }
 
 /// The offered unit whose size is nearest `mm_per_unit` (by ratio).

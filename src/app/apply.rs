@@ -1,0 +1,111 @@
+//! `Editor::apply`: the one place where commands change the document.
+
+use super::command::Command;
+use super::editor::Editor;
+use super::state::{landmark_label, Level};
+
+impl Editor {
+    /// Carries out each of `commands` in order (a panel's frame of them); failures are notices.
+    pub(super) fn apply_all(&mut self, commands: Vec<Command>, time: f64) {
+        for command in commands {
+            // Already shown as a notice by `apply`.
+            let _ = self.apply(command, time);
+        }
+    }
+
+    /// Carries out `command`. What fails is also shown as a notice; the error is returned for scripts
+    /// and tests.
+    pub fn apply(&mut self, command: Command, time: f64) -> Result<(), String> {
+        match command {
+            Command::PlaceLandmark {
+                side,
+                index,
+                pixel,
+                dragging,
+                screen,
+            } => match self.place(side, index, pixel, time) {
+                Ok(()) => {
+                    self.after_edit(dragging, time);
+                    Ok(())
+                }
+                Err(message) => {
+                    // A miss while dragging keeps the last good position; the message follows the cursor.
+                    let text = format!("{}: {message}", landmark_label(index));
+                    self.notify(Level::Error, text.clone(), screen, time);
+                    Err(text)
+                }
+            },
+            Command::EndDrag => {
+                self.after_edit(false, time);
+                Ok(())
+            }
+            Command::RemoveLandmark { side, index } => {
+                self.remove(side, index);
+                Ok(())
+            }
+            Command::SetMethod(method) => {
+                if method != self.doc.method {
+                    self.doc.method = method;
+                    self.doc.inputs_changed();
+                }
+                Ok(())
+            }
+            Command::SetLive(live) => {
+                self.doc.live = live;
+                Ok(())
+            }
+            Command::Run => {
+                self.run_pipeline(time);
+                Ok(())
+            }
+            Command::Cancel => {
+                self.cancel_run(time);
+                Ok(())
+            }
+            Command::Undo => {
+                self.undo(time);
+                Ok(())
+            }
+            Command::Redo => {
+                self.redo(time);
+                Ok(())
+            }
+            Command::Open { kind, path } => {
+                self.open_file(kind, &path, time);
+                Ok(())
+            }
+            Command::SaveProject(path) => self.save_project(&path, time),
+            Command::Export { kind, path } => self.start_export(kind, &path).inspect_err(|e| {
+                self.notify(Level::Error, format!("export: {e}"), None, time);
+            }),
+            Command::SetUnits(units) => self.set_units(units.as_deref()),
+            Command::TunePart { part, edit, mirror } => {
+                *self.doc.tuning.get_mut(part) = edit;
+                if mirror {
+                    if let Some(twin) = part.twin() {
+                        *self.doc.tuning.get_mut(twin) = edit.mirrored();
+                    }
+                }
+                self.doc.refresh_tuned();
+                Ok(())
+            }
+            Command::SetTuning(tuning) => {
+                self.doc.tuning = tuning;
+                self.doc.refresh_tuned();
+                Ok(())
+            }
+            Command::SetControls(controls) => {
+                self.doc.anim = controls;
+                Ok(())
+            }
+            Command::ApplyExpression(name) => {
+                self.apply_expression(&name);
+                Ok(())
+            }
+            Command::Notify { level, text, at } => {
+                self.notify(level, text, at, time);
+                Ok(())
+            }
+        }
+    }
+}

@@ -1,0 +1,94 @@
+//! What a panel asks the editor to do. Panels draw from a read-only view of the document and push
+//! `Command`s; `Editor::apply` carries them out, so marking results stale, rerunning a live fit and
+//! keeping the tuned model current happen in one place whichever panel, shortcut or script asked.
+
+use std::path::PathBuf;
+
+use glam::Vec2;
+
+use super::export_job::ExportKind;
+use super::prompts::OpenKind;
+use super::state::{AnimControls, Level, MethodChoice, Side};
+use crate::model::tune::{Part, PartTune, Tuning};
+
+/// One edit or action on the document.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Command {
+    /// Places landmark `index` of `side` at image pixel `pixel` (or moves it there while `dragging`).
+    /// `screen` is where a miss is reported, beside the cursor.
+    PlaceLandmark {
+        /// The pane.
+        side: Side,
+        /// Which of the six.
+        index: usize,
+        /// Pixel on the pane's image.
+        pixel: Vec2,
+        /// Part of a drag that has not ended.
+        dragging: bool,
+        /// The cursor, window points.
+        screen: Option<Vec2>,
+    },
+    /// A landmark drag ended (the refined fit reruns now).
+    EndDrag,
+    /// Removes landmark `index` of `side`.
+    RemoveLandmark {
+        /// The pane.
+        side: Side,
+        /// Which of the six.
+        index: usize,
+    },
+    /// Switches the adaptation method.
+    SetMethod(MethodChoice),
+    /// Turns the live rerun on or off.
+    SetLive(bool),
+    /// Runs the fit now.
+    Run,
+    /// Cancels the fit in flight.
+    Cancel,
+    /// Goes back one edit.
+    Undo,
+    /// Reapplies the edit undone last.
+    Redo,
+    /// Opens a file as `kind`.
+    Open {
+        /// What it is opened as.
+        kind: OpenKind,
+        /// The file or folder.
+        path: PathBuf,
+    },
+    /// Saves the project to `path`.
+    SaveProject(PathBuf),
+    /// Exports the adapted model.
+    Export {
+        /// What is written.
+        kind: ExportKind,
+        /// Where.
+        path: PathBuf,
+    },
+    /// States the scan's unit (`None`: unknown, estimated from the IOD).
+    SetUnits(Option<String>),
+    /// Sets one eye's or teeth row's edit; with the mirror lock, its twin's mirror image too.
+    TunePart {
+        /// The part.
+        part: Part,
+        /// Its edit.
+        edit: PartTune,
+        /// The mirror lock.
+        mirror: bool,
+    },
+    /// Replaces all the eye and teeth edits.
+    SetTuning(Tuning),
+    /// Sets the Animate panel's controls (sliders, expression choices, script).
+    SetControls(AnimControls),
+    /// Poses the face with the built-in expression of this name.
+    ApplyExpression(String),
+    /// Tells the user something (beside the cursor when `at` is given).
+    Notify {
+        /// How much it matters.
+        level: Level,
+        /// The message.
+        text: String,
+        /// The cursor, window points.
+        at: Option<Vec2>,
+    },
+}
