@@ -102,6 +102,14 @@ impl Editor {
                 self.apply_expression(&name);
                 Ok(())
             }
+            Command::TurnScanRender(delta) => {
+                self.orbit_scan_pane(delta);
+                Ok(())
+            }
+            Command::ScanRenderFront => {
+                self.scan_pane_front();
+                Ok(())
+            }
             Command::Notify { level, text, at } => {
                 self.notify(level, text, at, time);
                 Ok(())

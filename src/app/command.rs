@@ -82,6 +82,10 @@ pub enum Command {
     SetControls(AnimControls),
     /// Poses the face with the built-in expression of this name.
     ApplyExpression(String),
+    /// Turns the scan's render by `(yaw, pitch)` radians.
+    TurnScanRender((f32, f32)),
+    /// Turns the scan's render back to the front.
+    ScanRenderFront,
     /// Tells the user something (beside the cursor when `at` is given).
     Notify {
         /// How much it matters.

@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use super::session::{PipelineOutput, Session};
-use super::state::{AnimControls, Landmarks, MethodChoice, StageMark, TunedModel};
+use super::state::{AnimControls, Landmarks, MethodChoice, Side, StageMark, TunedModel};
 use super::undo::EditState;
 
 use crate::adapt::report::scan_units;
@@ -64,6 +64,18 @@ impl Document {
             tuning: self.tuning,
             units: self.units.clone(),
         }
+    }
+
+    /// The side and landmark the next click is for: the scan's first missing landmark, else the
+    /// generic's (whose six normally come preset).
+    pub fn next_to_place(&self) -> Option<(Side, usize)> {
+        if let Some(i) = self.landmarks.scan.next_missing() {
+            return Some((Side::Scan, i));
+        }
+        self.landmarks
+            .generic
+            .next_missing()
+            .map(|i| (Side::Generic, i))
     }
 
     /// True when every stage is done for the current landmarks.

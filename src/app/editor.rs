@@ -9,6 +9,7 @@ use glam::Vec2;
 
 use super::document::Document;
 use super::jobs::Jobs;
+use super::landmarks_view::landmarks_view_ui;
 use super::pipeline_panel::pipeline_panel_ui;
 use super::project_state::{ProjectState, AUTOSAVE_SECONDS};
 use super::prompts::OpenKind;
@@ -87,6 +88,12 @@ impl Editor {
                 }
             }
         }
+    }
+
+    /// The side and landmark the next click is for: the scan's first missing landmark, else the
+    /// generic's (whose six normally come preset).
+    pub fn next_to_place(&self) -> Option<(Side, usize)> {
+        self.doc.next_to_place()
     }
 
     /// Both sides' landmarks.
@@ -256,6 +263,16 @@ impl Editor {
         *slot = Some(Pick { pixel, point });
         self.inputs_changed();
         Ok(())
+    }
+
+    /// With Live on: reruns paper mode at once (every drag frame); refined mode only when a drag ends.
+    pub(super) fn after_edit(&mut self, dragging: bool, time: f64) {
+        if !self.doc.live || !self.doc.landmarks.complete() || self.doc.session.pipeline.is_none() {
+            return;
+        }
+        if self.doc.method == MethodChoice::Paper || !dragging {
+            self.run_pipeline(time);
+        }
     }
 
     /// Removes landmark `index` on `side`.
@@ -439,7 +456,11 @@ impl Editor {
             ui.separator();
             match self.view.tab {
                 Tab::View3d => self.viewport_ui(ui),
-                Tab::Landmarks => self.landmarks_view_ui(ui, time),
+                Tab::Landmarks => {
+                    let mut out = Vec::new();
+                    landmarks_view_ui(ui, &self.doc, &self.jobs, &mut self.view, &mut out);
+                    self.apply_all(out, time);
+                }
             }
         });
         self.windows_ui(ui.ctx(), time);

@@ -39,6 +39,7 @@ pub mod runner;
 pub mod scan_pane;
 pub mod scan_panel;
 pub mod scan_render;
+pub mod scan_view;
 pub mod session;
 pub mod shortcuts;
 pub mod skin_bake;

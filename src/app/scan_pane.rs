@@ -7,77 +7,41 @@ use std::path::Path;
 
 use glam::{Vec2, Vec3};
 
+use super::command::Command;
+use super::document::Document;
 use super::editor::Editor;
+use super::jobs::Jobs;
 use super::locate::PaneSource;
 use super::scan_render::SCAN_RENDER_SIZE;
+use super::scan_view::{marker_pixel, pane_mode, pane_source};
 use super::state::{landmark_label, Level, Pick, ScanPaneMode, Side};
+use super::view_state::ViewState;
 use crate::adapt::landmarks::snap_points;
 use crate::adapt::TargetLandmarks;
-use crate::geom::bary::interpolate2;
 use crate::geom::bvh::MeshBvh;
-use crate::geom::TriMesh;
 use crate::io::landmarks::LandmarksFile;
-
-/// Radians of orbit per screen point dragged across the pane: half a turn across about 600 points,
-/// as in the 3D view.
-const ORBIT_RAD_PER_POINT: f32 = std::f32::consts::PI / 600.0;
 
 impl Editor {
     /// What the scan pane shows now: the render where the scan has no image, else the user's choice.
     pub fn scan_pane_mode(&self) -> ScanPaneMode {
-        match (&self.doc.session.scan, &self.doc.session.scan_render) {
-            (None, Some(_)) => ScanPaneMode::Render,
-            (Some(_), Some(_)) => self.view.scan_pane_choice,
-            _ => ScanPaneMode::Image,
-        }
+        pane_mode(&self.doc.session, self.view.scan_pane_choice)
     }
 
     /// Switches the scan pane between the reflectance image and the render (where both exist).
     pub fn set_scan_pane_mode(&mut self, mode: ScanPaneMode) {
-        if mode != self.view.scan_pane_choice {
-            self.view.scan_pane_choice = mode;
-            // Another image: upload it, and fit it to the pane afresh.
-            self.view.textures[1] = None;
-            self.view.views[1] = Default::default();
-        }
+        self.view.set_scan_pane_choice(mode);
     }
 
     /// The scan pane's image and locator for what it shows now.
     pub(super) fn scan_pane_source(&self) -> Option<PaneSource> {
-        match (self.scan_pane_mode(), &self.doc.session.scan_render) {
-            (ScanPaneMode::Render, Some(render)) => {
-                let name = self
-                    .doc
-                    .session
-                    .scan
-                    .as_ref()
-                    .map(|s| s.name.clone())
-                    .or_else(|| scan_file_name(&self.doc.session))
-                    .unwrap_or_else(|| "scan".into());
-                Some(render.pane(name))
-            }
-            _ => self.doc.session.scan.clone(),
-        }
+        pane_source(&self.doc.session, self.view.scan_pane_choice)
     }
 
     /// Where the scan pane draws a placed landmark: the render projects its 3D point; the reflectance
     /// image keeps the clicked pixel unless the point was placed elsewhere (on the render, in the 3D
     /// view), when its texture coordinates say where. `None` when the render's view hides it.
     pub(super) fn scan_marker_pixel(&self, pick: &Pick) -> Option<Vec2> {
-        let render = self.doc.session.scan_render.as_ref();
-        match (self.scan_pane_mode(), render) {
-            (ScanPaneMode::Render, Some(render)) => render.project(pick.point),
-            (ScanPaneMode::Image, Some(render)) => {
-                let size = self.doc.session.scan.as_ref().map(|s| s.image.size)?;
-                let size = (size[0] as u32, size[1] as u32);
-                match uv_pixel(render.mesh(), render.bvh(), pick.point, size) {
-                    // Within a few pixels: the click itself, exact.
-                    Some(p) if p.distance(pick.pixel) > 3.0 => Some(p),
-                    _ => Some(pick.pixel),
-                }
-            }
-            _ => Some(pick.pixel),
-        }
+        marker_pixel(&self.doc.session, self.view.scan_pane_choice, pick)
     }
 
     /// Where the scan pane draws scan landmark `index` now, in its image's pixels (for tests and
@@ -99,13 +63,7 @@ impl Editor {
 
     /// True while a view of the scan's render is being made.
     pub fn scan_render_busy(&self) -> bool {
-        self.jobs.scan_orbit.busy()
-            || self
-                .doc
-                .session
-                .scan_render
-                .as_ref()
-                .is_some_and(|r| r.shown.orbit != self.jobs.scan_orbit.wanted)
+        scan_render_busy(&self.doc, &self.jobs)
     }
 
     /// Collects a finished view of the scan's render and starts the next; called every frame.
@@ -129,14 +87,6 @@ impl Editor {
         if self.scan_render_busy() {
             ctx.request_repaint();
         }
-    }
-
-    /// Drag in the render pane: orbit by the drag of `delta_points` screen points.
-    pub(super) fn scan_pane_orbit_drag(&mut self, delta_points: Vec2) {
-        self.orbit_scan_pane((
-            -delta_points.x * ORBIT_RAD_PER_POINT,
-            delta_points.y * ORBIT_RAD_PER_POINT,
-        ));
     }
 
     /// Places scan landmark `index` at the scan surface point `point` (already on the surface): its
@@ -316,57 +266,46 @@ impl Editor {
         }
         Ok(())
     }
-
-    /// The scan pane's header controls: Image | Render where both exist, Front for the render.
-    pub(super) fn scan_pane_header_ui(&mut self, ui: &mut egui::Ui) {
-        ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
-            let mode = self.scan_pane_mode();
-            if mode == ScanPaneMode::Render {
-                let front = ui
-                    .small_button("Front")
-                    .on_hover_text("Turn the render back to the front view");
-                if front.clicked() {
-                    self.scan_pane_front();
-                }
-                if self.scan_render_busy() {
-                    ui.spinner();
-                }
-            }
-            if self.doc.session.scan.is_some() && self.doc.session.scan_render.is_some() {
-                let mut choice = mode;
-                ui.selectable_value(&mut choice, ScanPaneMode::Render, "Render")
-                    .on_hover_text(
-                        "The scan rendered: orbit with a right or middle drag, or Alt+drag",
-                    );
-                ui.selectable_value(&mut choice, ScanPaneMode::Image, "Image")
-                    .on_hover_text("The scan's reflectance image");
-                self.set_scan_pane_mode(choice);
-            }
-        });
-    }
 }
 
-/// The pixel of the `size` image a scan's texture coordinates put the scan point nearest `point` at.
-fn uv_pixel(mesh: &TriMesh, bvh: &MeshBvh, point: Vec3, size: (u32, u32)) -> Option<Vec2> {
-    let uvs = mesh.uvs.as_ref()?;
-    let hit = bvh.closest_point(point)?;
-    let [a, b, c] = *mesh.triangles.get(hit.triangle as usize)?;
-    let uv = |v: u32| uvs.get(v as usize).copied();
-    let uv = interpolate2(hit.bary, uv(a)?, uv(b)?, uv(c)?);
-    Some(Vec2::new(
-        uv.x * size.0 as f32,
-        (1.0 - uv.y) * size.1 as f32,
-    ))
+/// The scan pane's header controls: Image | Render where both exist, Front for the render.
+pub fn scan_pane_header_ui(
+    ui: &mut egui::Ui,
+    doc: &Document,
+    jobs: &Jobs,
+    view: &mut ViewState,
+    out: &mut Vec<Command>,
+) {
+    ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+        let mode = pane_mode(&doc.session, view.scan_pane_choice);
+        if mode == ScanPaneMode::Render {
+            let front = ui
+                .small_button("Front")
+                .on_hover_text("Turn the render back to the front view");
+            if front.clicked() {
+                out.push(Command::ScanRenderFront);
+            }
+            if scan_render_busy(doc, jobs) {
+                ui.spinner();
+            }
+        }
+        if doc.session.scan.is_some() && doc.session.scan_render.is_some() {
+            let mut choice = mode;
+            ui.selectable_value(&mut choice, ScanPaneMode::Render, "Render")
+                .on_hover_text("The scan rendered: orbit with a right or middle drag, or Alt+drag");
+            ui.selectable_value(&mut choice, ScanPaneMode::Image, "Image")
+                .on_hover_text("The scan's reflectance image");
+            view.set_scan_pane_choice(choice);
+        }
+    });
 }
 
-/// The scan file's name, for the render pane's header of a scan without an image.
-fn scan_file_name(session: &super::session::Session) -> Option<String> {
-    match session.scan_origin.as_ref()? {
-        super::session::ScanOrigin::File { path, .. } => {
-            path.file_name().map(|n| n.to_string_lossy().into_owned())
-        }
-        super::session::ScanOrigin::Sample { seed, .. } => {
-            Some(format!("sample (synthetic, seed {seed})"))
-        }
-    }
+/// True while a view of the scan's render is being made.
+pub fn scan_render_busy(doc: &Document, jobs: &Jobs) -> bool {
+    jobs.scan_orbit.busy()
+        || doc
+            .session
+            .scan_render
+            .as_ref()
+            .is_some_and(|r| r.shown.orbit != jobs.scan_orbit.wanted)
 }

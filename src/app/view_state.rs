@@ -98,4 +98,14 @@ impl ViewState {
             format!("{ms:width$.1} ms")
         }
     }
+
+    /// Switches the scan pane between the reflectance image and the render (where both exist).
+    pub fn set_scan_pane_choice(&mut self, mode: ScanPaneMode) {
+        if mode != self.scan_pane_choice {
+            self.scan_pane_choice = mode;
+            // Another image: upload it, and fit it to the pane afresh.
+            self.textures[1] = None;
+            self.views[1] = Default::default();
+        }
+    }
 }
