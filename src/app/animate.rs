@@ -8,8 +8,14 @@ use std::sync::Arc;
 use glam::Vec3;
 
 use super::anim_runtime::AnimRuntime;
+use super::arkit_panel::arkit_section_ui;
+use super::command::Command;
+use super::document::Document;
 use super::editor::Editor;
+use super::jobs::Jobs;
 use super::state::{AnimControls, Level, ShownStage, SidePanel};
+use super::timeline::timeline_ui;
+use super::view_state::ViewState;
 use crate::model::FaceModel;
 use crate::sim::animator::Controls;
 use crate::sim::expression::{blend, by_name, Expression, EXPRESSION_NAMES};
@@ -110,7 +116,7 @@ impl Editor {
     }
 
     /// Sets the sliders from the blend of the current and target expressions.
-    fn set_from_expression(&mut self) {
+    pub(super) fn set_from_expression(&mut self) {
         let Some(runtime) = self.jobs.anim_runtime.as_ref() else {
             return;
         };
@@ -265,187 +271,189 @@ impl Editor {
             .as_ref()
             .is_some_and(|r| r.job.is_some())
     }
+}
 
-    /// The Animate panel.
-    pub(super) fn animate_panel_ui(&mut self, ui: &mut egui::Ui) {
-        let Some(runtime) = self.jobs.anim_runtime.as_ref() else {
-            ui.weak("Open a generic model to animate it.");
-            return;
-        };
-        ui.label(if self.doc.output.is_some() {
-            "Animating the adapted model"
+/// The Animate panel.
+pub fn animate_panel_ui(
+    ui: &mut egui::Ui,
+    doc: &Document,
+    jobs: &Jobs,
+    view: &mut ViewState,
+    out: &mut Vec<Command>,
+) {
+    let Some(runtime) = jobs.anim_runtime.as_ref() else {
+        ui.weak("Open a generic model to animate it.");
+        return;
+    };
+    let mut anim = doc.anim.clone();
+    ui.label(if doc.output.is_some() {
+        "Animating the adapted model"
+    } else {
+        "Animating the generic (no fit yet)"
+    });
+    let posing = runtime.job.is_some();
+    let max_jaw = runtime.max_jaw_deg.max(1.0);
+    let names = runtime.names.clone();
+    let regions = runtime.regions.clone();
+    let mirror = runtime.mirror.clone();
+    let sliders_before = (
+        anim.contractions.clone(),
+        anim.jaw_deg,
+        anim.eyelids,
+        anim.eyelids_each,
+    );
+    ui.horizontal(|ui| {
+        if posing {
+            ui.spinner();
+            ui.weak("posing the face...");
         } else {
-            "Animating the generic (no fit yet)"
-        });
-        let posing = runtime.job.is_some();
-        let max_jaw = runtime.max_jaw_deg.max(1.0);
-        let names = runtime.names.clone();
-        let regions = runtime.regions.clone();
-        let mirror = runtime.mirror.clone();
-        let sliders_before = (
-            self.doc.anim.contractions.clone(),
-            self.doc.anim.jaw_deg,
-            self.doc.anim.eyelids,
-            self.doc.anim.eyelids_each,
-        );
-        ui.horizontal(|ui| {
-            if posing {
-                ui.spinner();
-                ui.weak("posing the face...");
-            } else {
-                ui.weak("pose at rest under these controls");
+            ui.weak("pose at rest under these controls");
+        }
+    });
+    ui.add_space(4.0);
+    ui.label("Expression");
+    let mut chosen = None;
+    ui.horizontal_wrapped(|ui| {
+        for (index, name) in EXPRESSION_NAMES.iter().enumerate() {
+            if ui
+                .selectable_label(anim.current == index && anim.blend == 0.0, *name)
+                .clicked()
+            {
+                chosen = Some(*name);
             }
-        });
-        ui.add_space(4.0);
-        ui.label("Expression");
-        let mut chosen = None;
-        ui.horizontal_wrapped(|ui| {
-            for (index, name) in EXPRESSION_NAMES.iter().enumerate() {
-                if ui
-                    .selectable_label(
-                        self.doc.anim.current == index && self.doc.anim.blend == 0.0,
-                        *name,
-                    )
-                    .clicked()
-                {
-                    chosen = Some(*name);
+        }
+    });
+    let mut reblend = false;
+    ui.horizontal(|ui| {
+        let label = ui.label("Blend to");
+        egui::ComboBox::from_id_salt("blend_target")
+            .selected_text(EXPRESSION_NAMES.get(anim.target).copied().unwrap_or(""))
+            .show_ui(ui, |ui| {
+                for (index, name) in EXPRESSION_NAMES.iter().enumerate() {
+                    reblend |= ui
+                        .selectable_value(&mut anim.target, index, *name)
+                        .changed();
                 }
-            }
-        });
-        let mut reblend = false;
-        ui.horizontal(|ui| {
-            let label = ui.label("Blend to");
-            egui::ComboBox::from_id_salt("blend_target")
-                .selected_text(
-                    EXPRESSION_NAMES
-                        .get(self.doc.anim.target)
-                        .copied()
-                        .unwrap_or(""),
-                )
-                .show_ui(ui, |ui| {
-                    for (index, name) in EXPRESSION_NAMES.iter().enumerate() {
-                        reblend |= ui
-                            .selectable_value(&mut self.doc.anim.target, index, *name)
-                            .changed();
-                    }
-                })
-                .response
-                .labelled_by(label.id);
-        });
-        reblend |= ui
-            .add(egui::Slider::new(&mut self.doc.anim.blend, 0.0..=1.0).text("blend"))
-            .changed();
-        egui::CollapsingHeader::new("ARKit")
-            .default_open(false)
-            .show(ui, |ui| self.arkit_section_ui(ui));
-        ui.separator();
-        egui::CollapsingHeader::new("Timeline")
-            .default_open(true)
-            .show(ui, |ui| self.timeline_ui(ui));
-        ui.separator();
+            })
+            .response
+            .labelled_by(label.id);
+    });
+    reblend |= ui
+        .add(egui::Slider::new(&mut anim.blend, 0.0..=1.0).text("blend"))
+        .changed();
+    egui::CollapsingHeader::new("ARKit")
+        .default_open(false)
+        .show(ui, |ui| arkit_section_ui(ui, view, out));
+    ui.separator();
+    egui::CollapsingHeader::new("Timeline")
+        .default_open(true)
+        .show(ui, |ui| timeline_ui(ui, doc, view, out));
+    ui.separator();
 
-        ui.add(egui::Slider::new(&mut self.doc.anim.jaw_deg, 0.0..=max_jaw).text("jaw (deg)"));
-        ui.add(egui::Slider::new(&mut self.doc.anim.eyelids, -0.5..=1.0).text("eyelids"));
-        ui.horizontal(|ui| {
-            ui.checkbox(&mut self.doc.anim.mirror, "Mirror lock")
-                .on_hover_text("A slider of one side moves its twin on the other side too");
-            if ui.button("Reset").clicked() {
-                self.doc.anim.contractions.iter_mut().for_each(|c| *c = 0.0);
-                self.doc.anim.jaw_deg = 0.0;
-                self.doc.anim.eyelids = 0.0;
-                self.doc.anim.eyelids_each = [0.0; 2];
-                self.doc.anim.current = 0;
-                self.doc.anim.blend = 0.0;
-            }
-        });
-        ui.separator();
+    ui.add(egui::Slider::new(&mut anim.jaw_deg, 0.0..=max_jaw).text("jaw (deg)"));
+    ui.add(egui::Slider::new(&mut anim.eyelids, -0.5..=1.0).text("eyelids"));
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut anim.mirror, "Mirror lock")
+            .on_hover_text("A slider of one side moves its twin on the other side too");
+        if ui.button("Reset").clicked() {
+            anim.contractions.iter_mut().for_each(|c| *c = 0.0);
+            anim.jaw_deg = 0.0;
+            anim.eyelids = 0.0;
+            anim.eyelids_each = [0.0; 2];
+            anim.current = 0;
+            anim.blend = 0.0;
+        }
+    });
+    ui.separator();
 
-        let mut moved: Option<(usize, f32)> = None;
-        egui::ScrollArea::vertical()
-            .id_salt("muscle_sliders")
-            .show(ui, |ui| {
-                let others = regions
-                    .iter()
-                    .filter(|r| !REGIONS.contains(&r.as_str()))
-                    .cloned();
-                let mut order: Vec<String> = REGIONS.iter().map(|r| (*r).to_owned()).collect();
-                order.extend(others);
-                order.dedup();
-                for region in order {
-                    let members: Vec<usize> =
-                        (0..names.len()).filter(|&i| regions[i] == region).collect();
-                    if members.is_empty() {
-                        continue;
-                    }
-                    let selected = self.view.view3d.selected_muscle;
-                    // A muscle clicked in the view opens its region to show its slider.
-                    let reveal = self.view.view3d.scroll_to_muscle
-                        && selected.is_some_and(|s| members.contains(&s));
-                    egui::CollapsingHeader::new(format!("{region} ({})", members.len()))
-                        .default_open(true)
-                        .open(reveal.then_some(true))
-                        .show(ui, |ui| {
-                            for i in members {
-                                let Some(value) = self.doc.anim.contractions.get_mut(i) else {
-                                    continue;
-                                };
-                                let side = if names[i].ends_with("_left") {
-                                    " L"
-                                } else if names[i].ends_with("_right") {
-                                    " R"
-                                } else {
-                                    ""
-                                };
-                                let slider = egui::Slider::new(value, 0.0..=1.0)
-                                    .text(format!("{}{side}", short_name(&names[i])));
-                                let response = if selected == Some(i) {
-                                    egui::Frame::new()
-                                        .fill(ui.visuals().selection.bg_fill.gamma_multiply(0.6))
-                                        .corner_radius(3.0)
-                                        .show(ui, |ui| ui.add(slider))
-                                        .inner
-                                } else {
-                                    ui.add(slider)
-                                }
-                                .on_hover_text(&names[i]);
-                                if selected == Some(i)
-                                    && std::mem::take(&mut self.view.view3d.scroll_to_muscle)
-                                {
-                                    response.scroll_to_me(Some(egui::Align::Center));
-                                }
-                                if response.changed() {
-                                    moved = Some((i, *value));
-                                    // The slider in hand is the muscle the overlay shows white.
-                                    self.view.view3d.selected_muscle = Some(i);
-                                }
+    let mut moved: Option<(usize, f32)> = None;
+    egui::ScrollArea::vertical()
+        .id_salt("muscle_sliders")
+        .show(ui, |ui| {
+            let others = regions
+                .iter()
+                .filter(|r| !REGIONS.contains(&r.as_str()))
+                .cloned();
+            let mut order: Vec<String> = REGIONS.iter().map(|r| (*r).to_owned()).collect();
+            order.extend(others);
+            order.dedup();
+            for region in order {
+                let members: Vec<usize> =
+                    (0..names.len()).filter(|&i| regions[i] == region).collect();
+                if members.is_empty() {
+                    continue;
+                }
+                let selected = view.view3d.selected_muscle;
+                // A muscle clicked in the view opens its region to show its slider.
+                let reveal =
+                    view.view3d.scroll_to_muscle && selected.is_some_and(|s| members.contains(&s));
+                egui::CollapsingHeader::new(format!("{region} ({})", members.len()))
+                    .default_open(true)
+                    .open(reveal.then_some(true))
+                    .show(ui, |ui| {
+                        for i in members {
+                            let Some(value) = anim.contractions.get_mut(i) else {
+                                continue;
+                            };
+                            let side = if names[i].ends_with("_left") {
+                                " L"
+                            } else if names[i].ends_with("_right") {
+                                " R"
+                            } else {
+                                ""
+                            };
+                            let slider = egui::Slider::new(value, 0.0..=1.0)
+                                .text(format!("{}{side}", short_name(&names[i])));
+                            let response = if selected == Some(i) {
+                                egui::Frame::new()
+                                    .fill(ui.visuals().selection.bg_fill.gamma_multiply(0.6))
+                                    .corner_radius(3.0)
+                                    .show(ui, |ui| ui.add(slider))
+                                    .inner
+                            } else {
+                                ui.add(slider)
                             }
-                        });
-                }
-            });
-        if let Some((i, value)) = moved {
-            if self.doc.anim.mirror {
-                if let Some(Some(twin)) = mirror.get(i) {
-                    if let Some(slot) = self.doc.anim.contractions.get_mut(*twin) {
-                        *slot = value;
-                    }
+                            .on_hover_text(&names[i]);
+                            if selected == Some(i)
+                                && std::mem::take(&mut view.view3d.scroll_to_muscle)
+                            {
+                                response.scroll_to_me(Some(egui::Align::Center));
+                            }
+                            if response.changed() {
+                                moved = Some((i, *value));
+                                // The slider in hand is the muscle the overlay shows white.
+                                view.view3d.selected_muscle = Some(i);
+                            }
+                        }
+                    });
+            }
+        });
+    if let Some((i, value)) = moved {
+        if anim.mirror {
+            if let Some(Some(twin)) = mirror.get(i) {
+                if let Some(slot) = anim.contractions.get_mut(*twin) {
+                    *slot = value;
                 }
             }
         }
-        if let Some(name) = chosen {
-            self.apply_expression(name);
-        } else if reblend {
-            self.set_from_expression();
-        }
-        let sliders_after = (
-            self.doc.anim.contractions.clone(),
-            self.doc.anim.jaw_deg,
-            self.doc.anim.eyelids,
-            self.doc.anim.eyelids_each,
-        );
-        if sliders_after != sliders_before {
-            // The user posed the face by hand: the sliders take it back from the timeline.
-            self.view.playback.engaged = false;
-            self.view.playback.playing = false;
-        }
+    }
+    if anim != doc.anim {
+        out.push(Command::SetControls(anim.clone()));
+    }
+    if let Some(name) = chosen {
+        out.push(Command::ApplyExpression(name.to_owned()));
+    } else if reblend {
+        out.push(Command::Reblend);
+    }
+    let sliders_after = (
+        anim.contractions.clone(),
+        anim.jaw_deg,
+        anim.eyelids,
+        anim.eyelids_each,
+    );
+    if sliders_after != sliders_before {
+        // The user posed the face by hand: the sliders take it back from the timeline.
+        view.playback.engaged = false;
+        view.playback.playing = false;
     }
 }

@@ -102,12 +102,36 @@ impl Editor {
                 self.apply_expression(&name);
                 Ok(())
             }
+            Command::Reblend => {
+                self.set_from_expression();
+                Ok(())
+            }
+            Command::ApplyArkitWeights(weights) => {
+                self.apply_arkit_weights(&weights).inspect_err(|e| {
+                    self.notify(Level::Error, e.clone(), None, time);
+                })
+            }
+            Command::LoadArkitWeights(path) => self.load_arkit_weights(&path).inspect_err(|e| {
+                self.notify(Level::Error, e.clone(), None, time);
+            }),
+            Command::KeySliders => {
+                self.key_sliders();
+                Ok(())
+            }
+            Command::DeleteKey => {
+                self.delete_key();
+                Ok(())
+            }
             Command::TurnScanRender(delta) => {
                 self.orbit_scan_pane(delta);
                 Ok(())
             }
             Command::ScanRenderFront => {
                 self.scan_pane_front();
+                Ok(())
+            }
+            Command::DismissNotices => {
+                self.dismiss_notices();
                 Ok(())
             }
             Command::Notify { level, text, at } => {

@@ -2,6 +2,7 @@
 //! `Command`s; `Editor::apply` carries them out, so marking results stale, rerunning a live fit and
 //! keeping the tuned model current happen in one place whichever panel, shortcut or script asked.
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use glam::Vec2;
@@ -82,10 +83,22 @@ pub enum Command {
     SetControls(AnimControls),
     /// Poses the face with the built-in expression of this name.
     ApplyExpression(String),
+    /// Sets the sliders from the blend of the current and target expressions.
+    Reblend,
+    /// Poses the face with these ARKit weights (exact names).
+    ApplyArkitWeights(BTreeMap<String, f32>),
+    /// Loads ARKit weights from a file (the first frame of a capture) and poses the face with them.
+    LoadArkitWeights(PathBuf),
+    /// Keys the sliders into the animation script at the playhead.
+    KeySliders,
+    /// Deletes the script's key at the playhead.
+    DeleteKey,
     /// Turns the scan's render by `(yaw, pitch)` radians.
     TurnScanRender((f32, f32)),
     /// Turns the scan's render back to the front.
     ScanRenderFront,
+    /// Empties the Notices area (but for the standing unit notice).
+    DismissNotices,
     /// Tells the user something (beside the cursor when `at` is given).
     Notify {
         /// How much it matters.

@@ -7,9 +7,11 @@ use std::time::Instant;
 
 use glam::Vec2;
 
+use super::animate::animate_panel_ui;
 use super::document::Document;
 use super::jobs::Jobs;
 use super::landmarks_view::landmarks_view_ui;
+use super::notices::{cursor_notice_ui, notices_ui};
 use super::pipeline_panel::pipeline_panel_ui;
 use super::project_state::{ProjectState, AUTOSAVE_SECONDS};
 use super::prompts::OpenKind;
@@ -412,7 +414,9 @@ impl Editor {
         egui::Panel::bottom("status_bar").show(ui, |ui| {
             status_bar_ui(ui, &self.doc, &self.jobs, &self.view)
         });
-        self.notices_ui(ui);
+        let mut out = Vec::new();
+        notices_ui(ui, &self.doc, &mut self.view, &mut out);
+        self.apply_all(out, time);
         egui::Panel::left("pipeline_panel")
             .default_size(260.0)
             .resizable(true)
@@ -440,7 +444,11 @@ impl Editor {
                         pipeline_panel_ui(ui, &self.doc, &self.jobs, &mut self.view, &mut out);
                         self.apply_all(out, time);
                     }
-                    SidePanel::Animate => self.animate_panel_ui(ui),
+                    SidePanel::Animate => {
+                        let mut out = Vec::new();
+                        animate_panel_ui(ui, &self.doc, &self.jobs, &mut self.view, &mut out);
+                        self.apply_all(out, time);
+                    }
                     SidePanel::Tune => {
                         let mut out = Vec::new();
                         tune_panel_ui(ui, &self.doc, &mut self.view, &mut out);
@@ -466,7 +474,7 @@ impl Editor {
         self.windows_ui(ui.ctx(), time);
         self.save_prompt_ui(ui.ctx(), time);
         self.project_modals_ui(ui.ctx(), time);
-        self.cursor_notice_ui(ui.ctx(), time);
+        cursor_notice_ui(ui.ctx(), &self.view, time);
         // A held button is a gesture in progress: its changes become one undo step when it ends.
         let gesture = ui.input(|i| i.pointer.any_down());
         // An undo or redo from the Edit menu moved the history itself: not an edit to record.

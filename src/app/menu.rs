@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use super::editor::Editor;
 use super::export_job::ExportKind;
-use super::prompts::{OpenKind, PathPrompt, SaveKind, SavePrompt};
+use super::prompts::{OpenKind, SaveKind, SavePrompt};
 use super::shortcuts::{self, menu_button};
 use super::state::Level;
 use super::view_state::Tab;
@@ -187,11 +187,7 @@ impl Editor {
 
     /// Opens the open-file prompt for `kind` (File > Open..., Ctrl+O).
     pub fn open_prompt(&mut self, kind: OpenKind) {
-        self.view.prompt = Some(PathPrompt {
-            kind,
-            text: String::new(),
-            texture: String::new(),
-        });
+        self.view.open_prompt(kind);
     }
 
     /// The save prompt (Save As, Export, Save screenshot).

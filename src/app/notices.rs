@@ -6,11 +6,12 @@
 
 use glam::Vec2;
 
+use super::command::Command;
+use super::document::Document;
 use super::editor::Editor;
 use super::scan_panel::{nearest_unit, UNIT_CHOICES};
-use super::state::{Level, Notice, NoticeAction, NoticeSource, ShownStage};
-use super::view_state::Tab;
-use super::viewport_state::{AdaptedStyle, ScanStyle};
+use super::state::{Level, Notice, NoticeAction, NoticeSource};
+use super::view_state::ViewState;
 use crate::adapt::pipeline::{inconsistent_warning, unmatched_warning};
 use crate::adapt::report::mm_per_named_unit;
 
@@ -106,54 +107,15 @@ impl Editor {
         self.set_notices(NoticeSource::Fit, items, time);
     }
 
-    /// What the Notices area lists now, in order: the standing unit notice, then the warnings and
-    /// errors of the load, the fit, the export and the last few refused edits.
-    pub fn notice_area(&self) -> Vec<Notice> {
-        let mut shown = Vec::new();
-        if let Some(text) = self.unit_notice_text() {
-            shown.push(Notice {
-                text,
-                level: Level::Warning,
-                source: NoticeSource::Load,
-                action: Some(NoticeAction::SetUnit),
-                at: None,
-                time: 0.0,
-            });
-        }
-        let told = |source| {
-            self.view
-                .notices
-                .iter()
-                .filter(move |n| n.source == source && n.level != Level::Info)
-        };
-        for source in [NoticeSource::Load, NoticeSource::Fit, NoticeSource::Export] {
-            shown.extend(told(source).cloned());
-        }
-        let edits: Vec<&Notice> = told(NoticeSource::Edit).collect();
-        let skip = edits.len().saturating_sub(EDIT_ERRORS_SHOWN);
-        shown.extend(edits.into_iter().skip(skip).cloned());
-        shown
-    }
-
     /// Empties the Notices area of everything but the standing unit notice.
     pub fn dismiss_notices(&mut self) {
         self.view.notices.retain(|n| n.level == Level::Info);
     }
 
-    /// The standing notice while the scan's unit is unknown (none without a scan).
-    fn unit_notice_text(&self) -> Option<String> {
-        if self.doc.units.is_some() || self.doc.session.meshes.is_none() {
-            return None;
-        }
-        Some(match self.estimated_mm_per_unit() {
-            Some(mm) => format!(
-                "Scan unit unknown: estimated {mm:.3} mm per unit from the IOD (adult mean 63 mm); \
-                 exports say \"estimated\""
-            ),
-            None => "Scan unit unknown: it is estimated from the IOD once the scan's eye corners \
-                     are placed"
-                .into(),
-        })
+    /// What the Notices area lists now, in order: the standing unit notice, then the warnings and
+    /// errors of the load, the fit, the export and the last few refused edits.
+    pub fn notice_area(&self) -> Vec<Notice> {
+        notice_area(&self.doc, &self.view)
     }
 
     /// Does what a notice's button offers (`unit`: the unit chosen in "Set unit...").
@@ -164,122 +126,8 @@ impl Editor {
                     self.doc.units = Some(unit.to_owned());
                 }
             }
-            NoticeAction::ShowUnmatched => {
-                // The heat map draws unmatched vertices grey; the scan would hide the skin.
-                self.view.tab = Tab::View3d;
-                if matches!(self.view.shown, ShownStage::Generic | ShownStage::Global) {
-                    self.view.shown = ShownStage::Muscles;
-                }
-                self.view.view3d.adapted_style = AdaptedStyle::Heatmap;
-                self.view.view3d.scan_style = ScanStyle::Hidden;
-            }
+            NoticeAction::ShowUnmatched => self.view.show_unmatched(),
         }
-    }
-
-    /// The Notices area: a collapsible list above the status bar, hidden while there is nothing to
-    /// tell.
-    pub(super) fn notices_ui(&mut self, ui: &mut egui::Ui) {
-        let shown = self.notice_area();
-        if shown.is_empty() {
-            return;
-        }
-        egui::Panel::bottom("notices").show(ui, |ui| {
-            let errors = shown.iter().filter(|n| n.level == Level::Error).count();
-            let title = match errors {
-                0 => format!("Notices ({})", shown.len()),
-                e => format!("Notices ({}, {e} errors)", shown.len()),
-            };
-            egui::CollapsingHeader::new(title)
-                .id_salt("notices_area")
-                .default_open(true)
-                .show(ui, |ui| {
-                    egui::ScrollArea::vertical()
-                        .max_height(120.0)
-                        .auto_shrink([false, true])
-                        .show(ui, |ui| {
-                            for notice in &shown {
-                                self.notice_row_ui(ui, notice);
-                            }
-                        });
-                    if ui
-                        .small_button("Dismiss")
-                        .on_hover_text("Clear the list until the next load, fit or export")
-                        .clicked()
-                    {
-                        self.dismiss_notices();
-                    }
-                });
-        });
-    }
-
-    /// One line of the Notices area: the source, the text and the action's button.
-    fn notice_row_ui(&mut self, ui: &mut egui::Ui, notice: &Notice) {
-        ui.horizontal(|ui| {
-            let color = match notice.level {
-                Level::Info => ui.visuals().text_color(),
-                Level::Warning => ui.visuals().warn_fg_color,
-                Level::Error => ui.visuals().error_fg_color,
-            };
-            ui.monospace(format!("{:<6}", notice.source.tag()));
-            if notice.action == Some(NoticeAction::SetUnit) {
-                self.set_unit_menu_ui(ui);
-            }
-            let show_unmatched = notice.action == Some(NoticeAction::ShowUnmatched)
-                && ui
-                    .button("Show unmatched")
-                    .on_hover_text("The heat map: unmatched vertices are grey")
-                    .clicked();
-            if show_unmatched {
-                self.notice_action(NoticeAction::ShowUnmatched, None);
-            }
-            ui.add(egui::Label::new(egui::RichText::new(&notice.text).color(color)).wrap());
-        });
-    }
-
-    /// "Set unit...": the units facefit knows, the one nearest the estimate first.
-    fn set_unit_menu_ui(&mut self, ui: &mut egui::Ui) {
-        let estimate = self.estimated_mm_per_unit();
-        let mut units = UNIT_CHOICES.to_vec();
-        if let Some(mm) = estimate {
-            let nearest = nearest_unit(mm);
-            units.sort_by_key(|u| *u != nearest);
-        }
-        ui.menu_button("Set unit...", |ui| {
-            for (k, unit) in units.into_iter().enumerate() {
-                let mm = mm_per_named_unit(unit).unwrap_or(1.0);
-                let label = match (k, estimate) {
-                    (0, Some(_)) => format!("{unit} ({mm} mm, nearest the estimate)"),
-                    _ => format!("{unit} ({mm} mm)"),
-                };
-                if ui.button(label).clicked() {
-                    self.notice_action(NoticeAction::SetUnit, Some(unit));
-                }
-            }
-        });
-    }
-
-    /// The last notice raised at a cursor position, shown there for three seconds.
-    pub(super) fn cursor_notice_ui(&self, ctx: &egui::Context, time: f64) {
-        let Some(notice) = self
-            .view
-            .notices
-            .iter()
-            .rev()
-            .find(|n| n.at.is_some() && time - n.time < 3.0)
-        else {
-            return;
-        };
-        let Some(at) = notice.at else { return };
-        ctx.request_repaint();
-        egui::Area::new(egui::Id::unique("cursor_notice"))
-            .fixed_pos(egui::pos2(at.x + 16.0, at.y - 28.0))
-            .order(egui::Order::Tooltip)
-            .interactable(false)
-            .show(ctx, |ui| {
-                egui::Frame::popup(ui.style()).show(ui, |ui| {
-                    ui.colored_label(ui.visuals().error_fg_color, &notice.text);
-                });
-            });
     }
 }
 
@@ -288,4 +136,159 @@ fn log_notice(level: Level, text: &str) {
         Level::Info => log::info!("{text}"),
         Level::Warning | Level::Error => log::warn!("{text}"),
     }
+}
+
+/// What the Notices area lists now, in order: the standing unit notice, then the warnings and
+/// errors of the load, the fit, the export and the last few refused edits.
+pub fn notice_area(doc: &Document, view: &ViewState) -> Vec<Notice> {
+    let mut shown = Vec::new();
+    if let Some(text) = unit_notice_text(doc) {
+        shown.push(Notice {
+            text,
+            level: Level::Warning,
+            source: NoticeSource::Load,
+            action: Some(NoticeAction::SetUnit),
+            at: None,
+            time: 0.0,
+        });
+    }
+    let told = |source| {
+        view.notices
+            .iter()
+            .filter(move |n| n.source == source && n.level != Level::Info)
+    };
+    for source in [NoticeSource::Load, NoticeSource::Fit, NoticeSource::Export] {
+        shown.extend(told(source).cloned());
+    }
+    let edits: Vec<&Notice> = told(NoticeSource::Edit).collect();
+    let skip = edits.len().saturating_sub(EDIT_ERRORS_SHOWN);
+    shown.extend(edits.into_iter().skip(skip).cloned());
+    shown
+}
+
+/// The standing notice while the scan's unit is unknown (none without a scan).
+fn unit_notice_text(doc: &Document) -> Option<String> {
+    if doc.units.is_some() || doc.session.meshes.is_none() {
+        return None;
+    }
+    Some(match doc.estimated_mm_per_unit() {
+        Some(mm) => format!(
+            "Scan unit unknown: estimated {mm:.3} mm per unit from the IOD (adult mean 63 mm); \
+             exports say \"estimated\""
+        ),
+        None => "Scan unit unknown: it is estimated from the IOD once the scan's eye corners \
+                 are placed"
+            .into(),
+    })
+}
+
+/// The Notices area: a collapsible list above the status bar, hidden while there is nothing to
+/// tell.
+pub fn notices_ui(ui: &mut egui::Ui, doc: &Document, view: &mut ViewState, out: &mut Vec<Command>) {
+    let shown = notice_area(doc, view);
+    if shown.is_empty() {
+        return;
+    }
+    egui::Panel::bottom("notices").show(ui, |ui| {
+        let errors = shown.iter().filter(|n| n.level == Level::Error).count();
+        let title = match errors {
+            0 => format!("Notices ({})", shown.len()),
+            e => format!("Notices ({}, {e} errors)", shown.len()),
+        };
+        egui::CollapsingHeader::new(title)
+            .id_salt("notices_area")
+            .default_open(true)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical()
+                    .max_height(120.0)
+                    .auto_shrink([false, true])
+                    .show(ui, |ui| {
+                        for notice in &shown {
+                            notice_row_ui(ui, doc, view, notice, out);
+                        }
+                    });
+                if ui
+                    .small_button("Dismiss")
+                    .on_hover_text("Clear the list until the next load, fit or export")
+                    .clicked()
+                {
+                    out.push(Command::DismissNotices);
+                }
+            });
+    });
+}
+
+/// One line of the Notices area: the source, the text and the action's button.
+fn notice_row_ui(
+    ui: &mut egui::Ui,
+    doc: &Document,
+    view: &mut ViewState,
+    notice: &Notice,
+    out: &mut Vec<Command>,
+) {
+    ui.horizontal(|ui| {
+        let color = match notice.level {
+            Level::Info => ui.visuals().text_color(),
+            Level::Warning => ui.visuals().warn_fg_color,
+            Level::Error => ui.visuals().error_fg_color,
+        };
+        ui.monospace(format!("{:<6}", notice.source.tag()));
+        if notice.action == Some(NoticeAction::SetUnit) {
+            set_unit_menu_ui(ui, doc, out);
+        }
+        let show_unmatched = notice.action == Some(NoticeAction::ShowUnmatched)
+            && ui
+                .button("Show unmatched")
+                .on_hover_text("The heat map: unmatched vertices are grey")
+                .clicked();
+        if show_unmatched {
+            view.show_unmatched();
+        }
+        ui.add(egui::Label::new(egui::RichText::new(&notice.text).color(color)).wrap());
+    });
+}
+
+/// "Set unit...": the units facefit knows, the one nearest the estimate first.
+fn set_unit_menu_ui(ui: &mut egui::Ui, doc: &Document, out: &mut Vec<Command>) {
+    let estimate = doc.estimated_mm_per_unit();
+    let mut units = UNIT_CHOICES.to_vec();
+    if let Some(mm) = estimate {
+        let nearest = nearest_unit(mm);
+        units.sort_by_key(|u| *u != nearest);
+    }
+    ui.menu_button("Set unit...", |ui| {
+        for (k, unit) in units.into_iter().enumerate() {
+            let mm = mm_per_named_unit(unit).unwrap_or(1.0);
+            let label = match (k, estimate) {
+                (0, Some(_)) => format!("{unit} ({mm} mm, nearest the estimate)"),
+                _ => format!("{unit} ({mm} mm)"),
+            };
+            if ui.button(label).clicked() {
+                out.push(Command::SetUnits(Some(unit.to_owned())));
+            }
+        }
+    });
+}
+
+/// The last notice raised at a cursor position, shown there for three seconds.
+pub fn cursor_notice_ui(ctx: &egui::Context, view: &ViewState, time: f64) {
+    let Some(notice) = view
+        .notices
+        .iter()
+        .rev()
+        .find(|n| n.at.is_some() && time - n.time < 3.0)
+    else {
+        return;
+    };
+    let Some(at) = notice.at else { return };
+    ctx.request_repaint();
+    egui::Area::new(egui::Id::unique("cursor_notice"))
+        .fixed_pos(egui::pos2(at.x + 16.0, at.y - 28.0))
+        .order(egui::Order::Tooltip)
+        .interactable(false)
+        .show(ctx, |ui| {
+            egui::Frame::popup(ui.style()).show(ui, |ui| {
+                ui.colored_label(ui.visuals().error_fg_color, &notice.text);
+            });
+        });
 }

@@ -442,3 +442,26 @@ pub struct TunedModel {
     /// What pokes through the skin.
     pub clipping: Clipping,
 }
+
+impl Playback {
+    /// Starts or pauses playing `script`; a play at the end starts from the beginning.
+    pub fn toggle(&mut self, script: &Script) {
+        if self.playing {
+            self.playing = false;
+            return;
+        }
+        if self.time >= script.duration() {
+            self.time = 0.0;
+        }
+        self.playing = true;
+        self.engaged = true;
+        self.last_tick = None;
+    }
+
+    /// Moves the playhead to `time` and pauses there: the face shows the script's pose at that time.
+    pub fn scrub_to(&mut self, time: f32) {
+        self.time = time.max(0.0);
+        self.playing = false;
+        self.engaged = true;
+    }
+}

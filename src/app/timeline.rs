@@ -12,8 +12,12 @@ use std::path::Path;
 
 use egui::{Color32, Sense, Stroke};
 
+use super::command::Command;
+use super::document::Document;
 use super::editor::Editor;
+use super::prompts::{OpenKind, SaveKind, SavePrompt};
 use super::state::Playback;
+use super::view_state::ViewState;
 use crate::sim::expression::Expression;
 use crate::sim::script::{Keyframe, Script};
 
@@ -25,6 +29,18 @@ pub const NEW_SCRIPT_FPS: f32 = 30.0;
 const MAX_PLAYBACK_STEP_S: f64 = 0.05;
 
 impl Editor {
+    /// Starts or pauses playback; a play at the end starts from the beginning.
+    pub fn toggle_playback(&mut self) {
+        if let Some(script) = &self.doc.anim.script {
+            self.view.playback.toggle(script);
+        }
+    }
+
+    /// Moves the playhead to `time` and pauses there: the face shows the script's pose at that time.
+    pub fn scrub_to(&mut self, time: f32) {
+        self.view.playback.scrub_to(time);
+    }
+
     /// The playhead and playback state.
     pub fn playback(&self) -> &Playback {
         &self.view.playback
@@ -70,30 +86,6 @@ impl Editor {
             .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         self.view.playback.path = Some(path.to_path_buf());
         Ok(())
-    }
-
-    /// Starts or pauses playback; a play at the end starts from the beginning.
-    pub fn toggle_playback(&mut self) {
-        let Some(script) = self.doc.anim.script.as_ref() else {
-            return;
-        };
-        if self.view.playback.playing {
-            self.view.playback.playing = false;
-            return;
-        }
-        if self.view.playback.time >= script.duration() {
-            self.view.playback.time = 0.0;
-        }
-        self.view.playback.playing = true;
-        self.view.playback.engaged = true;
-        self.view.playback.last_tick = None;
-    }
-
-    /// Moves the playhead to `time` and pauses there: the face shows the script's pose at that time.
-    pub fn scrub_to(&mut self, time: f32) {
-        self.view.playback.time = time.max(0.0);
-        self.view.playback.playing = false;
-        self.view.playback.engaged = true;
     }
 
     /// The sliders as a keyframe's controls (every muscle by its full name).
@@ -183,108 +175,6 @@ impl Editor {
         self.view.playback.time = time;
         Some(dt)
     }
-
-    /// The timeline section of the Animate panel.
-    pub(super) fn timeline_ui(&mut self, ui: &mut egui::Ui) {
-        ui.horizontal_wrapped(|ui| {
-            if ui
-                .button("Load...")
-                .on_hover_text("Open a facefit-animation/1 JSON script")
-                .clicked()
-            {
-                self.open_prompt(super::prompts::OpenKind::AnimationScript);
-            }
-            let has_script = self.doc.anim.script.is_some();
-            if ui
-                .add_enabled(has_script, egui::Button::new("Save..."))
-                .on_hover_text("Write the script as facefit-animation/1 JSON")
-                .clicked()
-            {
-                self.view.save_prompt = Some(super::prompts::SavePrompt::at(
-                    super::prompts::SaveKind::AnimationScript,
-                    self.view.playback.path.as_deref(),
-                ));
-            }
-            if let Some(path) = &self.view.playback.path {
-                ui.weak(
-                    path.file_name()
-                        .map(|n| n.to_string_lossy().into_owned())
-                        .unwrap_or_default(),
-                );
-            }
-        });
-        let Some(script) = self.doc.anim.script.clone() else {
-            ui.weak(
-                "No script yet: \"Key sliders\" starts one at the playhead, Load... opens one.",
-            );
-            if ui.button("Key sliders").clicked() {
-                self.key_sliders();
-            }
-            return;
-        };
-        let duration = script.duration();
-        ui.horizontal(|ui| {
-            if ui
-                .button("|<")
-                .on_hover_text("To the start (Home)")
-                .clicked()
-            {
-                self.scrub_to(0.0);
-            }
-            let play = if self.view.playback.playing {
-                "Pause"
-            } else {
-                "Play"
-            };
-            if ui
-                .button(play)
-                .on_hover_text("Play or pause the script (Space over the 3D view)")
-                .clicked()
-            {
-                self.toggle_playback();
-            }
-            ui.checkbox(&mut self.view.playback.looping, "Loop");
-            ui.monospace(format!(
-                "{:.2} / {:.2} s  frame {}",
-                self.view.playback.time,
-                duration,
-                (self.view.playback.time * script.fps).round() as usize
-            ));
-        });
-        if let Some(time) = track_ui(ui, &script, self.view.playback.time) {
-            self.scrub_to(time);
-        }
-        ui.horizontal(|ui| {
-            if ui
-                .button("Key sliders")
-                .on_hover_text("Record the sliders at the playhead (replaces a key there)")
-                .clicked()
-            {
-                self.key_sliders();
-            }
-            let at_key = script.key_near(self.view.playback.time).is_some();
-            if ui
-                .add_enabled(
-                    at_key && script.keyframes.len() > 1,
-                    egui::Button::new("Delete key"),
-                )
-                .clicked()
-            {
-                self.delete_key();
-            }
-            ui.weak(format!(
-                "{} keys, {} fps",
-                script.keyframes.len(),
-                script.fps
-            ));
-        });
-        if self.view.playback.engaged {
-            ui.colored_label(
-                ui.visuals().warn_fg_color,
-                "The timeline poses the face; move a slider to take over.",
-            );
-        }
-    }
 }
 
 /// The track: one second ticks, a diamond per keyframe, the playhead; a click or drag on it scrubs.
@@ -361,4 +251,109 @@ fn track_ui(ui: &mut egui::Ui, script: &Script, time: f32) -> Option<f32> {
         return Some(frame);
     }
     None
+}
+
+/// The timeline section of the Animate panel.
+pub fn timeline_ui(
+    ui: &mut egui::Ui,
+    doc: &Document,
+    view: &mut ViewState,
+    out: &mut Vec<Command>,
+) {
+    ui.horizontal_wrapped(|ui| {
+        if ui
+            .button("Load...")
+            .on_hover_text("Open a facefit-animation/1 JSON script")
+            .clicked()
+        {
+            view.open_prompt(OpenKind::AnimationScript);
+        }
+        let has_script = doc.anim.script.is_some();
+        if ui
+            .add_enabled(has_script, egui::Button::new("Save..."))
+            .on_hover_text("Write the script as facefit-animation/1 JSON")
+            .clicked()
+        {
+            view.save_prompt = Some(SavePrompt::at(
+                SaveKind::AnimationScript,
+                view.playback.path.as_deref(),
+            ));
+        }
+        if let Some(path) = &view.playback.path {
+            ui.weak(
+                path.file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default(),
+            );
+        }
+    });
+    let Some(script) = doc.anim.script.clone() else {
+        ui.weak("No script yet: \"Key sliders\" starts one at the playhead, Load... opens one.");
+        if ui.button("Key sliders").clicked() {
+            out.push(Command::KeySliders);
+        }
+        return;
+    };
+    let duration = script.duration();
+    ui.horizontal(|ui| {
+        if ui
+            .button("|<")
+            .on_hover_text("To the start (Home)")
+            .clicked()
+        {
+            view.playback.scrub_to(0.0);
+        }
+        let play = if view.playback.playing {
+            "Pause"
+        } else {
+            "Play"
+        };
+        if ui
+            .button(play)
+            .on_hover_text("Play or pause the script (Space over the 3D view)")
+            .clicked()
+        {
+            view.playback.toggle(&script);
+        }
+        ui.checkbox(&mut view.playback.looping, "Loop");
+        ui.monospace(format!(
+            "{:.2} / {:.2} s  frame {}",
+            view.playback.time,
+            duration,
+            (view.playback.time * script.fps).round() as usize
+        ));
+    });
+    if let Some(time) = track_ui(ui, &script, view.playback.time) {
+        view.playback.scrub_to(time);
+    }
+    ui.horizontal(|ui| {
+        if ui
+            .button("Key sliders")
+            .on_hover_text("Record the sliders at the playhead (replaces a key there)")
+            .clicked()
+        {
+            out.push(Command::KeySliders);
+        }
+        let at_key = script.key_near(view.playback.time).is_some();
+        if ui
+            .add_enabled(
+                at_key && script.keyframes.len() > 1,
+                egui::Button::new("Delete key"),
+            )
+            .clicked()
+        {
+            out.push(Command::DeleteKey);
+        }
+        ui.weak(format!(
+            "{} keys, {} fps",
+            script.keyframes.len(),
+            script.fps
+        ));
+    });
+    if view.playback.engaged {
+        ui.colored_label(
+            ui.visuals().warn_fg_color,
+            "The timeline poses the face; move a slider to take over.",
+        );
+    }
 }

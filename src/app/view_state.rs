@@ -7,9 +7,9 @@ use egui::TextureHandle;
 
 use super::gizmo_math::AxisDrag;
 use super::image_pane::{PaneMapping, PaneView};
-use super::prompts::{PathPrompt, SavePrompt};
+use super::prompts::{OpenKind, PathPrompt, SavePrompt};
 use super::state::{ArkitPanel, Notice, Playback, ScanPaneMode, ShownStage, SidePanel, TunePanel};
-use super::viewport_state::Viewport3d;
+use super::viewport_state::{AdaptedStyle, ScanStyle, Viewport3d};
 
 /// The central area's tabs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -107,5 +107,25 @@ impl ViewState {
             self.textures[1] = None;
             self.views[1] = Default::default();
         }
+    }
+
+    /// Opens the open-file prompt for `kind`, empty.
+    pub fn open_prompt(&mut self, kind: OpenKind) {
+        self.prompt = Some(PathPrompt {
+            kind,
+            text: String::new(),
+            texture: String::new(),
+        });
+    }
+
+    /// The fit's unmatched vertices: the heat map (grey where unmatched) on the fitted skin, the scan
+    /// hidden.
+    pub fn show_unmatched(&mut self) {
+        self.tab = Tab::View3d;
+        if matches!(self.shown, ShownStage::Generic | ShownStage::Global) {
+            self.shown = ShownStage::Muscles;
+        }
+        self.view3d.adapted_style = AdaptedStyle::Heatmap;
+        self.view3d.scan_style = ScanStyle::Hidden;
     }
 }
