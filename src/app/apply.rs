@@ -70,15 +70,60 @@ impl Editor {
                 self.redo(time);
                 Ok(())
             }
-            Command::Open { kind, path } => {
-                self.open_file(kind, &path, time);
+            Command::Open {
+                kind,
+                path,
+                texture,
+            } => {
+                self.open_file_with(kind, &path, texture, time);
                 Ok(())
             }
-            Command::SaveProject(path) => self.save_project(&path, time),
-            Command::Export { kind, path } => self.start_export(kind, &path).inspect_err(|e| {
-                self.notify(Level::Error, format!("export: {e}"), None, time);
-            }),
-            Command::SetUnits(units) => self.set_units(units.as_deref()),
+            Command::Save => {
+                self.save(time);
+                Ok(())
+            }
+            Command::SaveAsPrompt => {
+                self.save_as_prompt();
+                Ok(())
+            }
+            Command::SaveProject(path) => {
+                let saved = self.save_project(&path, time);
+                // The close modal's Save closes the window once the file is written, and only then.
+                if std::mem::take(&mut self.project.close_after_save) && saved.is_ok() {
+                    self.project.close_pending = true;
+                }
+                self.notify_failure(saved, time)
+            }
+            Command::CancelSave => {
+                self.project.close_after_save = false;
+                Ok(())
+            }
+            Command::SaveScreenshot { path, scale } => {
+                let saved = self.save_screenshot(&path, scale, time).map(|_| ());
+                self.notify_failure(saved, time)
+            }
+            Command::ExportLandmarks(path) => {
+                let written = self.export_landmarks(&path).map(|()| {
+                    let message = format!("exported the scan's landmarks to {}", path.display());
+                    self.notify(Level::Info, message, None, time);
+                });
+                self.notify_failure(written, time)
+            }
+            Command::SaveScript(path) => {
+                let written = self.save_script(&path).map(|()| {
+                    let message = format!("saved the animation script to {}", path.display());
+                    self.notify(Level::Info, message, None, time);
+                });
+                self.notify_failure(written, time)
+            }
+            Command::Export { kind, path } => {
+                let started = self.start_export(kind, &path);
+                self.notify_failure(started, time)
+            }
+            Command::SetUnits(units) => {
+                let set = self.set_units(units.as_deref());
+                self.notify_failure(set, time)
+            }
             Command::TunePart { part, edit, mirror } => {
                 *self.doc.tuning.get_mut(part) = edit;
                 if mirror {
@@ -139,5 +184,13 @@ impl Editor {
                 Ok(())
             }
         }
+    }
+
+    /// Shows a failure as an error notice, and hands the result on.
+    fn notify_failure(&mut self, result: Result<(), String>, time: f64) -> Result<(), String> {
+        if let Err(message) = &result {
+            self.notify(Level::Error, message.clone(), None, time);
+        }
+        result
     }
 }

@@ -56,9 +56,28 @@ pub enum Command {
         kind: OpenKind,
         /// The file or folder.
         path: PathBuf,
+        /// A scan's reflectance image (`None`: the texture the scan names).
+        texture: Option<PathBuf>,
     },
+    /// Saves the project to its file, or asks for one (File > Save).
+    Save,
+    /// Asks where to save the project (File > Save As).
+    SaveAsPrompt,
     /// Saves the project to `path`.
     SaveProject(PathBuf),
+    /// The save prompt was cancelled (a close waiting on it stays open).
+    CancelSave,
+    /// Writes the 3D view as a PNG at `scale` times its size.
+    SaveScreenshot {
+        /// The PNG.
+        path: PathBuf,
+        /// 1 or 2.
+        scale: u32,
+    },
+    /// Writes the scan's six landmarks (`.json`, `.pp` or `.csv` by the extension).
+    ExportLandmarks(PathBuf),
+    /// Writes the animation script as `facefit-animation/1` JSON.
+    SaveScript(PathBuf),
     /// Exports the adapted model.
     Export {
         /// What is written.

@@ -11,12 +11,14 @@ use super::animate::animate_panel_ui;
 use super::document::Document;
 use super::jobs::Jobs;
 use super::landmarks_view::landmarks_view_ui;
+use super::menu::{menu_ui, open_prompt_ui, save_prompt_ui};
 use super::notices::{cursor_notice_ui, notices_ui};
 use super::pipeline_panel::pipeline_panel_ui;
 use super::project_state::{ProjectState, AUTOSAVE_SECONDS};
 use super::prompts::OpenKind;
 use super::runner::Runner;
 use super::session::{PipelineOutput, Session};
+use super::shortcuts::{shortcuts, shortcuts_window_ui};
 use super::state::{
     landmark_label, Landmarks, Level, MethodChoice, Notice, NoticeSource, Pick, ShownStage, Side,
     SidePanel, StageMark,
@@ -405,12 +407,27 @@ impl Editor {
         if ui.input(|i| i.viewport().close_requested()) {
             self.request_close(ui.ctx());
         }
-        self.shortcuts(ui, time);
+        let mut out = Vec::new();
+        shortcuts(ui, &self.jobs, &mut self.view, &mut out);
+        self.apply_all(out, time);
         self.dropped_files_ui(ui.ctx(), time);
         self.step_animation(ui.ctx(), time);
         let before = self.edit_state();
 
-        egui::Panel::top("menu_bar").show(ui, |ui| self.menu_ui(ui, time));
+        let mut out = Vec::new();
+        let undo_depth = self.undo_depth();
+        egui::Panel::top("menu_bar").show(ui, |ui| {
+            menu_ui(
+                ui,
+                &self.doc,
+                &self.jobs,
+                &mut self.view,
+                &self.recent,
+                undo_depth,
+                &mut out,
+            )
+        });
+        self.apply_all(out, time);
         egui::Panel::bottom("status_bar").show(ui, |ui| {
             status_bar_ui(ui, &self.doc, &self.jobs, &self.view)
         });
@@ -471,9 +488,15 @@ impl Editor {
                 }
             }
         });
-        self.windows_ui(ui.ctx(), time);
-        self.save_prompt_ui(ui.ctx(), time);
+        let mut out = Vec::new();
+        shortcuts_window_ui(ui.ctx(), &mut self.view);
+        open_prompt_ui(ui.ctx(), &mut self.view, &mut out);
+        save_prompt_ui(ui.ctx(), &mut self.view, &mut out);
+        self.apply_all(out, time);
         self.project_modals_ui(ui.ctx(), time);
+        if std::mem::take(&mut self.project.close_pending) {
+            self.close_now(ui.ctx());
+        }
         cursor_notice_ui(ui.ctx(), &self.view, time);
         // A held button is a gesture in progress: its changes become one undo step when it ends.
         let gesture = ui.input(|i| i.pointer.any_down());

@@ -48,6 +48,8 @@ pub struct ProjectState {
     pub(super) close_allowed: bool,
     /// Close the window once the Save As that the close modal started has succeeded.
     pub(super) close_after_save: bool,
+    /// That Save As succeeded: the window closes at the end of the frame.
+    pub(super) close_pending: bool,
     /// The title last sent to the window.
     pub(super) title_sent: String,
 }
@@ -64,6 +66,7 @@ impl Default for ProjectState {
             close_dialog: false,
             close_allowed: false,
             close_after_save: false,
+            close_pending: false,
             title_sent: String::new(),
         }
     }

@@ -4,8 +4,10 @@
 
 use egui::{Key, KeyboardShortcut, Modifiers};
 
-use super::editor::Editor;
-use super::view_state::Tab;
+use super::command::Command;
+use super::jobs::Jobs;
+use super::prompts::OpenKind;
+use super::view_state::{Tab, ViewState};
 
 /// Save the project.
 pub const SAVE: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::S);
@@ -199,82 +201,80 @@ pub fn menu_button(
     egui::Button::new(label.to_owned()).shortcut_text(ui.ctx().format_shortcut(shortcut))
 }
 
-impl Editor {
-    /// The keyboard shortcuts that act everywhere.
-    pub(super) fn shortcuts(&mut self, ui: &egui::Ui, time: f64) {
-        // A focused text field keeps Ctrl+Z for its own text.
-        if !ui.ctx().egui_wants_keyboard_input() {
-            let (redo, undo) = ui.input_mut(|i| {
-                // Ctrl+Shift+Z first: Ctrl+Z alone would match it too.
-                let redo = i.consume_shortcut(&REDO) || i.consume_shortcut(&REDO_ALT);
-                (redo, i.consume_shortcut(&UNDO))
-            });
-            if redo {
-                self.redo(time);
-            } else if undo {
-                self.undo(time);
-            }
-        }
-        let (save_as, save, open) = ui.input_mut(|i| {
-            (
-                i.consume_shortcut(&SAVE_AS),
-                i.consume_shortcut(&SAVE),
-                i.consume_shortcut(&OPEN),
-            )
+/// The keyboard shortcuts that act everywhere.
+pub fn shortcuts(ui: &egui::Ui, jobs: &Jobs, view: &mut ViewState, out: &mut Vec<Command>) {
+    // A focused text field keeps Ctrl+Z for its own text.
+    if !ui.ctx().egui_wants_keyboard_input() {
+        let (redo, undo) = ui.input_mut(|i| {
+            // Ctrl+Shift+Z first: Ctrl+Z alone would match it too.
+            let redo = i.consume_shortcut(&REDO) || i.consume_shortcut(&REDO_ALT);
+            (redo, i.consume_shortcut(&UNDO))
         });
-        if save_as {
-            self.save_as_prompt();
-        } else if save {
-            self.save(time);
-        }
-        if open {
-            self.open_prompt(super::prompts::OpenKind::Project);
-        }
-        let (run, tab3d, tablm, help) = ui.input_mut(|i| {
-            (
-                i.consume_shortcut(&RUN),
-                i.consume_shortcut(&VIEW_3D),
-                i.consume_shortcut(&VIEW_LANDMARKS),
-                i.consume_shortcut(&HELP),
-            )
-        });
-        if run {
-            self.run_pipeline(time);
-        }
-        if tab3d {
-            self.view.tab = Tab::View3d;
-        }
-        if tablm {
-            self.view.tab = Tab::Landmarks;
-        }
-        if help {
-            self.view.show_shortcuts = !self.view.show_shortcuts;
-        }
-        if ui.input(|i| i.key_pressed(CANCEL.logical_key)) && self.jobs.runner.busy() {
-            self.cancel_run(time);
+        if redo {
+            out.push(Command::Redo);
+        } else if undo {
+            out.push(Command::Undo);
         }
     }
+    let (save_as, save, open) = ui.input_mut(|i| {
+        (
+            i.consume_shortcut(&SAVE_AS),
+            i.consume_shortcut(&SAVE),
+            i.consume_shortcut(&OPEN),
+        )
+    });
+    if save_as {
+        out.push(Command::SaveAsPrompt);
+    } else if save {
+        out.push(Command::Save);
+    }
+    if open {
+        view.open_prompt(OpenKind::Project);
+    }
+    let (run, tab3d, tablm, help) = ui.input_mut(|i| {
+        (
+            i.consume_shortcut(&RUN),
+            i.consume_shortcut(&VIEW_3D),
+            i.consume_shortcut(&VIEW_LANDMARKS),
+            i.consume_shortcut(&HELP),
+        )
+    });
+    if run {
+        out.push(Command::Run);
+    }
+    if tab3d {
+        view.tab = Tab::View3d;
+    }
+    if tablm {
+        view.tab = Tab::Landmarks;
+    }
+    if help {
+        view.show_shortcuts = !view.show_shortcuts;
+    }
+    if ui.input(|i| i.key_pressed(CANCEL.logical_key)) && jobs.runner.busy() {
+        out.push(Command::Cancel);
+    }
+}
 
-    /// Help > Shortcuts: every binding, by where it acts.
-    pub(super) fn shortcuts_window_ui(&mut self, ctx: &egui::Context) {
-        let mut open = self.view.show_shortcuts;
-        egui::Window::new("Shortcuts")
-            .open(&mut open)
-            .resizable(false)
-            .collapsible(false)
-            .show(ctx, |ui| {
-                egui::Grid::new("shortcut_grid")
-                    .num_columns(3)
-                    .striped(true)
-                    .show(ui, |ui| {
-                        for b in BINDINGS {
-                            ui.weak(b.area);
-                            ui.monospace(b.keys.text(ctx));
-                            ui.label(b.what);
-                            ui.end_row();
-                        }
-                    });
-            });
-        self.view.show_shortcuts = open;
-    }
+/// Help > Shortcuts: every binding, by where it acts.
+pub fn shortcuts_window_ui(ctx: &egui::Context, view: &mut ViewState) {
+    let mut open = view.show_shortcuts;
+    egui::Window::new("Shortcuts")
+        .open(&mut open)
+        .resizable(false)
+        .collapsible(false)
+        .show(ctx, |ui| {
+            egui::Grid::new("shortcut_grid")
+                .num_columns(3)
+                .striped(true)
+                .show(ui, |ui| {
+                    for b in BINDINGS {
+                        ui.weak(b.area);
+                        ui.monospace(b.keys.text(ctx));
+                        ui.label(b.what);
+                        ui.end_row();
+                    }
+                });
+        });
+    view.show_shortcuts = open;
 }
