@@ -38,16 +38,6 @@ impl Editor {
             .or_else(|| self.doc.session.meshes.as_ref().map(|m| m.generic.clone()))
     }
 
-    /// The posed skin to show instead of the stage's, while the Animate panel is open.
-    pub(super) fn animated_skin(&self) -> Option<(usize, &[Vec3])> {
-        if !self.animating() {
-            return None;
-        }
-        let runtime = self.jobs.anim_runtime.as_ref()?;
-        let (count, positions) = &runtime.posed;
-        Some((usize::MAX - *count, positions.as_slice()))
-    }
-
     /// True while the Animate panel drives the 3D view.
     pub fn animating(&self) -> bool {
         self.view.side_panel == SidePanel::Animate

@@ -49,6 +49,7 @@ pub mod status_bar;
 pub mod timeline;
 pub mod tune_panel;
 pub mod undo;
+pub mod view_scene;
 pub mod view_state;
 pub mod viewport;
 pub mod viewport_state;

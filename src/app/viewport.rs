@@ -9,272 +9,68 @@ use std::sync::Arc;
 use egui::{Color32, Sense};
 use glam::{Vec2, Vec3};
 
+use super::document::Document;
 use super::editor::Editor;
 use super::gizmo_math::ViewProjection;
 use super::heatmap::{FitHeat, FitIssues};
-use super::image_pane::MARKER_COLORS;
-use super::muscle_overlay::{muscle_overlay, muscle_shapes, pick_muscle};
+use super::jobs::Jobs;
+use super::muscle_overlay::pick_muscle;
 use super::shortcuts;
 use super::state::ShownStage;
-use super::viewport_state::{display_texture, AdaptedStyle, JawMeshes, ScanStyle, ViewportGpu};
+use super::state::SidePanel;
+use super::view_scene::{scene_for, SceneInputs, ADAPTED_SKIN};
+use super::view_state::ViewState;
+use super::viewport_state::{AdaptedStyle, ScanStyle, ViewportGpu};
 use crate::geom::quality::flipped_triangle_ids;
 use crate::geom::TriMesh;
 use crate::render::context::msaa_samples;
 use crate::render::scene::BACKGROUND;
-use crate::render::{
-    Camera, Depth, MeshStyle, OffscreenTarget, PointSet, Projection, Scene, SceneMesh,
-    SceneRenderer, Surface, ViewPreset,
-};
+use crate::render::{Camera, Projection, Scene, Surface, ViewPreset, ViewTarget};
 
 impl Editor {
-    /// The skin positions the stage selector shows, with a key that changes when they do.
-    fn shown_skin(&self) -> Option<(usize, &[Vec3])> {
-        let meshes = self.doc.session.meshes.as_ref()?;
-        if let Some(posed) = self.animated_skin() {
-            return Some(posed);
-        }
-        let stage = match self.view.shown {
-            ShownStage::Generic => None,
-            ShownStage::Global => Some(0),
-            ShownStage::Local => Some(1),
-            ShownStage::Muscles => Some(2),
-        };
-        match (stage, &self.doc.output) {
-            (Some(i), Some(out)) => {
-                let positions = &out.stage_positions[i];
-                Some((Arc::as_ptr(positions) as usize, positions.as_slice()))
-            }
-            _ => Some((0, meshes.generic.skin.positions.as_slice())),
-        }
-    }
-
-    /// This frame's scene.
+    /// This frame's scene, from the document and the view.
     pub(super) fn build_scene(&mut self) -> Scene {
-        let mut scene = Scene {
-            background: BACKGROUND,
-            ..Scene::default()
-        };
         let Some(meshes) = self.doc.session.meshes.clone() else {
-            return scene;
+            return Scene {
+                background: BACKGROUND,
+                ..Scene::default()
+            };
         };
-        let view = &self.view.view3d;
-        // The scan.
-        let scan_surface = match view.scan_style {
-            ScanStyle::Textured if meshes.scan_texture.is_some() => Surface::Textured,
-            ScanStyle::Textured if meshes.scan.colors.is_some() => Surface::VertexColored,
-            ScanStyle::Hidden => Surface::Hidden,
-            _ => Surface::Shaded(SCAN_CLAY),
-        };
-        let mut scan = SceneMesh::new(
-            "scan",
-            meshes.scan.clone(),
-            MeshStyle {
-                surface: scan_surface,
-                ..MeshStyle::default()
-            },
-        );
-        if let Some(texture) = &meshes.scan_texture {
-            scan = scan.with_texture(texture.clone());
-        }
-        scene.meshes.push(scan);
-        // The whole generic, in its own frame.
-        if view.show_generic {
-            let parts = self.view.view3d.generic_parts.get_or_insert_with(|| {
-                crate::render::model_scene::model_scene(
-                    &meshes.generic,
-                    meshes.generic_albedo.clone(),
-                )
-                .meshes
-                .into_iter()
-                .map(|mut m| {
-                    m.name = format!("generic {}", m.name);
-                    m.style.alpha = 0.5;
-                    m
-                })
-                .collect()
-            });
-            scene.meshes.extend(parts.iter().cloned());
-        }
-        // The skin at the shown stage.
-        if let Some((key, positions)) = self.shown_skin() {
-            let stale = !matches!(&self.view.view3d.skin, Some((k, s, _)) if *k == key && *s == self.view.shown);
-            if stale && positions.len() == meshes.generic.skin.positions.len() {
-                let mut skin = meshes.generic.skin.clone();
-                skin.positions = positions.to_vec();
-                skin.normals = None;
-                self.view.view3d.skin = Some((key, self.view.shown, Arc::new(skin)));
-            }
-        }
-        // Eyes and teeth: the generic's before a run, the adapted model's after the muscle stage.
         let parts_model = match (self.view.shown, &self.doc.output) {
             (ShownStage::Generic, _) => Some(meshes.generic.clone()),
             (ShownStage::Muscles, Some(_)) => self.adapted_model(),
             _ => None,
         };
-        if let Some(model) = parts_model {
-            let key = Arc::as_ptr(&model) as usize;
-            if !matches!(&self.view.view3d.parts, Some((k, _)) if *k == key) {
-                let parts = crate::render::model_scene::model_scene(&model, None)
-                    .meshes
-                    .into_iter()
-                    .filter(|m| m.name != crate::render::model_scene::SKIN)
-                    .map(|mut m| {
-                        m.name = format!("model {}", m.name);
-                        m
-                    })
-                    .collect();
-                self.view.view3d.parts = Some((key, parts));
+        // Coloured by what poses the face: the sliders, or the timeline at its playhead.
+        let contractions = if self.animating() {
+            self.posing_controls()
+                .map(|c| c.contractions)
+                .unwrap_or_default()
+        } else {
+            Vec::new()
+        };
+        let jaw = self.posed_jaw();
+        let inputs = SceneInputs {
+            meshes: &meshes,
+            shown: self.view.shown,
+            skin: shown_skin(&self.doc, &self.jobs, &self.view),
+            parts_model,
+            jaw,
+            contractions,
+            landmarks: self.doc.landmarks.scan.picks.map(|p| p.map(|p| p.point)),
+            baked_albedo: self.jobs.skin_bake.shown().map(|b| b.image.clone()),
+        };
+        let mut scene = scene_for(&inputs, &mut self.view.view3d);
+        // The heat map replaces the skin's colours; the gizmo goes over everything.
+        if let Some(heat) = self.heat_mesh(&meshes) {
+            if let Some(skin) = scene.meshes.iter_mut().find(|m| m.name == ADAPTED_SKIN) {
+                skin.mesh = heat;
+                skin.style.surface = Surface::VertexColored;
             }
-            // The mandible and the lower teeth follow the posed jaw; the skull layer on demand.
-            let jaw = self.posed_jaw().map(|(deg, t)| (deg.to_bits(), t));
-            let show_skull = self.view.view3d.show_skull;
-            let jaw_key = (key, jaw.map_or(0, |(bits, _)| bits), show_skull);
-            if (jaw.is_some() || show_skull)
-                && self.view.view3d.jaw_meshes.as_ref().map(|(k, _)| *k) != Some(jaw_key)
-            {
-                let t = jaw.map(|(_, t)| t);
-                let meshes = JawMeshes {
-                    mandible: show_skull.then(|| on_jaw(&model.jaw, t)),
-                    teeth_lower: t.map(|t| on_jaw(&model.teeth_lower, Some(t))),
-                };
-                self.view.view3d.jaw_meshes = Some((jaw_key, meshes));
-            }
-            let (mandible, teeth_lower) = match &self.view.view3d.jaw_meshes {
-                Some((k, m)) if *k == jaw_key => (m.mandible.clone(), m.teeth_lower.clone()),
-                _ => (None, None),
-            };
-            if self.view.view3d.adapted_style != AdaptedStyle::Hidden {
-                if let Some((_, parts)) = &self.view.view3d.parts {
-                    let lower = format!("model {}", crate::render::model_scene::TEETH_LOWER);
-                    for part in parts {
-                        let mut part = part.clone();
-                        if let (Some(moved), true) = (&teeth_lower, part.name == lower) {
-                            part.mesh = moved.clone();
-                        }
-                        scene.meshes.push(part);
-                    }
-                }
-            }
-            if show_skull {
-                if self.view.view3d.skull.as_ref().map(|(k, _)| *k) != Some(key) {
-                    let skull =
-                        SceneMesh::new("skull", Arc::new(model.skull.clone()), bone_style());
-                    self.view.view3d.skull = Some((key, skull));
-                }
-                if let Some((_, skull)) = &self.view.view3d.skull {
-                    scene.meshes.push(skull.clone());
-                }
-                if let Some(mandible) = mandible {
-                    scene
-                        .meshes
-                        .push(SceneMesh::new("mandible", mandible, bone_style()));
-                }
-            }
-            self.view.view3d.muscle_shapes.clear();
-            if self.view.view3d.show_muscles {
-                if let Some((_, skin)) = self.shown_skin() {
-                    let depth = if self.view.view3d.muscles_on_top {
-                        Depth::OnTop
-                    } else {
-                        Depth::Occluded
-                    };
-                    // Coloured by what poses the face: the sliders, or the timeline at its playhead.
-                    let contractions = if self.animating() {
-                        self.posing_controls()
-                            .map(|c| c.contractions)
-                            .unwrap_or_default()
-                    } else {
-                        Vec::new()
-                    };
-                    let shapes = muscle_shapes(&model, skin);
-                    let highlight: Vec<usize> = [
-                        self.view.view3d.hovered_muscle,
-                        self.view.view3d.selected_muscle,
-                    ]
-                    .into_iter()
-                    .flatten()
-                    .collect();
-                    let (lines, points) = muscle_overlay(&shapes, &contractions, &highlight, depth);
-                    self.view.view3d.muscle_shapes = shapes;
-                    scene.lines.extend(lines);
-                    scene.points.extend(points);
-                }
-            }
-        }
-        let heat_mesh = self.heat_mesh(&meshes);
-        let view = &self.view.view3d;
-        if let Some((_, _, skin)) = &view.skin {
-            let style = match view.adapted_style {
-                AdaptedStyle::Heatmap if heat_mesh.is_some() => MeshStyle {
-                    surface: Surface::VertexColored,
-                    ..MeshStyle::default()
-                },
-                AdaptedStyle::Heatmap => MeshStyle {
-                    surface: Surface::Shaded(ADAPTED_CLAY),
-                    ..MeshStyle::default()
-                },
-                AdaptedStyle::Shaded => MeshStyle {
-                    surface: Surface::Shaded(ADAPTED_CLAY),
-                    ..MeshStyle::default()
-                },
-                AdaptedStyle::Textured
-                    if meshes.generic_albedo.is_some() || self.jobs.skin_bake.shown().is_some() =>
-                {
-                    MeshStyle {
-                        surface: Surface::Textured,
-                        ..MeshStyle::default()
-                    }
-                }
-                AdaptedStyle::Textured => MeshStyle {
-                    surface: Surface::Shaded(ADAPTED_CLAY),
-                    ..MeshStyle::default()
-                },
-                AdaptedStyle::Wireframe => MeshStyle {
-                    surface: Surface::Hidden,
-                    wireframe: Some(WIRE),
-                    ..MeshStyle::default()
-                },
-                AdaptedStyle::Hidden => MeshStyle {
-                    surface: Surface::Hidden,
-                    ..MeshStyle::default()
-                },
-            };
-            let mut style = style;
-            if view.show_skull {
-                // The skin turns translucent so the skull layer inside it shows.
-                style.alpha = SKIN_OVER_SKULL_ALPHA;
-            }
-            let skin = heat_mesh.unwrap_or_else(|| skin.clone());
-            let mut mesh = SceneMesh::new("adapted skin", skin, style);
-            // The scan's colour baked onto the skin once there is a bake, the generic's before.
-            let albedo = self.jobs.skin_bake.shown().map(|b| b.image.clone());
-            if let Some(albedo) = albedo.or_else(|| meshes.generic_albedo.clone()) {
-                mesh = mesh.with_texture(albedo);
-            }
-            scene.meshes.push(mesh);
         }
         let (gizmo_lines, gizmo_points) = self.gizmo_overlay();
         scene.lines.extend(gizmo_lines);
         scene.points.extend(gizmo_points);
-        let view = &self.view.view3d;
-        if view.show_landmarks {
-            for (index, pick) in self.doc.landmarks.scan.picks.iter().enumerate() {
-                if let Some(pick) = pick {
-                    let c = MARKER_COLORS[index];
-                    scene.points.push(PointSet {
-                        positions: vec![pick.point],
-                        color: [
-                            f32::from(c.r()) / 255.0,
-                            f32::from(c.g()) / 255.0,
-                            f32::from(c.b()) / 255.0,
-                            1.0,
-                        ],
-                        size_px: 10.0,
-                        depth: Depth::OnTop,
-                    });
-                }
-            }
-        }
         scene
     }
 
@@ -674,19 +470,13 @@ impl Editor {
         let device = &rs.device;
         if self.view.view3d.gpu.is_none() {
             let samples = msaa_samples(&rs.adapter);
-            let target = OffscreenTarget::new(device, size, samples).map_err(|e| e.to_string())?;
-            let display = display_texture(device, size);
+            let target = ViewTarget::new(device, samples, size).map_err(|e| e.to_string())?;
             let texture = rs.renderer.write().register_native_texture(
                 device,
-                &display.create_view(&wgpu::TextureViewDescriptor::default()),
+                &target.display_view(),
                 wgpu::FilterMode::Linear,
             );
-            self.view.view3d.gpu = Some(ViewportGpu {
-                renderer: SceneRenderer::new(device, samples),
-                target,
-                display,
-                texture,
-            });
+            self.view.view3d.gpu = Some(ViewportGpu { target, texture });
         }
         let gpu = self
             .view
@@ -695,70 +485,18 @@ impl Editor {
             .as_mut()
             .ok_or_else(|| "the 3D view has no GPU target".to_owned())?;
         if gpu.target.resize(device, size).map_err(|e| e.to_string())? {
-            gpu.display = display_texture(device, size);
             rs.renderer.write().update_egui_texture_from_wgpu_texture(
                 device,
-                &gpu.display
-                    .create_view(&wgpu::TextureViewDescriptor::default()),
+                &gpu.target.display_view(),
                 wgpu::FilterMode::Linear,
                 gpu.texture,
             );
         }
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("facefit 3D view"),
-        });
-        gpu.renderer
-            .draw(device, &rs.queue, &mut encoder, &gpu.target, scene, camera)
+        gpu.target
+            .draw(device, &rs.queue, scene, camera)
             .map_err(|e| e.to_string())?;
-        encoder.copy_texture_to_texture(
-            gpu.target.color_texture().as_image_copy(),
-            gpu.display.as_image_copy(),
-            wgpu::Extent3d {
-                width: size.0,
-                height: size.1,
-                depth_or_array_layers: 1,
-            },
-        );
-        rs.queue.submit([encoder.finish()]);
         Ok(gpu.texture)
     }
-}
-
-/// The adapted skin's clay: a cool tone, so it reads against a warm textured or clay scan.
-const ADAPTED_CLAY: [f32; 4] = [0.62, 0.72, 0.86, 1.0];
-
-/// The scan's clay when shaded.
-const SCAN_CLAY: [f32; 4] = [0.80, 0.74, 0.68, 1.0];
-
-/// Wireframe colour of the adapted skin.
-const WIRE: [f32; 4] = [0.15, 0.85, 1.0, 1.0];
-
-/// Bone, for the translucent skull layer.
-const BONE: [f32; 4] = [0.93, 0.89, 0.80, 1.0];
-
-/// Opacity of the skull layer: the skin's inside stays readable through it.
-const BONE_ALPHA: f32 = 0.6;
-
-/// Opacity of the skin while the skull layer shows.
-const SKIN_OVER_SKULL_ALPHA: f32 = 0.45;
-
-/// The translucent style of the skull layer.
-fn bone_style() -> MeshStyle {
-    MeshStyle {
-        surface: Surface::Shaded(BONE),
-        alpha: BONE_ALPHA,
-        ..MeshStyle::default()
-    }
-}
-
-/// `mesh` moved by `jaw` from rest (as it is at rest without one), normals to be recomputed.
-fn on_jaw(mesh: &TriMesh, jaw: Option<glam::DAffine3>) -> Arc<TriMesh> {
-    let mut m = mesh.clone();
-    if let Some(t) = jaw {
-        m.map_positions(|p| t.transform_point3(p.as_dvec3()).as_vec3());
-    }
-    m.normals = None;
-    Arc::new(m)
 }
 
 /// Orbit, pan, zoom and the view keys, from this frame's input over the view.
@@ -839,4 +577,33 @@ fn placeholder(ui: &egui::Ui, rect: egui::Rect, text: &str) {
         egui::FontId::proportional(14.0),
         ui.visuals().weak_text_color(),
     );
+}
+
+/// The skin positions the 3D view shows, with a key that changes when they do: the posed skin while
+/// animating, else the stage the selector shows (the generic's before a fit).
+fn shown_skin<'a>(
+    doc: &'a Document,
+    jobs: &'a Jobs,
+    view: &ViewState,
+) -> Option<(usize, &'a [Vec3])> {
+    let meshes = doc.session.meshes.as_ref()?;
+    if view.side_panel == SidePanel::Animate {
+        if let Some(runtime) = &jobs.anim_runtime {
+            let (count, positions) = &runtime.posed;
+            return Some((usize::MAX - *count, positions.as_slice()));
+        }
+    }
+    let stage = match view.shown {
+        ShownStage::Generic => None,
+        ShownStage::Global => Some(0),
+        ShownStage::Local => Some(1),
+        ShownStage::Muscles => Some(2),
+    };
+    match (stage, &doc.output) {
+        (Some(i), Some(out)) => {
+            let positions = &out.stage_positions[i];
+            Some((Arc::as_ptr(positions) as usize, positions.as_slice()))
+        }
+        _ => Some((0, meshes.generic.skin.positions.as_slice())),
+    }
 }

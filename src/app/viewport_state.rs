@@ -11,7 +11,7 @@ use super::muscle_overlay::MuscleShape;
 use super::state::ShownStage;
 use crate::geom::bvh::MeshBvh;
 use crate::geom::TriMesh;
-use crate::render::{Camera, OffscreenTarget, SceneMesh, SceneRenderer, ViewPreset};
+use crate::render::{Camera, SceneMesh, ViewPreset, ViewTarget};
 
 /// How the scan is drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -46,32 +46,10 @@ pub(super) struct JawMeshes {
     pub(super) teeth_lower: Option<Arc<TriMesh>>,
 }
 
-/// GPU objects of the view, made once the window's device is known.
+/// The view's GPU side, made once the window's device is known, and its egui texture.
 pub(super) struct ViewportGpu {
-    pub(super) renderer: SceneRenderer,
-    pub(super) target: OffscreenTarget,
-    /// What egui samples: egui-wgpu wants `Rgba8Unorm` textures holding sRGB-encoded bytes, while the
-    /// target is `Rgba8UnormSrgb`; a copy between the two keeps the bytes and so the colours.
-    pub(super) display: wgpu::Texture,
+    pub(super) target: ViewTarget,
     pub(super) texture: egui::TextureId,
-}
-
-/// A texture of `size` that egui can show and the target can be copied into.
-pub(super) fn display_texture(device: &wgpu::Device, size: (u32, u32)) -> wgpu::Texture {
-    device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("facefit 3D view display"),
-        size: wgpu::Extent3d {
-            width: size.0,
-            height: size.1,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Rgba8Unorm,
-        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-        view_formats: &[],
-    })
 }
 
 /// The 3D view's state.

@@ -6,13 +6,11 @@
 //!
 //! One-shot (CLI, tests): `render_to_image(&GpuContext::headless()?, &scene, &camera, (w, h))`.
 //!
-//! Every frame (the editor): keep a `SceneRenderer` and an `OffscreenTarget` made on eframe's
-//! `wgpu::Device` (sample count from `context::msaa_samples(&adapter)`); in the paint callback's
-//! `prepare`, `target.resize(device, size)`, `renderer.update_positions(queue, name, &positions)` for
-//! moving meshes, then `renderer.draw(device, queue, encoder, &target, &scene, &camera)`; show
-//! `target.color_view()` through `egui_wgpu::Renderer::register_native_texture` (re-register when
-//! `resize` returns true). Build the `Scene` each frame from `Arc`s kept in the app state: an
-//! unchanged `Arc` is not uploaded again. Clicks map back with `Camera::ray_through_pixel`.
+//! Every frame (the editor): keep a `ViewTarget` made on the window's `wgpu::Device` (sample count
+//! from `context::msaa_samples(&adapter)`); `resize(device, size)`, then `draw(device, queue, &scene,
+//! &camera)`, and show `display_view()` through the UI's texture registration (again when `resize`
+//! returns true). Build the `Scene` each frame from `Arc`s kept in the app state: an unchanged `Arc` is
+//! not uploaded again. Clicks map back with `Camera::ray_through_pixel`.
 
 pub mod camera;
 pub mod context;
@@ -24,6 +22,7 @@ pub mod model_scene;
 pub mod offscreen;
 pub mod renderer;
 pub mod scene;
+pub mod view_target;
 
 pub use camera::{Camera, Projection, ViewPreset};
 pub use context::{gpu_available_or_skip, GpuContext};
@@ -31,3 +30,4 @@ pub use error::RenderError;
 pub use offscreen::{render_to_image, ImageRenderer, OffscreenTarget};
 pub use renderer::SceneRenderer;
 pub use scene::{Depth, LineSet, MeshStyle, PointSet, Scene, SceneMesh, Surface};
+pub use view_target::ViewTarget;
