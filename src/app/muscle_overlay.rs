@@ -2,7 +2,8 @@
 //! skull to its insertion in the skin, coloured by its activation, the sphincters as their ellipses
 //! (Eqs. 27–30), and the attachment and insertion points, through the renderer's line and point overlays.
 //! Drawn over the skin (x-ray) or hidden by it, by a toggle. Hovering a line names the muscle; clicking
-//! it selects it in the Animate panel's muscle list, and the selected muscle is drawn white.
+//! it selects it in the Animate panel's muscle list, and the selected muscle is drawn white. In the
+//! paper's Fig. 7 colours instead, the overlay shows every muscle point and its point on the skin.
 
 use glam::Vec3;
 
@@ -119,6 +120,73 @@ pub fn muscle_overlay(
             size_px: 6.0,
             depth,
         },
+    ];
+    (lines, points)
+}
+
+/// Fig. 7's colours: insertion points red, attachment points green, sphincter axis points yellow,
+/// their points on the skin azure, central fibres blue.
+pub const FIG7_INSERTION: [f32; 4] = [0.95, 0.2, 0.2, 1.0];
+/// Linear muscle attachment points (on the skull).
+pub const FIG7_ATTACHMENT: [f32; 4] = [0.2, 0.85, 0.3, 1.0];
+/// Sphincter axis points `m^a`, `m^b`.
+pub const FIG7_SPHINCTER: [f32; 4] = [1.0, 0.9, 0.2, 1.0];
+/// The skin points of the attachments (Eq. 23) and of the sphincter axis points (Eq. 27).
+pub const FIG7_SKIN: [f32; 4] = [0.3, 0.9, 1.0, 1.0];
+/// Central fibres and sphincter ellipses.
+pub const FIG7_FIBRE: [f32; 4] = [0.25, 0.4, 1.0, 1.0];
+
+/// The muscle points of Fig. 7 on `model` with its skin at `skin`: the fibres and ellipses in blue, the
+/// points in the figure's colours (`FIG7_*`), `highlight` drawn white.
+pub fn fig7_overlay(
+    model: &FaceModel,
+    shapes: &[MuscleShape],
+    skin: &[Vec3],
+    highlight: &[usize],
+    depth: Depth,
+) -> (Vec<LineSet>, Vec<PointSet>) {
+    let tris = &model.skin.triangles;
+    let lines = shapes
+        .iter()
+        .map(|shape| LineSet {
+            segments: shape.segments.clone(),
+            color: if highlight.contains(&shape.index) {
+                HIGHLIGHT
+            } else {
+                FIG7_FIBRE
+            },
+            width_px: 2.0,
+            depth,
+        })
+        .collect();
+    let (mut insertions, mut attachments, mut sphincter, mut on_skin) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for muscle in &model.rig.muscles {
+        match muscle {
+            Muscle::Linear(m) => {
+                attachments.push(Vec3::from(m.attachment));
+                insertions.extend(surface_position(m.insertion, skin, tris));
+                on_skin.extend(surface_position(m.attachment_skin, skin, tris));
+            }
+            Muscle::Sphincter(s) => {
+                sphincter.push(Vec3::from(s.axis_point_a));
+                sphincter.push(Vec3::from(s.axis_point_b));
+                on_skin.extend(surface_position(s.axis_point_a_skin, skin, tris));
+                on_skin.extend(surface_position(s.axis_point_b_skin, skin, tris));
+            }
+        }
+    }
+    let set = |positions, color| PointSet {
+        positions,
+        color,
+        size_px: 8.0,
+        depth,
+    };
+    let points = vec![
+        set(on_skin, FIG7_SKIN),
+        set(attachments, FIG7_ATTACHMENT),
+        set(sphincter, FIG7_SPHINCTER),
+        set(insertions, FIG7_INSERTION),
     ];
     (lines, points)
 }

@@ -7,10 +7,10 @@ use std::sync::Arc;
 use glam::{DAffine3, Vec3};
 
 use super::image_pane::MARKER_COLORS;
-use super::muscle_overlay::{muscle_overlay, muscle_shapes};
+use super::muscle_overlay::{fig7_overlay, muscle_overlay, muscle_shapes};
 use super::session::SessionMeshes;
 use super::state::ShownStage;
-use super::viewport_state::{AdaptedStyle, JawMeshes, ScanStyle, Viewport3d};
+use super::viewport_state::{AdaptedStyle, JawMeshes, MuscleColors, ScanStyle, Viewport3d};
 use crate::geom::TriMesh;
 use crate::model::FaceModel;
 use crate::render::scene::BACKGROUND;
@@ -37,6 +37,10 @@ pub struct SceneInputs<'a> {
     pub landmarks: [Option<Vec3>; 6],
     /// The scan's colour baked onto the adapted skin, once there is a bake.
     pub baked_albedo: Option<Arc<image::RgbaImage>>,
+    /// The key points of Eqs. 2–3 of the scan's six (right eye, left eye, centre, mouth), once placed.
+    pub key_points: Option<[Vec3; 4]>,
+    /// A skin vertex to mark (picked in the Cylindrical tab), at its shown position.
+    pub marked_vertex: Option<Vec3>,
 }
 
 /// The 3D view's scene for `inputs`, with `view`'s display choices; what does not change from frame to
@@ -163,8 +167,12 @@ pub fn scene_for(inputs: &SceneInputs<'_>, view: &mut Viewport3d) -> Scene {
                     .into_iter()
                     .flatten()
                     .collect();
-                let (lines, points) =
-                    muscle_overlay(&shapes, &inputs.contractions, &highlight, depth);
+                let (lines, points) = match view.muscle_colors {
+                    MuscleColors::Activation => {
+                        muscle_overlay(&shapes, &inputs.contractions, &highlight, depth)
+                    }
+                    MuscleColors::Fig7 => fig7_overlay(model, &shapes, skin, &highlight, depth),
+                };
                 view.muscle_shapes = shapes;
                 scene.lines.extend(lines);
                 scene.points.extend(points);
@@ -234,8 +242,28 @@ pub fn scene_for(inputs: &SceneInputs<'_>, view: &mut Viewport3d) -> Scene {
             }
         }
     }
+    // The key points in green, as the paper's Fig. 4d/h draws them beside the red landmarks.
+    if let (true, Some(keys)) = (view.show_key_points, inputs.key_points) {
+        scene.points.push(PointSet {
+            positions: keys.to_vec(),
+            color: KEY_POINT,
+            size_px: 9.0,
+            depth: Depth::OnTop,
+        });
+    }
+    if let Some(p) = inputs.marked_vertex {
+        scene.points.push(PointSet {
+            positions: vec![p],
+            color: [1.0, 0.9, 0.3, 1.0],
+            size_px: 12.0,
+            depth: Depth::OnTop,
+        });
+    }
     scene
 }
+
+/// The key points' colour (Fig. 4d/h).
+pub const KEY_POINT: [f32; 4] = [0.27, 0.86, 0.35, 1.0];
 
 /// The adapted skin's clay: a cool tone, so it reads against a warm textured or clay scan.
 const ADAPTED_CLAY: [f32; 4] = [0.62, 0.72, 0.86, 1.0];
@@ -277,6 +305,9 @@ fn on_jaw(mesh: &TriMesh, jaw: Option<glam::DAffine3>) -> Arc<TriMesh> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::app::muscle_overlay::{
+        FIG7_ATTACHMENT, FIG7_FIBRE, FIG7_INSERTION, FIG7_SKIN, FIG7_SPHINCTER,
+    };
     use crate::model::build_generic;
 
     fn names(scene: &Scene) -> Vec<&str> {
@@ -304,12 +335,17 @@ mod tests {
             contractions: Vec::new(),
             landmarks: [Some(landmark), None, None, None, None, None],
             baked_albedo: None,
+            key_points: None,
+            marked_vertex: None,
         };
         let mut view = Viewport3d::default();
         let scene = scene_for(&inputs, &mut view);
         assert_eq!(names(&scene), ["scan", ADAPTED_SKIN]);
         let skin = &scene.meshes[1];
-        assert_eq!(skin.mesh.positions, moved, "the skin shows the stage's positions");
+        assert_eq!(
+            skin.mesh.positions, moved,
+            "the skin shows the stage's positions"
+        );
         assert_eq!(skin.style.alpha, 1.0);
         assert_eq!(scene.points.len(), 1, "one landmark marker");
         assert_eq!(scene.points[0].positions, vec![landmark]);
@@ -327,7 +363,14 @@ mod tests {
         assert!(shown.contains(&"mandible"), "{shown:?}");
         assert!(shown.iter().any(|n| n.starts_with("model ")), "{shown:?}");
         assert_eq!(scene.meshes[0].style.surface, Surface::Hidden);
-        let skin = scene.meshes.iter().find(|m| m.name == ADAPTED_SKIN).unwrap();
-        assert_eq!(skin.style.alpha, SKIN_OVER_SKULL_ALPHA, "the skin turns translucent");
+        let skin = scene
+            .meshes
+            .iter()
+            .find(|m| m.name == ADAPTED_SKIN)
+            .unwrap();
+        assert_eq!(
+            skin.style.alpha, SKIN_OVER_SKULL_ALPHA,
+            "the skin turns translucent"
+        );
     }
 }

@@ -14,13 +14,16 @@ use super::editor::Editor;
 use super::gizmo_math::ViewProjection;
 use super::heatmap::{FitHeat, FitIssues};
 use super::jobs::Jobs;
-use super::muscle_overlay::pick_muscle;
+use super::muscle_overlay::{
+    pick_muscle, FIG7_ATTACHMENT, FIG7_FIBRE, FIG7_INSERTION, FIG7_SKIN, FIG7_SPHINCTER,
+};
 use super::shortcuts;
 use super::state::ShownStage;
 use super::state::SidePanel;
 use super::view_scene::{scene_for, SceneInputs, ADAPTED_SKIN};
 use super::view_state::ViewState;
-use super::viewport_state::{AdaptedStyle, ScanStyle, ViewportGpu};
+use super::viewport_state::{AdaptedStyle, MuscleColors, ScanStyle, ViewportGpu};
+use crate::adapt::keypoints::KeyPoints;
 use crate::geom::quality::flipped_triangle_ids;
 use crate::geom::TriMesh;
 use crate::render::context::msaa_samples;
@@ -59,6 +62,13 @@ impl Editor {
             contractions,
             landmarks: self.doc.landmarks.scan.picks.map(|p| p.map(|p| p.point)),
             baked_albedo: self.jobs.skin_bake.shown().map(|b| b.image.clone()),
+            key_points: self.doc.landmarks.scan.points().map(|l| {
+                let k = KeyPoints::from_landmarks(&l);
+                [k.right_eye, k.left_eye, k.centre, k.mouth]
+            }),
+            marked_vertex: self.view.view3d.selected_vertex.and_then(|i| {
+                shown_skin(&self.doc, &self.jobs, &self.view).and_then(|(_, s)| s.get(i).copied())
+            }),
         };
         let mut scene = scene_for(&inputs, &mut self.view.view3d);
         // The heat map replaces the skin's colours; the gizmo goes over everything.
@@ -309,6 +319,29 @@ impl Editor {
                 egui::Checkbox::new(&mut view.muscles_on_top, "x-ray"),
             )
             .on_hover_text("Draw the muscles over the skin instead of hidden by it");
+            let colours_label = ui.label("colours");
+            egui::ComboBox::from_id_salt("muscle_colors")
+                .selected_text(match view.muscle_colors {
+                    MuscleColors::Activation => "activation",
+                    MuscleColors::Fig7 => "Fig. 7",
+                })
+                .show_ui(ui, |ui| {
+                    ui.selectable_value(
+                        &mut view.muscle_colors,
+                        MuscleColors::Activation,
+                        "activation",
+                    )
+                    .on_hover_text("Blue at rest to red at full contraction");
+                    ui.selectable_value(&mut view.muscle_colors, MuscleColors::Fig7, "Fig. 7")
+                        .on_hover_text(
+                            "The paper's Fig. 7: insertions red, attachments green, sphincter \
+                             points yellow, their skin points azure, fibres blue",
+                        );
+                })
+                .response
+                .labelled_by(colours_label.id);
+            ui.checkbox(&mut view.show_key_points, "Key points")
+                .on_hover_text("The key points of Eqs. 2-3 (eye centres, mid-eye, mouth) in green");
             ui.checkbox(&mut view.show_skull, "Skull")
                 .on_hover_text("The skull and mandible as a layer under a translucent skin");
             ui.separator();
@@ -412,6 +445,10 @@ impl Editor {
             paint_tag(ui, pointer + egui::vec2(16.0, 10.0), text);
         }
         self.heat_legend_ui(ui, rect);
+        let view = &self.view.view3d;
+        if view.show_muscles && view.muscle_colors == MuscleColors::Fig7 {
+            fig7_legend(ui, rect);
+        }
     }
 
     /// Hovering a muscle's line names it beside the pointer; clicking it selects it in the Animate
@@ -605,5 +642,49 @@ fn shown_skin<'a>(
             Some((Arc::as_ptr(positions) as usize, positions.as_slice()))
         }
         _ => Some((0, meshes.generic.skin.positions.as_slice())),
+    }
+}
+
+/// Fig. 7's legend, in the view's top right corner.
+fn fig7_legend(ui: &egui::Ui, rect: egui::Rect) {
+    let rows = [
+        (FIG7_INSERTION, "insertion points (linear muscles)"),
+        (FIG7_ATTACHMENT, "attachment points (linear muscles)"),
+        (FIG7_SPHINCTER, "sphincter muscle points"),
+        (FIG7_SKIN, "their points on the skin"),
+        (FIG7_FIBRE, "central muscle fibres"),
+    ];
+    let painter = ui.painter();
+    let mut at = rect.right_top() + egui::vec2(-250.0, 8.0);
+    painter.rect_filled(
+        egui::Rect::from_min_size(
+            at - egui::vec2(6.0, 4.0),
+            egui::vec2(246.0, 8.0 + 18.0 * 6.0),
+        ),
+        4.0,
+        Color32::from_black_alpha(170),
+    );
+    painter.text(
+        at,
+        egui::Align2::LEFT_TOP,
+        "Muscle points (Fig. 7)",
+        egui::FontId::proportional(13.0),
+        Color32::WHITE,
+    );
+    for (color, text) in rows {
+        at.y += 18.0;
+        let c = Color32::from_rgb(
+            (color[0] * 255.0) as u8,
+            (color[1] * 255.0) as u8,
+            (color[2] * 255.0) as u8,
+        );
+        painter.circle_filled(at + egui::vec2(5.0, 8.0), 4.5, c);
+        painter.text(
+            at + egui::vec2(16.0, 1.0),
+            egui::Align2::LEFT_TOP,
+            text,
+            egui::FontId::proportional(13.0),
+            Color32::from_gray(230),
+        );
     }
 }

@@ -39,6 +39,17 @@ pub enum AdaptedStyle {
     Hidden,
 }
 
+/// What colours the muscle overlay.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum MuscleColors {
+    /// Each muscle by its activation, blue at rest to red at full contraction.
+    #[default]
+    Activation,
+    /// The paper's Fig. 7: insertions red, attachments green, sphincter axis points yellow, their skin
+    /// points azure, central fibres blue.
+    Fig7,
+}
+
 /// What rides on the mandible, moved to one jaw opening: the lower teeth (while the jaw is open) and
 /// the mandible itself (while the skull layer shows). Rebuilt as the jaw moves, so only what is drawn.
 pub(super) struct JawMeshes {
@@ -72,6 +83,12 @@ pub struct Viewport3d {
     pub muscles_on_top: bool,
     /// The skull and mandible as a translucent layer.
     pub show_skull: bool,
+    /// What colours the muscle overlay.
+    pub muscle_colors: MuscleColors,
+    /// The key points of Eqs. 2–3 of the scan's landmarks.
+    pub show_key_points: bool,
+    /// A skin vertex picked in the Cylindrical tab, marked in the view.
+    pub selected_vertex: Option<usize>,
     /// The Tune gizmo's axis under the pointer.
     pub hovered_axis: Option<usize>,
     /// The muscle under the pointer (by rig index), named beside it.
@@ -117,6 +134,9 @@ impl Default for Viewport3d {
             show_muscles: false,
             muscles_on_top: true,
             show_skull: false,
+            muscle_colors: MuscleColors::default(),
+            show_key_points: true,
+            selected_vertex: None,
             hovered_axis: None,
             hovered_muscle: None,
             selected_muscle: None,
