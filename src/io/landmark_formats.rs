@@ -2,12 +2,16 @@
 //! extension: MeshLab PickPoints `.pp` (`<point x= y= z= name=/>`, 3D only) and `.csv` with a header
 //! row, `name,x,y,z` (3D) or `name,u,v` (pixels on the scan's texture; the CSV does not name the
 //! image). Numbers are written in Rust's shortest round-trip form, so a file converted and read back
-//! gives the same `f32`s.
+//! gives the same `f32`s. `LandmarksFile::load` and `save` live here too: they choose among these and
+//! `facefit-landmarks/1` by extension. Imports `io::landmarks`, never the other way.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use super::landmarks::{LandmarksFile, ParseProblem, LANDMARKS_FORMAT, LANDMARK_NAMES};
+use super::landmarks::{
+    LandmarkImage, LandmarksFile, ParseProblem, LANDMARKS_FORMAT, LANDMARK_NAMES,
+};
+use super::FileError;
 
 /// A landmark file's format, by its extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -32,6 +36,38 @@ impl LandmarkFormat {
             Some("csv") => LandmarkFormat::Csv,
             _ => LandmarkFormat::Facefit,
         }
+    }
+}
+
+/// Reading and writing a landmarks file in any of its formats (`LandmarkFormat::of` its path).
+impl LandmarksFile {
+    /// Reads and checks a landmarks file: the format tag, known names, finite values, and that every
+    /// landmark is given one way or the other. `.pp` (MeshLab PickPoints) and `.csv` are read as those
+    /// formats; CSV pixels come without their image, which the caller supplies.
+    pub fn load(path: &Path) -> Result<Self, FileError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| FileError::new(path, format!("cannot read: {e}")))?;
+        let parsed = match LandmarkFormat::of(path) {
+            LandmarkFormat::Facefit => Self::parse(&text),
+            LandmarkFormat::PickPoints => parse_pick_points(&text),
+            LandmarkFormat::Csv => parse_csv(&text),
+        };
+        parsed.map_err(|message| match message {
+            ParseProblem::Json { line, message } => FileError::at_line(path, line, message),
+            ParseProblem::Content(message) => FileError::new(path, message),
+        })
+    }
+
+    /// Writes the file (atomically) in the format `path`'s extension names.
+    pub fn save(&self, path: &Path) -> Result<(), FileError> {
+        let text = match LandmarkFormat::of(path) {
+            LandmarkFormat::Facefit => Ok(self.to_json()),
+            LandmarkFormat::PickPoints => pick_points_text(self),
+            LandmarkFormat::Csv => Ok(csv_text(self)),
+        }
+        .map_err(|m| FileError::new(path, m))?;
+        super::atomic::write_atomic_bytes(path, text.as_bytes())
+            .map_err(|e| FileError::new(path, format!("cannot write: {e}")))
     }
 }
 
@@ -254,7 +290,7 @@ pub fn csv_text(file: &LandmarksFile) -> String {
 fn finish(file: LandmarksFile) -> Result<LandmarksFile, ParseProblem> {
     let mut probe = file.clone();
     if probe.image.is_none() && !probe.pixels.is_empty() {
-        probe.image = Some(super::landmarks::LandmarkImage {
+        probe.image = Some(LandmarkImage {
             path: String::new(),
             width: 1,
             height: 1,

@@ -1,12 +1,10 @@
 //! The landmarks file `*.landmarks.json` (DESIGN §4, format `facefit-landmarks/1`) and the six landmark
-//! names of DESIGN §3.
+//! names of DESIGN §3. `LandmarksFile::load` and `save`, which pick the format by extension, are in
+//! `io::landmark_formats`, beside the other formats; this file imports none of them.
 
 use std::collections::BTreeMap;
-use std::path::Path;
 
 use serde::{Deserialize, Serialize};
-
-use super::FileError;
 
 /// The six landmarks of §3.1, in DESIGN §3's order. "Left/right" is the subject's side.
 pub const LANDMARK_NAMES: [&str; 6] = [
@@ -49,25 +47,6 @@ pub struct LandmarksFile {
 }
 
 impl LandmarksFile {
-    /// Reads and checks a landmarks file: the format tag, known names, finite values, and that every
-    /// landmark is given one way or the other.
-    /// `.pp` (MeshLab PickPoints) and `.csv` are read as those formats (`io::landmark_formats`); CSV
-    /// pixels come without their image, which the caller supplies.
-    pub fn load(path: &Path) -> Result<Self, FileError> {
-        use super::landmark_formats::{parse_csv, parse_pick_points, LandmarkFormat};
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| FileError::new(path, format!("cannot read: {e}")))?;
-        let parsed = match LandmarkFormat::of(path) {
-            LandmarkFormat::Facefit => Self::parse(&text),
-            LandmarkFormat::PickPoints => parse_pick_points(&text),
-            LandmarkFormat::Csv => parse_csv(&text),
-        };
-        parsed.map_err(|message| match message {
-            ParseProblem::Json { line, message } => FileError::at_line(path, line, message),
-            ParseProblem::Content(message) => FileError::new(path, message),
-        })
-    }
-
     /// Parses and checks the JSON text of a landmarks file.
     pub fn parse(text: &str) -> Result<Self, ParseProblem> {
         let file: LandmarksFile = serde_json::from_str(text).map_err(|e| ParseProblem::Json {
@@ -108,19 +87,6 @@ impl LandmarksFile {
             }
         }
         Ok(file)
-    }
-
-    /// Writes the file (atomically) in the format `path`'s extension names.
-    pub fn save(&self, path: &Path) -> Result<(), FileError> {
-        use super::landmark_formats::{csv_text, pick_points_text, LandmarkFormat};
-        let text = match LandmarkFormat::of(path) {
-            LandmarkFormat::Facefit => Ok(self.to_json()),
-            LandmarkFormat::PickPoints => pick_points_text(self),
-            LandmarkFormat::Csv => Ok(csv_text(self)),
-        }
-        .map_err(|m| FileError::new(path, m))?;
-        super::atomic::write_atomic_bytes(path, text.as_bytes())
-            .map_err(|e| FileError::new(path, format!("cannot write: {e}")))
     }
 
     /// Serialises as pretty JSON.

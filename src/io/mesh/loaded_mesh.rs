@@ -1,19 +1,11 @@
-//! Loading a triangle mesh from any supported scan format (OBJ, PLY, STL, glTF/GLB), chosen by extension.
-//!
-//! Every loader returns the same `LoadedMesh`: a validated, triangulated `TriMesh` (positions split at
-//! UV seams, with `source_vertex` pointing back to the file's vertices), the diffuse texture when the
-//! file names one, the units when the format fixes them, and the warnings a user should see.
+//! What every mesh loader returns (`LoadedMesh`, `TextureSource`) and the helpers they share, so the
+//! loaders report alike. Imports none of the loaders: they and the dispatcher (`load`) import this.
 
 use std::path::{Path, PathBuf};
 
 use crate::geom::mesh::MeshError;
 use crate::geom::TriMesh;
-
-use super::FileError;
-
-/// The largest mesh `load_mesh` accepts. A 2 M-triangle scan is the biggest the pipeline is sized for;
-/// 5 M leaves headroom while refusing files that would exhaust memory.
-pub const DEFAULT_MAX_TRIANGLES: usize = 5_000_000;
+use crate::io::error::FileError;
 
 /// A mesh read from a file, with what the file says about it.
 #[derive(Clone, Debug, PartialEq)]
@@ -41,40 +33,6 @@ pub enum TextureSource {
         /// Its MIME type, e.g. `image/png`.
         mime: String,
     },
-}
-
-/// The mesh file extensions `load_mesh` reads (lower case, without the dot), for file dialogs.
-pub const MESH_EXTENSIONS: [&str; 5] = ["obj", "ply", "stl", "gltf", "glb"];
-
-/// The extensions `load_mesh` reads, as its errors list them.
-const EXPECTED: &str = ".obj, .ply, .stl, .gltf or .glb";
-
-/// Loads a mesh by extension (`.obj`, `.ply`, `.stl`, `.gltf`, `.glb`) with `DEFAULT_MAX_TRIANGLES`.
-pub fn load_mesh(path: &Path) -> Result<LoadedMesh, FileError> {
-    load_mesh_with_limit(path, DEFAULT_MAX_TRIANGLES)
-}
-
-/// Loads a mesh by extension, refusing files with more than `max_triangles` triangles before they
-/// exhaust memory.
-pub fn load_mesh_with_limit(path: &Path, max_triangles: usize) -> Result<LoadedMesh, FileError> {
-    let ext = path
-        .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase())
-        .unwrap_or_default();
-    match ext.as_str() {
-        "obj" => super::obj::load_obj(path, max_triangles),
-        "ply" => super::ply::load_ply(path, max_triangles),
-        "stl" => super::stl::load_stl(path, max_triangles),
-        "gltf" | "glb" => super::gltf::load_gltf(path, max_triangles),
-        "" => Err(FileError::new(
-            path,
-            format!("no file extension; expected {EXPECTED}"),
-        )),
-        other => Err(FileError::new(
-            path,
-            format!("unsupported mesh format .{other}; expected {EXPECTED}"),
-        )),
-    }
 }
 
 /// Validates a freshly loaded mesh: index or finiteness problems become an error about `path`,
@@ -123,18 +81,4 @@ pub(crate) fn too_many_triangles(path: &Path, count: usize, max: usize) -> FileE
 /// Reads a whole file, naming it in the error.
 pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>, FileError> {
     std::fs::read(path).map_err(|e| FileError::new(path, format!("cannot read: {e}")))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn unknown_extension_names_the_supported_formats() {
-        let e = load_mesh(Path::new("scan.3mf")).unwrap_err();
-        assert!(e.to_string().contains("scan.3mf"), "{e}");
-        assert!(e.message.contains(".obj, .ply, .stl, .gltf or .glb"), "{e}");
-        let e = load_mesh(Path::new("scan")).unwrap_err();
-        assert!(e.message.contains("no file extension"), "{e}");
-    }
 }

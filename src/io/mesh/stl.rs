@@ -17,9 +17,9 @@ use std::path::Path;
 use glam::Vec3;
 
 use crate::geom::TriMesh;
+use crate::io::error::FileError;
 
-use super::mesh::{finish, read_file, too_many_triangles, LoadedMesh};
-use super::FileError;
+use super::loaded_mesh::{finish, read_file, too_many_triangles, LoadedMesh};
 
 /// The binary header: 80 bytes of free text, then the little-endian `u32` triangle count.
 const HEADER_BYTES: usize = 84;

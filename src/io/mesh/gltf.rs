@@ -17,9 +17,9 @@ use ::gltf::{buffer, Accessor, Document, Node};
 use glam::{Mat4, Vec2, Vec3};
 
 use crate::geom::TriMesh;
+use crate::io::error::FileError;
 
-use super::mesh::{finish, read_file, too_many_triangles, LoadedMesh, TextureSource};
-use super::FileError;
+use super::loaded_mesh::{finish, read_file, too_many_triangles, LoadedMesh, TextureSource};
 
 /// GLB chunk types (little-endian ASCII "JSON" and "BIN\0").
 const CHUNK_JSON: u32 = 0x4E4F_534A;

@@ -17,9 +17,9 @@ use std::path::Path;
 use glam::{Vec2, Vec3};
 
 use crate::geom::TriMesh;
+use crate::io::error::{FileError, Location};
 
-use super::mesh::{finish, read_file, too_many_triangles, LoadedMesh, TextureSource};
-use super::{FileError, Location};
+use super::loaded_mesh::{finish, read_file, too_many_triangles, LoadedMesh, TextureSource};
 
 /// PLY scalar types.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -19,9 +19,9 @@ use std::path::{Path, PathBuf};
 use glam::{Vec2, Vec3};
 
 use crate::geom::TriMesh;
+use crate::io::error::FileError;
 
-use super::mesh::{finish, too_many_triangles, LoadedMesh, TextureSource};
-use super::FileError;
+use super::loaded_mesh::{finish, too_many_triangles, LoadedMesh, TextureSource};
 
 /// Marks a face corner without a texture coordinate.
 const NO_UV: u32 = u32::MAX;
