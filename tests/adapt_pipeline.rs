@@ -1,5 +1,6 @@
 //! The adaptation pipeline end to end on the bundled generic and synthetic scans (issue 4, item 7).
 
+use facefit::adapt::global::TransformF32 as _;
 use facefit::adapt::{self, AdaptOptions, TargetLandmarks};
 use facefit::geom::subdivide::subdivide_midpoint;
 use facefit::io::landmarks::LANDMARK_NAMES;

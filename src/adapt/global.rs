@@ -13,59 +13,40 @@
 //!   behind the target's eye centre (default 1.35: about 85 mm for an adult IOD of 63 mm, near the axis
 //!   of the skull's horizontal cross-section, so the rays of §3.3 meet the face roughly along its normal).
 
-use glam::{DMat3, DVec3, Vec3};
+use glam::{DAffine3, DMat3, DVec3, Vec3};
 
 use super::keypoints::KeyPoints;
 use crate::geom::cylinder::Cylinder;
 
-/// A transform `x ↦ linear * x + translation` in f64 (rotation, or scale × rotation).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Affine {
-    /// The linear part.
-    pub linear: DMat3,
-    /// The translation.
-    pub translation: DVec3,
+/// `f32` points and vectors through an f64 transform (`aligned_from_scan` and the like): widened,
+/// transformed, narrowed.
+pub trait TransformF32 {
+    /// Applies the transform to a point.
+    fn point(&self, p: Vec3) -> Vec3;
+    /// Applies the linear part to a vector.
+    fn vector(&self, v: Vec3) -> Vec3;
 }
 
-impl Affine {
-    /// The identity.
-    pub const IDENTITY: Affine = Affine {
-        linear: DMat3::IDENTITY,
-        translation: DVec3::ZERO,
-    };
-
-    /// Applies the transform to a point.
+impl TransformF32 for DAffine3 {
     #[inline]
-    pub fn point(&self, p: Vec3) -> Vec3 {
-        (self.linear * p.as_dvec3() + self.translation).as_vec3()
+    fn point(&self, p: Vec3) -> Vec3 {
+        self.transform_point3(p.as_dvec3()).as_vec3()
     }
 
-    /// Applies the linear part to a vector.
     #[inline]
-    pub fn vector(&self, v: Vec3) -> Vec3 {
-        (self.linear * v.as_dvec3()).as_vec3()
+    fn vector(&self, v: Vec3) -> Vec3 {
+        self.transform_vector3(v.as_dvec3()).as_vec3()
     }
+}
 
-    /// The inverse transform (`None` when the linear part is singular).
-    pub fn inverse(&self) -> Option<Affine> {
-        let det = self.linear.determinant();
-        if det.abs() < 1e-300 || !det.is_finite() {
-            return None;
-        }
-        let linear = self.linear.inverse();
-        Some(Affine {
-            linear,
-            translation: -(linear * self.translation),
-        })
+/// The inverse of `f`, or `None` when its linear part is singular (`DAffine3::inverse` would give
+/// non-finite values).
+pub fn try_inverse(f: &DAffine3) -> Option<DAffine3> {
+    let det = f.matrix3.determinant();
+    if det.abs() < 1e-300 || !det.is_finite() {
+        return None;
     }
-
-    /// `self ∘ other`: apply `other`, then `self`.
-    pub fn then_after(&self, other: &Affine) -> Affine {
-        Affine {
-            linear: self.linear * other.linear,
-            translation: self.linear * other.translation + self.translation,
-        }
-    }
+    Some(f.inverse())
 }
 
 /// The three angles of Eqs. 6–9, radians.
@@ -104,9 +85,9 @@ pub fn alignment_rotation(k: &KeyPoints) -> (DMat3, Angles) {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GlobalFit {
     /// `aligned_from_scan`, Eq. 4: `R*(x* - C*0) + T*`.
-    pub aligned_from_scan: Affine,
+    pub aligned_from_scan: DAffine3,
     /// `aligned_from_generic`, Eq. 11: `S R (x - C0) + T`.
-    pub aligned_from_generic: Affine,
+    pub aligned_from_generic: DAffine3,
     /// The target's angles (Eqs. 6–9).
     pub target_angles: Angles,
     /// The source's angles.
@@ -126,10 +107,8 @@ pub fn global_fit(target: &KeyPoints, source: &KeyPoints, axis_depth_iod: f32) -
     let (target_rotation, target_angles) = alignment_rotation(target);
     let c_star = target.centre.as_dvec3();
     let t_star = DVec3::new(0.0, c_star.y, c_star.z);
-    let aligned_from_scan = Affine {
-        linear: target_rotation,
-        translation: t_star - target_rotation * c_star,
-    };
+    let aligned_from_scan =
+        DAffine3::from_mat3_translation(target_rotation, t_star - target_rotation * c_star);
     // Eqs. 11–13: the same rotation construction for the source.
     let (source_rotation, source_angles) = alignment_rotation(source);
     // Eq. 15 (intent, DESIGN §2b): ratio of the eye-centre distances.
@@ -141,10 +120,7 @@ pub fn global_fit(target: &KeyPoints, source: &KeyPoints, axis_depth_iod: f32) -
     let linear = DMat3::from_diagonal(scale) * source_rotation;
     // Eq. 14 (intent, DESIGN §2b): the source centre lands on the target's aligned centre T*.
     let c0 = source.centre.as_dvec3();
-    let aligned_from_generic = Affine {
-        linear,
-        translation: t_star - linear * c0,
-    };
+    let aligned_from_generic = DAffine3::from_mat3_translation(linear, t_star - linear * c0);
     let target_iod = target.iod();
     let cylinder = Cylinder {
         axis_point: Vec3::new(
@@ -180,13 +156,13 @@ mod tests {
         ]
     }
 
-    fn transform_all(l: &Landmarks, f: &Affine) -> Landmarks {
+    fn transform_all(l: &Landmarks, f: &DAffine3) -> Landmarks {
         l.map(|p| f.point(p))
     }
 
     /// A rotation, an anisotropic scale of Eq. 16's kind (s_z = (s_x + s_y) / 2, applied in the generic's
     /// eye–mouth frame, DESIGN §2b) and a translation.
-    fn scan_from_generic(s_x: f64, s_y: f64) -> Affine {
+    fn scan_from_generic(s_x: f64, s_y: f64) -> DAffine3 {
         let (frame, _) = alignment_rotation(&KeyPoints::from_landmarks(&generic_landmarks()));
         let scale = frame.transpose()
             * DMat3::from_diagonal(DVec3::new(s_x, s_y, 0.5 * (s_x + s_y)))
@@ -194,10 +170,7 @@ mod tests {
         let rotation = DMat3::from_rotation_y(0.4)
             * DMat3::from_rotation_x(-0.3)
             * DMat3::from_rotation_z(0.2);
-        Affine {
-            linear: rotation * scale,
-            translation: DVec3::new(120.0, -40.0, 300.0),
-        }
+        DAffine3::from_mat3_translation(rotation * scale, DVec3::new(120.0, -40.0, 300.0))
     }
 
     #[test]
@@ -258,10 +231,10 @@ mod tests {
         for (p, g) in person.iter_mut().zip(generic) {
             *p = Vec3::new(g.x * 1.12, g.y * 1.2 + 3.0, g.z * 0.9);
         }
-        let scan = Affine {
-            linear: DMat3::from_rotation_y(-0.5) * DMat3::from_rotation_x(0.35) * 0.001,
-            translation: DVec3::new(0.2, 1.5, -0.3),
-        };
+        let scan = DAffine3::from_mat3_translation(
+            DMat3::from_rotation_y(-0.5) * DMat3::from_rotation_x(0.35) * 0.001,
+            DVec3::new(0.2, 1.5, -0.3),
+        );
         let target = transform_all(&person, &scan);
         let (tk, sk) = (
             KeyPoints::from_landmarks(&target),

@@ -1,45 +1,8 @@
-//! The six landmarks in a fixed order and the key points of Eqs. 2–3, with the checks that refuse
-//! landmark sets no face has (eye corners on one point, the mouth on the eye line).
-
-use glam::Vec3;
+//! The checks that refuse landmark sets no face has (eye corners on one point, the mouth on the eye
+//! line). The landmarks' order and the key points of Eqs. 2–3 are `model::keypoints`'s, re-exported here.
 
 use crate::io::landmarks::LANDMARK_NAMES;
-
-/// The six landmarks in `LANDMARK_NAMES` order: right eye outer, right eye inner, left eye inner,
-/// left eye outer, mouth right, mouth left (subject's sides).
-pub type Landmarks = [Vec3; 6];
-
-/// The key points of Eqs. 2–3.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct KeyPoints {
-    /// `p^re`, centre of the right eye (Eq. 2).
-    pub right_eye: Vec3,
-    /// `p^le`, centre of the left eye (Eq. 2).
-    pub left_eye: Vec3,
-    /// `p^c`, the centre between the eyes (Eq. 3).
-    pub centre: Vec3,
-    /// `p^m`, the centre of the mouth (Eq. 3).
-    pub mouth: Vec3,
-}
-
-impl KeyPoints {
-    /// Eqs. 2–3.
-    pub fn from_landmarks(l: &Landmarks) -> Self {
-        let right_eye = (l[0] + l[1]) * 0.5;
-        let left_eye = (l[2] + l[3]) * 0.5;
-        Self {
-            right_eye,
-            left_eye,
-            centre: (right_eye + left_eye) * 0.5,
-            mouth: (l[4] + l[5]) * 0.5,
-        }
-    }
-
-    /// The inter-ocular distance `|p^le - p^re|` (DESIGN §2).
-    pub fn iod(&self) -> f32 {
-        self.left_eye.distance(self.right_eye)
-    }
-}
+pub use crate::model::keypoints::{KeyPoints, Landmarks};
 
 /// Why a landmark set cannot drive the global adaptation.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -97,6 +60,7 @@ pub fn check_landmarks(l: &Landmarks) -> Result<KeyPoints, LandmarkError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::Vec3;
 
     pub(crate) fn frontal() -> Landmarks {
         [
@@ -107,16 +71,6 @@ mod tests {
             Vec3::new(-25.0, -70.0, 5.0),
             Vec3::new(25.0, -70.0, 5.0),
         ]
-    }
-
-    #[test]
-    fn key_points_are_the_means_of_eqs_2_and_3() {
-        let k = KeyPoints::from_landmarks(&frontal());
-        assert_eq!(k.right_eye, Vec3::new(-31.0, 0.0, -4.0));
-        assert_eq!(k.left_eye, Vec3::new(31.0, 0.0, -4.0));
-        assert_eq!(k.centre, Vec3::new(0.0, 0.0, -4.0));
-        assert_eq!(k.mouth, Vec3::new(0.0, -70.0, 5.0));
-        assert_eq!(k.iod(), 62.0);
     }
 
     #[test]

@@ -11,6 +11,7 @@ use crate::geom::bary::{barycentric2, interpolate2, interpolate3};
 use crate::geom::bvh::MeshBvh;
 use crate::geom::{SurfacePoint, TriMesh};
 use crate::io::landmarks::LANDMARK_NAMES;
+use crate::model::keypoints::iod_f64;
 
 /// How far (× IOD) a `points3d` landmark may lie off the scan surface and still be snapped onto it.
 pub const SNAP_TOLERANCE_IOD: f32 = 0.02;
@@ -211,9 +212,7 @@ pub fn snap_points(bvh: &MeshBvh, points: &[Vec3; 6]) -> Result<[Located; 6], Lo
     // In f64: for points far out (1e20 and beyond) the f32 IOD and distances overflow to infinity, and
     // `inf > 0.02 × inf` would accept any point (found by fuzzing, fuzz/ pipeline target).
     let p64 = points.map(|p| p.as_dvec3());
-    let iod = ((p64[0] + p64[1]) * 0.5)
-        .distance((p64[2] + p64[3]) * 0.5)
-        .max(f64::MIN_POSITIVE);
+    let iod = iod_f64(points).max(f64::MIN_POSITIVE);
     let mut out = Vec::with_capacity(6);
     for (i, p) in points.iter().enumerate() {
         let hit = bvh.closest_point(*p).ok_or(LocateError::FarFromSurface {

@@ -21,9 +21,9 @@
 //! triangles skipped), so a vertex on a shared edge sees every triangle that shares it, and ties go to
 //! the lowest-numbered triangle.
 
-use glam::{DVec2, Vec2, Vec3};
+use glam::{DAffine3, DVec2, Vec2, Vec3};
 
-use super::global::Affine;
+use super::global::TransformF32 as _;
 use crate::geom::bary::{interpolate2, interpolate3};
 use crate::geom::cylinder::Cylinder;
 use crate::geom::{SurfacePoint, TriMesh};
@@ -83,7 +83,7 @@ const DEGENERATE_SHAPE: f64 = 1e-6;
 pub fn match_vertices(
     cylinder: &Cylinder,
     radius: f32,
-    aligned_from_scan: &Affine,
+    aligned_from_scan: &DAffine3,
     scan: &TriMesh,
     generic_aligned: &[Vec3],
     rule: LayerRule,
@@ -573,7 +573,14 @@ mod tests {
             generic.push((scan.positions[t[0] as usize] + scan.positions[t[1] as usize]) * 0.5);
         }
         for rule in [LayerRule::Nearest, LayerRule::Outermost] {
-            let got = match_vertices(&cylinder, radius, &Affine::IDENTITY, &scan, &generic, rule);
+            let got = match_vertices(
+                &cylinder,
+                radius,
+                &DAffine3::IDENTITY,
+                &scan,
+                &generic,
+                rule,
+            );
             let want = reference(&cylinder, radius, &scan, &generic, rule);
             let mut matched = 0;
             for (i, (g, w)) in got.iter().zip(&want).enumerate() {
@@ -599,8 +606,8 @@ mod tests {
         let aligned = tubes();
         // The scan as delivered: in metres and turned; `aligned_from_scan` undoes both.
         let turn = glam::DQuat::from_axis_angle(glam::DVec3::new(1.0, 2.0, 3.0).normalize(), 0.7);
-        let aligned_from_scan = Affine {
-            linear: glam::DMat3::from_quat(turn.inverse()) * 1000.0,
+        let aligned_from_scan = DAffine3 {
+            matrix3: glam::DMat3::from_quat(turn.inverse()) * 1000.0,
             translation: glam::DVec3::ZERO,
         };
         let mut scan = aligned.clone();

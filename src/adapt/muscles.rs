@@ -11,16 +11,16 @@
 //! scan was the generic itself; so Eqs. 29–30 are evaluated with Eq. 11's linear part undone, and
 //! the results carried forward (exact for a global-only adaptation).
 
-use glam::Vec3;
+use glam::{DAffine3, Vec3};
 
-use super::global::Affine;
+use super::global::TransformF32 as _;
 use crate::io::rig::{LinearMuscle, Muscle, SphincterMuscle};
 
 /// Adapts every muscle. `skin_global` / `skin_adapted` are the skin after the global step and after the
 /// local (or refined) step, both in the aligned frame; `aligned_from_generic` is Eq. 11's transform.
 pub fn adapt_muscles(
     muscles: &[Muscle],
-    aligned_from_generic: &Affine,
+    aligned_from_generic: &DAffine3,
     triangles: &[[u32; 3]],
     skin_global: &[Vec3],
     skin_adapted: &[Vec3],
@@ -51,7 +51,7 @@ pub fn adapt_muscles(
 fn follow_skin(
     point_generic: [f32; 3],
     skin: &crate::geom::SurfacePoint,
-    aligned_from_generic: &Affine,
+    aligned_from_generic: &DAffine3,
     triangles: &[[u32; 3]],
     skin_global: &[Vec3],
     skin_adapted: &[Vec3],
@@ -65,7 +65,7 @@ fn follow_skin(
 
 fn adapt_linear(
     m: &LinearMuscle,
-    aligned_from_generic: &Affine,
+    aligned_from_generic: &DAffine3,
     triangles: &[[u32; 3]],
     skin_global: &[Vec3],
     skin_adapted: &[Vec3],
@@ -87,7 +87,7 @@ fn adapt_linear(
 
 fn adapt_sphincter(
     m: &SphincterMuscle,
-    aligned_from_generic: &Affine,
+    aligned_from_generic: &DAffine3,
     triangles: &[[u32; 3]],
     skin_global: &[Vec3],
     skin_adapted: &[Vec3],
@@ -108,7 +108,7 @@ fn adapt_sphincter(
     // Eqs. 29–30 in the generic's frame: the adapted axis points taken back through Eq. 11's linear
     // part `L`, the epicentre found there and carried forward, each semi-axis measured there and
     // scaled as `L` scales its axis.
-    let l = aligned_from_generic.linear;
+    let l = aligned_from_generic.matrix3;
     let back = l.inverse();
     let (ma_g, mb_g) = (back * ma.as_dvec3(), back * mb.as_dvec3());
     let centre_g = glam::DVec3::new(mb_g.x, ma_g.y, 0.5 * (ma_g.z + mb_g.z));
@@ -123,7 +123,7 @@ fn adapt_sphincter(
 }
 
 /// Moves every muscle point by `f` (a rigid transform, e.g. back to the scan's frame); lengths keep.
-pub fn transform_muscles(muscles: &mut [Muscle], f: &Affine) {
+pub fn transform_muscles(muscles: &mut [Muscle], f: &DAffine3) {
     let t = |p: &mut [f32; 3]| *p = f.point(Vec3::from_array(*p)).to_array();
     for m in muscles {
         match m {
@@ -173,7 +173,7 @@ mod tests {
             falloff_end: 1.0,
             strength: 1.0,
         };
-        let out = adapt_linear(&m, &Affine::IDENTITY, &tris, &global, &adapted);
+        let out = adapt_linear(&m, &DAffine3::IDENTITY, &tris, &global, &adapted);
         assert!(Vec3::from_array(out.attachment).distance(Vec3::new(3.0, 1.0, 5.0)) < 1e-5);
         assert_eq!(out.insertion, m.insertion);
     }
@@ -210,8 +210,8 @@ mod tests {
         let (tris, skin, s) =
             sphincter_fixture([0.0, 0.0, 0.0], [30.0, 0.0, 0.0], [0.0, 15.0, 2.0]);
         // A global scale of 2 in x about the origin, no local change: a doubles, b keeps.
-        let f = Affine {
-            linear: DMat3::from_diagonal(DVec3::new(2.0, 1.0, 1.0)),
+        let f = DAffine3 {
+            matrix3: DMat3::from_diagonal(DVec3::new(2.0, 1.0, 1.0)),
             translation: DVec3::ZERO,
         };
         let global: Vec<Vec3> = skin.iter().map(|p| f.point(*p)).collect();
@@ -227,8 +227,8 @@ mod tests {
         // Eq. 29 taken in the aligned frame's own axes moved the epicentre and changed `b`.
         let (tris, skin, s) =
             sphincter_fixture([0.0, 0.0, 1.0], [30.0, 0.0, -10.0], [0.0, 15.0, 12.0]);
-        let f = Affine {
-            linear: DMat3::from_diagonal(DVec3::new(1.0, 1.1, 1.0))
+        let f = DAffine3 {
+            matrix3: DMat3::from_diagonal(DVec3::new(1.0, 1.1, 1.0))
                 * DMat3::from_rotation_x(12f64.to_radians()),
             translation: DVec3::new(1.0, -2.0, 3.0),
         };

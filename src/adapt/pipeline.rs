@@ -4,25 +4,23 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use glam::{Mat3, Vec2, Vec3};
+use glam::{DAffine3, Mat3, Vec2, Vec3};
 
 use super::control::{Cancelled, Control};
 use super::fill::{harmonic_fill, HarmonicFill};
-use super::global::{global_fit, Affine, GlobalFit};
-use super::keypoints::{check_landmarks, LandmarkError, Landmarks};
+use super::global::{global_fit, try_inverse, GlobalFit, TransformF32 as _};
+use super::keypoints::{check_landmarks, KeyPoints, LandmarkError, Landmarks};
 use super::landmarks::{facing_away, locate_pixels, snap_points, source_from_rig, LocateError};
 use super::local::{drop_inconsistent_matches, match_vertices, LayerRule, CONSISTENCY_ROUNDS};
 use super::muscles::{adapt_muscles, transform_muscles};
-use super::place::{
-    follow_skin, lid_clearance, loop_centre_and_width, place_behind_loop, Placement,
-};
+use super::place::{follow_skin, lid_clearance, loop_centre_and_width, place_behind_loop};
 use super::refine::{refine, RefineControl, RefineOptions};
 use super::report::Timings;
 use crate::geom::bvh::MeshBvh;
 use crate::geom::{SurfacePoint, TriMesh};
 use crate::io::landmarks::{LandmarksFile, LANDMARK_NAMES};
 use crate::model::bindings::SkinBindings;
-use crate::model::FaceModel;
+use crate::model::{FaceModel, FaceParts};
 
 /// Which local fit to run.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -173,7 +171,7 @@ pub struct Stages {
     /// The global adaptation.
     pub global: GlobalFit,
     /// `scan_from_aligned` (the inverse of Eq. 4).
-    pub scan_from_aligned: Affine,
+    pub scan_from_aligned: DAffine3,
     /// Skin after global adaptation.
     pub global_skin: Vec<Vec3>,
     /// Skin after local adaptation (unmatched vertices filled).
@@ -275,6 +273,122 @@ pub fn run_prepared(
     control.check()?;
     control.report(0.0, "landmarks");
     let t = Instant::now();
+    let landmarks = locate_landmarks(prepared, generic, scan, target, source, &mut warnings)?;
+    timings.landmarks = ms(t);
+
+    // §3.2: global adaptation (Eqs. 4–16).
+    control.check()?;
+    control.report(0.02, "global");
+    let t = Instant::now();
+    let global = adapt_global(generic, &landmarks, options.axis_depth_iod)?;
+    timings.global = ms(t);
+
+    // §3.3: local adaptation (Eqs. 17–20), then the fill of unmatched vertices.
+    control.check()?;
+    control.report(0.05, "local");
+    let t = Instant::now();
+    let local = adapt_local(
+        prepared,
+        generic,
+        scan,
+        &landmarks,
+        &global,
+        options,
+        &mut warnings,
+    );
+    timings.local = ms(t);
+
+    // Refined mode (beyond the paper).
+    control.check()?;
+    let t = Instant::now();
+    let refined_aligned = match (options.method, prepared.scan_bvh.as_ref()) {
+        (Method::Refined, Some(bvh)) => Some(refine(
+            &RefineControl {
+                control,
+                from: local_end,
+                to: refine_end,
+            },
+            &options.refine,
+            scan,
+            bvh,
+            &global.scan_from_aligned,
+            &generic.skin.triangles,
+            &prepared.bindings.neighbours,
+            &global.skin,
+            &local.skin,
+            &generic.rig.regions,
+            &landmarks.source_landmarks,
+            &landmarks
+                .target_points
+                .map(|p| global.fit.aligned_from_scan.point(p)),
+        )?),
+        (Method::Refined, None) => {
+            return Err(AdaptError::Scan(
+                "internal: the refined mode needs the scan's BVH".into(),
+            ))
+        }
+        (Method::Paper, _) => None,
+    };
+    timings.refine = ms(t);
+    let final_aligned = refined_aligned.as_ref().unwrap_or(&local.skin);
+
+    // §3.4: muscle layer adaptation (Eqs. 21–30), then the parts that ride along.
+    control.check()?;
+    control.report(refine_end, "muscles");
+    let t = Instant::now();
+    let model = adapt_layers(prepared, generic, &global, final_aligned, &mut warnings);
+    timings.muscles = ms(t);
+    timings.total =
+        timings.landmarks + timings.global + timings.local + timings.refine + timings.muscles;
+
+    let to_scan = |skin: &[Vec3]| -> Vec<Vec3> {
+        skin.iter()
+            .map(|&p| global.scan_from_aligned.point(p))
+            .collect()
+    };
+    let stages = Stages {
+        source_landmarks: landmarks.source_landmarks,
+        source_points: landmarks.source_points,
+        target_points: landmarks.target_points,
+        target_candidates: landmarks.target_candidates,
+        global: global.fit,
+        scan_from_aligned: global.scan_from_aligned,
+        global_skin: to_scan(&global.skin),
+        local_skin: to_scan(&local.skin),
+        refined_skin: refined_aligned.as_deref().map(to_scan),
+        matched: local.matched,
+        inconsistent_matches: local.inconsistent,
+        scan_uvs: local.scan_uvs,
+    };
+    control.report(1.0, "done");
+    Ok(Adapted {
+        model,
+        stages,
+        timings,
+        warnings,
+    })
+}
+
+/// §3.1's result: both landmark sets and their key points (Eqs. 2–3).
+struct LocatedLandmarks {
+    source_landmarks: [SurfacePoint; 6],
+    source_points: Landmarks,
+    source_keys: KeyPoints,
+    target_points: Landmarks,
+    target_candidates: [usize; 6],
+    target_keys: KeyPoints,
+}
+
+/// §3.1 (Eqs. 1–3): the generic's landmarks on its skin (the rig's unless `source` gives them) and the
+/// targets located on the scan, both checked for a face's shape.
+fn locate_landmarks(
+    prepared: &Prepared,
+    generic: &FaceModel,
+    scan: &TriMesh,
+    target: &TargetLandmarks,
+    source: Option<[SurfacePoint; 6]>,
+    warnings: &mut Vec<String>,
+) -> Result<LocatedLandmarks, AdaptError> {
     let source_landmarks = match source {
         Some(s) => s,
         None => source_from_rig(&generic.skin, &generic.rig.landmarks).ok_or_else(|| {
@@ -314,37 +428,83 @@ pub fn run_prepared(
         }
     };
     let target_keys = check_landmarks(&target_points).map_err(AdaptError::TargetShape)?;
-    timings.landmarks = ms(t);
+    Ok(LocatedLandmarks {
+        source_landmarks,
+        source_points,
+        source_keys,
+        target_points,
+        target_candidates,
+        target_keys,
+    })
+}
 
-    // §3.2: global adaptation (Eqs. 4–16).
-    control.check()?;
-    control.report(0.02, "global");
-    let t = Instant::now();
-    let fit = global_fit(&target_keys, &source_keys, options.axis_depth_iod);
-    let scan_from_aligned = fit
-        .aligned_from_scan
-        .inverse()
+/// §3.2's result and the frames the later stages work in.
+struct Global {
+    /// Eqs. 4–16.
+    fit: GlobalFit,
+    /// The inverse of Eq. 4.
+    scan_from_aligned: DAffine3,
+    /// The generic's skin after Eq. 11, aligned frame.
+    skin: Vec<Vec3>,
+}
+
+/// §3.2 (Eqs. 4–16): the global fit and the generic's skin under it.
+fn adapt_global(
+    generic: &FaceModel,
+    landmarks: &LocatedLandmarks,
+    axis_depth_iod: f32,
+) -> Result<Global, AdaptError> {
+    let fit = global_fit(
+        &landmarks.target_keys,
+        &landmarks.source_keys,
+        axis_depth_iod,
+    );
+    let scan_from_aligned = try_inverse(&fit.aligned_from_scan)
         .ok_or_else(|| AdaptError::Scan("the landmarks give a singular alignment".into()))?;
-    let global_aligned: Vec<Vec3> = generic
+    let skin = generic
         .skin
         .positions
         .iter()
         .map(|&p| fit.aligned_from_generic.point(p))
         .collect();
-    timings.global = ms(t);
+    Ok(Global {
+        fit,
+        scan_from_aligned,
+        skin,
+    })
+}
 
-    // §3.3: local adaptation (Eqs. 17–20), then the fill of unmatched vertices.
-    control.check()?;
-    control.report(0.05, "local");
-    let t = Instant::now();
-    let radius = options.axis_depth_iod * target_keys.iod();
+/// §3.3's result, aligned frame.
+struct Local {
+    /// Whether the scan was found under each skin vertex.
+    matched: Vec<bool>,
+    /// How many matches `drop_inconsistent_matches` gave to the fill.
+    inconsistent: usize,
+    /// The skin, unmatched vertices filled.
+    skin: Vec<Vec3>,
+    /// Eq. 20's texture coordinates, when the scan has UVs.
+    scan_uvs: Option<Vec<Vec2>>,
+}
+
+/// §3.3 (Eqs. 17–20): each skin vertex matched along its radial ray, the rest filled harmonically.
+fn adapt_local(
+    prepared: &Prepared,
+    generic: &FaceModel,
+    scan: &TriMesh,
+    landmarks: &LocatedLandmarks,
+    global: &Global,
+    options: &AdaptOptions,
+    warnings: &mut Vec<String>,
+) -> Local {
+    let global_aligned = &global.skin;
+    let radius = options.axis_depth_iod * landmarks.target_keys.iod();
     // The scan enters the aligned frame inside the matching, which reads each scan vertex once.
     let mut matches = match_vertices(
-        &fit.cylinder,
+        &global.fit.cylinder,
         radius,
-        &fit.aligned_from_scan,
+        &global.fit.aligned_from_scan,
         scan,
-        &global_aligned,
+        global_aligned,
         options.layer_rule,
     );
     let neighbours = &prepared.bindings.neighbours;
@@ -356,7 +516,7 @@ pub fn run_prepared(
         let matched: Vec<bool> = matches.iter().map(Option::is_some).collect();
         let mut displacement: Vec<Vec3> = matches
             .iter()
-            .zip(&global_aligned)
+            .zip(global_aligned)
             .map(|(m, g)| m.map_or(Vec3::ZERO, |m| m.position - *g))
             .collect();
         let fill = HarmonicFill::new(neighbours, &matched);
@@ -371,7 +531,7 @@ pub fn run_prepared(
             drop_inconsistent_matches(
                 &mut matches,
                 &local,
-                &global_aligned,
+                global_aligned,
                 &generic.skin.triangles,
                 neighbours,
             )
@@ -394,53 +554,36 @@ pub fn run_prepared(
     if inconsistent > 0 {
         warnings.push(inconsistent_warning(inconsistent));
     }
-    timings.local = ms(t);
+    Local {
+        matched,
+        inconsistent,
+        skin: local_aligned,
+        scan_uvs,
+    }
+}
 
-    // Refined mode (beyond the paper).
-    control.check()?;
-    let t = Instant::now();
-    let refined_aligned = match (options.method, prepared.scan_bvh.as_ref()) {
-        (Method::Refined, Some(bvh)) => Some(refine(
-            &RefineControl {
-                control,
-                from: local_end,
-                to: refine_end,
-            },
-            &options.refine,
-            scan,
-            bvh,
-            &scan_from_aligned,
-            &generic.skin.triangles,
-            &prepared.bindings.neighbours,
-            &global_aligned,
-            &local_aligned,
-            &generic.rig.regions,
-            &source_landmarks,
-            &target_points.map(|p| fit.aligned_from_scan.point(p)),
-        )?),
-        (Method::Refined, None) => {
-            return Err(AdaptError::Scan(
-                "internal: the refined mode needs the scan's BVH".into(),
-            ))
-        }
-        (Method::Paper, _) => None,
-    };
-    timings.refine = ms(t);
-    let final_aligned = refined_aligned.as_ref().unwrap_or(&local_aligned);
-
-    // §3.4: muscle layer adaptation (Eqs. 21–30), then the parts that ride along.
-    control.check()?;
-    control.report(refine_end, "muscles");
-    let t = Instant::now();
+/// §3.4 (Eqs. 21–30) and the parts that ride along: the muscles, the bones bound to the skin, the eyes
+/// and teeth placed behind their openings, and the skin itself, all taken to the scan's frame.
+/// `final_aligned` is the skin after the last stage (local or refined), aligned frame.
+fn adapt_layers(
+    prepared: &Prepared,
+    generic: &FaceModel,
+    global: &Global,
+    final_aligned: &[Vec3],
+    warnings: &mut Vec<String>,
+) -> FaceModel {
+    let fit = &global.fit;
+    let scan_from_aligned = &global.scan_from_aligned;
+    let global_aligned = &global.skin;
     let tris = &generic.skin.triangles;
     let mut muscles = adapt_muscles(
         &generic.rig.muscles,
         &fit.aligned_from_generic,
         tris,
-        &global_aligned,
+        global_aligned,
         final_aligned,
     );
-    transform_muscles(&mut muscles, &scan_from_aligned);
+    transform_muscles(&mut muscles, scan_from_aligned);
     let to_scan = |points: &mut Vec<Vec3>| {
         for p in points.iter_mut() {
             *p = scan_from_aligned.point(*p);
@@ -453,7 +596,7 @@ pub fn run_prepared(
             .iter()
             .map(|&p| fit.aligned_from_generic.point(p))
             .collect();
-        follow_skin(&mut pts, bindings, tris, &global_aligned, final_aligned);
+        follow_skin(&mut pts, bindings, tris, global_aligned, final_aligned);
         to_scan(&mut pts);
         out.positions = pts;
         if out.normals.is_some() {
@@ -470,56 +613,22 @@ pub fn run_prepared(
         &mut pivot,
         &[prepared.bindings.pivot],
         tris,
-        &global_aligned,
+        global_aligned,
         final_aligned,
     );
     to_scan(&mut pivot);
 
-    let rot_generic_to_aligned = rotation_part(&fit);
-    let scan_rot = scan_from_aligned.linear.as_mat3();
+    let rot_generic_to_aligned = rotation_part(fit);
+    let scan_rot = scan_from_aligned.matrix3.as_mat3();
     let (eyes, rig_eyes, right_eye_vertices) = place_eyes(
         generic,
         final_aligned,
         rot_generic_to_aligned,
-        &scan_from_aligned,
-        &mut warnings,
+        scan_from_aligned,
+        warnings,
     );
-    let mouth = &generic.rig.regions.mouth_loop;
-    // The teeth keep their offset from the mouth loop's centre (the one `place_behind_loop` measures).
-    let teeth_placement =
-        loop_centre_and_width(&generic.skin.positions, mouth).and_then(|(centre, _)| {
-            place_behind_loop(
-                mouth,
-                centre,
-                &generic.skin.positions,
-                final_aligned,
-                rot_generic_to_aligned,
-            )
-        });
-    let place_in_scan = |mesh: &TriMesh, placement: Option<Placement>| {
-        let mut out = mesh.clone();
-        match placement {
-            Some(p) => p.apply(&mut out),
-            None => {
-                out.positions = mesh
-                    .positions
-                    .iter()
-                    .map(|&q| fit.aligned_from_generic.point(q))
-                    .collect()
-            }
-        }
-        for q in &mut out.positions {
-            *q = scan_from_aligned.point(*q);
-        }
-        if let Some(normals) = &mut out.normals {
-            for n in normals {
-                *n = (scan_rot * *n).normalize_or_zero();
-            }
-        }
-        out
-    };
-    let teeth_upper = place_in_scan(&generic.teeth_upper, teeth_placement);
-    let teeth_lower = place_in_scan(&generic.teeth_lower, teeth_placement);
+    let (teeth_upper, teeth_lower) =
+        place_teeth(generic, global, final_aligned, rot_generic_to_aligned);
 
     let mut skin = generic.skin.clone();
     skin.positions = final_aligned
@@ -541,33 +650,7 @@ pub fn run_prepared(
     rig.jaw.axis = (scan_rot * (rot_generic_to_aligned * Vec3::from_array(generic.rig.jaw.axis)))
         .normalize_or_zero()
         .to_array();
-    timings.muscles = ms(t);
-    timings.total =
-        timings.landmarks + timings.global + timings.local + timings.refine + timings.muscles;
-
-    let stages = Stages {
-        source_landmarks,
-        source_points,
-        target_points,
-        target_candidates,
-        global: fit,
-        scan_from_aligned,
-        global_skin: global_aligned
-            .iter()
-            .map(|&p| scan_from_aligned.point(p))
-            .collect(),
-        local_skin: local_aligned
-            .iter()
-            .map(|&p| scan_from_aligned.point(p))
-            .collect(),
-        refined_skin: refined_aligned
-            .as_ref()
-            .map(|r| r.iter().map(|&p| scan_from_aligned.point(p)).collect()),
-        matched,
-        inconsistent_matches: inconsistent,
-        scan_uvs,
-    };
-    let model = FaceModel {
+    FaceModel::new(FaceParts {
         skin,
         skull,
         jaw,
@@ -577,20 +660,60 @@ pub fn run_prepared(
         teeth_lower,
         rig,
         texture: None,
-        bindings: Default::default(),
-    };
-    control.report(1.0, "done");
-    Ok(Adapted {
-        model,
-        stages,
-        timings,
-        warnings,
     })
+}
+
+/// Both teeth rows, scan frame: they keep their offset from the mouth loop's centre (the one
+/// `place_behind_loop` measures), or follow Eq. 11 alone when the rig has no mouth loop.
+fn place_teeth(
+    generic: &FaceModel,
+    global: &Global,
+    skin_aligned: &[Vec3],
+    rotation: Mat3,
+) -> (TriMesh, TriMesh) {
+    let mouth = &generic.rig.regions.mouth_loop;
+    let placement =
+        loop_centre_and_width(&generic.skin.positions, mouth).and_then(|(centre, _)| {
+            place_behind_loop(
+                mouth,
+                centre,
+                &generic.skin.positions,
+                skin_aligned,
+                rotation,
+            )
+        });
+    let scan_rot = global.scan_from_aligned.matrix3.as_mat3();
+    let place_in_scan = |mesh: &TriMesh| {
+        let mut out = mesh.clone();
+        match placement {
+            Some(p) => p.apply(&mut out),
+            None => {
+                out.positions = mesh
+                    .positions
+                    .iter()
+                    .map(|&q| global.fit.aligned_from_generic.point(q))
+                    .collect()
+            }
+        }
+        for q in &mut out.positions {
+            *q = global.scan_from_aligned.point(*q);
+        }
+        if let Some(normals) = &mut out.normals {
+            for n in normals {
+                *n = (scan_rot * *n).normalize_or_zero();
+            }
+        }
+        out
+    };
+    (
+        place_in_scan(&generic.teeth_upper),
+        place_in_scan(&generic.teeth_lower),
+    )
 }
 
 /// The rotation `R` of Eq. 11 (its linear part is `S R`).
 fn rotation_part(fit: &GlobalFit) -> Mat3 {
-    (glam::DMat3::from_diagonal(fit.scale.recip()) * fit.aligned_from_generic.linear).as_mat3()
+    (glam::DMat3::from_diagonal(fit.scale.recip()) * fit.aligned_from_generic.matrix3).as_mat3()
 }
 
 /// Eq. 20's texture coordinates for matched vertices, harmonically filled for the rest (with the
@@ -631,7 +754,7 @@ fn place_eyes(
     generic: &FaceModel,
     skin_aligned: &[Vec3],
     rotation: Mat3,
-    scan_from_aligned: &Affine,
+    scan_from_aligned: &DAffine3,
     warnings: &mut Vec<String>,
 ) -> (TriMesh, Vec<crate::io::rig::EyeRig>, u32) {
     let mut eyes = generic.eyes.clone();
@@ -683,7 +806,7 @@ fn place_eyes(
             *q = scan_from_aligned.point(p.point(*q));
         }
         if let Some(normals) = &mut eyes.normals {
-            let r = scan_from_aligned.linear.as_mat3() * rotation;
+            let r = scan_from_aligned.matrix3.as_mat3() * rotation;
             for n in &mut normals[range] {
                 *n = (r * *n).normalize_or_zero();
             }

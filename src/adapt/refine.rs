@@ -33,15 +33,16 @@
 //! numerically (sparse Cholesky) every iteration. Fold-over repair: where triangles flipped from the
 //! global stage, `s_i` rises around them and the system is solved again.
 
-use glam::{DMat4, DVec3, DVec4, Vec3};
+use glam::{DAffine3, DMat4, DVec3, DVec4, Vec3};
 
 use super::control::{Cancelled, Control};
-use super::global::Affine;
+use super::global::{try_inverse, TransformF32 as _};
 use super::spd::SpdSystem;
 use crate::geom::bvh::MeshBvh;
 use crate::geom::quality::flipped_triangle_ids;
 use crate::geom::{SurfacePoint, TriMesh};
 use crate::io::rig::Regions;
+use crate::model::keypoints::KeyPoints;
 
 /// The largest factor fold-over repair raises a vertex's stiffness by.
 const MAX_STIFFENING: f64 = 1e4;
@@ -121,7 +122,7 @@ pub fn refine(
     options: &RefineOptions,
     scan: &TriMesh,
     bvh: &MeshBvh,
-    scan_from_aligned: &Affine,
+    scan_from_aligned: &DAffine3,
     triangles: &[[u32; 3]],
     neighbours: &[Vec<u32>],
     global: &[Vec3],
@@ -131,12 +132,12 @@ pub fn refine(
     targets: &[Vec3; 6],
 ) -> Result<Vec<Vec3>, Cancelled> {
     let n = global.len();
-    let iod = ((targets[2] + targets[3]) * 0.5 - (targets[0] + targets[1]) * 0.5).length();
+    let iod = KeyPoints::from_landmarks(targets).iod();
     let mut matcher = Matcher {
         scan,
         bvh,
         scan_from_aligned,
-        aligned_from_scan: scan_from_aligned.inverse().unwrap_or(Affine::IDENTITY),
+        aligned_from_scan: try_inverse(scan_from_aligned).unwrap_or(DAffine3::IDENTITY),
         triangles,
         masked: loop_mask(n, regions),
         max_distance: options.max_distance_iod * iod,
@@ -274,8 +275,8 @@ fn loop_mask(n: usize, regions: &Regions) -> Vec<bool> {
 struct Matcher<'a> {
     scan: &'a TriMesh,
     bvh: &'a MeshBvh,
-    scan_from_aligned: &'a Affine,
-    aligned_from_scan: Affine,
+    scan_from_aligned: &'a DAffine3,
+    aligned_from_scan: DAffine3,
     triangles: &'a [[u32; 3]],
     masked: Vec<bool>,
     max_distance: f32,
@@ -354,7 +355,7 @@ fn fit_affine(
     landmarks: &[SurfacePoint; 6],
     targets: &[Vec3; 6],
     landmark_weight: f64,
-) -> Option<Affine> {
+) -> Option<DAffine3> {
     // Normal equations M a_k = r_k for each output coordinate k, with p̃ = (p, 1).
     let mut m = DMat4::ZERO;
     let mut r = [DVec4::ZERO; 3];
@@ -387,8 +388,8 @@ fn fit_affine(
         DVec3::new(rows[0].z, rows[1].z, rows[2].z),
     );
     let translation = DVec3::new(rows[0].w, rows[1].w, rows[2].w);
-    let fit = Affine {
-        linear,
+    let fit = DAffine3 {
+        matrix3: linear,
         translation,
     };
     (linear.is_finite() && translation.is_finite() && linear.determinant() > 0.0).then_some(fit)

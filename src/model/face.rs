@@ -35,7 +35,59 @@ pub struct FaceModel {
     pub bindings: BindingCache,
 }
 
+/// What a `FaceModel` is made of: every field but its caches. Loading a model folder, building the
+/// generic and adapting all make one of these and call `FaceModel::new`, so a model always starts with
+/// empty caches.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FaceParts {
+    /// `FaceModel::skin`.
+    pub skin: TriMesh,
+    /// `FaceModel::skull`.
+    pub skull: TriMesh,
+    /// `FaceModel::jaw`.
+    pub jaw: TriMesh,
+    /// `FaceModel::eyes`.
+    pub eyes: TriMesh,
+    /// `FaceModel::right_eye_vertices`.
+    pub right_eye_vertices: u32,
+    /// `FaceModel::teeth_upper`.
+    pub teeth_upper: TriMesh,
+    /// `FaceModel::teeth_lower`.
+    pub teeth_lower: TriMesh,
+    /// `FaceModel::rig`.
+    pub rig: Rig,
+    /// `FaceModel::texture`.
+    pub texture: Option<PathBuf>,
+}
+
 impl FaceModel {
+    /// The model of `parts`, its bindings not yet computed (the first `skin_bindings` call does).
+    pub fn new(parts: FaceParts) -> Self {
+        let FaceParts {
+            skin,
+            skull,
+            jaw,
+            eyes,
+            right_eye_vertices,
+            teeth_upper,
+            teeth_lower,
+            rig,
+            texture,
+        } = parts;
+        Self {
+            skin,
+            skull,
+            jaw,
+            eyes,
+            right_eye_vertices,
+            teeth_upper,
+            teeth_lower,
+            rig,
+            texture,
+            bindings: BindingCache::default(),
+        }
+    }
+
     /// The skin neighbours and the skull, jaw and pivot bound to the skin, which every adaptation of
     /// this model needs: computed on the first call, then reused while the meshes stay the same.
     pub fn skin_bindings(&self) -> Arc<SkinBindings> {

@@ -14,7 +14,7 @@ use crate::io::obj_write::{write_obj, ObjMaterial, ObjPart};
 use crate::io::rig::{tissue_anchor_problem, Muscle, Rig, RIG_FORMAT};
 use crate::io::FileError;
 
-use super::FaceModel;
+use super::{FaceModel, FaceParts};
 
 /// The files of a model folder, in the order `save_model` writes them.
 pub const MODEL_FILES: [&str; 7] = [
@@ -187,7 +187,7 @@ pub fn load_model(dir: &Path) -> Result<FaceModel, ModelError> {
         .take_while(|p| p.distance(right) <= p.distance(left))
         .count() as u32;
     let (teeth_upper, teeth_lower) = load_teeth(&dir.join("teeth.obj"))?;
-    Ok(FaceModel {
+    Ok(FaceModel::new(FaceParts {
         skin,
         skull,
         jaw,
@@ -197,8 +197,7 @@ pub fn load_model(dir: &Path) -> Result<FaceModel, ModelError> {
         teeth_lower,
         rig,
         texture: Some(dir.join("albedo.png")),
-        bindings: Default::default(),
-    })
+    }))
 }
 
 /// Reads `rig.json`: JSON errors name their line; the format tag must be `facefit-rig/1`.

@@ -6,9 +6,10 @@ pub mod build;
 pub mod bundled;
 pub mod face;
 pub mod folder;
+pub mod keypoints;
 pub mod shape;
 pub mod tune;
 
 pub use build::{build_generic, GenericBuild};
-pub use face::FaceModel;
+pub use face::{FaceModel, FaceParts};
 pub use folder::{load_model, save_model, ModelError};

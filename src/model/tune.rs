@@ -12,9 +12,11 @@
 
 use glam::{EulerRot, Mat3, Quat, Vec3};
 
+use super::keypoints::KeyPoints;
 use super::FaceModel;
 use crate::geom::bvh::MeshBvh;
 use crate::geom::TriMesh;
+use crate::io::landmarks::LANDMARK_NAMES;
 pub use crate::io::tuning::{Part, PartTune, Tuning};
 
 /// The angle between the direction from the mouth centre to the eye centres and the vertical, on the
@@ -33,11 +35,13 @@ pub fn face_frame(model: &FaceModel) -> Option<(Mat3, f32)> {
             .filter(|sp| (sp.triangle as usize) < model.skin.triangles.len())
             .map(|sp| sp.position(&model.skin.positions, &model.skin.triangles))
     };
-    let right = (lm("right_eye_outer")? + lm("right_eye_inner")?) * 0.5;
-    let left = (lm("left_eye_outer")? + lm("left_eye_inner")?) * 0.5;
-    let mouth = (lm("mouth_right")? + lm("mouth_left")?) * 0.5;
-    let x = (left - right).normalize_or_zero();
-    let up = (right + left) * 0.5 - mouth;
+    let mut landmarks = [Vec3::ZERO; 6];
+    for (slot, name) in landmarks.iter_mut().zip(LANDMARK_NAMES) {
+        *slot = lm(name)?;
+    }
+    let k = KeyPoints::from_landmarks(&landmarks);
+    let x = (k.left_eye - k.right_eye).normalize_or_zero();
+    let up = k.centre - k.mouth;
     let tilted = (up - x * up.dot(x)).normalize_or_zero();
     // The mouth sits in front of the eyes: turn the mouth-to-eyes direction back to the vertical.
     let (sin, cos) = MOUTH_TO_EYES_TILT_RAD.sin_cos();

@@ -10,6 +10,7 @@ use super::pose::{JawPose, PoseRig};
 use super::script::Script;
 use super::skin::{EquilibriumReport, SimFrame, Skin, SkinParams};
 use crate::geom::TriMesh;
+use crate::model::keypoints;
 use crate::model::FaceModel;
 
 /// Force of a strength-1 muscle at full contraction on a vertex of mean area, in units of the
@@ -86,7 +87,7 @@ impl Animator {
             return Err(SimError::MissingEyes(eyes.len()));
         }
         let (re, le) = (Vec3::from(eyes[0].centre), Vec3::from(eyes[1].centre));
-        let iod = re.distance(le);
+        let iod = keypoints::iod(re, le);
         if !(iod.is_finite() && iod > 0.0) {
             return Err(SimError::BadSkin(format!(
                 "the eye centres are {iod} apart; the IOD sets the model's scale and must be positive"

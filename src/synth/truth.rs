@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::io::landmarks::LANDMARK_NAMES;
 use crate::io::FileError;
+use crate::model::keypoints::{KeyPoints, Landmarks};
 
 /// The format tag written into truth.json.
 pub const TRUTH_FORMAT: &str = "facefit-truth/1";
@@ -92,16 +93,20 @@ impl Truth {
         self.landmarks3d.get(name).map(|&p| Vec3::from_array(p))
     }
 
-    /// The eye centres `(p^re, p^le)` of Eq. 2: the midpoints of each eye's two corners.
-    pub fn eye_centres(&self) -> Option<(Vec3, Vec3)> {
-        let right = (self.landmark("right_eye_outer")? + self.landmark("right_eye_inner")?) * 0.5;
-        let left = (self.landmark("left_eye_outer")? + self.landmark("left_eye_inner")?) * 0.5;
-        Some((right, left))
+    /// The six landmarks in `LANDMARK_NAMES` order (`None` when one is missing).
+    pub fn landmarks(&self) -> Option<Landmarks> {
+        let mut out = [Vec3::ZERO; 6];
+        for (slot, name) in out.iter_mut().zip(LANDMARK_NAMES) {
+            *slot = self.landmark(name)?;
+        }
+        Some(out)
     }
 
-    /// The inter-ocular distance (DESIGN §2), in scan units: the distance between the eye centres.
+    /// The inter-ocular distance (DESIGN §2), in scan units: the distance between the eye centres of
+    /// Eq. 2.
     pub fn iod(&self) -> Option<f32> {
-        self.eye_centres().map(|(r, l)| r.distance(l))
+        self.landmarks()
+            .map(|l| KeyPoints::from_landmarks(&l).iod())
     }
 
     /// `scan_from_generic` as a matrix.

@@ -19,7 +19,7 @@ use crate::geom::TriMesh;
 use crate::io::landmarks::LANDMARK_NAMES;
 use crate::io::rig::{EyeRig, JawRig, Rig, RIG_FORMAT};
 use crate::model::shape::{FaceParams, FaceShape};
-use crate::model::FaceModel;
+use crate::model::{FaceModel, FaceParts};
 
 use locate::SkinLocator;
 
@@ -138,7 +138,7 @@ pub fn build_generic() -> GenericBuild {
     };
     let albedo = albedo::paint_albedo(&shape);
     GenericBuild {
-        model: FaceModel {
+        model: FaceModel::new(FaceParts {
             skin: skin_mesh,
             skull: bones.skull,
             jaw: bones.jaw,
@@ -148,8 +148,7 @@ pub fn build_generic() -> GenericBuild {
             teeth_lower,
             rig,
             texture: None,
-            bindings: Default::default(),
-        },
+        }),
         skin_chart: layout.chart,
         albedo,
     }
