@@ -3,11 +3,11 @@
 //!
 //! Muscle keys are either a rig muscle's full name (`zygomaticus_major_left`) or a bare name that
 //! stands for both sides (`zygomaticus_major` = `_left` and `_right`). The built-in expressions use
-//! bare names of the 23 muscles of issue 3 and the Facial Action Coding System's description of
-//! each emotion (Ekman & Friesen 1978): happiness AU 6 + 12, sadness AU 1 + 4 + 15, surprise
-//! AU 1 + 2 + 5 + 26, fear AU 1 + 2 + 4 + 5 + 20 + 26, anger AU 4 + 7 + 23, disgust AU 9 + 15 + 16,
-//! with the muscles that produce those action units; shouting opens the jaw wide with the lips
-//! drawn back.
+//! bare names of the generic rig's 23 muscles (the paper's, §2) and the Facial Action Coding
+//! System's description of each emotion (Ekman & Friesen 1978): happiness AU 6 + 12, sadness
+//! AU 1 + 4 + 15, surprise AU 1 + 2 + 5 + 26, fear AU 1 + 2 + 4 + 5 + 20 + 26, anger AU 4 + 7 + 23,
+//! disgust AU 9 + 15 + 16, with the muscles that produce those action units; shouting opens the
+//! jaw wide with the lips drawn back.
 
 use std::collections::BTreeMap;
 
