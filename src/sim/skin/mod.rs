@@ -2,8 +2,8 @@
 //!
 //! **What is simulated.** Point masses at the skin vertices (lumped from the triangle areas), and
 //! an energy made of
-//! - *edge springs* on every mesh edge with the biphasic law of [`Biphasic`] (the paper's nonlinear
-//!   stress–strain springs);
+//! - *edge springs* on every mesh edge with the biphasic law of
+//!   [`Biphasic`](crate::sim::law::Biphasic) (the paper's nonlinear stress–strain springs);
 //! - *cross (bending) springs* between the two vertices opposite each interior edge, which resist
 //!   folding about that edge, so the thin sheet neither collapses nor buckles into creases;
 //! - *tissue springs* from every vertex to its skull anchor (the closest skull point, found at
