@@ -372,5 +372,34 @@ mod tests {
             skin.style.alpha, SKIN_OVER_SKULL_ALPHA,
             "the skin turns translucent"
         );
+
+        // Fig. 7's muscle points, and the key points of Eqs. 2-3 in green.
+        view.show_muscles = true;
+        view.muscle_colors = MuscleColors::Fig7;
+        let keys = [Vec3::X, Vec3::Y, Vec3::Z, Vec3::ONE];
+        let inputs = SceneInputs {
+            key_points: Some(keys),
+            ..inputs
+        };
+        let scene = scene_for(&inputs, &mut view);
+        let count = |color: [f32; 4]| {
+            let sets = scene.points.iter().filter(|p| p.color == color);
+            sets.map(|p| p.positions.len()).sum::<usize>()
+        };
+        let muscles = generic.rig.muscles.len();
+        let linear = generic
+            .rig
+            .muscles
+            .iter()
+            .filter(|m| matches!(m, crate::io::rig::Muscle::Linear(_)))
+            .count();
+        let sphincters = muscles - linear;
+        assert!(linear > 0 && sphincters > 0);
+        assert_eq!(count(FIG7_INSERTION), linear);
+        assert_eq!(count(FIG7_ATTACHMENT), linear);
+        assert_eq!(count(FIG7_SPHINCTER), 2 * sphincters);
+        assert_eq!(count(FIG7_SKIN), linear + 2 * sphincters);
+        assert_eq!(count(KEY_POINT), 4);
+        assert!(scene.lines.iter().all(|l| l.color == FIG7_FIBRE));
     }
 }
