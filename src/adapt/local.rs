@@ -60,7 +60,68 @@ pub struct ScanMatch {
     pub position: Vec3,
     /// Eq. 20 (when the scan has UVs).
     pub uv: Option<Vec2>,
+    /// Which of the layers the radial ray crossed it took, 0 the outermost.
+    pub layer: u8,
+    /// How many scan layers the radial ray crossed (counted up to `MAX_COUNTED_LAYERS`).
+    pub layers: u8,
 }
+
+/// Why a generic vertex found no place on the scan along its radial ray.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Miss {
+    /// The ray meets no scan triangle: a hole, or past the scan's border.
+    NoScan,
+    /// The ray meets `layers` layers, none within `MAX_LAYER_GAP` of the vertex (another part of the
+    /// face, such as the neck under the jaw).
+    FarLayers {
+        /// How many layers it met.
+        layers: u8,
+    },
+}
+
+/// What the local stage made of one generic vertex, for the report and the Cylindrical tab.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VertexMatch {
+    /// Moved onto scan triangle `triangle` by Eq. 19, on layer `layer` (0 the outermost) of `layers`.
+    Matched {
+        /// The scan triangle.
+        triangle: u32,
+        /// Which layer, 0 the outermost.
+        layer: u8,
+        /// How many layers the ray crossed.
+        layers: u8,
+    },
+    /// No scan under it; filled.
+    NoScan,
+    /// Only layers far from it; filled.
+    FarLayers {
+        /// How many layers the ray crossed.
+        layers: u8,
+    },
+    /// Matched, but its match folded a triangle its neighbours kept sound
+    /// (`drop_inconsistent_matches`); filled.
+    Inconsistent,
+}
+
+impl VertexMatch {
+    /// The record of a vertex whose first match (or miss) was `found` and whose final match is
+    /// `kept` (`None` once `drop_inconsistent_matches` took it).
+    pub fn of(found: &Result<ScanMatch, Miss>, kept: Option<&ScanMatch>) -> Self {
+        match (found, kept) {
+            (_, Some(m)) => VertexMatch::Matched {
+                triangle: m.surface.triangle,
+                layer: m.layer,
+                layers: m.layers,
+            },
+            (Ok(_), None) => VertexMatch::Inconsistent,
+            (Err(Miss::NoScan), None) => VertexMatch::NoScan,
+            (Err(Miss::FarLayers { layers }), None) => VertexMatch::FarLayers { layers: *layers },
+        }
+    }
+}
+
+/// Layers counted per ray (a face has at most a few along one ray; more are counted as this many).
+pub const MAX_COUNTED_LAYERS: usize = 8;
 
 /// Chart position of a point (Eq. 17), `u` scaled by `radius` so both chart axes are lengths.
 #[inline]
@@ -79,7 +140,7 @@ const DEGENERATE_SHAPE: f64 = 1e-6;
 
 /// Eqs. 17–20 for every generic vertex. `generic_aligned` and the cylinder are in the aligned frame of
 /// §3.2, the scan in its own (`aligned_from_scan` maps it); `radius` scales the chart's `u` into a
-/// length. `None` = unmatched.
+/// length. Unmatched vertices say why.
 pub fn match_vertices(
     cylinder: &Cylinder,
     radius: f32,
@@ -87,7 +148,7 @@ pub fn match_vertices(
     scan: &TriMesh,
     generic_aligned: &[Vec3],
     rule: LayerRule,
-) -> Vec<Option<ScanMatch>> {
+) -> Vec<Result<ScanMatch, Miss>> {
     let axis = cylinder.axis_point;
     let radius_of = |p: Vec3| {
         let d = p - axis;
@@ -112,6 +173,8 @@ pub fn match_vertices(
     // A triangle whose corners straddle u = ±π (behind the head) would span the whole chart.
     let seam = std::f32::consts::PI * radius;
     let mut best: Vec<Option<Best>> = vec![None; queries.len()];
+    // The radii of the layers each ray crosses, for the layer a vertex took.
+    let mut crossed: Vec<Layers> = vec![Layers::default(); queries.len()];
     for (t, &tri) in scan.triangles.iter().enumerate() {
         let [Some(&ca), Some(&cb), Some(&cc)] = tri.map(|i| cells.get(i as usize)) else {
             continue;
@@ -167,9 +230,11 @@ pub fn match_vertices(
                         aligned_from_scan.point(scan.positions[tri[2] as usize]),
                     );
                     // A score to maximise: the radius itself, or closeness to the vertex's own radius.
+                    let r = radius_of(position);
+                    crossed[i].add(r);
                     let score = match rule {
-                        LayerRule::Outermost => radius_of(position),
-                        LayerRule::Nearest => -(radius_of(position) - own[i]).abs(),
+                        LayerRule::Outermost => r,
+                        LayerRule::Nearest => -(r - own[i]).abs(),
                     };
                     if best[i].is_none_or(|b| score > b.score) {
                         best[i] = Some(Best {
@@ -186,13 +251,18 @@ pub fn match_vertices(
         }
     }
     best.into_iter()
-        .map(|b| {
-            let b = b?;
+        .zip(&crossed)
+        .map(|(b, crossed)| {
+            let Some(b) = b else {
+                return Err(Miss::NoScan);
+            };
             // No layer near the vertex: the ray's layers are all another part of the face (the neck
             // under the jaw), and which of them is "nearest" flips with the slightest change of the
             // landmarks. Such a vertex is left to the fill, which is continuous.
             if rule == LayerRule::Nearest && -b.score > MAX_LAYER_GAP * radius {
-                return None;
+                return Err(Miss::FarLayers {
+                    layers: crossed.count,
+                });
             }
             // Eq. 20.
             let uv = scan.uvs.as_deref().map(|uvs| {
@@ -200,10 +270,12 @@ pub fn match_vertices(
                 let at = |v: u32| uvs.get(v as usize).copied().unwrap_or(Vec2::ZERO);
                 interpolate2(b.surface.bary, at(i), at(j), at(k))
             });
-            Some(ScanMatch {
+            Ok(ScanMatch {
                 surface: b.surface,
                 position: b.position,
                 uv,
+                layer: crossed.outside_of(radius_of(b.position)),
+                layers: crossed.count,
             })
         })
         .collect()
@@ -259,6 +331,41 @@ pub fn drop_inconsistent_matches(
     drop.into_iter()
         .filter(|&v| matches[v].take().is_some())
         .count()
+}
+
+/// The radii of the scan layers one radial ray crosses (the first `MAX_COUNTED_LAYERS`).
+#[derive(Clone, Copy, Default)]
+struct Layers {
+    count: u8,
+    radii: [f32; MAX_COUNTED_LAYERS],
+}
+
+impl Layers {
+    /// Records a crossing at radius `r`; a vertex on an edge or corner shared by several triangles
+    /// meets them all at one radius, which is one layer.
+    fn add(&mut self, r: f32) {
+        let n = self.count as usize;
+        if self.radii[..n].iter().any(|&other| same_layer(other, r)) {
+            return;
+        }
+        if let Some(slot) = self.radii.get_mut(n) {
+            *slot = r;
+            self.count += 1;
+        }
+    }
+
+    /// How many of the layers lie outside radius `r` (its layer's index, 0 the outermost).
+    fn outside_of(&self, r: f32) -> u8 {
+        self.radii[..self.count as usize]
+            .iter()
+            .filter(|&&other| other > r && !same_layer(other, r))
+            .count() as u8
+    }
+}
+
+/// Two crossings of one ray at radii this close (relative) are the same layer.
+fn same_layer(a: f32, b: f32) -> bool {
+    (a - b).abs() <= 1e-4 * a.abs().max(b.abs()).max(1.0)
 }
 
 /// The best layer found so far for one generic vertex.
@@ -492,6 +599,62 @@ mod tests {
         TriMesh::new(positions, triangles)
     }
 
+    #[test]
+    fn each_vertex_says_which_layer_it_took_or_why_it_has_none() {
+        let scan = tubes();
+        let cylinder = Cylinder {
+            axis_point: Vec3::ZERO,
+        };
+        let at = |r: f32, y: f32| Vec3::new(r * 0.3f32.sin(), y, r * 0.3f32.cos());
+        // Near the outer tube, near the inner one, above both, far outside both.
+        let generic = [
+            at(98.0, 3.0),
+            at(62.0, 3.0),
+            at(80.0, 200.0),
+            at(300.0, 3.0),
+        ];
+        let got = match_vertices(
+            &cylinder,
+            90.0,
+            &DAffine3::IDENTITY,
+            &scan,
+            &generic,
+            LayerRule::Nearest,
+        );
+        let told: Vec<VertexMatch> = got
+            .iter()
+            .map(|g| VertexMatch::of(g, g.as_ref().ok()))
+            .collect();
+        assert!(
+            matches!(
+                told[0],
+                VertexMatch::Matched {
+                    layer: 0,
+                    layers: 2,
+                    ..
+                }
+            ),
+            "{:?}",
+            told[0]
+        );
+        assert!(
+            matches!(
+                told[1],
+                VertexMatch::Matched {
+                    layer: 1,
+                    layers: 2,
+                    ..
+                }
+            ),
+            "{:?}",
+            told[1]
+        );
+        assert_eq!(told[2], VertexMatch::NoScan);
+        assert_eq!(told[3], VertexMatch::FarLayers { layers: 2 });
+        // A match the consistency pass took back is told as such.
+        assert_eq!(VertexMatch::of(&got[0], None), VertexMatch::Inconsistent);
+    }
+
     /// The matching as it was with a `Chart2d` over the whole projected scan (the reference).
     fn reference(
         cylinder: &Cylinder,
@@ -585,11 +748,13 @@ mod tests {
             let mut matched = 0;
             for (i, (g, w)) in got.iter().zip(&want).enumerate() {
                 assert_eq!(
-                    g.map(|m| (m.surface.triangle, m.surface.bary)),
+                    g.as_ref()
+                        .ok()
+                        .map(|m| (m.surface.triangle, m.surface.bary)),
                     *w,
                     "{rule:?} vertex {i}"
                 );
-                if let Some(m) = g {
+                if let Ok(m) = g {
                     let [a, b, c] = scan.corners(m.surface.triangle as usize);
                     assert!(m.position.distance(interpolate3(m.surface.bary, a, b, c)) < 1e-4);
                     matched += 1;
@@ -640,7 +805,9 @@ mod tests {
             LayerRule::Nearest,
         );
         for ((g, m), want) in generic.iter().zip(&got).zip(&aligned.positions) {
-            let m = m.unwrap_or_else(|| panic!("{g} unmatched"));
+            let m = m
+                .as_ref()
+                .unwrap_or_else(|miss| panic!("{g} unmatched: {miss:?}"));
             assert!(
                 m.position.distance(*want) < 1e-3,
                 "{} vs {want}",
@@ -683,6 +850,8 @@ mod tests {
                     },
                     position,
                     uv: None,
+                    layer: 0,
+                    layers: 1,
                 })
             })
             .collect()

@@ -11,7 +11,10 @@ use super::fill::{harmonic_fill, HarmonicFill};
 use super::global::{global_fit, try_inverse, GlobalFit, TransformF32 as _};
 use super::keypoints::{check_landmarks, KeyPoints, LandmarkError, Landmarks};
 use super::landmarks::{facing_away, locate_pixels, snap_points, source_from_rig, LocateError};
-use super::local::{drop_inconsistent_matches, match_vertices, LayerRule, CONSISTENCY_ROUNDS};
+use super::local::{
+    drop_inconsistent_matches, match_vertices, LayerRule, ScanMatch, VertexMatch,
+    CONSISTENCY_ROUNDS,
+};
 use super::muscles::{adapt_muscles, transform_muscles};
 use super::place::{follow_skin, lid_clearance, loop_centre_and_width, place_behind_loop};
 use super::refine::{refine, RefineControl, RefineOptions};
@@ -180,6 +183,9 @@ pub struct Stages {
     pub refined_skin: Option<Vec<Vec3>>,
     /// Whether the scan was found under each skin vertex (§3.3).
     pub matched: Vec<bool>,
+    /// What the local stage made of each skin vertex: the scan triangle and layer it took, or why it
+    /// is unmatched.
+    pub vertex_matches: Vec<VertexMatch>,
     /// How many of the unmatched vertices met the scan, but on a layer or fold their neighbours did not
     /// (`local::drop_inconsistent_matches`), and were filled instead.
     pub inconsistent_matches: usize,
@@ -357,6 +363,7 @@ pub fn run_prepared(
         local_skin: to_scan(&local.skin),
         refined_skin: refined_aligned.as_deref().map(to_scan),
         matched: local.matched,
+        vertex_matches: local.vertex_matches,
         inconsistent_matches: local.inconsistent,
         scan_uvs: local.scan_uvs,
     };
@@ -478,6 +485,8 @@ fn adapt_global(
 struct Local {
     /// Whether the scan was found under each skin vertex.
     matched: Vec<bool>,
+    /// What became of each skin vertex.
+    vertex_matches: Vec<VertexMatch>,
     /// How many matches `drop_inconsistent_matches` gave to the fill.
     inconsistent: usize,
     /// The skin, unmatched vertices filled.
@@ -499,7 +508,7 @@ fn adapt_local(
     let global_aligned = &global.skin;
     let radius = options.axis_depth_iod * landmarks.target_keys.iod();
     // The scan enters the aligned frame inside the matching, which reads each scan vertex once.
-    let mut matches = match_vertices(
+    let found = match_vertices(
         &global.fit.cylinder,
         radius,
         &global.fit.aligned_from_scan,
@@ -507,6 +516,7 @@ fn adapt_local(
         global_aligned,
         options.layer_rule,
     );
+    let mut matches: Vec<Option<ScanMatch>> = found.iter().map(|f| f.ok()).collect();
     let neighbours = &prepared.bindings.neighbours;
     // Eq. 19 and the fill, then the matches that make slivers go to the fill too (a few rounds: a
     // refill can squeeze the next triangle).
@@ -554,8 +564,14 @@ fn adapt_local(
     if inconsistent > 0 {
         warnings.push(inconsistent_warning(inconsistent));
     }
+    let vertex_matches = found
+        .iter()
+        .zip(&matches)
+        .map(|(f, kept)| VertexMatch::of(f, kept.as_ref()))
+        .collect();
     Local {
         matched,
+        vertex_matches,
         inconsistent,
         skin: local_aligned,
         scan_uvs,

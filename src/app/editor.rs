@@ -8,6 +8,7 @@ use std::time::Instant;
 use glam::Vec2;
 
 use super::animate::animate_panel_ui;
+use super::cylindrical_view::{cylindrical_tab_ui, CylindricalView};
 use super::document::Document;
 use super::jobs::Jobs;
 use super::landmarks_view::landmarks_view_ui;
@@ -148,6 +149,11 @@ impl Editor {
     /// The 3D view's state, to change.
     pub fn view3d_mut(&mut self) -> &mut Viewport3d {
         &mut self.view.view3d
+    }
+
+    /// The Cylindrical tab's state (its chart, hover and framing).
+    pub fn cylindrical(&self) -> &CylindricalView {
+        &self.view.cylindrical
     }
 
     /// The session the editor was opened on.
@@ -477,6 +483,7 @@ impl Editor {
             ui.horizontal(|ui| {
                 ui.selectable_value(&mut self.view.tab, Tab::View3d, "3D view");
                 ui.selectable_value(&mut self.view.tab, Tab::Landmarks, "Landmarks");
+                ui.selectable_value(&mut self.view.tab, Tab::Cylindrical, "Cylindrical");
             });
             ui.separator();
             match self.view.tab {
@@ -486,6 +493,7 @@ impl Editor {
                     landmarks_view_ui(ui, &self.doc, &self.jobs, &mut self.view, &mut out);
                     self.apply_all(out, time);
                 }
+                Tab::Cylindrical => cylindrical_tab_ui(ui, &self.doc, &mut self.view),
             }
         });
         let mut out = Vec::new();

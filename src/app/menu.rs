@@ -144,6 +144,12 @@ pub fn menu_ui(
             {
                 view.tab = Tab::Landmarks;
             }
+            if ui
+                .add(menu_button(ui, "Cylindrical", &shortcuts::VIEW_CYLINDRICAL))
+                .clicked()
+            {
+                view.tab = Tab::Cylindrical;
+            }
         });
         ui.menu_button("Help", |ui| {
             if ui

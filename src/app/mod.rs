@@ -11,6 +11,8 @@ pub mod animate;
 pub mod apply;
 pub mod arkit_panel;
 pub mod command;
+pub mod cylinder_chart;
+pub mod cylindrical_view;
 pub mod document;
 pub mod drop_plan;
 pub mod dropped;

@@ -29,6 +29,8 @@ pub const REDO_ALT: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND,
 pub const VIEW_3D: KeyboardShortcut = KeyboardShortcut::new(Modifiers::NONE, Key::F1);
 /// The Landmarks tab.
 pub const VIEW_LANDMARKS: KeyboardShortcut = KeyboardShortcut::new(Modifiers::NONE, Key::F2);
+/// The Cylindrical tab.
+pub const VIEW_CYLINDRICAL: KeyboardShortcut = KeyboardShortcut::new(Modifiers::NONE, Key::F3);
 /// Show or hide Help > Shortcuts.
 pub const HELP: KeyboardShortcut = KeyboardShortcut::new(Modifiers::NONE, Key::F12);
 /// Cancel a running pipeline.
@@ -78,7 +80,7 @@ const fn binding(area: &'static str, keys: Keys, what: &'static str) -> Binding 
 }
 
 /// Every binding, in the order Help > Shortcuts lists them.
-pub const BINDINGS: [Binding; 28] = [
+pub const BINDINGS: [Binding; 29] = [
     binding("everywhere", Keys::Shortcut(&[SAVE]), "save the project"),
     binding(
         "everywhere",
@@ -99,6 +101,11 @@ pub const BINDINGS: [Binding; 28] = [
         "everywhere",
         Keys::Shortcut(&[VIEW_LANDMARKS]),
         "the Landmarks tab",
+    ),
+    binding(
+        "everywhere",
+        Keys::Shortcut(&[VIEW_CYLINDRICAL]),
+        "the Cylindrical tab (the local stage in Eq. 17's plane)",
     ),
     binding(
         "everywhere",
@@ -231,11 +238,12 @@ pub fn shortcuts(ui: &egui::Ui, jobs: &Jobs, view: &mut ViewState, out: &mut Vec
     if open {
         view.open_prompt(OpenKind::Project);
     }
-    let (run, tab3d, tablm, help) = ui.input_mut(|i| {
+    let (run, tab3d, tablm, tabcyl, help) = ui.input_mut(|i| {
         (
             i.consume_shortcut(&RUN),
             i.consume_shortcut(&VIEW_3D),
             i.consume_shortcut(&VIEW_LANDMARKS),
+            i.consume_shortcut(&VIEW_CYLINDRICAL),
             i.consume_shortcut(&HELP),
         )
     });
@@ -247,6 +255,9 @@ pub fn shortcuts(ui: &egui::Ui, jobs: &Jobs, view: &mut ViewState, out: &mut Vec
     }
     if tablm {
         view.tab = Tab::Landmarks;
+    }
+    if tabcyl {
+        view.tab = Tab::Cylindrical;
     }
     if help {
         view.show_shortcuts = !view.show_shortcuts;

@@ -5,6 +5,7 @@ use std::time::Instant;
 
 use egui::TextureHandle;
 
+use super::cylindrical_view::CylindricalView;
 use super::gizmo_math::AxisDrag;
 use super::image_pane::{PaneMapping, PaneView};
 use super::prompts::{OpenKind, PathPrompt, SavePrompt};
@@ -18,6 +19,8 @@ pub enum Tab {
     View3d,
     /// The two landmark image panes.
     Landmarks,
+    /// The local stage in the (u, v) plane of Eq. 17.
+    Cylindrical,
 }
 
 /// The editor's view of the document.
@@ -60,6 +63,8 @@ pub struct ViewState {
     pub playback: Playback,
     /// The scan pane's choice between the reflectance image and the render (where both exist).
     pub scan_pane_choice: ScanPaneMode,
+    /// The Cylindrical tab's chart, zoom and hover.
+    pub cylindrical: CylindricalView,
 }
 
 impl Default for ViewState {
@@ -84,6 +89,7 @@ impl Default for ViewState {
             tune_drag: None,
             playback: Playback::default(),
             scan_pane_choice: ScanPaneMode::Image,
+            cylindrical: CylindricalView::default(),
         }
     }
 }

@@ -12,7 +12,7 @@ use super::loader::{build_session, SessionSource};
 use super::session::Session;
 use super::state::Level;
 use super::view_state::Tab;
-use super::viewport_state::{AdaptedStyle, ScanStyle};
+use super::viewport_state::{AdaptedStyle, MuscleColors, ScanStyle};
 use crate::render::GpuContext;
 use crate::render::ViewPreset;
 
@@ -54,11 +54,15 @@ enum Shot {
     TuneEye,
     /// The fit heatmap with its legend and histogram.
     Heatmap,
+    /// The Cylindrical tab: the local stage in the (u, v) plane of Eq. 17, a vertex hovered.
+    Cylindrical,
+    /// The muscle points in the paper's Fig. 7 colours, with the legend.
+    MusclePointsFig7,
 }
 
 impl Shot {
     /// The docs' window screenshots, with their file names.
-    const DOCS: [(Shot, &'static str); 4] = [
+    const DOCS: [(Shot, &'static str); 6] = [
         (Shot::Muscles, "window-muscle-overlay.png"),
         (
             Shot::Expression("happiness"),
@@ -66,6 +70,8 @@ impl Shot {
         ),
         (Shot::TuneEye, "window-tune-eye.png"),
         (Shot::Heatmap, "window-fit-heatmap.png"),
+        (Shot::Cylindrical, "cylindrical-view.png"),
+        (Shot::MusclePointsFig7, "muscle-points-fig7.png"),
     ];
 }
 
@@ -203,10 +209,10 @@ impl EditorApp {
 /// their order.
 fn show_shot(editor: &mut Editor, shot: Shot) {
     use super::state::SidePanel;
-    let tab = if shot == Shot::Landmarks {
-        Tab::Landmarks
-    } else {
-        Tab::View3d
+    let tab = match shot {
+        Shot::Landmarks => Tab::Landmarks,
+        Shot::Cylindrical => Tab::Cylindrical,
+        _ => Tab::View3d,
     };
     editor.set_tab(tab);
     let (side, style, muscles, skull, preset) = match shot {
@@ -222,6 +228,20 @@ fn show_shot(editor: &mut Editor, shot: Shot) {
             AdaptedStyle::Shaded,
             true,
             true,
+            ViewPreset::Front,
+        ),
+        Shot::MusclePointsFig7 => (
+            SidePanel::Pipeline,
+            AdaptedStyle::Shaded,
+            true,
+            false,
+            ViewPreset::ThreeQuarter,
+        ),
+        Shot::Cylindrical => (
+            SidePanel::Pipeline,
+            AdaptedStyle::Shaded,
+            false,
+            false,
             ViewPreset::Front,
         ),
         Shot::Expression(_) => (
@@ -253,6 +273,15 @@ fn show_shot(editor: &mut Editor, shot: Shot) {
     view.show_muscles = muscles;
     view.show_skull = skull;
     view.preset = Some(preset);
+    // Fig. 7 alone: its green is the key points' too.
+    let fig7 = shot == Shot::MusclePointsFig7;
+    view.muscle_colors = if fig7 {
+        MuscleColors::Fig7
+    } else {
+        MuscleColors::Activation
+    };
+    view.show_landmarks = !fig7;
+    view.show_key_points = !fig7;
     match shot {
         Shot::Expression(name) => {
             // A short script on the timeline (neutral, the expression, surprise), the playhead on
