@@ -7,6 +7,7 @@ pub mod bundled;
 pub mod face;
 pub mod folder;
 pub mod keypoints;
+pub mod rng;
 pub mod shape;
 pub mod tune;
 
