@@ -8,6 +8,7 @@ use super::state::{AnimControls, Landmarks, MethodChoice, Side, StageMark, Tuned
 use super::undo::EditState;
 
 use crate::adapt::report::scan_units;
+use crate::model::keypoints::iod;
 use crate::model::tune::{self, Tuning};
 use crate::model::FaceModel;
 
@@ -87,10 +88,11 @@ impl Document {
     /// IOD of the scan's four eye corners. `None` until those are placed.
     pub fn estimated_mm_per_unit(&self) -> Option<f64> {
         let picks = &self.landmarks.scan.picks;
-        let corner = |i: usize| picks[i].map(|p| p.point.as_dvec3());
+        let corner = |i: usize| picks[i].map(|p| p.point);
+        // Eq. 2's eye centres from the four corners: the mouth need not be placed yet.
         let right = (corner(0)? + corner(1)?) * 0.5;
         let left = (corner(2)? + corner(3)?) * 0.5;
-        let iod = right.distance(left);
+        let iod = f64::from(iod(right, left));
         (iod.is_finite() && iod > 0.0).then(|| scan_units(None, iod).1)
     }
 

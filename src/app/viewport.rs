@@ -23,9 +23,9 @@ use super::state::SidePanel;
 use super::view_scene::{scene_for, SceneInputs, ADAPTED_SKIN};
 use super::view_state::ViewState;
 use super::viewport_state::{AdaptedStyle, MuscleColors, ScanStyle, ViewportGpu};
-use crate::adapt::keypoints::KeyPoints;
 use crate::geom::quality::flipped_triangle_ids;
 use crate::geom::TriMesh;
+use crate::model::keypoints::{iod, KeyPoints};
 use crate::render::context::msaa_samples;
 use crate::render::scene::BACKGROUND;
 use crate::render::{Camera, Projection, Scene, Surface, ViewPreset, ViewTarget};
@@ -106,7 +106,10 @@ impl Editor {
             .and_then(|o| o.model.as_ref())
             .and_then(|m| {
                 let eyes = &m.rig.eyes;
-                Some(Vec3::from(eyes.first()?.centre).distance(Vec3::from(eyes.get(1)?.centre)))
+                Some(iod(
+                    Vec3::from(eyes.first()?.centre),
+                    Vec3::from(eyes.get(1)?.centre),
+                ))
             })
             .unwrap_or(0.0);
         let mut heat = FitHeat::measure(&skin.positions, &bvh, iod);
