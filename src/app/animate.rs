@@ -441,7 +441,7 @@ pub fn animate_panel_ui(
         anim.eyelids,
         anim.eyelids_each,
     );
-    if sliders_after != sliders_before {
+    if sliders_after != sliders_before || chosen.is_some() || reblend {
         // The user posed the face by hand: the sliders take it back from the timeline.
         view.playback.engaged = false;
         view.playback.playing = false;
