@@ -81,7 +81,7 @@ pub struct RefineOptions {
 }
 
 impl Default for RefineOptions {
-    /// Chosen on the issue 4 benchmark scans (120k triangles, seeds 1–3; `benches/compare`): more
+    /// Chosen on the benchmark scans (120k triangles, seeds 1–3; `benches/compare`): more
     /// and softer steps fit the surface a little closer but let vertices slide along it (three steps
     /// of one iteration: correspondence 0.118 × IOD; five of two: 0.121), and rejecting border matches
     /// cost correspondence (0.130 against 0.121), so the border test is off by default.

@@ -4,66 +4,10 @@
 //! Either sets the muscle sliders, as an expression does.
 
 use std::collections::BTreeMap;
-use std::path::Path;
 
 use super::command::Command;
-use super::editor::Editor;
-use super::state::Level;
 use super::view_state::ViewState;
-use crate::sim::arkit::{ArkitShapes, ArkitWeights};
-
-impl Editor {
-    /// Poses the face with ARKit `weights` (exact names): the sliders take the mixed controls.
-    pub fn apply_arkit_weights(&mut self, weights: &BTreeMap<String, f32>) -> Result<(), String> {
-        if !self.ensure_anim_runtime(0.0) {
-            return Err("open a generic model to animate it".into());
-        }
-        let Some(runtime) = self.jobs.anim_runtime.as_ref() else {
-            return Err("open a generic model to animate it".into());
-        };
-        let shapes = ArkitShapes::bundled().map_err(|e| e.to_string())?;
-        let controls = shapes
-            .mix(weights, &runtime.resolver)
-            .map_err(|e| e.to_string())?;
-        self.doc.anim.set_controls(controls);
-        self.doc.anim.blend = 0.0;
-        // The sliders now pose the face, not the timeline.
-        self.view.playback.engaged = false;
-        self.view.playback.playing = false;
-        Ok(())
-    }
-
-    /// Loads ARKit weights from `path` (the first frame of a capture) and poses the face with them.
-    /// What the file holds that facefit does not make or read is said in a notice.
-    pub fn load_arkit_weights(&mut self, path: &Path) -> Result<(), String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-        let shapes = ArkitShapes::bundled().map_err(|e| e.to_string())?;
-        let source = path.display().to_string();
-        let read = ArkitWeights::parse(&text, &source, shapes, 0).map_err(|e| e.to_string())?;
-        self.apply_arkit_weights(&read.weights)?;
-        let mut text = format!(
-            "posed from {} ARKit weights in {}",
-            read.weights.len(),
-            path.display()
-        );
-        if !read.not_made.is_empty() {
-            text.push_str(&format!(
-                "; not made by this model: {}",
-                read.not_made.join(", ")
-            ));
-        }
-        if !read.skipped.is_empty() {
-            text.push_str(&format!("; skipped: {}", read.skipped.join(", ")));
-        }
-        self.notify(Level::Info, text, None, 0.0);
-        let name = path
-            .file_name()
-            .map_or(source.clone(), |n| n.to_string_lossy().into_owned());
-        self.view.arkit.loaded = Some((name, read.weights));
-        Ok(())
-    }
-}
+use crate::sim::arkit::ArkitShapes;
 
 /// The ARKit section of the Animate panel.
 pub fn arkit_section_ui(ui: &mut egui::Ui, view: &mut ViewState, out: &mut Vec<Command>) {

@@ -13,7 +13,6 @@ use glam::Vec2;
 use super::cylinder_chart::CylinderChart;
 use super::document::Document;
 use super::image_pane::MARKER_COLORS;
-use super::view_state::ViewState;
 use crate::adapt::local::VertexMatch;
 
 /// The tab's own state: its chart (for the fit it was made from), zoom and pan, the hovered vertex.
@@ -57,15 +56,19 @@ const KEY_POINT: Color32 = Color32::from_rgb(70, 220, 90);
 const HOVER: Color32 = Color32::from_rgb(255, 230, 80);
 
 /// The Cylindrical tab for the document's last fit: its chart is made once per fit, and a click selects
-/// the vertex in the 3D view.
-pub fn cylindrical_tab_ui(ui: &mut egui::Ui, doc: &Document, view: &mut ViewState) {
+/// the vertex (`selected`, which the 3D view marks).
+pub fn cylindrical_tab_ui(
+    ui: &mut egui::Ui,
+    doc: &Document,
+    state: &mut CylindricalView,
+    selected: &mut Option<usize>,
+) {
     let fit = doc.output.as_ref().and_then(|o| o.adapted.clone());
     let scan = doc
         .session
         .meshes
         .as_ref()
         .map(|m| (m.scan.clone(), m.scan_texture.clone()));
-    let state = &mut view.cylindrical;
     match (&fit, &scan) {
         (Some(adapted), Some((mesh, _))) => {
             let key = Arc::as_ptr(adapted) as usize;
@@ -79,9 +82,9 @@ pub fn cylindrical_tab_ui(ui: &mut egui::Ui, doc: &Document, view: &mut ViewStat
     }
     let texture = scan.as_ref().and_then(|(_, t)| t.as_ref());
     if let Some(vertex) = cylindrical_ui(ui, state, texture) {
-        view.view3d.selected_vertex = Some(vertex);
+        *selected = Some(vertex);
     }
-    if let Some(vertex) = view.view3d.selected_vertex {
+    if let Some(vertex) = *selected {
         ui.painter().text(
             ui.max_rect().left_bottom() + egui::vec2(10.0, -10.0),
             egui::Align2::LEFT_BOTTOM,
@@ -141,9 +144,7 @@ pub fn cylindrical_ui(
         );
         return None;
     };
-    let Some(bounds) = chart.generic_bounds() else {
-        return None;
-    };
+    let bounds = chart.generic_bounds()?;
     // Framing: the generic's chart with a margin, until the user zooms or pans.
     let (mut centre, mut scale) = state.framing.unwrap_or_else(|| {
         let size = (bounds.1 - bounds.0).max(Vec2::splat(1e-6));

@@ -5,7 +5,6 @@ use std::path::PathBuf;
 
 use super::command::Command;
 use super::document::Document;
-use super::editor::Editor;
 use super::export_job::ExportKind;
 use super::jobs::Jobs;
 use super::prompts::{OpenKind, SaveKind, SavePrompt};
@@ -13,13 +12,6 @@ use super::shortcuts::{self, menu_button};
 use super::view_state::Tab;
 use super::view_state::ViewState;
 use crate::sim::bake::ShapeSet;
-
-impl Editor {
-    /// Opens the open-file prompt for `kind` (File > Open..., Ctrl+O).
-    pub fn open_prompt(&mut self, kind: OpenKind) {
-        self.view.open_prompt(kind);
-    }
-}
 
 /// A labelled one-line path field of the open and save prompts; true when Enter was pressed in it.
 fn path_field(ui: &mut egui::Ui, label: &str, text: &mut String) -> bool {

@@ -1,9 +1,12 @@
-//! The eframe/egui editor (issues 6 and 7): the Pipeline panel, the Landmarks view with guided picking on
-//! the generic's rendered landmark image and the scan's reflectance image, the 3D view, the Animate
-//! panel, undo, projects with autosave and recovery, export and the status bar.
+//! The eframe/egui editor: the Pipeline panel, the Landmarks view with guided picking on the generic's
+//! rendered landmark image and the scan's reflectance image (or its render), the 3D view, the paper's
+//! Cylindrical view, the Animate and Tune panels, undo, projects with autosave and recovery, export,
+//! notices and the status bar.
 //!
-//! `Editor` holds the state and draws a whole frame into a `Ui`; `run` opens it in a window; the
-//! `egui_kittest` tests drive the same `Editor`.
+//! The editor is a `document::Document` (what is saved, undone and fitted), `jobs::Jobs` (work in
+//! flight) and a `view_state::ViewState`. Panels are free functions over a read-only document that push
+//! `command::Command`s; `Editor::apply` carries them out. `Editor::ui` draws a whole frame into a `Ui`;
+//! `run` opens it in a window; the `egui_kittest` tests drive the same `Editor`.
 
 pub mod adapt_backend;
 pub mod anim_runtime;

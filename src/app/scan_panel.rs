@@ -5,39 +5,10 @@
 
 use super::command::Command;
 use super::document::Document;
-use super::editor::Editor;
 use crate::adapt::report::mm_per_named_unit;
 
 /// The units the field offers, by the names `report.json` and `--units` use.
 pub const UNIT_CHOICES: [&str; 4] = ["mm", "cm", "m", "in"];
-
-impl Editor {
-    /// The scan's unit as stated, or `None` when unknown.
-    pub fn units(&self) -> Option<&str> {
-        self.doc.units.as_deref()
-    }
-
-    /// States the scan's unit (`None`: unknown, estimated from the IOD). Refused for a name facefit
-    /// does not know, with the names it does.
-    pub fn set_units(&mut self, units: Option<&str>) -> Result<(), String> {
-        match units {
-            Some(u) if mm_per_named_unit(u).is_none() => Err(format!(
-                "unknown unit {u:?}; facefit knows {}",
-                UNIT_CHOICES.join(", ")
-            )),
-            _ => {
-                self.doc.units = units.map(str::to_owned);
-                Ok(())
-            }
-        }
-    }
-
-    /// Millimetres per scan unit as an export would estimate them without a stated unit: from the
-    /// IOD of the scan's four eye corners. `None` until those are placed.
-    pub fn estimated_mm_per_unit(&self) -> Option<f64> {
-        self.doc.estimated_mm_per_unit()
-    }
-}
 
 /// The Scan section: the unit field and, while the unit is unknown, the estimate.
 pub fn scan_panel_ui(ui: &mut egui::Ui, doc: &Document, out: &mut Vec<Command>) {

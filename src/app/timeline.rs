@@ -8,174 +8,20 @@
 //! sees), paused it shows the script's pose at the playhead at rest (the equilibrium, as the sliders
 //! do). Touching a slider or an expression hands the face back to the sliders.
 
-use std::path::Path;
-
 use egui::{Color32, Sense, Stroke};
 
 use super::command::Command;
 use super::document::Document;
-use super::editor::Editor;
 use super::prompts::{OpenKind, SaveKind, SavePrompt};
-use super::state::Playback;
 use super::view_state::ViewState;
-use crate::sim::expression::Expression;
-use crate::sim::script::{Keyframe, Script};
+use crate::sim::script::Script;
 
 /// Frames per second of a script started in the editor (the rate `facefit export` bakes at by default).
 pub const NEW_SCRIPT_FPS: f32 = 30.0;
 
 /// The longest step of the dynamics one frame of playback takes, seconds: a stalled frame (a slow
 /// machine, a window dragged) slows playback down instead of asking the physics for a huge step.
-const MAX_PLAYBACK_STEP_S: f64 = 0.05;
-
-impl Editor {
-    /// Starts or pauses playback; a play at the end starts from the beginning.
-    pub fn toggle_playback(&mut self) {
-        if let Some(script) = &self.doc.anim.script {
-            self.view.playback.toggle(script);
-        }
-    }
-
-    /// Moves the playhead to `time` and pauses there: the face shows the script's pose at that time.
-    pub fn scrub_to(&mut self, time: f32) {
-        self.view.playback.scrub_to(time);
-    }
-
-    /// The playhead and playback state.
-    pub fn playback(&self) -> &Playback {
-        &self.view.playback
-    }
-
-    /// The animation script being edited, if any.
-    pub fn script(&self) -> Option<&Script> {
-        self.doc.anim.script.as_ref()
-    }
-
-    /// Loads a `facefit-animation/1` script as the timeline's (an undoable edit), with the playhead at
-    /// its start. The error names the file and what is wrong with it.
-    pub fn load_script(&mut self, path: &Path) -> Result<(), String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-        let script =
-            Script::parse(&text, &path.display().to_string()).map_err(|e| e.to_string())?;
-        // Every key must name muscles this rig has, or playback would fail at that key.
-        if let Some(runtime) = self.jobs.anim_runtime.as_ref() {
-            for (index, key) in script.keyframes.iter().enumerate() {
-                runtime
-                    .resolver
-                    .controls_for(&key.expression)
-                    .map_err(|e| format!("{}: keyframe {index}: {e}", path.display()))?;
-            }
-        }
-        self.doc.anim.script = Some(script);
-        self.view.playback = Playback {
-            engaged: true,
-            looping: self.view.playback.looping,
-            path: Some(path.to_path_buf()),
-            ..Playback::default()
-        };
-        Ok(())
-    }
-
-    /// Writes the script to `path` (atomically) as `facefit-animation/1` JSON.
-    pub fn save_script(&mut self, path: &Path) -> Result<(), String> {
-        let Some(script) = self.doc.anim.script.as_ref() else {
-            return Err("there is no animation script to save: key the sliders first".into());
-        };
-        crate::io::atomic::write_atomic_bytes(path, script.to_json().as_bytes())
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-        self.view.playback.path = Some(path.to_path_buf());
-        Ok(())
-    }
-
-    /// The sliders as a keyframe's controls (every muscle by its full name).
-    fn slider_expression(&self) -> Expression {
-        let names = self
-            .jobs
-            .anim_runtime
-            .as_ref()
-            .map(|r| r.names.clone())
-            .unwrap_or_default();
-        Expression {
-            muscles: names
-                .into_iter()
-                .zip(self.doc.anim.contractions.iter().copied())
-                .collect(),
-            jaw_deg: self.doc.anim.jaw_deg,
-            eyelids: self.doc.anim.eyelids,
-        }
-    }
-
-    /// Keys the sliders at the playhead (replacing a key within half a frame of it); starts a script
-    /// when there is none.
-    pub fn key_sliders(&mut self) {
-        let expression = self.slider_expression();
-        let time = self.view.playback.time;
-        match self.doc.anim.script.as_mut() {
-            Some(script) => {
-                script.set_key(time, expression);
-            }
-            None => {
-                self.doc.anim.script = Some(Script {
-                    fps: NEW_SCRIPT_FPS,
-                    keyframes: vec![Keyframe { time, expression }],
-                });
-            }
-        }
-    }
-
-    /// Deletes the key at the playhead (within half a frame); a script keeps its last key.
-    pub fn delete_key(&mut self) -> bool {
-        let time = self.view.playback.time;
-        self.doc
-            .anim
-            .script
-            .as_mut()
-            .is_some_and(|s| s.remove_key_near(time))
-    }
-
-    /// The controls the timeline poses the face with now, while it is engaged.
-    pub(super) fn timeline_expression(&self) -> Option<Expression> {
-        if !self.view.playback.engaged {
-            return None;
-        }
-        Some(
-            self.doc
-                .anim
-                .script
-                .as_ref()?
-                .sample(self.view.playback.time),
-        )
-    }
-
-    /// Advances the playhead by the clock while playing; returns the step of the dynamics to take
-    /// (seconds), `None` when not playing.
-    pub(super) fn advance_playhead(&mut self, now: f64) -> Option<f64> {
-        if !self.view.playback.playing {
-            return None;
-        }
-        let Some(duration) = self.doc.anim.script.as_ref().map(Script::duration) else {
-            self.view.playback.playing = false;
-            return None;
-        };
-        let dt = match self.view.playback.last_tick {
-            Some(last) => (now - last).clamp(0.0, MAX_PLAYBACK_STEP_S),
-            None => 0.0,
-        };
-        self.view.playback.last_tick = Some(now);
-        let mut time = self.view.playback.time + dt as f32;
-        if time > duration {
-            if self.view.playback.looping && duration > 0.0 {
-                time %= duration;
-            } else {
-                time = duration;
-                self.view.playback.playing = false;
-            }
-        }
-        self.view.playback.time = time;
-        Some(dt)
-    }
-}
+pub const MAX_PLAYBACK_STEP_S: f64 = 0.05;
 
 /// The track: one second ticks, a diamond per keyframe, the playhead; a click or drag on it scrubs.
 /// Returns the time under the pointer while it does.

@@ -7,42 +7,11 @@
 //! the pipeline's output and cached until either changes, and the 3D view, the Animate panel and File >
 //! Export all use it.
 
-use std::sync::Arc;
-
 use super::command::Command;
 use super::document::Document;
-use super::editor::Editor;
 use super::gizmo_math::{GizmoMode, MAX_ROTATE_DEG, MAX_TRANSLATE_MM, SCALE_RANGE};
 use super::view_state::ViewState;
-use crate::model::tune::{Clipping, Part, PartTune, Tuning};
-use crate::model::FaceModel;
-
-impl Editor {
-    /// The adapted model as the user tuned it (the pipeline's own while nothing is tuned), once the
-    /// pipeline has reached the muscle stage.
-    pub fn adapted_model(&self) -> Option<Arc<FaceModel>> {
-        self.doc.adapted_model()
-    }
-
-    /// The clipping check of the tuned model (empty before a fit).
-    pub fn clipping(&self) -> Option<&Clipping> {
-        self.doc.tuned.as_ref().map(|t| &t.clipping)
-    }
-
-    /// The eye and teeth edits.
-    pub fn tuning(&self) -> &Tuning {
-        &self.doc.tuning
-    }
-
-    /// Replaces the eye and teeth edits (an undoable edit, like one made in the panel).
-    pub fn set_tuning(&mut self, tuning: Tuning) {
-        let before = self.edit_state();
-        self.doc.tuning = tuning;
-        self.doc.refresh_tuned();
-        let after = self.edit_state();
-        self.undo.observe(&before, &after, false);
-    }
-}
+use crate::model::tune::{Part, PartTune, Tuning};
 
 /// The Tune panel.
 pub fn tune_panel_ui(

@@ -252,7 +252,7 @@ impl Samples {
 }
 
 /// The scan every benchmark fits: person 1 at `triangles`, 0.05 mm noise, holes, a random pose, in
-/// millimetres (the issue 4 benchmark scan), so `facefit bench` and `cargo bench` time the same work.
+/// millimetres (the benchmark scan of docs/PERFORMANCE.md), so `facefit bench` and `cargo bench` time the same work.
 pub fn bench_scan(charts: &GenericCharts, triangles: usize) -> SynthScan {
     crate::synth::generate_with(
         charts,

@@ -2,33 +2,39 @@
 //! (3D view | Landmarks) and the status bar. `Editor::ui` is the whole frame, shared by the eframe
 //! window and the `egui_kittest` tests.
 
+mod animation;
+mod notices;
+mod prompts;
+mod scan;
+mod tuning;
+
 use std::path::PathBuf;
 use std::time::Instant;
 
 use glam::Vec2;
 
-use super::animate::animate_panel_ui;
-use super::cylindrical_view::{cylindrical_tab_ui, CylindricalView};
-use super::document::Document;
-use super::jobs::Jobs;
-use super::landmarks_view::landmarks_view_ui;
-use super::menu::{menu_ui, open_prompt_ui, save_prompt_ui};
-use super::notices::{cursor_notice_ui, notices_ui};
-use super::pipeline_panel::pipeline_panel_ui;
-use super::project_state::{ProjectState, AUTOSAVE_SECONDS};
-use super::prompts::OpenKind;
-use super::runner::Runner;
-use super::session::{PipelineOutput, Session};
-use super::shortcuts::{shortcuts, shortcuts_window_ui};
-use super::state::{
+use crate::app::animate::animate_panel_ui;
+use crate::app::cylindrical_view::{cylindrical_tab_ui, CylindricalView};
+use crate::app::document::Document;
+use crate::app::jobs::Jobs;
+use crate::app::landmarks_view::landmarks_view_ui;
+use crate::app::menu::{menu_ui, open_prompt_ui, save_prompt_ui};
+use crate::app::notices::{cursor_notice_ui, notices_ui};
+use crate::app::pipeline_panel::pipeline_panel_ui;
+use crate::app::project_state::{ProjectState, AUTOSAVE_SECONDS};
+use crate::app::prompts::OpenKind;
+use crate::app::runner::Runner;
+use crate::app::session::{PipelineOutput, Session};
+use crate::app::shortcuts::{shortcuts, shortcuts_window_ui};
+use crate::app::state::{
     landmark_label, Landmarks, Level, MethodChoice, Notice, NoticeSource, Pick, ShownStage, Side,
     SidePanel, StageMark,
 };
-use super::status_bar::status_bar_ui;
-use super::tune_panel::tune_panel_ui;
-use super::undo::{EditState, UndoStack};
-use super::view_state::{Tab, ViewState};
-use super::viewport_state::Viewport3d;
+use crate::app::status_bar::status_bar_ui;
+use crate::app::tune_panel::tune_panel_ui;
+use crate::app::undo::{EditState, UndoStack};
+use crate::app::view_state::{Tab, ViewState};
+use crate::app::viewport_state::Viewport3d;
 
 /// The editor window: the document, the work in flight and the view of it.
 pub struct Editor {
@@ -79,7 +85,7 @@ impl Editor {
     }
 
     /// Places the generic's six where the rig puts them.
-    pub(super) fn apply_generic_preset(&mut self, time: f64) {
+    pub(in crate::app) fn apply_generic_preset(&mut self, time: f64) {
         let preset = self.doc.session.generic_preset;
         for (index, pixel) in preset.iter().enumerate() {
             if let Some(pixel) = pixel {
@@ -250,7 +256,7 @@ impl Editor {
     }
 
     /// Locates `pixel` on `side`'s mesh and stores it as landmark `index`.
-    pub(super) fn place(
+    pub(in crate::app) fn place(
         &mut self,
         side: Side,
         index: usize,
@@ -276,7 +282,7 @@ impl Editor {
     }
 
     /// With Live on: reruns paper mode at once (every drag frame); refined mode only when a drag ends.
-    pub(super) fn after_edit(&mut self, dragging: bool, time: f64) {
+    pub(in crate::app) fn after_edit(&mut self, dragging: bool, time: f64) {
         if !self.doc.live || !self.doc.landmarks.complete() || self.doc.session.pipeline.is_none() {
             return;
         }
@@ -286,7 +292,7 @@ impl Editor {
     }
 
     /// Removes landmark `index` on `side`.
-    pub(super) fn remove(&mut self, side: Side, index: usize) {
+    pub(in crate::app) fn remove(&mut self, side: Side, index: usize) {
         if let Some(slot) = self.doc.landmarks.side_mut(side).picks.get_mut(index) {
             *slot = None;
             self.inputs_changed();
@@ -294,7 +300,7 @@ impl Editor {
     }
 
     /// Marks results stale after an edit of the landmarks or the method.
-    pub(super) fn inputs_changed(&mut self) {
+    pub(in crate::app) fn inputs_changed(&mut self) {
         self.doc.inputs_changed();
     }
 
@@ -344,7 +350,7 @@ impl Editor {
     }
 
     /// Cancels a background run.
-    pub(super) fn cancel_run(&mut self, time: f64) {
+    pub(in crate::app) fn cancel_run(&mut self, time: f64) {
         if self.jobs.runner.busy() {
             self.jobs.runner.cancel();
             // The result still shown is the one before the run: its marks come back, out of date.
@@ -493,7 +499,15 @@ impl Editor {
                     landmarks_view_ui(ui, &self.doc, &self.jobs, &mut self.view, &mut out);
                     self.apply_all(out, time);
                 }
-                Tab::Cylindrical => cylindrical_tab_ui(ui, &self.doc, &mut self.view),
+                Tab::Cylindrical => {
+                    let view = &mut self.view;
+                    cylindrical_tab_ui(
+                        ui,
+                        &self.doc,
+                        &mut view.cylindrical,
+                        &mut view.view3d.selected_vertex,
+                    )
+                }
             }
         });
         let mut out = Vec::new();
