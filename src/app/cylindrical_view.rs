@@ -13,6 +13,7 @@ use glam::Vec2;
 use super::cylinder_chart::CylinderChart;
 use super::document::Document;
 use super::image_pane::MARKER_COLORS;
+use super::legend::paint_legend;
 use crate::adapt::local::VertexMatch;
 
 /// The tab's own state: its chart (for the fit it was made from), zoom and pan, the hovered vertex.
@@ -336,35 +337,14 @@ fn legend(painter: &egui::Painter, rect: Rect, chart: &CylinderChart) {
             ),
         ),
     ];
-    let mut at = rect.left_top() + egui::vec2(10.0, 10.0);
-    painter.rect_filled(
-        Rect::from_min_size(
-            at - egui::vec2(6.0, 4.0),
-            egui::vec2(640.0, 28.0 + 18.0 * 5.0),
-        ),
-        4.0,
-        Color32::from_black_alpha(170),
-    );
-    painter.text(
-        at,
-        egui::Align2::LEFT_TOP,
+    paint_legend(
+        painter,
+        rect.left_top() + egui::vec2(10.0, 10.0),
+        640.0,
         "Eq. 17: u = angle about the cylinder's axis (across), v = height (up); the scan shaded by \
          how squarely it faces the rays",
-        egui::FontId::proportional(13.0),
-        Color32::from_gray(225),
+        &rows,
     );
-    at.y += 20.0;
-    for (color, text) in rows {
-        painter.circle_filled(at + egui::vec2(5.0, 7.0), 4.0, color);
-        painter.text(
-            at + egui::vec2(16.0, 0.0),
-            egui::Align2::LEFT_TOP,
-            text,
-            egui::FontId::proportional(13.0),
-            Color32::from_gray(225),
-        );
-        at.y += 18.0;
-    }
 }
 
 /// Chart point -> screen point (v up).

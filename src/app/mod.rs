@@ -28,6 +28,7 @@ pub mod heatmap;
 pub mod image_pane;
 pub mod jobs;
 pub mod landmarks_view;
+pub mod legend;
 pub mod loader;
 pub mod locate;
 pub mod menu;

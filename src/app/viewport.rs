@@ -14,6 +14,7 @@ use super::editor::Editor;
 use super::gizmo_math::ViewProjection;
 use super::heatmap::{FitHeat, FitIssues};
 use super::jobs::Jobs;
+use super::legend::paint_legend;
 use super::muscle_overlay::{
     pick_muscle, FIG7_ATTACHMENT, FIG7_FIBRE, FIG7_INSERTION, FIG7_SKIN, FIG7_SPHINCTER,
 };
@@ -656,38 +657,16 @@ fn fig7_legend(ui: &egui::Ui, rect: egui::Rect) {
         (FIG7_SPHINCTER, "sphincter muscle points"),
         (FIG7_SKIN, "their points on the skin"),
         (FIG7_FIBRE, "central muscle fibres"),
-    ];
-    let painter = ui.painter();
-    let mut at = rect.right_top() + egui::vec2(-250.0, 8.0);
-    painter.rect_filled(
-        egui::Rect::from_min_size(
-            at - egui::vec2(6.0, 4.0),
-            egui::vec2(246.0, 8.0 + 18.0 * 6.0),
-        ),
-        4.0,
-        Color32::from_black_alpha(170),
-    );
-    painter.text(
-        at,
-        egui::Align2::LEFT_TOP,
+    ]
+    .map(|(c, text)| {
+        let [r, g, b, _] = c.map(|v| (v * 255.0) as u8);
+        (Color32::from_rgb(r, g, b), text.to_owned())
+    });
+    paint_legend(
+        ui.painter(),
+        rect.right_top() + egui::vec2(-250.0, 8.0),
+        246.0,
         "Muscle points (Fig. 7)",
-        egui::FontId::proportional(13.0),
-        Color32::WHITE,
+        &rows,
     );
-    for (color, text) in rows {
-        at.y += 18.0;
-        let c = Color32::from_rgb(
-            (color[0] * 255.0) as u8,
-            (color[1] * 255.0) as u8,
-            (color[2] * 255.0) as u8,
-        );
-        painter.circle_filled(at + egui::vec2(5.0, 8.0), 4.5, c);
-        painter.text(
-            at + egui::vec2(16.0, 1.0),
-            egui::Align2::LEFT_TOP,
-            text,
-            egui::FontId::proportional(13.0),
-            Color32::from_gray(230),
-        );
-    }
 }
