@@ -136,8 +136,9 @@ pub const FIG7_SKIN: [f32; 4] = [0.3, 0.9, 1.0, 1.0];
 /// Central fibres and sphincter ellipses.
 pub const FIG7_FIBRE: [f32; 4] = [0.25, 0.4, 1.0, 1.0];
 
-/// The muscle points of Fig. 7 on `model` with its skin at `skin`: the fibres and ellipses in blue, the
-/// points in the figure's colours (`FIG7_*`), `highlight` drawn white.
+/// The muscle points of Fig. 7 on `model` with its skin at `skin` (`shapes` from `muscle_shapes` on the
+/// same skin): the fibres and ellipses in blue, the points in the figure's colours (`FIG7_*`),
+/// `highlight` drawn white.
 pub fn fig7_overlay(
     model: &FaceModel,
     shapes: &[MuscleShape],
@@ -159,13 +160,12 @@ pub fn fig7_overlay(
             depth,
         })
         .collect();
-    let (mut insertions, mut attachments, mut sphincter, mut on_skin) =
-        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (attachments, insertions): (Vec<Vec3>, Vec<Vec3>) =
+        shapes.iter().filter_map(|shape| shape.ends).unzip();
+    let (mut sphincter, mut on_skin) = (Vec::new(), Vec::new());
     for muscle in &model.rig.muscles {
         match muscle {
             Muscle::Linear(m) => {
-                attachments.push(Vec3::from(m.attachment));
-                insertions.extend(surface_position(m.insertion, skin, tris));
                 on_skin.extend(surface_position(m.attachment_skin, skin, tris));
             }
             Muscle::Sphincter(s) => {

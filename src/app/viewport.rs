@@ -54,10 +54,11 @@ impl Editor {
             Vec::new()
         };
         let jaw = self.posed_jaw();
+        let skin = shown_skin(&self.doc, &self.jobs, &self.view);
         let inputs = SceneInputs {
             meshes: &meshes,
             shown: self.view.shown,
-            skin: shown_skin(&self.doc, &self.jobs, &self.view),
+            skin,
             parts_model,
             jaw,
             contractions,
@@ -67,9 +68,11 @@ impl Editor {
                 let k = KeyPoints::from_landmarks(&l);
                 [k.right_eye, k.left_eye, k.centre, k.mouth]
             }),
-            marked_vertex: self.view.view3d.selected_vertex.and_then(|i| {
-                shown_skin(&self.doc, &self.jobs, &self.view).and_then(|(_, s)| s.get(i).copied())
-            }),
+            marked_vertex: self
+                .view
+                .view3d
+                .selected_vertex
+                .and_then(|i| skin.and_then(|(_, s)| s.get(i).copied())),
         };
         let mut scene = scene_for(&inputs, &mut self.view.view3d);
         // The heat map replaces the skin's colours; the gizmo goes over everything.
