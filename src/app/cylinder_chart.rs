@@ -24,7 +24,8 @@ pub struct CylinderChart {
     /// Each scan vertex's shade: how squarely its surface faces out of the cylinder (0 edge-on, 1
     /// facing), which is what makes a ray graze.
     pub scan_shade: Vec<f32>,
-    /// The scan triangles to draw: those not straddling the seam behind the head.
+    /// The scan triangles to draw, as index triples: those not straddling the seam behind the head,
+    /// the layers nearest the axis first.
     pub scan_triangles: Vec<u32>,
     /// Each generic skin vertex's (u, v) after the global stage.
     pub generic_uv: Vec<Vec2>,
@@ -66,19 +67,22 @@ impl CylinderChart {
         let from_generic = |p: Vec3| chart_of(aligned_from_generic.point(p));
         let scan_uv: Vec<Vec2> = scan.positions.iter().map(|&p| project(p)).collect();
         let normals = scan.compute_vertex_normals();
-        let scan_shade = scan
+        // Each scan vertex's distance from the axis, and its shade.
+        let (scan_radius, scan_shade): (Vec<f32>, Vec<f32>) = scan
             .positions
             .iter()
             .zip(&normals)
             .map(|(&p, &n)| {
                 let p = aligned_from_scan.point(p);
                 let n = aligned_from_scan.vector(n).normalize_or_zero();
-                let out = (p - fit.cylinder.axis_point) * Vec3::new(1.0, 0.0, 1.0);
-                n.dot(out.normalize_or_zero()).max(0.0)
+                let out = (p - axis) * Vec3::new(1.0, 0.0, 1.0);
+                (out.length(), n.dot(out.normalize_or_zero()).max(0.0))
             })
-            .collect();
-        // A triangle across u = ±π would span the whole chart.
-        let scan_triangles = scan
+            .unzip();
+        // A triangle across u = ±π would span the whole chart. The rest are drawn inner layers first,
+        // so where a ray crosses several (the nose over the lip, the chin over the neck) the chart
+        // shows the outermost, the one the cylinder's rays meet first.
+        let mut kept: Vec<(f32, [u32; 3])> = scan
             .triangles
             .iter()
             .filter(|t| {
@@ -86,9 +90,10 @@ impl CylinderChart {
                 let span = u[0].max(u[1]).max(u[2]) - u[0].min(u[1]).min(u[2]);
                 span < std::f32::consts::PI * radius
             })
-            .flatten()
-            .copied()
+            .map(|&t| (t.iter().map(|&v| scan_radius[v as usize]).sum::<f32>(), t))
             .collect();
+        kept.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let scan_triangles = kept.into_iter().flat_map(|(_, t)| t).collect();
         let generic_uv: Vec<Vec2> = global.iter().map(|&p| chart_of(p)).collect();
         let generic_edges = adapted
             .model
