@@ -8,8 +8,9 @@ mod app_common;
 
 use std::process::Command as Process;
 
+use facefit::adapt::Method;
 use facefit::app::command::Command;
-use facefit::app::state::{MethodChoice, Side};
+use facefit::app::state::Side;
 use facefit::app::{build_session, Editor, SessionSource};
 use facefit::io::landmarks::{LandmarksFile, LANDMARK_NAMES};
 use facefit::synth::{GenericCharts, SynthOptions};
@@ -55,7 +56,7 @@ fn six_landmarks_placed_by_commands_fit_as_the_cli_does() {
         build_session(&app_common::gpu_of(&render_state), &source).expect("the scan opens");
     let mut editor = Editor::new(session);
     editor
-        .apply(Command::SetMethod(MethodChoice::Paper), 0.0)
+        .apply(Command::SetMethod(Method::Paper), 0.0)
         .unwrap();
     for (index, name) in LANDMARK_NAMES.iter().enumerate() {
         let [x, y] = landmarks.pixels[*name];

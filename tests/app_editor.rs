@@ -12,8 +12,9 @@ use app_common::click;
 use egui::{Event, Modifiers, PointerButton};
 use egui_kittest::kittest::Queryable as _;
 use egui_kittest::Harness;
+use facefit::adapt::Method;
 use facefit::app::session::ProgressFn;
-use facefit::app::state::{MethodChoice, Side, StageMark};
+use facefit::app::state::{Side, StageMark};
 use facefit::app::{Editor, PaneSource, Pipeline, PipelineOutput, Session};
 use glam::{Vec2, Vec3};
 
@@ -31,7 +32,7 @@ struct Centroid;
 impl Pipeline for Centroid {
     fn run(
         &self,
-        _method: MethodChoice,
+        _method: Method,
         _generic: [Vec3; 6],
         scan: [Vec3; 6],
         _progress: ProgressFn<'_>,
@@ -147,13 +148,13 @@ struct WaitsForCancel;
 impl Pipeline for WaitsForCancel {
     fn run(
         &self,
-        method: MethodChoice,
+        method: Method,
         generic: [Vec3; 6],
         scan: [Vec3; 6],
         progress: ProgressFn<'_>,
         cancel: &AtomicBool,
     ) -> Result<PipelineOutput, String> {
-        if method == MethodChoice::Paper {
+        if method == Method::Paper {
             return Centroid.run(method, generic, scan, progress, cancel);
         }
         let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
@@ -193,7 +194,7 @@ fn cancel_stops_a_refined_run_and_keeps_the_previous_result() {
     harness.state_mut().run_pipeline(0.0);
     let before = harness.state().output().expect("the paper result").clone();
 
-    harness.state_mut().set_method(MethodChoice::Refined);
+    harness.state_mut().set_method(Method::Refined);
     harness.state_mut().run_pipeline(0.0);
     assert!(harness.state().busy());
     // The progress bar names the stage the worker reports (once its thread has started and reported:
@@ -290,7 +291,7 @@ fn undo_returns_the_exact_previous_state_and_redo_reapplies_it() {
     // A parameter: the method.
     harness.get_by_label("refined").click();
     harness.run_steps(2);
-    assert_eq!(harness.state().edit_state().method, MethodChoice::Refined);
+    assert_eq!(harness.state().edit_state().method, Method::Refined);
     states.push(harness.state().edit_state());
     assert_eq!(harness.state().undo_depth(), (5, 0));
 

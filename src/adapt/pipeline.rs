@@ -25,25 +25,7 @@ use crate::io::landmarks::{LandmarksFile, LANDMARK_NAMES};
 use crate::model::bindings::SkinBindings;
 use crate::model::{FaceModel, FaceParts};
 
-/// Which local fit to run.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Method {
-    /// The paper's cylindrical projection (§3.3).
-    #[default]
-    Paper,
-    /// The paper's result refined by regularised closest-point iterations (`adapt::refine`).
-    Refined,
-}
-
-impl Method {
-    /// `paper` or `refined`, as in the CLI and `report.json`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Method::Paper => "paper",
-            Method::Refined => "refined",
-        }
-    }
-}
+pub use crate::io::method::Method;
 
 /// Options of one adaptation.
 #[derive(Clone, Debug, PartialEq)]

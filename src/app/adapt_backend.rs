@@ -6,8 +6,8 @@ use std::sync::Arc;
 use glam::Vec3;
 
 use super::session::{Pipeline, PipelineOutput, ProgressFn};
-use super::state::MethodChoice;
 use crate::adapt::landmarks::snap_points;
+use crate::adapt::Method;
 use crate::adapt::{AdaptOptions, Control, Prepared, TargetLandmarks};
 use crate::geom::bvh::MeshBvh;
 use crate::geom::TriMesh;
@@ -39,7 +39,7 @@ impl AdaptPipeline {
 impl Pipeline for AdaptPipeline {
     fn run(
         &self,
-        method: MethodChoice,
+        method: Method,
         generic: [Vec3; 6],
         scan: [Vec3; 6],
         progress: ProgressFn<'_>,
@@ -49,7 +49,7 @@ impl Pipeline for AdaptPipeline {
         let source = snap_points(&self.generic_bvh, &generic)
             .map_err(|e| format!("generic landmarks: {e}"))?;
         let options = AdaptOptions {
-            method: method.method(),
+            method,
             ..AdaptOptions::default()
         };
         let adapted = crate::adapt::pipeline::run_prepared(

@@ -9,7 +9,8 @@ use glam::Vec2;
 
 use super::export_job::ExportKind;
 use super::prompts::OpenKind;
-use super::state::{AnimControls, Level, MethodChoice, Side};
+use super::state::{AnimControls, Level, Side};
+use crate::adapt::Method;
 use crate::model::tune::{Part, PartTune, Tuning};
 
 /// One edit or action on the document.
@@ -39,7 +40,7 @@ pub enum Command {
         index: usize,
     },
     /// Switches the adaptation method.
-    SetMethod(MethodChoice),
+    SetMethod(Method),
     /// Turns the live rerun on or off.
     SetLive(bool),
     /// Runs the fit now.

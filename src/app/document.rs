@@ -4,10 +4,11 @@
 use std::sync::Arc;
 
 use super::session::{PipelineOutput, Session};
-use super::state::{AnimControls, Landmarks, MethodChoice, Side, StageMark, TunedModel};
+use super::state::{AnimControls, Landmarks, Side, StageMark, TunedModel};
 use super::undo::EditState;
 
 use crate::adapt::report::scan_units;
+use crate::adapt::Method;
 use crate::model::keypoints::iod;
 use crate::model::tune::{self, Tuning};
 use crate::model::FaceModel;
@@ -19,7 +20,7 @@ pub struct Document {
     /// Both sides' landmarks.
     pub landmarks: Landmarks,
     /// The adaptation method.
-    pub method: MethodChoice,
+    pub method: Method,
     /// Rerun the fit while a landmark is dragged.
     pub live: bool,
     /// The state of each stage, in `Stage::ALL` order.
@@ -44,7 +45,7 @@ impl Document {
         Self {
             session,
             landmarks: Landmarks::default(),
-            method: MethodChoice::Paper,
+            method: Method::Paper,
             live: true,
             marks: std::array::from_fn(|_| StageMark::Pending),
             output: None,

@@ -57,7 +57,7 @@ impl Editor {
             .meshes
             .clone()
             .ok_or("the session has no meshes to export")?;
-        let method = self.doc.method.method();
+        let method = self.doc.method;
         let units = self.doc.units.clone();
         let path = match kind {
             ExportKind::Folder => path.to_path_buf(),

@@ -7,8 +7,9 @@ use super::command::Command;
 use super::document::Document;
 use super::jobs::Jobs;
 use super::scan_panel::scan_panel_ui;
-use super::state::{MethodChoice, ShownStage, Stage, StageMark};
+use super::state::{ShownStage, Stage, StageMark};
 use super::view_state::ViewState;
+use crate::adapt::Method;
 
 /// The left panel's Pipeline page.
 pub fn pipeline_panel_ui(
@@ -76,9 +77,9 @@ pub fn pipeline_panel_ui(
     ui.label("Method");
     let mut method = doc.method;
     ui.horizontal(|ui| {
-        ui.radio_value(&mut method, MethodChoice::Paper, "paper")
+        ui.radio_value(&mut method, Method::Paper, Method::Paper.name())
             .on_hover_text("The paper as printed: fast, reruns live while dragging");
-        ui.radio_value(&mut method, MethodChoice::Refined, "refined")
+        ui.radio_value(&mut method, Method::Refined, Method::Refined.name())
             .on_hover_text("Beyond the paper: runs on a worker thread");
     });
     if method != doc.method {

@@ -26,13 +26,10 @@ use super::project_state::{
 };
 use super::prompts::{OpenKind, SaveKind, SavePrompt};
 use super::session::{ScanOrigin, Session};
-use super::state::{
-    LandmarkSet, Landmarks, Level, MethodChoice, NoticeSource, ShownStage, StageMark,
-};
+use super::state::{LandmarkSet, Landmarks, Level, NoticeSource, ShownStage, StageMark};
 use crate::io::landmarks::LANDMARK_NAMES;
 use crate::io::project::{
-    relative_to, PickRecord, ProjectFile, ProjectLandmarks, ProjectMethod, SampleScan, ScanSource,
-    PROJECT_FORMAT,
+    relative_to, PickRecord, ProjectFile, ProjectLandmarks, SampleScan, ScanSource, PROJECT_FORMAT,
 };
 
 impl Editor {
@@ -154,10 +151,7 @@ impl Editor {
                 generic: set(&state.landmarks.generic),
                 scan: set(&state.landmarks.scan),
             },
-            method: match state.method {
-                MethodChoice::Paper => ProjectMethod::Paper,
-                MethodChoice::Refined => ProjectMethod::Refined,
-            },
+            method: state.method,
             live: state.live,
             animation,
             tuning: state.tuning,

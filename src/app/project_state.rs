@@ -7,11 +7,11 @@ use glam::{Vec2, Vec3};
 
 use super::session::ScanOrigin;
 use super::state::AnimControls;
-use super::state::{LandmarkSet, Landmarks, MethodChoice, Pick};
+use super::state::{LandmarkSet, Landmarks, Pick};
 use super::undo::EditState;
 use crate::io::landmarks::LANDMARK_NAMES;
 use crate::io::project::{
-    resolve, AnimationRecord, PickRecord, ProjectFile, ProjectMethod, SampleScan, PROJECT_EXTENSION,
+    resolve, AnimationRecord, PickRecord, ProjectFile, SampleScan, PROJECT_EXTENSION,
 };
 use crate::sim::expression::EXPRESSION_NAMES;
 use crate::sim::script::Script;
@@ -201,10 +201,7 @@ pub(super) fn edit_state_of(project: &ProjectFile, names: &[String]) -> Result<E
             generic: set(&project.landmarks.generic),
             scan: set(&project.landmarks.scan),
         },
-        method: match project.method {
-            ProjectMethod::Paper => MethodChoice::Paper,
-            ProjectMethod::Refined => MethodChoice::Refined,
-        },
+        method: project.method,
         live: project.live,
         anim: anim_controls_of(&project.animation, names)?,
         tuning: project.tuning,

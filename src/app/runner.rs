@@ -10,7 +10,7 @@ use std::thread::JoinHandle;
 use glam::Vec3;
 
 use super::session::{Pipeline, PipelineOutput};
-use super::state::MethodChoice;
+use crate::adapt::Method;
 use crate::adapt::Progress;
 
 /// A pipeline run in flight on a worker thread.
@@ -31,7 +31,7 @@ impl Runner {
     /// Runs the pipeline on this thread (live paper mode).
     pub fn run_inline(
         pipeline: &dyn Pipeline,
-        method: MethodChoice,
+        method: Method,
         generic: [Vec3; 6],
         scan: [Vec3; 6],
     ) -> Result<PipelineOutput, String> {
@@ -43,7 +43,7 @@ impl Runner {
     pub fn start(
         &mut self,
         pipeline: Arc<dyn Pipeline>,
-        method: MethodChoice,
+        method: Method,
         generic: [Vec3; 6],
         scan: [Vec3; 6],
     ) {

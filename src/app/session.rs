@@ -7,9 +7,8 @@ use std::sync::Arc;
 
 use glam::{Vec2, Vec3};
 
-use super::state::MethodChoice;
-
 use super::locate::PaneSource;
+use crate::adapt::Method;
 
 /// The pipeline's answer for one set of landmarks.
 #[derive(Clone, Debug, PartialEq)]
@@ -38,7 +37,7 @@ pub trait Pipeline: Send + Sync {
     /// Runs all stages; `cancel` set to true stops it at its next check with an error.
     fn run(
         &self,
-        method: MethodChoice,
+        method: Method,
         generic: [Vec3; 6],
         scan: [Vec3; 6],
         progress: ProgressFn<'_>,

@@ -74,7 +74,7 @@ impl Editor {
             return;
         }
         self.jobs.skin_bake.cancel();
-        let method = self.doc.method.method();
+        let method = self.doc.method;
         // The session's cached scan BVH, not a new one per bake.
         let Some(bvh) = self.scan_bvh() else {
             return;

@@ -143,25 +143,6 @@ pub enum StageMark {
     Failed(String),
 }
 
-/// The adaptation method the pipeline runs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum MethodChoice {
-    /// The paper as printed (fast enough to rerun every frame while dragging).
-    Paper,
-    /// The refined method (runs on a worker thread with progress and Cancel).
-    Refined,
-}
-
-impl MethodChoice {
-    /// The pipeline's method for this choice.
-    pub fn method(self) -> crate::adapt::Method {
-        match self {
-            MethodChoice::Paper => crate::adapt::Method::Paper,
-            MethodChoice::Refined => crate::adapt::Method::Refined,
-        }
-    }
-}
-
 /// Which model the viewport shows: the generic, or the skin after a stage.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ShownStage {

@@ -6,7 +6,8 @@
 //! (twelve landmarks, a few choices, the animation sliders), so whole snapshots are simpler and exact where commands
 //! would have to invert each edit.
 
-use super::state::{AnimControls, Landmarks, MethodChoice};
+use super::state::{AnimControls, Landmarks};
+use crate::adapt::Method;
 
 /// Everything an undo step restores: the user's edits, not what was computed from them.
 #[derive(Clone, Debug, PartialEq)]
@@ -14,7 +15,7 @@ pub struct EditState {
     /// Both sides' landmarks.
     pub landmarks: Landmarks,
     /// The adaptation method.
-    pub method: MethodChoice,
+    pub method: Method,
     /// Live rerun while dragging.
     pub live: bool,
     /// The Animate panel's sliders and expression choices.

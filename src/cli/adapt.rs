@@ -37,8 +37,8 @@ pub struct AdaptArgs {
     #[arg(long, env = "FACEFIT_GENERIC", default_value = "bundled", value_parser = parse_generic)]
     pub generic: PathBuf,
     /// `paper` (§3 as published) or `refined` (closest-point refinement beyond the paper).
-    #[arg(long, value_enum, default_value_t = MethodArg::Paper)]
-    pub method: MethodArg,
+    #[arg(long, value_enum, default_value_t = Method::Paper)]
+    pub method: Method,
     /// The scan's length unit; without it the unit is the one the file states, else estimated from the
     /// IOD against the adult mean (and reported as an estimate).
     #[arg(long, value_enum)]
@@ -60,24 +60,6 @@ pub struct AdaptArgs {
     /// `FACEFIT_MAX_TRIANGLES` environment variable, else 5 000 000).
     #[arg(long, value_name = "N")]
     pub max_triangles: Option<usize>,
-}
-
-/// `--method` values.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum MethodArg {
-    /// The paper's cylindrical projection.
-    Paper,
-    /// The paper's result refined by regularised closest-point iterations.
-    Refined,
-}
-
-impl From<MethodArg> for Method {
-    fn from(m: MethodArg) -> Self {
-        match m {
-            MethodArg::Paper => Method::Paper,
-            MethodArg::Refined => Method::Refined,
-        }
-    }
 }
 
 /// `--units` values: the length unit of a scan's coordinates.
@@ -175,7 +157,7 @@ pub fn run(args: &AdaptArgs, quiet: bool) -> anyhow::Result<()> {
     }
     let target = target_landmarks(&landmarks, &args.landmarks)?;
     let options = AdaptOptions {
-        method: args.method.into(),
+        method: args.method,
         ..Default::default()
     };
     // The bar follows the stages (and the refinement's iterations); nothing cancels a CLI run.

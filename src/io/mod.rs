@@ -9,6 +9,7 @@ pub mod image;
 pub mod landmark_formats;
 pub mod landmarks;
 pub mod mesh;
+pub mod method;
 pub mod obj_write;
 pub mod project;
 pub mod rig;

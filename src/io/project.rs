@@ -33,6 +33,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::landmarks::LANDMARK_NAMES;
+use super::method::Method;
 use super::FileError;
 
 /// The format tag of the version this facefit writes.
@@ -57,7 +58,7 @@ pub struct ProjectFile {
     #[serde(default)]
     pub landmarks: ProjectLandmarks,
     /// The adaptation method.
-    pub method: ProjectMethod,
+    pub method: Method,
     /// Rerun the fit live while a landmark is dragged.
     #[serde(default = "yes")]
     pub live: bool,
@@ -118,16 +119,6 @@ pub struct PickRecord {
     pub pixel: [f32; 2],
     /// The surface point it recovered, in the mesh's own coordinates.
     pub point: [f32; 3],
-}
-
-/// The adaptation method.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ProjectMethod {
-    /// The paper as printed.
-    Paper,
-    /// The refined method.
-    Refined,
 }
 
 /// The Animate panel's controls.
@@ -387,7 +378,7 @@ mod tests {
             },
             generic: "/models/generic".into(),
             landmarks,
-            method: ProjectMethod::Refined,
+            method: Method::Refined,
             live: false,
             animation: AnimationRecord::default(),
             tuning: super::super::tuning::Tuning {

@@ -13,6 +13,7 @@ use std::time::Instant;
 
 use glam::Vec2;
 
+use crate::adapt::Method;
 use crate::app::animate::animate_panel_ui;
 use crate::app::cylindrical_view::{cylindrical_tab_ui, CylindricalView};
 use crate::app::document::Document;
@@ -27,8 +28,8 @@ use crate::app::runner::Runner;
 use crate::app::session::{PipelineOutput, Session};
 use crate::app::shortcuts::{shortcuts, shortcuts_window_ui};
 use crate::app::state::{
-    landmark_label, Landmarks, Level, MethodChoice, Notice, NoticeSource, Pick, ShownStage, Side,
-    SidePanel, StageMark,
+    landmark_label, Landmarks, Level, Notice, NoticeSource, Pick, ShownStage, Side, SidePanel,
+    StageMark,
 };
 use crate::app::status_bar::status_bar_ui;
 use crate::app::tune_panel::tune_panel_ui;
@@ -230,7 +231,7 @@ impl Editor {
     }
 
     /// Switches the adaptation method.
-    pub fn set_method(&mut self, method: MethodChoice) {
+    pub fn set_method(&mut self, method: Method) {
         self.doc.method = method;
     }
 
@@ -286,7 +287,7 @@ impl Editor {
         if !self.doc.live || !self.doc.landmarks.complete() || self.doc.session.pipeline.is_none() {
             return;
         }
-        if self.doc.method == MethodChoice::Paper || !dragging {
+        if self.doc.method == Method::Paper || !dragging {
             self.run_pipeline(time);
         }
     }
@@ -330,11 +331,11 @@ impl Editor {
             return;
         };
         match self.doc.method {
-            MethodChoice::Paper => {
+            Method::Paper => {
                 let result = Runner::run_inline(pipeline.as_ref(), self.doc.method, generic, scan);
                 self.finish(result, time);
             }
-            MethodChoice::Refined => {
+            Method::Refined => {
                 // A run replacing a run in flight keeps the marks from before the first.
                 if self.jobs.marks_before_run.is_none() {
                     self.jobs.marks_before_run = Some(self.doc.marks.clone());
