@@ -12,7 +12,8 @@ use app_common::click;
 use egui::{Event, Modifiers, PointerButton};
 use egui_kittest::kittest::Queryable as _;
 use egui_kittest::Harness;
-use facefit::adapt::Method;
+use facefit::adapt::landmarks::Located;
+use facefit::adapt::{AdaptError, Method};
 use facefit::app::session::ProgressFn;
 use facefit::app::state::{Side, StageMark};
 use facefit::app::{Editor, PaneSource, Pipeline, PipelineOutput, Session};
@@ -33,12 +34,12 @@ impl Pipeline for Centroid {
     fn run(
         &self,
         _method: Method,
-        _generic: [Vec3; 6],
-        scan: [Vec3; 6],
+        _generic: [Located; 6],
+        scan: [Located; 6],
         _progress: ProgressFn<'_>,
         _cancel: &AtomicBool,
-    ) -> Result<PipelineOutput, String> {
-        let c = scan.iter().copied().sum::<Vec3>() / 6.0;
+    ) -> Result<PipelineOutput, AdaptError> {
+        let c = scan.iter().map(|l| l.position).sum::<Vec3>() / 6.0;
         Ok(PipelineOutput {
             stage_ms: [1.0, 2.0, 3.0],
             total_ms: 6.0,
@@ -105,7 +106,7 @@ fn generic_six_come_preset_and_six_clicks_on_the_scan_fill_the_table() {
             "landmark {i}: {:?} vs {pixel:?}",
             pick.pixel
         );
-        assert!((pick.point - pixel.extend(0.0)).length() < 0.1);
+        assert!((pick.point() - pixel.extend(0.0)).length() < 0.1);
     }
     assert!(harness.state().landmarks().complete());
     // Live is on in paper mode: the twelfth landmark ran the pipeline to the muscles stage.
@@ -128,7 +129,12 @@ fn a_click_on_background_is_refused_with_a_message_and_places_nothing() {
     click(&mut harness, pos);
     assert_eq!(harness.state().landmarks().scan.placed(), 0);
     let last = harness.state().notices().last().expect("a notice");
-    assert!(last.text.contains("not on the mesh"), "{}", last.text);
+    // The locator's own error, naming the landmark being placed.
+    assert!(
+        last.text.contains("right_eye_outer") && last.text.contains("is not on the scan"),
+        "{}",
+        last.text
+    );
     assert!(last.at.is_some(), "the message is shown at the cursor");
 }
 
@@ -149,11 +155,11 @@ impl Pipeline for WaitsForCancel {
     fn run(
         &self,
         method: Method,
-        generic: [Vec3; 6],
-        scan: [Vec3; 6],
+        generic: [Located; 6],
+        scan: [Located; 6],
         progress: ProgressFn<'_>,
         cancel: &AtomicBool,
-    ) -> Result<PipelineOutput, String> {
+    ) -> Result<PipelineOutput, AdaptError> {
         if method == Method::Paper {
             return Centroid.run(method, generic, scan, progress, cancel);
         }
@@ -169,7 +175,7 @@ impl Pipeline for WaitsForCancel {
             });
             std::thread::sleep(std::time::Duration::from_millis(5));
         }
-        Err("cancelled".into())
+        Err(AdaptError::Cancelled)
     }
 }
 

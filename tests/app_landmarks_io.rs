@@ -30,7 +30,10 @@ fn the_scans_landmarks_export_and_import_as_json_pick_points_and_csv() {
         fresh.open_file(OpenKind::Landmarks, &path, 0.0);
         for (a, b) in placed.picks.iter().zip(fresh.landmarks().scan.picks.iter()) {
             let (a, b) = (a.unwrap(), b.expect("imported"));
-            assert!(a.point.distance(b.point) < 1e-4, "{name}: {a:?} vs {b:?}");
+            assert!(
+                a.point().distance(b.point()) < 1e-4,
+                "{name}: {a:?} vs {b:?}"
+            );
         }
     }
     // A file that is not one of the three, or is broken, changes nothing and says so.

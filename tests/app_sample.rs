@@ -57,13 +57,13 @@ fn clicks_at_the_true_pixels_recover_the_sample_landmarks_and_reach_the_muscles_
                 harness.state().notices().last()
             )
         });
-        let error = pick.point.distance(truth.points[i]);
+        let error = pick.point().distance(truth.points[i]);
         worst = worst.max(error / truth.iod);
         assert!(
             error <= 0.002 * truth.iod,
             "{}: recovered {:?}, truth {:?}: {error} > 0.002 x IOD ({})",
             LANDMARK_NAMES[i],
-            pick.point,
+            pick.point(),
             truth.points[i],
             0.002 * truth.iod
         );

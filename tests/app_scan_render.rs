@@ -175,15 +175,15 @@ fn an_untextured_scan_opens_on_its_render_and_clicks_place_landmarks_on_the_mesh
     let (origin, dir_ray) = camera.ray_through_pixel(pick.pixel, SCAN_RENDER_SIZE);
     let expected = brute_force_hit(render.mesh(), origin, dir_ray).expect("the ray meets the mesh");
     assert!(
-        pick.point.distance(expected) < 1e-3,
+        pick.point().distance(expected) < 1e-3,
         "{} vs the mesh's {expected}",
-        pick.point
+        pick.point()
     );
     assert!(
-        pick.point.distance(target) < 1.5,
+        pick.point().distance(target) < 1.5,
         "{} is {} mm from the truth",
-        pick.point,
-        pick.point.distance(target)
+        pick.point(),
+        pick.point().distance(target)
     );
 
     // A right drag turns the render; the marker follows its 3D point to the new view.
@@ -200,7 +200,7 @@ fn an_untextured_scan_opens_on_its_render_and_clicks_place_landmarks_on_the_mesh
     let projected = turned
         .shown
         .camera
-        .project(pick.point, SCAN_RENDER_SIZE)
+        .project(pick.point(), SCAN_RENDER_SIZE)
         .unwrap();
     assert!(after.distance(projected) < 1e-3);
     assert!(after.distance(before) > 5.0, "{before} -> {after}");
@@ -214,7 +214,7 @@ fn an_untextured_scan_opens_on_its_render_and_clicks_place_landmarks_on_the_mesh
     let screen = harness.state().pane_screen_pos(Side::Scan, pixel).unwrap();
     click(&mut harness, screen);
     let pick = harness.state().landmarks().scan.picks[1].expect("placed");
-    assert!(pick.point.distance(target) < 1.5, "{}", pick.point);
+    assert!(pick.point().distance(target) < 1.5, "{}", pick.point());
     // Front turns it back.
     harness.get_by_label("Front").click();
     harness.step();
@@ -243,7 +243,7 @@ fn an_untextured_scan_opens_on_its_render_and_clicks_place_landmarks_on_the_mesh
             harness.state().notices()
         )
     });
-    assert!(pick.point.distance(target) < 1.5, "{}", pick.point);
+    assert!(pick.point().distance(target) < 1.5, "{}", pick.point());
 }
 
 /// A drag with the secondary button from `from` to `to`.
@@ -328,7 +328,7 @@ fn points3d_landmarks_fit_the_unit_field_makes_the_report_exact_and_a_project_ke
         .expect("the points snap onto the scan");
     for (i, name) in LANDMARK_NAMES.iter().enumerate() {
         let pick = editor.landmarks().scan.picks[i].expect("placed");
-        let off = pick.point.distance(truth_point(&synth, i));
+        let off = pick.point().distance(truth_point(&synth, i));
         assert!(off < 1.5, "{name} is {off} mm from the truth");
     }
     // A file that misses the scan is refused, naming it, and changes nothing.

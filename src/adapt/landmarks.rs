@@ -65,6 +65,18 @@ pub enum LocateError {
     FacingAway,
 }
 
+/// How a landmark was put on a mesh: the route decides which checks apply (only a pixel mapped
+/// through the UVs can fall on an overlapping chart or on surface the reflectance camera never saw).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Route {
+    /// A pixel of the reflectance image through the scan's texture coordinates (Eq. 1).
+    Uv,
+    /// A click on a rendered image: the first hit of its ray.
+    Ray,
+    /// A 3D point (a file's `points3d`, a saved project) snapped onto the surface.
+    Snap,
+}
+
 /// A landmark located on a mesh.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Located {
@@ -74,6 +86,20 @@ pub struct Located {
     pub position: Vec3,
     /// How many surface candidates the UV chart held for it (more than one: overlapping charts).
     pub candidates: usize,
+    /// How it was found.
+    pub route: Route,
+}
+
+impl Located {
+    /// A point found by the route `route` at `surface` of `mesh` (one candidate).
+    pub fn on(mesh: &TriMesh, surface: SurfacePoint, route: Route) -> Self {
+        Self {
+            surface,
+            position: surface.position(&mesh.positions, &mesh.triangles),
+            candidates: 1,
+            route,
+        }
+    }
 }
 
 /// The rig's six landmarks on `skin`, in `LANDMARK_NAMES` order.
@@ -95,15 +121,22 @@ pub fn source_from_rig(
     Some(out)
 }
 
-/// A landmark clicked on a rendered image of `mesh`: the first hit of the click's ray.
-pub fn locate_by_ray(bvh: &MeshBvh, origin: Vec3, dir: Vec3) -> Result<SurfacePoint, LocateError> {
+/// A landmark clicked on a rendered image of `mesh` (whose BVH is `bvh`): the first hit of the click's
+/// ray.
+pub fn locate_by_ray(
+    mesh: &TriMesh,
+    bvh: &MeshBvh,
+    origin: Vec3,
+    dir: Vec3,
+) -> Result<Located, LocateError> {
     let hit = bvh
         .ray_hit(origin, dir, f32::INFINITY)
         .ok_or(LocateError::RayMissed)?;
-    Ok(SurfacePoint {
+    let surface = SurfacePoint {
         triangle: hit.triangle,
         bary: hit.bary,
-    })
+    };
+    Ok(Located::on(mesh, surface, Route::Ray))
 }
 
 /// The six pixel landmarks on the scan through its texture coordinates (one pass over the triangles).
@@ -117,13 +150,39 @@ pub fn locate_pixels(
     image_size: (u32, u32),
     toward_viewer: Vec3,
 ) -> Result<[Located; 6], LocateError> {
+    let queries: [(usize, Vec2); 6] = std::array::from_fn(|i| (i, pixels[i]));
+    let located = locate_through_uvs(scan, &queries, image_size, toward_viewer)?;
+    Ok(std::array::from_fn(|i| located[i]))
+}
+
+/// Landmark `index` clicked at `pixel` of the reflectance image (`image_size`), as `locate_pixels`
+/// locates each of the six: the editor's click and the CLI's pixel file take this one route.
+pub fn locate_pixel(
+    scan: &TriMesh,
+    index: usize,
+    pixel: Vec2,
+    image_size: (u32, u32),
+    toward_viewer: Vec3,
+) -> Result<Located, LocateError> {
+    let located = locate_through_uvs(scan, &[(index, pixel)], image_size, toward_viewer)?;
+    Ok(located[0])
+}
+
+/// Each `(landmark index, pixel)` of `queries` through the scan's UVs; errors name the landmark.
+fn locate_through_uvs(
+    scan: &TriMesh,
+    queries: &[(usize, Vec2)],
+    image_size: (u32, u32),
+    toward_viewer: Vec3,
+) -> Result<Vec<Located>, LocateError> {
     let uvs = scan.uvs.as_ref().ok_or(LocateError::NoUvs)?;
+    let name = |i: usize| LANDMARK_NAMES.get(i).copied().unwrap_or("?");
     let (w, h) = (image_size.0 as f32, image_size.1 as f32);
-    let mut targets = [Vec2::ZERO; 6];
-    for (i, p) in pixels.iter().enumerate() {
+    let mut targets = Vec::with_capacity(queries.len());
+    for &(i, p) in queries {
         if !(p.x >= 0.0 && p.y >= 0.0 && p.x <= w && p.y <= h) {
             return Err(LocateError::OutsideImage {
-                name: LANDMARK_NAMES[i],
+                name: name(i),
                 x: p.x,
                 y: p.y,
                 width: image_size.0,
@@ -131,10 +190,10 @@ pub fn locate_pixels(
             });
         }
         // DESIGN §2: u = x / width, v = 1 - y / height.
-        targets[i] = Vec2::new(p.x / w, 1.0 - p.y / h);
+        targets.push(Vec2::new(p.x / w, 1.0 - p.y / h));
     }
-    let mut best: [Option<(f32, Located)>; 6] = [None; 6];
-    let mut seen: [Vec<Vec3>; 6] = Default::default();
+    let mut best: Vec<Option<(f32, Located)>> = vec![None; queries.len()];
+    let mut seen: Vec<Vec<Vec3>> = vec![Vec::new(); queries.len()];
     for (t, &[a, b, c]) in scan.triangles.iter().enumerate() {
         let (ua, ub, uc) = (uvs[a as usize], uvs[b as usize], uvs[c as usize]);
         let lo = ua.min(ub).min(uc);
@@ -169,30 +228,47 @@ pub fn locate_pixels(
                 },
                 position,
                 candidates: 0,
+                route: Route::Uv,
             };
             if best[i].is_none_or(|(f, _)| facing > f) {
                 best[i] = Some((facing, located));
             }
         }
     }
-    let mut out = [Located {
-        surface: SurfacePoint {
-            triangle: 0,
-            bary: [1.0, 0.0, 0.0],
-        },
-        position: Vec3::ZERO,
-        candidates: 0,
-    }; 6];
-    for i in 0..6 {
-        let (_, mut located) = best[i].ok_or(LocateError::OffSurface {
-            name: LANDMARK_NAMES[i],
-            x: pixels[i].x,
-            y: pixels[i].y,
+    let mut out = Vec::with_capacity(queries.len());
+    for (k, &(i, pixel)) in queries.iter().enumerate() {
+        let (_, mut located) = best[k].ok_or(LocateError::OffSurface {
+            name: name(i),
+            x: pixel.x,
+            y: pixel.y,
         })?;
-        located.candidates = seen[i].len();
-        out[i] = located;
+        located.candidates = seen[k].len();
+        out.push(located);
     }
     Ok(out)
+}
+
+/// The checks every set of six target landmarks passes before the fit, whatever route located them:
+/// pixels mapped through the UVs must not all lie on surface facing away from the reflectance camera
+/// (`facing_away`), and each one that fell on overlapping charts gets a warning saying which was taken.
+pub fn check_targets(
+    scan: &TriMesh,
+    located: &[Located; 6],
+    toward_viewer: Vec3,
+    warnings: &mut Vec<String>,
+) -> Result<(), LocateError> {
+    if located.iter().all(|l| l.route == Route::Uv) && facing_away(scan, located, toward_viewer) {
+        return Err(LocateError::FacingAway);
+    }
+    for (name, l) in LANDMARK_NAMES.iter().zip(located) {
+        if l.candidates > 1 {
+            warnings.push(format!(
+                "landmark {name}: the UV chart holds {} surface points for its pixel (overlapping charts); took the one facing the image's viewer (+z)",
+                l.candidates
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Whether every located landmark lies on a triangle whose outward normal (counter-clockwise winding)
@@ -215,28 +291,33 @@ pub fn snap_points(bvh: &MeshBvh, points: &[Vec3; 6]) -> Result<[Located; 6], Lo
     let iod = iod_f64(points).max(f64::MIN_POSITIVE);
     let mut out = Vec::with_capacity(6);
     for (i, p) in points.iter().enumerate() {
-        let hit = bvh.closest_point(*p).ok_or(LocateError::FarFromSurface {
+        let far = |distance: f64| LocateError::FarFromSurface {
             name: LANDMARK_NAMES[i],
-            distance: f32::INFINITY,
-            fraction: f32::INFINITY,
-        })?;
-        let distance = hit.point.as_dvec3().distance(p64[i]);
+            distance: distance as f32,
+            fraction: (distance / iod) as f32,
+        };
+        let located = snap_point(bvh, *p).ok_or(far(f64::INFINITY))?;
+        let distance = located.position.as_dvec3().distance(p64[i]);
         // A NaN distance or IOD is refused too.
         let within = distance.is_finite() && distance <= f64::from(SNAP_TOLERANCE_IOD) * iod;
         if !within {
-            return Err(LocateError::FarFromSurface {
-                name: LANDMARK_NAMES[i],
-                distance: distance as f32,
-                fraction: (distance / iod) as f32,
-            });
+            return Err(far(distance));
         }
-        out.push(Located {
-            surface: hit.surface_point(),
-            position: hit.point,
-            candidates: 1,
-        });
+        out.push(located);
     }
     Ok([out[0], out[1], out[2], out[3], out[4], out[5]])
+}
+
+/// The surface point of `bvh`'s mesh closest to `point` (a point facefit itself located before, as a
+/// saved project holds them); `None` for an empty mesh or a point that is not finite.
+pub fn snap_point(bvh: &MeshBvh, point: Vec3) -> Option<Located> {
+    let hit = bvh.closest_point(point)?;
+    Some(Located {
+        surface: hit.surface_point(),
+        position: hit.point,
+        candidates: 1,
+        route: Route::Snap,
+    })
 }
 
 /// The texture coordinate at a surface point of a mesh with UVs (Eq. 20's interpolation).

@@ -10,7 +10,9 @@ use super::control::{Cancelled, Control};
 use super::fill::{harmonic_fill, HarmonicFill};
 use super::global::{global_fit, try_inverse, GlobalFit, TransformF32 as _};
 use super::keypoints::{check_landmarks, KeyPoints, LandmarkError, Landmarks};
-use super::landmarks::{facing_away, locate_pixels, snap_points, source_from_rig, LocateError};
+use super::landmarks::{
+    check_targets, locate_pixels, snap_points, source_from_rig, LocateError, Located,
+};
 use super::local::{
     drop_inconsistent_matches, match_vertices, LayerRule, ScanMatch, VertexMatch,
     CONSISTENCY_ROUNDS,
@@ -63,6 +65,8 @@ pub enum TargetLandmarks {
     },
     /// Surface points in the scan's coordinates.
     Points3d([Vec3; 6]),
+    /// Already on the scan (the editor's clicks, each located as it was placed).
+    Located([Located; 6]),
 }
 
 impl TargetLandmarks {
@@ -115,6 +119,9 @@ pub enum AdaptError {
     /// The caller's cancel flag stopped the run.
     #[error("cancelled")]
     Cancelled,
+    /// A fault of facefit's own, not of the inputs.
+    #[error("internal error: {0}")]
+    Internal(String),
 }
 
 impl From<Cancelled> for AdaptError {
@@ -391,31 +398,21 @@ fn locate_landmarks(
         source_landmarks.map(|sp| sp.position(&generic.skin.positions, &generic.skin.triangles));
     let source_keys =
         check_landmarks(&source_points).map_err(|e| AdaptError::Source(e.to_string()))?;
-    let (target_points, target_candidates) = match target {
+    let located = match target {
         TargetLandmarks::Pixels { pixels, image_size } => {
-            let located =
-                locate_pixels(scan, pixels, *image_size, Vec3::Z).map_err(AdaptError::Target)?;
-            if facing_away(scan, &located, Vec3::Z) {
-                return Err(AdaptError::Target(LocateError::FacingAway));
-            }
-            for (name, l) in LANDMARK_NAMES.iter().zip(&located) {
-                if l.candidates > 1 {
-                    warnings.push(format!(
-                        "landmark {name}: the UV chart holds {} surface points for its pixel (overlapping charts); took the one facing the image's viewer (+z)",
-                        l.candidates
-                    ));
-                }
-            }
-            (located.map(|l| l.position), located.map(|l| l.candidates))
+            locate_pixels(scan, pixels, *image_size, Vec3::Z).map_err(AdaptError::Target)?
         }
         TargetLandmarks::Points3d(points) => {
             let bvh = prepared.scan_bvh.as_ref().ok_or_else(|| {
-                AdaptError::Scan("internal: points3d landmarks need the scan's BVH".into())
+                AdaptError::Internal("points3d landmarks need the scan's BVH".into())
             })?;
-            let located = snap_points(bvh, points).map_err(AdaptError::Target)?;
-            (located.map(|l| l.position), [1; 6])
+            snap_points(bvh, points).map_err(AdaptError::Target)?
         }
+        TargetLandmarks::Located(located) => *located,
     };
+    check_targets(scan, &located, Vec3::Z, warnings).map_err(AdaptError::Target)?;
+    let (target_points, target_candidates) =
+        (located.map(|l| l.position), located.map(|l| l.candidates));
     let target_keys = check_landmarks(&target_points).map_err(AdaptError::TargetShape)?;
     Ok(LocatedLandmarks {
         source_landmarks,

@@ -3,13 +3,9 @@
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-use glam::Vec3;
-
 use super::session::{Pipeline, PipelineOutput, ProgressFn};
-use crate::adapt::landmarks::snap_points;
-use crate::adapt::Method;
-use crate::adapt::{AdaptOptions, Control, Prepared, TargetLandmarks};
-use crate::geom::bvh::MeshBvh;
+use crate::adapt::landmarks::Located;
+use crate::adapt::{AdaptError, AdaptOptions, Control, Method, Prepared, TargetLandmarks};
 use crate::geom::TriMesh;
 use crate::model::FaceModel;
 
@@ -19,19 +15,16 @@ pub struct AdaptPipeline {
     generic: Arc<FaceModel>,
     scan: Arc<TriMesh>,
     prepared: Prepared,
-    generic_bvh: MeshBvh,
 }
 
 impl AdaptPipeline {
     /// Prepares the pipeline for `generic` and `scan`.
     pub fn new(generic: Arc<FaceModel>, scan: Arc<TriMesh>) -> Self {
         let prepared = Prepared::new(&generic, &scan, true);
-        let generic_bvh = MeshBvh::from_mesh(&generic.skin);
         Self {
             generic,
             scan,
             prepared,
-            generic_bvh,
         }
     }
 }
@@ -40,14 +33,11 @@ impl Pipeline for AdaptPipeline {
     fn run(
         &self,
         method: Method,
-        generic: [Vec3; 6],
-        scan: [Vec3; 6],
+        generic: [Located; 6],
+        scan: [Located; 6],
         progress: ProgressFn<'_>,
         cancel: &AtomicBool,
-    ) -> Result<PipelineOutput, String> {
-        // The generic's six were located on its own skin, so snapping recovers their surface points exactly.
-        let source = snap_points(&self.generic_bvh, &generic)
-            .map_err(|e| format!("generic landmarks: {e}"))?;
+    ) -> Result<PipelineOutput, AdaptError> {
         let options = AdaptOptions {
             method,
             ..AdaptOptions::default()
@@ -56,12 +46,11 @@ impl Pipeline for AdaptPipeline {
             &self.prepared,
             &self.generic,
             &self.scan,
-            &TargetLandmarks::Points3d(scan),
-            Some(source.map(|l| l.surface)),
+            &TargetLandmarks::Located(scan),
+            Some(generic.map(|l| l.surface)),
             &options,
             &Control::new(cancel, progress),
-        )
-        .map_err(|e| e.to_string())?;
+        )?;
         let t = &adapted.timings;
         let local = adapted
             .stages

@@ -89,7 +89,7 @@ impl Document {
     /// IOD of the scan's four eye corners. `None` until those are placed.
     pub fn estimated_mm_per_unit(&self) -> Option<f64> {
         let picks = &self.landmarks.scan.picks;
-        let corner = |i: usize| picks[i].map(|p| p.point);
+        let corner = |i: usize| picks[i].map(|p| p.point());
         // Eq. 2's eye centres from the four corners: the mouth need not be placed yet.
         let right = (corner(0)? + corner(1)?) * 0.5;
         let left = (corner(2)? + corner(3)?) * 0.5;

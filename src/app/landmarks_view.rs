@@ -260,7 +260,11 @@ fn table_ui(ui: &mut egui::Ui, doc: &Document) {
                     match doc.landmarks.side(side).picks[index] {
                         Some(p) => ui.monospace(format!(
                             "({:6.1}, {:6.1}) -> ({:7.2}, {:7.2}, {:7.2})",
-                            p.pixel.x, p.pixel.y, p.point.x, p.point.y, p.point.z
+                            p.pixel.x,
+                            p.pixel.y,
+                            p.point().x,
+                            p.point().y,
+                            p.point().z
                         )),
                         None => ui.weak("-"),
                     };

@@ -20,13 +20,19 @@
 
 use std::path::{Path, PathBuf};
 
+use glam::{Vec2, Vec3};
+
 use super::editor::Editor;
 use super::project_state::{
     animation_record, autosave_due, edit_state_of, recovery_path, with_project_extension, Baseline,
 };
 use super::prompts::{OpenKind, SaveKind, SavePrompt};
 use super::session::{ScanOrigin, Session};
-use super::state::{LandmarkSet, Landmarks, Level, NoticeSource, ShownStage, StageMark};
+use super::state::{
+    landmark_label, LandmarkSet, Landmarks, Level, NoticeSource, ShownStage, Side, StageMark,
+};
+use crate::adapt::landmarks::{snap_point, Located};
+use crate::geom::bvh::MeshBvh;
 use crate::io::landmarks::LANDMARK_NAMES;
 use crate::io::project::{
     relative_to, PickRecord, ProjectFile, ProjectLandmarks, SampleScan, ScanSource, PROJECT_FORMAT,
@@ -131,7 +137,7 @@ impl Editor {
                             name.to_owned(),
                             PickRecord {
                                 pixel: p.pixel.to_array(),
-                                point: p.point.to_array(),
+                                point: p.point().to_array(),
                             },
                         )
                     })
@@ -314,8 +320,8 @@ impl Editor {
                 .map(|m| m.name().to_owned())
                 .collect()
         });
-        let edits =
-            edit_state_of(project, &names).map_err(|m| format!("{}: {m}", path.display()))?;
+        let edits = edit_state_of(project, &names, &relocator(&session))
+            .map_err(|m| format!("{}: {m}", path.display()))?;
         self.replace_session(session);
         self.doc.landmarks = edits.landmarks;
         self.doc.method = edits.method;
@@ -463,6 +469,38 @@ impl Editor {
                     }
                 });
             });
+        }
+    }
+}
+
+/// How `session` puts a project's recorded landmarks back on its meshes: each saved 3D point snapped
+/// onto the generic's skin or the scan (the point is one facefit located, so the snap finds its surface
+/// point again); a scripted session without meshes locates the saved pixel through its pane.
+fn relocator(
+    session: &Session,
+) -> impl Fn(Side, usize, Vec2, Vec3) -> Result<Located, String> + '_ {
+    let bvhs = session.meshes.as_ref().map(|m| {
+        (
+            MeshBvh::from_mesh(&m.generic.skin),
+            MeshBvh::from_mesh(&m.scan),
+        )
+    });
+    move |side, index, pixel, point| {
+        let name = landmark_label(index);
+        match &bvhs {
+            Some((generic, scan)) => {
+                let bvh = if side == Side::Generic { generic } else { scan };
+                snap_point(bvh, point)
+                    .ok_or_else(|| format!("landmark {name}: its point is not finite"))
+            }
+            None => {
+                let pane = match side {
+                    Side::Generic => session.generic.as_ref(),
+                    Side::Scan => session.scan.as_ref(),
+                }
+                .ok_or_else(|| format!("landmark {name}: no {} image is loaded", side.title()))?;
+                (pane.locate)(index, pixel).map_err(|e| e.to_string())
+            }
         }
     }
 }

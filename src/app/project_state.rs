@@ -7,8 +7,9 @@ use glam::{Vec2, Vec3};
 
 use super::session::ScanOrigin;
 use super::state::AnimControls;
-use super::state::{LandmarkSet, Landmarks, Pick};
+use super::state::{LandmarkSet, Landmarks, Pick, Side};
 use super::undo::EditState;
+use crate::adapt::landmarks::Located;
 use crate::io::landmarks::LANDMARK_NAMES;
 use crate::io::project::{
     resolve, AnimationRecord, PickRecord, ProjectFile, SampleScan, PROJECT_EXTENSION,
@@ -184,22 +185,33 @@ pub(super) fn anim_controls_of(
     })
 }
 
-/// The edits a project records, on a session whose generic rig has the muscles `names`.
-pub(super) fn edit_state_of(project: &ProjectFile, names: &[String]) -> Result<EditState, String> {
-    let set = |records: &std::collections::BTreeMap<String, PickRecord>| {
+/// Puts a recorded landmark (side, index, pixel, 3D point) back on its mesh.
+pub(super) type Relocate<'a> = &'a dyn Fn(Side, usize, Vec2, Vec3) -> Result<Located, String>;
+
+/// The edits a project records, on a session whose generic rig has the muscles `names`; each recorded
+/// landmark is put back on its mesh by `relocate`.
+pub(super) fn edit_state_of(
+    project: &ProjectFile,
+    names: &[String],
+    relocate: Relocate<'_>,
+) -> Result<EditState, String> {
+    let set = |side: Side,
+               records: &std::collections::BTreeMap<String, PickRecord>|
+     -> Result<LandmarkSet, String> {
         let mut set = LandmarkSet::default();
-        for (slot, name) in set.picks.iter_mut().zip(LANDMARK_NAMES) {
-            *slot = records.get(name).map(|r| Pick {
-                pixel: Vec2::from_array(r.pixel),
-                point: Vec3::from_array(r.point),
-            });
+        for (index, (slot, name)) in set.picks.iter_mut().zip(LANDMARK_NAMES).enumerate() {
+            if let Some(r) = records.get(name) {
+                let pixel = Vec2::from_array(r.pixel);
+                let located = relocate(side, index, pixel, Vec3::from_array(r.point))?;
+                *slot = Some(Pick { pixel, located });
+            }
         }
-        set
+        Ok(set)
     };
     Ok(EditState {
         landmarks: Landmarks {
-            generic: set(&project.landmarks.generic),
-            scan: set(&project.landmarks.scan),
+            generic: set(Side::Generic, &project.landmarks.generic)?,
+            scan: set(Side::Scan, &project.landmarks.scan)?,
         },
         method: project.method,
         live: project.live,

@@ -7,15 +7,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
-use glam::Vec3;
-
 use super::session::{Pipeline, PipelineOutput};
-use crate::adapt::Method;
-use crate::adapt::Progress;
+use crate::adapt::landmarks::Located;
+use crate::adapt::{AdaptError, Method, Progress};
 
 /// A pipeline run in flight on a worker thread.
 struct Job {
-    handle: JoinHandle<Result<PipelineOutput, String>>,
+    handle: JoinHandle<Result<PipelineOutput, AdaptError>>,
     progress: Arc<Mutex<Progress>>,
     cancel: Arc<AtomicBool>,
 }
@@ -24,7 +22,7 @@ struct Job {
 #[derive(Default)]
 pub struct Runner {
     job: Option<Job>,
-    stopping: Vec<JoinHandle<Result<PipelineOutput, String>>>,
+    stopping: Vec<JoinHandle<Result<PipelineOutput, AdaptError>>>,
 }
 
 impl Runner {
@@ -32,9 +30,9 @@ impl Runner {
     pub fn run_inline(
         pipeline: &dyn Pipeline,
         method: Method,
-        generic: [Vec3; 6],
-        scan: [Vec3; 6],
-    ) -> Result<PipelineOutput, String> {
+        generic: [Located; 6],
+        scan: [Located; 6],
+    ) -> Result<PipelineOutput, AdaptError> {
         let cancel = AtomicBool::new(false);
         pipeline.run(method, generic, scan, &|_| {}, &cancel)
     }
@@ -44,8 +42,8 @@ impl Runner {
         &mut self,
         pipeline: Arc<dyn Pipeline>,
         method: Method,
-        generic: [Vec3; 6],
-        scan: [Vec3; 6],
+        generic: [Located; 6],
+        scan: [Located; 6],
     ) {
         self.cancel();
         let progress = Arc::new(Mutex::new(Progress {
@@ -95,16 +93,16 @@ impl Runner {
     }
 
     /// The background run's result once it has finished; reaps cancelled runs that have stopped.
-    pub fn poll(&mut self) -> Option<Result<PipelineOutput, String>> {
+    pub fn poll(&mut self) -> Option<Result<PipelineOutput, AdaptError>> {
         self.stopping.retain(|h| !h.is_finished());
         if !self.job.as_ref()?.handle.is_finished() {
             return None;
         }
         let job = self.job.take()?;
         Some(
-            job.handle
-                .join()
-                .unwrap_or_else(|_| Err("the pipeline worker crashed".to_owned())),
+            job.handle.join().unwrap_or_else(|_| {
+                Err(AdaptError::Internal("the pipeline worker crashed".into()))
+            }),
         )
     }
 }

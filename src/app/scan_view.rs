@@ -41,11 +41,11 @@ pub fn pane_source(session: &Session, choice: ScanPaneMode) -> Option<PaneSource
 pub fn marker_pixel(session: &Session, choice: ScanPaneMode, pick: &Pick) -> Option<Vec2> {
     let render = session.scan_render.as_ref();
     match (pane_mode(session, choice), render) {
-        (ScanPaneMode::Render, Some(render)) => render.project(pick.point),
+        (ScanPaneMode::Render, Some(render)) => render.project(pick.point()),
         (ScanPaneMode::Image, Some(render)) => {
             let size = session.scan.as_ref().map(|s| s.image.size)?;
             let size = (size[0] as u32, size[1] as u32);
-            match uv_pixel(render.mesh(), render.bvh(), pick.point, size) {
+            match uv_pixel(render.mesh(), render.bvh(), pick.point(), size) {
                 // Within a few pixels: the click itself, exact.
                 Some(p) if p.distance(pick.pixel) > 3.0 => Some(p),
                 _ => Some(pick.pixel),

@@ -8,7 +8,8 @@ use std::sync::Arc;
 use glam::{Vec2, Vec3};
 
 use super::locate::PaneSource;
-use crate::adapt::Method;
+use crate::adapt::landmarks::Located;
+use crate::adapt::{AdaptError, Method};
 
 /// The pipeline's answer for one set of landmarks.
 #[derive(Clone, Debug, PartialEq)]
@@ -32,17 +33,18 @@ pub struct PipelineOutput {
 /// Reports progress (fraction done and the stage running) from the worker.
 pub type ProgressFn<'a> = &'a (dyn Fn(crate::adapt::Progress) + Sync);
 
-/// Adapts the generic to the scan from the twelve landmarks (generic's six, scan's six).
+/// Adapts the generic to the scan from the twelve landmarks (generic's six, scan's six), each as it
+/// was located when placed.
 pub trait Pipeline: Send + Sync {
     /// Runs all stages; `cancel` set to true stops it at its next check with an error.
     fn run(
         &self,
         method: Method,
-        generic: [Vec3; 6],
-        scan: [Vec3; 6],
+        generic: [Located; 6],
+        scan: [Located; 6],
         progress: ProgressFn<'_>,
         cancel: &AtomicBool,
-    ) -> Result<PipelineOutput, String>;
+    ) -> Result<PipelineOutput, AdaptError>;
 }
 
 /// Everything the editor was opened on.

@@ -8,6 +8,7 @@ use std::sync::Arc;
 use glam::{Vec2, Vec3};
 
 use super::gizmo_math::GizmoMode;
+use crate::adapt::landmarks::Located;
 use crate::io::landmarks::LANDMARK_NAMES;
 use crate::model::tune::{Clipping, Part, Tuning};
 use crate::model::FaceModel;
@@ -44,13 +45,22 @@ pub enum ScanPaneMode {
     Render,
 }
 
-/// One placed landmark: where it was clicked and the surface point it recovered.
+/// One placed landmark: where it was clicked and the surface point it recovered, which the fit takes
+/// as it is.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pick {
     /// Pixel position on the pane's image (origin top-left, pixel centres at +0.5).
     pub pixel: Vec2,
-    /// The recovered 3D surface point, in the mesh's own coordinates.
-    pub point: Vec3,
+    /// The surface point (triangle, barycentric, position in the mesh's own coordinates) and how it
+    /// was found.
+    pub located: Located,
+}
+
+impl Pick {
+    /// The 3D surface point, in the mesh's own coordinates.
+    pub fn point(&self) -> Vec3 {
+        self.located.position
+    }
 }
 
 /// The six landmarks of one side, in `LANDMARK_NAMES` order; `None` where not placed yet.
@@ -71,13 +81,15 @@ impl LandmarkSet {
         self.picks.iter().position(|p| p.is_none())
     }
 
+    /// All six located surface points, once all six are placed.
+    pub fn located(&self) -> Option<[Located; 6]> {
+        let [a, b, c, d, e, f] = self.picks;
+        Some([a?, b?, c?, d?, e?, f?].map(|p| p.located))
+    }
+
     /// All six 3D points, once all six are placed.
     pub fn points(&self) -> Option<[Vec3; 6]> {
-        let mut out = [Vec3::ZERO; 6];
-        for (slot, pick) in out.iter_mut().zip(self.picks.iter()) {
-            *slot = pick.as_ref()?.point;
-        }
-        Some(out)
+        self.located().map(|l| l.map(|l| l.position))
     }
 }
 
@@ -275,19 +287,26 @@ impl Landmarks {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::adapt::landmarks::Route;
 
     #[test]
     fn guided_picking_asks_for_the_first_missing_landmark() {
         let mut set = LandmarkSet::default();
         assert_eq!(set.next_missing(), Some(0));
-        set.picks[0] = Some(Pick {
+        let pick = |position| Pick {
             pixel: Vec2::ZERO,
-            point: Vec3::X,
-        });
-        set.picks[2] = Some(Pick {
-            pixel: Vec2::ZERO,
-            point: Vec3::Y,
-        });
+            located: Located {
+                surface: crate::geom::SurfacePoint {
+                    triangle: 0,
+                    bary: [1.0, 0.0, 0.0],
+                },
+                position,
+                candidates: 1,
+                route: Route::Ray,
+            },
+        };
+        set.picks[0] = Some(pick(Vec3::X));
+        set.picks[2] = Some(pick(Vec3::Y));
         assert_eq!(set.next_missing(), Some(1));
         assert_eq!(set.placed(), 2);
         assert!(set.points().is_none());

@@ -62,7 +62,7 @@ impl Editor {
             parts_model,
             jaw,
             contractions,
-            landmarks: self.doc.landmarks.scan.picks.map(|p| p.map(|p| p.point)),
+            landmarks: self.doc.landmarks.scan.picks.map(|p| p.map(|p| p.point())),
             baked_albedo: self.jobs.skin_bake.shown().map(|b| b.image.clone()),
             key_points: self.doc.landmarks.scan.points().map(|l| {
                 let k = KeyPoints::from_landmarks(&l);

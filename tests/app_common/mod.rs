@@ -8,8 +8,11 @@ use std::sync::Arc;
 use egui::{Event, Modifiers, PointerButton, Pos2};
 use egui_kittest::wgpu::{create_render_state, default_wgpu_setup, WgpuTestRenderer};
 use egui_kittest::Harness;
+use facefit::adapt::landmarks::{LocateError, Located, Route};
 use facefit::app::viewport_state::ScanStyle;
 use facefit::app::{build_session, Editor, PaneSource, SessionSource, Tab};
+use facefit::geom::SurfacePoint;
+use facefit::io::landmarks::LANDMARK_NAMES;
 use facefit::render::{gpu_available_or_skip, GpuContext};
 use glam::{Vec2, Vec3};
 
@@ -24,13 +27,30 @@ pub fn plane_pane(name: &str, size: usize, border: f32) -> PaneSource {
     PaneSource {
         name: name.into(),
         image: Arc::new(image),
-        locate: Arc::new(move |p: Vec2| {
+        locate: Arc::new(move |index: usize, p: Vec2| {
             if p.x < border || p.y < border || p.x > far || p.y > far {
-                Err(format!("pixel ({:.1}, {:.1}) is not on the mesh", p.x, p.y))
+                Err(LocateError::OffSurface {
+                    name: LANDMARK_NAMES[index],
+                    x: p.x,
+                    y: p.y,
+                })
             } else {
-                Ok(Vec3::new(p.x, p.y, 0.0))
+                Ok(plane_point(Vec3::new(p.x, p.y, 0.0)))
             }
         }),
+    }
+}
+
+/// `position` as a plane pane locates it (the plane has no triangles to name).
+pub fn plane_point(position: Vec3) -> Located {
+    Located {
+        surface: SurfacePoint {
+            triangle: 0,
+            bary: [1.0, 0.0, 0.0],
+        },
+        position,
+        candidates: 1,
+        route: Route::Ray,
     }
 }
 

@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use glam::Vec2;
 
-use crate::adapt::Method;
+use crate::adapt::{AdaptError, Method};
 use crate::app::animate::animate_panel_ui;
 use crate::app::cylindrical_view::{cylindrical_tab_ui, CylindricalView};
 use crate::app::document::Document;
@@ -269,7 +269,7 @@ impl Editor {
             Side::Scan => self.scan_pane_source(),
         }
         .ok_or_else(|| format!("no {} image is loaded", side.title()))?;
-        let point = (source.locate)(pixel)?;
+        let located = (source.locate)(index, pixel).map_err(|e| e.to_string())?;
         let slot = self
             .doc
             .landmarks
@@ -277,7 +277,7 @@ impl Editor {
             .picks
             .get_mut(index)
             .ok_or_else(|| format!("there is no landmark {index}"))?;
-        *slot = Some(Pick { pixel, point });
+        *slot = Some(Pick { pixel, located });
         self.inputs_changed();
         Ok(())
     }
@@ -317,8 +317,8 @@ impl Editor {
             return;
         };
         let (Some(generic), Some(scan)) = (
-            self.doc.landmarks.generic.points(),
-            self.doc.landmarks.scan.points(),
+            self.doc.landmarks.generic.located(),
+            self.doc.landmarks.scan.located(),
         ) else {
             let missing =
                 12 - self.doc.landmarks.generic.placed() - self.doc.landmarks.scan.placed();
@@ -364,7 +364,7 @@ impl Editor {
     }
 
     /// Records a pipeline result (or its error) in the stage marks.
-    fn finish(&mut self, result: Result<PipelineOutput, String>, time: f64) {
+    fn finish(&mut self, result: Result<PipelineOutput, AdaptError>, time: f64) {
         self.jobs.marks_before_run = None;
         match result {
             Ok(output) => {
@@ -377,7 +377,8 @@ impl Editor {
                 self.set_fit_notices(output.adapted.as_deref(), time);
                 self.doc.output = Some(output);
             }
-            Err(message) => {
+            Err(error) => {
+                let message = error.to_string();
                 for mark in self.doc.marks.iter_mut().skip(1) {
                     *mark = StageMark::Failed(message.clone());
                 }

@@ -2,7 +2,7 @@
 //! unit of the scan.
 
 use super::Editor;
-use crate::adapt::landmarks::snap_points;
+use crate::adapt::landmarks::{locate_by_ray, snap_points, Located};
 use crate::adapt::report::mm_per_named_unit;
 use crate::adapt::TargetLandmarks;
 use crate::app::locate::PaneSource;
@@ -13,7 +13,7 @@ use crate::app::scan_view::{marker_pixel, pane_mode, pane_source};
 use crate::app::state::{landmark_label, Level, Pick, ScanPaneMode, Side};
 use crate::geom::bvh::MeshBvh;
 use crate::io::landmarks::LandmarksFile;
-use glam::{Vec2, Vec3};
+use glam::Vec2;
 use std::path::Path;
 
 impl Editor {
@@ -84,22 +84,22 @@ impl Editor {
         }
     }
 
-    /// Places scan landmark `index` at the scan surface point `point` (already on the surface): its
-    /// pixel is where the scan pane shows it now.
+    /// Places scan landmark `index` at the located scan surface point `located`: its pixel is where
+    /// the scan pane shows it now.
     pub(in crate::app) fn place_scan_point(
         &mut self,
         index: usize,
-        point: Vec3,
+        located: Located,
     ) -> Result<(), String> {
         let provisional = Pick {
             pixel: Vec2::ZERO,
-            point,
+            located,
         };
         let pixel = match (self.scan_pane_mode(), &self.doc.session.scan_render) {
             (ScanPaneMode::Render, Some(render)) => render
                 .shown
                 .camera
-                .project(point, SCAN_RENDER_SIZE)
+                .project(located.position, SCAN_RENDER_SIZE)
                 .unwrap_or(Vec2::ZERO),
             _ => self.scan_marker_pixel(&provisional).unwrap_or(Vec2::ZERO),
         };
@@ -110,7 +110,7 @@ impl Editor {
             .picks
             .get_mut(index)
             .ok_or_else(|| format!("there is no landmark {index}"))?;
-        *slot = Some(Pick { pixel, point });
+        *slot = Some(Pick { pixel, located });
         self.inputs_changed();
         Ok(())
     }
@@ -129,14 +129,14 @@ impl Editor {
         let Some(index) = self.doc.landmarks.scan.next_missing() else {
             return false;
         };
-        let Some(bvh) = self.scan_bvh() else {
+        let (Some(bvh), Some(meshes)) = (self.scan_bvh(), self.doc.session.meshes.as_ref()) else {
             return false;
         };
         let (origin, dir) = camera.ray_through_pixel(pixel, size);
-        let Some(hit) = bvh.ray_hit(origin, dir, f32::INFINITY) else {
+        let Ok(located) = locate_by_ray(&meshes.scan, &bvh, origin, dir) else {
             return false;
         };
-        match self.place_scan_point(index, hit.point) {
+        match self.place_scan_point(index, located) {
             Ok(()) => {
                 self.after_edit(false, time);
                 true
@@ -207,7 +207,7 @@ impl Editor {
         {
             let pick = pick.ok_or("place all six scan landmarks before exporting them")?;
             file.points3d
-                .insert(name.to_string(), pick.point.to_array());
+                .insert(name.to_string(), pick.point().to_array());
         }
         file.save(path).map_err(|e| e.to_string())
     }
@@ -244,8 +244,8 @@ impl Editor {
             TargetLandmarks::Points3d(points) => {
                 let bvh = self.scan_bvh().ok_or("no scan is loaded")?;
                 let snapped = snap_points(&bvh, points).map_err(|e| e.to_string())?;
-                for (index, located) in snapped.iter().enumerate() {
-                    self.place_scan_point(index, located.position)?;
+                for (index, located) in snapped.into_iter().enumerate() {
+                    self.place_scan_point(index, located)?;
                 }
             }
             TargetLandmarks::Pixels { pixels, image_size } => {
@@ -258,8 +258,12 @@ impl Editor {
                     ));
                 }
                 for (index, pixel) in pixels.iter().enumerate() {
-                    self.place(Side::Scan, index, *pixel, 0.0)
-                        .map_err(|m| format!("{}: {m}", landmark_label(index)))?;
+                    self.place(Side::Scan, index, *pixel, 0.0)?;
+                }
+            }
+            TargetLandmarks::Located(located) => {
+                for (index, located) in located.iter().enumerate() {
+                    self.place_scan_point(index, *located)?;
                 }
             }
         }
