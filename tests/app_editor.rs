@@ -14,7 +14,7 @@ use egui_kittest::kittest::Queryable as _;
 use egui_kittest::Harness;
 use facefit::adapt::landmarks::Located;
 use facefit::adapt::{AdaptError, Method};
-use facefit::app::session::ProgressFn;
+use facefit::app::session::{Fit, ProgressFn};
 use facefit::app::state::{Side, StageMark};
 use facefit::app::{Editor, PaneSource, Pipeline, PipelineOutput, Session};
 use glam::{Vec2, Vec3};
@@ -33,7 +33,7 @@ struct Centroid;
 impl Pipeline for Centroid {
     fn run(
         &self,
-        _method: Method,
+        fit: Fit,
         _generic: [Located; 6],
         scan: [Located; 6],
         _progress: ProgressFn<'_>,
@@ -41,6 +41,7 @@ impl Pipeline for Centroid {
     ) -> Result<PipelineOutput, AdaptError> {
         let c = scan.iter().map(|l| l.position).sum::<Vec3>() / 6.0;
         Ok(PipelineOutput {
+            fit,
             stage_ms: [1.0, 2.0, 3.0],
             total_ms: 6.0,
             skin_vertices: 1,
@@ -154,14 +155,14 @@ struct WaitsForCancel;
 impl Pipeline for WaitsForCancel {
     fn run(
         &self,
-        method: Method,
+        fit: Fit,
         generic: [Located; 6],
         scan: [Located; 6],
         progress: ProgressFn<'_>,
         cancel: &AtomicBool,
     ) -> Result<PipelineOutput, AdaptError> {
-        if method == Method::Paper {
-            return Centroid.run(method, generic, scan, progress, cancel);
+        if fit.method() == Method::Paper {
+            return Centroid.run(fit, generic, scan, progress, cancel);
         }
         let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
         while !cancel.load(std::sync::atomic::Ordering::Relaxed) {

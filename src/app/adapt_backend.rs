@@ -3,9 +3,9 @@
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-use super::session::{Pipeline, PipelineOutput, ProgressFn};
+use super::session::{Fit, Pipeline, PipelineOutput, ProgressFn};
 use crate::adapt::landmarks::Located;
-use crate::adapt::{AdaptError, AdaptOptions, Control, Method, Prepared, TargetLandmarks};
+use crate::adapt::{AdaptError, AdaptOptions, Control, Prepared, TargetLandmarks};
 use crate::geom::TriMesh;
 use crate::model::FaceModel;
 
@@ -32,14 +32,14 @@ impl AdaptPipeline {
 impl Pipeline for AdaptPipeline {
     fn run(
         &self,
-        method: Method,
+        fit: Fit,
         generic: [Located; 6],
         scan: [Located; 6],
         progress: ProgressFn<'_>,
         cancel: &AtomicBool,
     ) -> Result<PipelineOutput, AdaptError> {
         let options = AdaptOptions {
-            method,
+            method: fit.method(),
             ..AdaptOptions::default()
         };
         let adapted = crate::adapt::pipeline::run_prepared(
@@ -58,6 +58,7 @@ impl Pipeline for AdaptPipeline {
             .clone()
             .unwrap_or_else(|| adapted.stages.local_skin.clone());
         Ok(PipelineOutput {
+            fit,
             stage_ms: [t.global, t.local + t.refine, t.muscles],
             total_ms: t.total,
             skin_vertices: adapted.model.skin.positions.len(),

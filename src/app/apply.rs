@@ -2,7 +2,7 @@
 
 use super::command::Command;
 use super::editor::Editor;
-use super::state::{landmark_label, Level};
+use super::state::Level;
 
 impl Editor {
     /// Carries out each of `commands` in order (a panel's frame of them); failures are notices.
@@ -21,6 +21,26 @@ impl Editor {
                 side,
                 index,
                 pixel,
+                dragging: true,
+                ..
+            } if self
+                .doc
+                .landmarks
+                .side(side)
+                .picks
+                .get(index)
+                .copied()
+                .flatten()
+                .is_some_and(|p| p.pixel == pixel) =>
+            {
+                // A drag frame whose pointer did not move changes nothing, and must not restart a
+                // fit in flight.
+                Ok(())
+            }
+            Command::PlaceLandmark {
+                side,
+                index,
+                pixel,
                 dragging,
                 screen,
             } => match self.place(side, index, pixel, time) {
@@ -29,10 +49,10 @@ impl Editor {
                     Ok(())
                 }
                 Err(message) => {
-                    // A miss while dragging keeps the last good position; the message follows the cursor.
-                    let text = format!("{}: {message}", landmark_label(index));
-                    self.notify(Level::Error, text.clone(), screen, time);
-                    Err(text)
+                    // A miss while dragging keeps the last good position; the message (which names
+                    // the landmark) follows the cursor.
+                    self.notify(Level::Error, message.clone(), screen, time);
+                    Err(message)
                 }
             },
             Command::EndDrag => {

@@ -7,12 +7,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
-use super::session::{Pipeline, PipelineOutput};
+use super::session::{Fit, Pipeline, PipelineOutput};
 use crate::adapt::landmarks::Located;
-use crate::adapt::{AdaptError, Method, Progress};
+use crate::adapt::{AdaptError, Progress};
 
 /// A pipeline run in flight on a worker thread.
 struct Job {
+    fit: Fit,
     handle: JoinHandle<Result<PipelineOutput, AdaptError>>,
     progress: Arc<Mutex<Progress>>,
     cancel: Arc<AtomicBool>,
@@ -29,19 +30,19 @@ impl Runner {
     /// Runs the pipeline on this thread (live paper mode).
     pub fn run_inline(
         pipeline: &dyn Pipeline,
-        method: Method,
+        fit: Fit,
         generic: [Located; 6],
         scan: [Located; 6],
     ) -> Result<PipelineOutput, AdaptError> {
         let cancel = AtomicBool::new(false);
-        pipeline.run(method, generic, scan, &|_| {}, &cancel)
+        pipeline.run(fit, generic, scan, &|_| {}, &cancel)
     }
 
     /// Starts a background run, cancelling any run in flight.
     pub fn start(
         &mut self,
         pipeline: Arc<dyn Pipeline>,
-        method: Method,
+        fit: Fit,
         generic: [Located; 6],
         scan: [Located; 6],
     ) {
@@ -54,9 +55,10 @@ impl Runner {
         let (p, c) = (progress.clone(), cancel.clone());
         let handle = std::thread::spawn(move || {
             let report = |now: Progress| *p.lock().unwrap_or_else(|e| e.into_inner()) = now;
-            pipeline.run(method, generic, scan, &report, &c)
+            pipeline.run(fit, generic, scan, &report, &c)
         });
         self.job = Some(Job {
+            fit,
             handle,
             progress,
             cancel,
@@ -66,6 +68,11 @@ impl Runner {
     /// True while a background run is in flight.
     pub fn busy(&self) -> bool {
         self.job.is_some()
+    }
+
+    /// The fit of the background run in flight.
+    pub fn running(&self) -> Option<Fit> {
+        self.job.as_ref().map(|j| j.fit)
     }
 
     /// How many cancelled runs have not stopped yet.

@@ -11,9 +11,52 @@ use super::locate::PaneSource;
 use crate::adapt::landmarks::Located;
 use crate::adapt::{AdaptError, Method};
 
+/// Which fit a pipeline run makes, and so which result is on screen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fit {
+    /// The paper's method (§3.3).
+    Paper,
+    /// The paper's method, shown at once while a landmark is dragged in refined mode.
+    PaperPreview,
+    /// The refined method started from the previous refined result, while a landmark is dragged.
+    RefinedWarm,
+    /// The refined method from the global stage (a full, cold fit).
+    Refined,
+}
+
+impl Fit {
+    /// The adaptation method it runs.
+    pub fn method(self) -> Method {
+        match self {
+            Fit::Paper | Fit::PaperPreview => Method::Paper,
+            Fit::RefinedWarm | Fit::Refined => Method::Refined,
+        }
+    }
+
+    /// The fit a method makes when nothing is being dragged.
+    pub fn of(method: Method) -> Self {
+        match method {
+            Method::Paper => Fit::Paper,
+            Method::Refined => Fit::Refined,
+        }
+    }
+
+    /// What the status bar calls it.
+    pub fn label(self) -> &'static str {
+        match self {
+            Fit::Paper => "paper",
+            Fit::PaperPreview => "paper preview",
+            Fit::RefinedWarm => "refined (warm)",
+            Fit::Refined => "refined",
+        }
+    }
+}
+
 /// The pipeline's answer for one set of landmarks.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PipelineOutput {
+    /// The fit that made it.
+    pub fit: Fit,
     /// Wall time of global, local and muscle adaptation, milliseconds.
     pub stage_ms: [f64; 3],
     /// Total wall time, milliseconds.
@@ -36,10 +79,10 @@ pub type ProgressFn<'a> = &'a (dyn Fn(crate::adapt::Progress) + Sync);
 /// Adapts the generic to the scan from the twelve landmarks (generic's six, scan's six), each as it
 /// was located when placed.
 pub trait Pipeline: Send + Sync {
-    /// Runs all stages; `cancel` set to true stops it at its next check with an error.
+    /// Runs all stages of `fit`; `cancel` set to true stops it at its next check with an error.
     fn run(
         &self,
-        method: Method,
+        fit: Fit,
         generic: [Located; 6],
         scan: [Located; 6],
         progress: ProgressFn<'_>,

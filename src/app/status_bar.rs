@@ -1,5 +1,5 @@
-//! The status bar: frame time, scan triangles, adapted vertices, last pipeline time, the newest message
-//! that is not a warning (those are in the Notices area).
+//! The status bar: frame time, scan triangles, adapted vertices, which fit is on screen and its time,
+//! the fit running, the newest message that is not a warning (those are in the Notices area).
 
 use super::document::Document;
 use super::jobs::Jobs;
@@ -20,13 +20,23 @@ pub fn status_bar_ui(ui: &mut egui::Ui, doc: &Document, jobs: &Jobs, view: &View
             Some(out) => {
                 ui.monospace(format!("adapted {} vertices", out.skin_vertices));
                 ui.separator();
-                ui.monospace(format!("pipeline {}", view.ms_text(out.total_ms, 1)));
+                ui.monospace(format!(
+                    "{} {}",
+                    out.fit.label(),
+                    view.ms_text(out.total_ms, 1)
+                ))
+                .on_hover_text("The fit on screen and its pipeline time");
             }
             None => {
                 ui.monospace("not adapted yet");
             }
         }
         ui.separator();
+        if let Some(fit) = jobs.runner.running() {
+            ui.spinner();
+            ui.label(format!("{} running...", fit.label()));
+            ui.separator();
+        }
         if let Some(opening) = &jobs.opening {
             let path = &opening.path;
             // A large scan takes seconds to read and index; the editor stays usable meanwhile.

@@ -25,7 +25,7 @@ use crate::app::pipeline_panel::pipeline_panel_ui;
 use crate::app::project_state::{ProjectState, AUTOSAVE_SECONDS};
 use crate::app::prompts::OpenKind;
 use crate::app::runner::Runner;
-use crate::app::session::{PipelineOutput, Session};
+use crate::app::session::{Fit, PipelineOutput, Session};
 use crate::app::shortcuts::{shortcuts, shortcuts_window_ui};
 use crate::app::state::{
     landmark_label, Landmarks, Level, Notice, NoticeSource, Pick, ShownStage, Side, SidePanel,
@@ -282,13 +282,20 @@ impl Editor {
         Ok(())
     }
 
-    /// With Live on: reruns paper mode at once (every drag frame); refined mode only when a drag ends.
+    /// With Live on, reruns the fit after a landmark edit. Paper mode reruns at once, every drag frame.
+    /// Refined mode, while a landmark is dragged, shows paper mode's result at once and starts a warm
+    /// refined re-fit from the last refined result (the next drag frame cancels it if it is stale);
+    /// when the drag ends a full, cold refined fit confirms the result.
     pub(in crate::app) fn after_edit(&mut self, dragging: bool, time: f64) {
         if !self.doc.live || !self.doc.landmarks.complete() || self.doc.session.pipeline.is_none() {
             return;
         }
-        if self.doc.method == Method::Paper || !dragging {
-            self.run_pipeline(time);
+        match (self.doc.method, dragging) {
+            (Method::Refined, true) => {
+                self.run_fit(Fit::PaperPreview, time);
+                self.run_fit(Fit::RefinedWarm, time);
+            }
+            (method, _) => self.run_fit(Fit::of(method), time),
         }
     }
 
@@ -307,6 +314,11 @@ impl Editor {
 
     /// Runs the pipeline now: inline in paper mode, on the worker in refined mode.
     pub fn run_pipeline(&mut self, time: f64) {
+        self.run_fit(Fit::of(self.doc.method), time);
+    }
+
+    /// Runs `fit` now: paper mode inline, refined mode on the worker (replacing a run in flight).
+    fn run_fit(&mut self, fit: Fit, time: f64) {
         let Some(pipeline) = self.doc.session.pipeline.clone() else {
             self.notify(
                 Level::Error,
@@ -330,22 +342,23 @@ impl Editor {
             );
             return;
         };
-        match self.doc.method {
+        match fit.method() {
             Method::Paper => {
-                let result = Runner::run_inline(pipeline.as_ref(), self.doc.method, generic, scan);
+                let result = Runner::run_inline(pipeline.as_ref(), fit, generic, scan);
                 self.finish(result, time);
             }
             Method::Refined => {
-                // A run replacing a run in flight keeps the marks from before the first.
-                if self.jobs.marks_before_run.is_none() {
-                    self.jobs.marks_before_run = Some(self.doc.marks.clone());
+                // A warm re-fit while dragging keeps the marks of the preview on screen; a cold run
+                // replacing a run in flight keeps the marks from before the first.
+                if fit == Fit::Refined {
+                    if self.jobs.marks_before_run.is_none() {
+                        self.jobs.marks_before_run = Some(self.doc.marks.clone());
+                    }
+                    for mark in self.doc.marks.iter_mut().skip(1) {
+                        *mark = StageMark::Running;
+                    }
                 }
-                for mark in self.doc.marks.iter_mut().skip(1) {
-                    *mark = StageMark::Running;
-                }
-                self.jobs
-                    .runner
-                    .start(pipeline, self.doc.method, generic, scan);
+                self.jobs.runner.start(pipeline, fit, generic, scan);
             }
         }
     }
