@@ -77,6 +77,24 @@ pub enum Route {
     Snap,
 }
 
+impl Route {
+    /// `uv`, `ray` or `snap`, as a project file records it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Route::Uv => "uv",
+            Route::Ray => "ray",
+            Route::Snap => "snap",
+        }
+    }
+
+    /// The route a project file names.
+    pub fn from_name(name: &str) -> Option<Self> {
+        [Route::Uv, Route::Ray, Route::Snap]
+            .into_iter()
+            .find(|r| r.name() == name)
+    }
+}
+
 /// A landmark located on a mesh.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Located {

@@ -2,7 +2,7 @@
 
 use super::command::Command;
 use super::editor::Editor;
-use super::state::Level;
+use super::state::{landmark_label, Level};
 
 impl Editor {
     /// Carries out each of `commands` in order (a panel's frame of them); failures are notices.
@@ -53,6 +53,21 @@ impl Editor {
                     // the landmark) follows the cursor.
                     self.notify(Level::Error, message.clone(), screen, time);
                     Err(message)
+                }
+            },
+            Command::PlaceScanPoint {
+                index,
+                located,
+                screen,
+            } => match self.place_scan_point(index, located) {
+                Ok(()) => {
+                    self.after_edit(false, time);
+                    Ok(())
+                }
+                Err(message) => {
+                    let text = format!("{}: {message}", landmark_label(index));
+                    self.notify(Level::Error, text.clone(), screen, time);
+                    Err(text)
                 }
             },
             Command::EndDrag => {

@@ -10,6 +10,7 @@ use glam::Vec2;
 use super::export_job::ExportKind;
 use super::prompts::OpenKind;
 use super::state::{AnimControls, Level, Side};
+use crate::adapt::landmarks::Located;
 use crate::adapt::Method;
 use crate::model::tune::{Part, PartTune, Tuning};
 
@@ -27,6 +28,16 @@ pub enum Command {
         pixel: Vec2,
         /// Part of a drag that has not ended.
         dragging: bool,
+        /// The cursor, window points.
+        screen: Option<Vec2>,
+    },
+    /// Places the scan's landmark `index` at the scan surface point `located` (a click on the scan in
+    /// the 3D view). `screen` is where a failure is reported.
+    PlaceScanPoint {
+        /// Which of the six.
+        index: usize,
+        /// Where on the scan.
+        located: Located,
         /// The cursor, window points.
         screen: Option<Vec2>,
     },

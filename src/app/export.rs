@@ -230,7 +230,7 @@ impl Editor {
             return Err("show the 3D view (F1) before saving a screenshot of it".into());
         };
         let size = (w * scale.max(1), h * scale.max(1));
-        let scene = self.build_scene();
+        let scene = crate::app::viewport::build_scene(&self.doc, &self.jobs, &mut self.view);
         let image = crate::render::offscreen::render_to_image(&gpu, &scene, &camera, size)
             .map_err(|e| format!("{}: cannot render the screenshot: {e}", path.display()))?;
         let mut png = Vec::new();

@@ -37,6 +37,7 @@ pub mod notices;
 pub mod open_job;
 pub mod opening;
 pub mod pipeline_panel;
+pub mod posing;
 pub mod project;
 pub mod project_state;
 pub mod prompts;

@@ -31,11 +31,13 @@ use super::session::{ScanOrigin, Session};
 use super::state::{
     landmark_label, LandmarkSet, Landmarks, Level, NoticeSource, ShownStage, Side, StageMark,
 };
-use crate::adapt::landmarks::{snap_point, Located};
+use crate::adapt::landmarks::{snap_point, Located, Route};
 use crate::geom::bvh::MeshBvh;
+use crate::geom::SurfacePoint;
 use crate::io::landmarks::LANDMARK_NAMES;
 use crate::io::project::{
-    relative_to, PickRecord, ProjectFile, ProjectLandmarks, SampleScan, ScanSource, PROJECT_FORMAT,
+    relative_to, PickRecord, ProjectFile, ProjectLandmarks, SampleScan, ScanSource, SurfaceRecord,
+    PROJECT_FORMAT,
 };
 
 impl Editor {
@@ -138,6 +140,12 @@ impl Editor {
                             PickRecord {
                                 pixel: p.pixel.to_array(),
                                 point: p.point().to_array(),
+                                surface: Some(SurfaceRecord {
+                                    triangle: p.located.surface.triangle,
+                                    bary: p.located.surface.bary,
+                                    route: p.located.route.name().into(),
+                                    candidates: p.located.candidates,
+                                }),
                             },
                         )
                     })
@@ -473,34 +481,59 @@ impl Editor {
     }
 }
 
-/// How `session` puts a project's recorded landmarks back on its meshes: each saved 3D point snapped
-/// onto the generic's skin or the scan (the point is one facefit located, so the snap finds its surface
-/// point again); a scripted session without meshes locates the saved pixel through its pane.
+/// How `session` puts a project's recorded landmarks back on its meshes: the recorded surface point
+/// where it is still on the same place of the mesh (the landmark is then the click it was, route and
+/// all); else (an older project, or a mesh file that changed) the saved point snapped onto the mesh. A
+/// scripted session without meshes locates the saved pixel through its pane.
 fn relocator(
     session: &Session,
-) -> impl Fn(Side, usize, Vec2, Vec3) -> Result<Located, String> + '_ {
+) -> impl Fn(Side, usize, &PickRecord) -> Result<Located, String> + '_ {
     let bvhs = session.meshes.as_ref().map(|m| {
         (
             MeshBvh::from_mesh(&m.generic.skin),
             MeshBvh::from_mesh(&m.scan),
         )
     });
-    move |side, index, pixel, point| {
+    move |side, index, record| {
         let name = landmark_label(index);
-        match &bvhs {
-            Some((generic, scan)) => {
-                let bvh = if side == Side::Generic { generic } else { scan };
-                snap_point(bvh, point)
-                    .ok_or_else(|| format!("landmark {name}: its point is not finite"))
+        let point = Vec3::from_array(record.point);
+        let Some(meshes) = session.meshes.as_ref() else {
+            let pane = match side {
+                Side::Generic => session.generic.as_ref(),
+                Side::Scan => session.scan.as_ref(),
             }
-            None => {
-                let pane = match side {
-                    Side::Generic => session.generic.as_ref(),
-                    Side::Scan => session.scan.as_ref(),
+            .ok_or_else(|| format!("landmark {name}: no {} image is loaded", side.title()))?;
+            return (pane.locate)(index, Vec2::from_array(record.pixel)).map_err(|e| e.to_string());
+        };
+        let mesh = match side {
+            Side::Generic => &meshes.generic.skin,
+            Side::Scan => meshes.scan.as_ref(),
+        };
+        if let Some(recorded) = record.surface.as_ref() {
+            let surface = SurfacePoint {
+                triangle: recorded.triangle,
+                bary: recorded.bary,
+            };
+            let on_mesh = mesh
+                .triangles
+                .get(surface.triangle as usize)
+                .is_some_and(|t| t.iter().all(|&v| (v as usize) < mesh.positions.len()));
+            if let (true, Some(route)) = (on_mesh, Route::from_name(&recorded.route)) {
+                let position = surface.position(&mesh.positions, &mesh.triangles);
+                if position.distance(point) <= 1e-4 * point.length().max(1.0) {
+                    return Ok(Located {
+                        surface,
+                        position: point,
+                        candidates: recorded.candidates.max(1),
+                        route,
+                    });
                 }
-                .ok_or_else(|| format!("landmark {name}: no {} image is loaded", side.title()))?;
-                (pane.locate)(index, pixel).map_err(|e| e.to_string())
             }
         }
+        let bvh = bvhs
+            .as_ref()
+            .map(|(g, s)| if side == Side::Generic { g } else { s });
+        bvh.and_then(|bvh| snap_point(bvh, point))
+            .ok_or_else(|| format!("landmark {name}: its point is not finite"))
     }
 }

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use glam::{Vec2, Vec3};
+use glam::Vec2;
 
 use super::session::ScanOrigin;
 use super::state::AnimControls;
@@ -185,8 +185,8 @@ pub(super) fn anim_controls_of(
     })
 }
 
-/// Puts a recorded landmark (side, index, pixel, 3D point) back on its mesh.
-pub(super) type Relocate<'a> = &'a dyn Fn(Side, usize, Vec2, Vec3) -> Result<Located, String>;
+/// Puts a recorded landmark (side, index, record) back on its mesh.
+pub(super) type Relocate<'a> = &'a dyn Fn(Side, usize, &PickRecord) -> Result<Located, String>;
 
 /// The edits a project records, on a session whose generic rig has the muscles `names`; each recorded
 /// landmark is put back on its mesh by `relocate`.
@@ -201,9 +201,11 @@ pub(super) fn edit_state_of(
         let mut set = LandmarkSet::default();
         for (index, (slot, name)) in set.picks.iter_mut().zip(LANDMARK_NAMES).enumerate() {
             if let Some(r) = records.get(name) {
-                let pixel = Vec2::from_array(r.pixel);
-                let located = relocate(side, index, pixel, Vec3::from_array(r.point))?;
-                *slot = Some(Pick { pixel, located });
+                let located = relocate(side, index, r)?;
+                *slot = Some(Pick {
+                    pixel: Vec2::from_array(r.pixel),
+                    located,
+                });
             }
         }
         Ok(set)

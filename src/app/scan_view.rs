@@ -6,9 +6,22 @@ use glam::{Vec2, Vec3};
 use super::locate::PaneSource;
 use super::session::{ScanOrigin, Session};
 use super::state::{Pick, ScanPaneMode};
+use super::viewport_state::Viewport3d;
 use crate::geom::bary::interpolate2;
 use crate::geom::bvh::MeshBvh;
 use crate::geom::TriMesh;
+
+/// The scan's BVH: the scan render's, else the one the 3D view keeps for the session's scan (built on
+/// first use); `None` without a scan.
+pub fn scan_bvh(session: &Session, view3d: &mut Viewport3d) -> Option<std::sync::Arc<MeshBvh>> {
+    let meshes = session.meshes.as_ref()?;
+    if let Some(render) = &session.scan_render {
+        if std::sync::Arc::ptr_eq(render.mesh(), &meshes.scan) {
+            return Some(render.bvh().clone());
+        }
+    }
+    Some(view3d.scan_bvh_for(&meshes.scan))
+}
 
 /// What the scan pane shows: the render where the scan has no image, else the user's `choice`.
 pub fn pane_mode(session: &Session, choice: ScanPaneMode) -> ScanPaneMode {

@@ -20,7 +20,10 @@
 //! - Relative paths are relative to the project file's folder; paths inside that folder are written
 //!   relative, so a project moves together with its scan.
 //! - A landmark records the clicked `pixel` (on the landmark image of its side) and the surface `point`
-//!   it recovered, in the mesh's own coordinates; a set may be partial (absent names are not placed).
+//!   it recovered, in the mesh's own coordinates, and (optional, beyond DESIGN §4) its `surface`:
+//!   `{"triangle", "bary", "route": "uv"|"ray"|"snap", "candidates"}`, the place on the mesh the fit
+//!   takes, so a reopened project fits from the very same landmarks; a set may be partial (absent names
+//!   are not placed).
 //! - `contractions` are by muscle name (0 to 1); absent muscles are relaxed.
 //! - A later facefit reads this version; a file of a newer version (`facefit-project/2`) is refused
 //!   with a message rather than half read. Unknown keys are ignored.
@@ -113,12 +116,30 @@ pub struct ProjectLandmarks {
 }
 
 /// One placed landmark.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PickRecord {
     /// The clicked pixel (origin top-left, pixel centres at +0.5).
     pub pixel: [f32; 2],
     /// The surface point it recovered, in the mesh's own coordinates.
     pub point: [f32; 3],
+    /// Where on the mesh that point lies, as the fit takes it (absent in older projects: the point is
+    /// then located again).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub surface: Option<SurfaceRecord>,
+}
+
+/// A landmark's place on its mesh.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SurfaceRecord {
+    /// The mesh triangle.
+    pub triangle: u32,
+    /// Barycentric weights of its corners.
+    pub bary: [f32; 3],
+    /// How it was found: `uv` (a pixel of the reflectance image through the UVs), `ray` (a click on a
+    /// rendered image) or `snap` (a 3D point snapped onto the surface).
+    pub route: String,
+    /// How many surface points the UV chart held for the pixel (more than one: overlapping charts).
+    pub candidates: usize,
 }
 
 /// The Animate panel's controls.
@@ -366,6 +387,12 @@ mod tests {
             PickRecord {
                 pixel: [1.5, 2.25],
                 point: [0.1, -3.0e-7, 12.5],
+                surface: Some(SurfaceRecord {
+                    triangle: 7,
+                    bary: [0.25, 0.5, 0.25],
+                    route: "uv".into(),
+                    candidates: 2,
+                }),
             },
         );
         ProjectFile {
@@ -464,7 +491,7 @@ mod tests {
         );
         bad(
             &|p| {
-                let pick = p.landmarks.scan["mouth_left"];
+                let pick = p.landmarks.scan["mouth_left"].clone();
                 p.landmarks.scan.insert("nose".into(), pick);
             },
             "nose",

@@ -3,6 +3,7 @@
 
 use super::Editor;
 use crate::app::anim_runtime::AnimRuntime;
+use crate::app::posing;
 use crate::app::state::Playback;
 use crate::app::state::{AnimControls, Level, ShownStage, SidePanel};
 use crate::app::timeline::{MAX_PLAYBACK_STEP_S, NEW_SCRIPT_FPS};
@@ -26,23 +27,12 @@ impl Editor {
 
     /// True while the Animate panel drives the 3D view.
     pub fn animating(&self) -> bool {
-        self.view.side_panel == SidePanel::Animate
+        posing::animating(&self.view)
     }
 
     /// The Animate panel's values.
     pub fn anim_controls(&self) -> &AnimControls {
         &self.doc.anim
-    }
-
-    /// Where the mandible and lower teeth are while the Animate panel poses the face (`None` at rest
-    /// or when not animating), as a model-space transform from rest.
-    pub(in crate::app) fn posed_jaw(&self) -> Option<(f32, glam::DAffine3)> {
-        if !self.animating() {
-            return None;
-        }
-        let runtime = self.jobs.anim_runtime.as_ref()?;
-        let jaw_deg = runtime.posed_jaw_deg;
-        (jaw_deg != 0.0).then(|| (jaw_deg, runtime.resolver.jaw_transform(jaw_deg)))
     }
 
     /// The posed skin positions (model coordinates), once the panel has run the physics.
@@ -219,25 +209,7 @@ impl Editor {
     /// The controls that pose the face now: the timeline's at the playhead while it is engaged, else
     /// the sliders'. Errs when a script key does not resolve on this rig.
     pub(in crate::app) fn posing_controls(&self) -> Result<Controls, String> {
-        let count = self.jobs.anim_runtime.as_ref().map_or(0, |r| r.names.len());
-        if let (Some(expression), Some(runtime)) =
-            (self.timeline_expression(), self.jobs.anim_runtime.as_ref())
-        {
-            let mut controls = runtime
-                .resolver
-                .controls_for(&expression)
-                .map_err(|e| e.to_string())?;
-            controls.contractions.resize(count, 0.0);
-            return Ok(controls);
-        }
-        let mut contractions = self.doc.anim.contractions.clone();
-        contractions.resize(count, 0.0);
-        Ok(Controls {
-            contractions,
-            jaw_deg: self.doc.anim.jaw_deg,
-            eyelids: self.doc.anim.eyelids,
-            eyelids_each: self.doc.anim.eyelids_each,
-        })
+        posing::posing_controls(&self.doc, &self.jobs, &self.view)
     }
 
     /// True while the simulation is posing the face for changed controls.
@@ -406,20 +378,6 @@ impl Editor {
             .script
             .as_mut()
             .is_some_and(|s| s.remove_key_near(time))
-    }
-
-    /// The controls the timeline poses the face with now, while it is engaged.
-    pub(in crate::app) fn timeline_expression(&self) -> Option<Expression> {
-        if !self.view.playback.engaged {
-            return None;
-        }
-        Some(
-            self.doc
-                .anim
-                .script
-                .as_ref()?
-                .sample(self.view.playback.time),
-        )
     }
 
     /// Advances the playhead by the clock while playing; returns the step of the dynamics to take

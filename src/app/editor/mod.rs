@@ -35,6 +35,7 @@ use crate::app::status_bar::status_bar_ui;
 use crate::app::tune_panel::tune_panel_ui;
 use crate::app::undo::{EditState, UndoStack};
 use crate::app::view_state::{Tab, ViewState};
+use crate::app::viewport::viewport_ui;
 use crate::app::viewport_state::Viewport3d;
 
 /// The editor window: the document, the work in flight and the view of it.
@@ -508,7 +509,19 @@ impl Editor {
             });
             ui.separator();
             match self.view.tab {
-                Tab::View3d => self.viewport_ui(ui),
+                Tab::View3d => {
+                    let mut out = Vec::new();
+                    let render_state = self.render_state.clone();
+                    viewport_ui(
+                        ui,
+                        &self.doc,
+                        &self.jobs,
+                        &mut self.view,
+                        render_state.as_ref(),
+                        &mut out,
+                    );
+                    self.apply_all(out, time);
+                }
                 Tab::Landmarks => {
                     let mut out = Vec::new();
                     landmarks_view_ui(ui, &self.doc, &self.jobs, &mut self.view, &mut out);

@@ -2,7 +2,7 @@
 //! unit of the scan.
 
 use super::Editor;
-use crate::adapt::landmarks::{locate_by_ray, snap_points, Located};
+use crate::adapt::landmarks::{snap_points, Located};
 use crate::adapt::report::mm_per_named_unit;
 use crate::adapt::TargetLandmarks;
 use crate::app::locate::PaneSource;
@@ -10,7 +10,7 @@ use crate::app::scan_pane::scan_render_busy;
 use crate::app::scan_panel::UNIT_CHOICES;
 use crate::app::scan_render::SCAN_RENDER_SIZE;
 use crate::app::scan_view::{marker_pixel, pane_mode, pane_source};
-use crate::app::state::{landmark_label, Level, Pick, ScanPaneMode, Side};
+use crate::app::state::{Level, Pick, ScanPaneMode, Side};
 use crate::geom::bvh::MeshBvh;
 use crate::io::landmarks::LandmarksFile;
 use glam::Vec2;
@@ -115,49 +115,9 @@ impl Editor {
         Ok(())
     }
 
-    /// A primary click at `pixel` of a `size` view seen by `camera` in the 3D view: places the scan's
-    /// next missing landmark where the ray meets the scan. Returns false when it was not for that
-    /// (all six placed, or the ray missed the scan).
-    pub(in crate::app) fn click_scan_in_view(
-        &mut self,
-        camera: &crate::render::Camera,
-        pixel: Vec2,
-        size: (u32, u32),
-        screen: Vec2,
-        time: f64,
-    ) -> bool {
-        let Some(index) = self.doc.landmarks.scan.next_missing() else {
-            return false;
-        };
-        let (Some(bvh), Some(meshes)) = (self.scan_bvh(), self.doc.session.meshes.as_ref()) else {
-            return false;
-        };
-        let (origin, dir) = camera.ray_through_pixel(pixel, size);
-        let Ok(located) = locate_by_ray(&meshes.scan, &bvh, origin, dir) else {
-            return false;
-        };
-        match self.place_scan_point(index, located) {
-            Ok(()) => {
-                self.after_edit(false, time);
-                true
-            }
-            Err(message) => {
-                let text = format!("{}: {message}", landmark_label(index));
-                self.notify(Level::Error, text, Some(screen), time);
-                false
-            }
-        }
-    }
-
     /// The scan's BVH: the render's where there is one, else built once for the 3D view.
     pub(in crate::app) fn scan_bvh(&mut self) -> Option<std::sync::Arc<MeshBvh>> {
-        let meshes = self.doc.session.meshes.as_ref()?;
-        if let Some(render) = &self.doc.session.scan_render {
-            if std::sync::Arc::ptr_eq(render.mesh(), &meshes.scan) {
-                return Some(render.bvh().clone());
-            }
-        }
-        Some(self.view.view3d.scan_bvh_for(&meshes.scan))
+        crate::app::scan_view::scan_bvh(&self.doc.session, &mut self.view.view3d)
     }
 
     /// Places the scan's six from the landmarks file `path` (`facefit-landmarks/1`): its `points3d`

@@ -30,4 +30,14 @@ impl Editor {
         let after = self.edit_state();
         self.undo.observe(&before, &after, false);
     }
+
+    /// Where the Tune gizmo drew the middle of handle `axis` at the last frame, in window points.
+    pub fn gizmo_handle_on_screen(&self, axis: usize) -> Option<egui::Pos2> {
+        crate::app::gizmo::gizmo_handle_on_screen(&self.doc, &self.view, axis)
+    }
+
+    /// The heatmap's figures, while it is shown.
+    pub fn fit_heat(&self) -> Option<Arc<crate::app::heatmap::FitHeat>> {
+        crate::app::viewport::fit_heat(&self.view)
+    }
 }
