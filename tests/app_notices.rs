@@ -101,6 +101,8 @@ fn an_unstated_unit_and_unmatched_vertices_show_as_notices_with_their_actions() 
 
     // "Show unmatched" shows the heat map, where they are grey.
     app_common::settle_bake(&mut harness);
+    // The Notices panel takes a frame or two to grow to its list (its Dismiss row).
+    harness.run_steps(3);
     harness.get_by_label("Show unmatched").click();
     harness.run_steps(3);
     assert_eq!(harness.state().tab(), Tab::View3d);

@@ -197,19 +197,29 @@ pub struct Adapted {
     pub warnings: Vec<String>,
 }
 
-/// The warning of a fit where `count` skin vertices found no scan (the editor offers to show them).
-pub fn unmatched_warning(count: usize) -> String {
-    format!(
-        "{count} skin vertices had no scan under them (holes or beyond the scan's border); their displacement was filled smoothly from their neighbours"
-    )
-}
-
-/// The warning of a fit where `count` skin vertices met the scan where their neighbours did not (the
-/// editor offers to show them with the rest of the unmatched).
-pub fn inconsistent_warning(count: usize) -> String {
-    format!(
-        "{count} skin vertices met the scan on a layer or fold their neighbours did not (they would have made slivers); the fill placed them"
-    )
+/// The warnings of a fit about the skin vertices that the fill placed, one per reason (the editor
+/// offers to show them): no scan under them, only scan layers far from them, or a match that would
+/// have folded the skin.
+pub fn filled_warnings(matches: &[VertexMatch]) -> Vec<String> {
+    let count = |is: fn(&VertexMatch) -> bool| matches.iter().filter(|m| is(m)).count();
+    let no_scan = count(|m| matches!(m, VertexMatch::NoScan));
+    let far = count(|m| matches!(m, VertexMatch::FarLayers { .. }));
+    let inconsistent = count(|m| matches!(m, VertexMatch::Inconsistent));
+    [
+        (no_scan, format!(
+            "{no_scan} skin vertices had no scan under them (holes or beyond the scan's border); their displacement was filled smoothly from their neighbours"
+        )),
+        (far, format!(
+            "{far} skin vertices met the scan only far from them (another part of the head along their ray: an ear, the neck, hair); their displacement was filled smoothly from their neighbours"
+        )),
+        (inconsistent, format!(
+            "{inconsistent} skin vertices met the scan on a layer or fold their neighbours did not (they would have made slivers); the fill placed them"
+        )),
+    ]
+    .into_iter()
+    .filter(|(n, _)| *n > 0)
+    .map(|(_, text)| text)
+    .collect()
 }
 
 fn ms(t: Instant) -> f64 {
@@ -537,17 +547,19 @@ fn adapt_local(
         .uvs
         .as_ref()
         .map(|_| fill_uvs(&matches, neighbours, &matched, &fill));
-    if unmatched > inconsistent {
-        warnings.push(unmatched_warning(unmatched - inconsistent));
-    }
-    if inconsistent > 0 {
-        warnings.push(inconsistent_warning(inconsistent));
-    }
-    let vertex_matches = found
+    let vertex_matches: Vec<VertexMatch> = found
         .iter()
         .zip(&matches)
         .map(|(f, kept)| VertexMatch::of(f, kept.as_ref()))
         .collect();
+    debug_assert_eq!(
+        unmatched,
+        vertex_matches
+            .iter()
+            .filter(|m| !matches!(m, VertexMatch::Matched { .. }))
+            .count()
+    );
+    warnings.extend(filled_warnings(&vertex_matches));
     Local {
         matched,
         vertex_matches,

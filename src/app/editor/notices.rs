@@ -1,7 +1,7 @@
 //! Notices: raising them, the Notices area's list and what its buttons do.
 
 use super::Editor;
-use crate::adapt::pipeline::{inconsistent_warning, unmatched_warning};
+use crate::adapt::pipeline::filled_warnings;
 use crate::app::notices::{log_notice, notice_area, EDIT_NOTICES_KEPT};
 use crate::app::state::{Level, Notice, NoticeAction, NoticeSource};
 use glam::Vec2;
@@ -82,13 +82,8 @@ impl Editor {
             self.set_notices(NoticeSource::Fit, [], time);
             return;
         };
-        let unmatched = adapted.stages.matched.iter().filter(|m| !**m).count();
-        let inconsistent = adapted.stages.inconsistent_matches;
-        let show_unmatched = [
-            unmatched_warning(unmatched.saturating_sub(inconsistent)),
-            inconsistent_warning(inconsistent),
-        ];
-        // One "Show unmatched" (it shows both kinds), on the first of the two notices.
+        let show_unmatched = filled_warnings(&adapted.stages.vertex_matches);
+        // One "Show unmatched" (it shows every kind), on the first of these notices.
         let mut offered = false;
         let items: Vec<_> = adapted
             .warnings
