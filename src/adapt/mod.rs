@@ -17,9 +17,11 @@ pub mod muscles;
 pub mod pipeline;
 pub mod place;
 pub mod refine;
+pub mod refine_normal;
 pub mod report;
 pub mod spd;
 pub mod texture;
+pub mod warm;
 
 pub use control::{Cancelled, Control, Progress};
 pub use pipeline::{run, AdaptError, AdaptOptions, Adapted, Method, Prepared, TargetLandmarks};

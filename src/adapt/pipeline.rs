@@ -17,7 +17,9 @@ use super::local::{
 };
 use super::muscles::{adapt_muscles, transform_muscles};
 use super::place::{follow_skin, lid_clearance, loop_centre_and_width, place_behind_loop};
-use super::refine::{refine, RefineControl, RefineOptions};
+use super::refine::{refine, RefineControl, RefineInput, RefineMemo, RefineOptions};
+use super::refine_normal::PatternCache;
+use super::warm::WarmStart;
 use super::report::Timings;
 use crate::geom::bvh::MeshBvh;
 use crate::geom::{SurfacePoint, TriMesh};
@@ -147,16 +149,29 @@ pub struct Prepared {
     pub bindings: Arc<SkinBindings>,
     /// The scan's BVH (for `points3d` snapping and the refined mode); `None` when not needed.
     pub scan_bvh: Option<MeshBvh>,
+    /// The refined mode's normal-equation pattern and its symbolic factorisation, built on the first
+    /// refined fit (they depend only on the generic and its six landmarks).
+    pub refine_pattern: PatternCache,
+    /// Tells this `Prepared` from others, so a `WarmStart` is replayed only on the scan it came from.
+    id: u64,
 }
 
 impl Prepared {
     /// Builds what `run` needs. `need_scan_bvh`: for `points3d` landmarks or the refined mode. The
     /// generic's part comes from its cache (computed here on the model's first adaptation).
     pub fn new(generic: &FaceModel, scan: &TriMesh, need_scan_bvh: bool) -> Self {
+        static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
         Self {
             bindings: generic.skin_bindings(),
             scan_bvh: need_scan_bvh.then(|| MeshBvh::from_mesh(scan)),
+            refine_pattern: PatternCache::default(),
+            id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
         }
+    }
+
+    /// This `Prepared`'s identity (for `WarmStart`).
+    pub(super) fn id(&self) -> u64 {
+        self.id
     }
 }
 
@@ -253,7 +268,8 @@ pub fn run(
 }
 
 /// The pipeline on prepared structures (`timings.prepare` is left 0: the caller owns that cost).
-/// `control` receives progress and can cancel between stages and refinement iterations.
+/// `control` receives progress and can cancel between stages and refinement iterations. For repeated
+/// refined fits of one scan, `warm::run_prepared_warm` gives the same result faster.
 pub fn run_prepared(
     prepared: &Prepared,
     generic: &FaceModel,
@@ -263,6 +279,26 @@ pub fn run_prepared(
     options: &AdaptOptions,
     control: &Control<'_>,
 ) -> Result<Adapted, AdaptError> {
+    run_stages(
+        prepared, generic, scan, target, source, options, control, None, false,
+    )
+    .map(|(adapted, _)| adapted)
+}
+
+/// `run_prepared`, replaying `warm` in the refinement when it belongs to this fit and, with `record`,
+/// returning this fit's `WarmStart` (refined mode).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn run_stages(
+    prepared: &Prepared,
+    generic: &FaceModel,
+    scan: &TriMesh,
+    target: &TargetLandmarks,
+    source: Option<[SurfacePoint; 6]>,
+    options: &AdaptOptions,
+    control: &Control<'_>,
+    warm: Option<&WarmStart>,
+    record: bool,
+) -> Result<(Adapted, Option<WarmStart>), AdaptError> {
     // Fractions of the run at each stage's start: the refinement dominates a refined run, the local
     // stage a paper one.
     let (local_end, refine_end) = match options.method {
@@ -307,27 +343,43 @@ pub fn run_prepared(
     // Refined mode (beyond the paper).
     control.check()?;
     let t = Instant::now();
+    let mut next_warm = None;
     let refined_aligned = match (options.method, prepared.scan_bvh.as_ref()) {
-        (Method::Refined, Some(bvh)) => Some(refine(
-            &RefineControl {
-                control,
-                from: local_end,
-                to: refine_end,
-            },
-            &options.refine,
-            scan,
-            bvh,
-            &global.scan_from_aligned,
-            &generic.skin.triangles,
-            &prepared.bindings.neighbours,
-            &global.skin,
-            &local.skin,
-            &generic.rig.regions,
-            &landmarks.source_landmarks,
-            &landmarks
+        (Method::Refined, Some(bvh)) => {
+            let source_landmarks = &landmarks.source_landmarks;
+            let targets = landmarks
                 .target_points
-                .map(|p| global.fit.aligned_from_scan.point(p)),
-        )?),
+                .map(|p| global.fit.aligned_from_scan.point(p));
+            let refined = refine(
+                &RefineControl {
+                    control,
+                    from: local_end,
+                    to: refine_end,
+                },
+                &options.refine,
+                &RefineInput {
+                    scan,
+                    bvh,
+                    scan_from_aligned: &global.scan_from_aligned,
+                    triangles: &generic.skin.triangles,
+                    neighbours: &prepared.bindings.neighbours,
+                    global: &global.skin,
+                    local: &local.skin,
+                    regions: &generic.rig.regions,
+                    landmarks: source_landmarks,
+                    targets: &targets,
+                },
+                RefineMemo {
+                    pattern: &prepared.refine_pattern,
+                    previous: warm.and_then(|w| w.trace_for(prepared, options, source_landmarks)),
+                    record,
+                },
+            )?;
+            next_warm = refined
+                .trace
+                .map(|trace| WarmStart::new(prepared, options, source_landmarks, trace));
+            Some(refined.skin)
+        }
         (Method::Refined, None) => {
             return Err(AdaptError::Scan(
                 "internal: the refined mode needs the scan's BVH".into(),
@@ -368,12 +420,13 @@ pub fn run_prepared(
         scan_uvs: local.scan_uvs,
     };
     control.report(1.0, "done");
-    Ok(Adapted {
+    let adapted = Adapted {
         model,
         stages,
         timings,
         warnings,
-    })
+    };
+    Ok((adapted, next_warm))
 }
 
 /// §3.1's result: both landmark sets and their key points (Eqs. 2–3).

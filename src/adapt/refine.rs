@@ -29,15 +29,22 @@
 //!      `iterations_per_step` closest-point iterations each.
 //!
 //! The normal equations `(W + α Lᵀ S L + β BᵀB) x = W c + α Lᵀ S L r + β Bᵀ t` have the pattern of the
-//! generic's 2-ring, fixed by the generic: `adapt::spd` orders and analyses it once and refactors it
-//! numerically (sparse Cholesky) every iteration. Fold-over repair: where triangles flipped from the
-//! global stage, `s_i` rises around them and the system is solved again.
+//! generic's 2-ring, fixed by the generic: `adapt::refine_normal` orders and analyses it once per
+//! generic (kept in `Prepared`) and refactors it numerically (sparse Cholesky) every iteration.
+//! Fold-over repair: where triangles flipped from the global stage, `s_i` rises around them and the
+//! system is solved again.
+//!
+//! A fit can record what it did (`RefineTrace`: each closest-point pass's queries and answers, each
+//! solve's matrix and factor) and a later fit of the same scan replay it (`adapt::warm`): a query at the
+//! same point takes the recorded answer, another one starts its search bounded by the recorded answer's
+//! distance, and a solve whose matrix is the same reuses the recorded factor. Every such reuse returns
+//! what the work would have, so a replayed fit is the fit.
 
 use glam::{DAffine3, DMat4, DVec3, DVec4, Vec3};
 
 use super::control::{Cancelled, Control};
 use super::global::{try_inverse, TransformF32 as _};
-use super::spd::SpdSystem;
+use super::refine_normal::{Normal, PatternCache, SolveKey, SolveTrace};
 use crate::geom::bvh::MeshBvh;
 use crate::geom::quality::flipped_triangle_ids;
 use crate::geom::{SurfacePoint, TriMesh};
@@ -46,10 +53,6 @@ use crate::model::keypoints::KeyPoints;
 
 /// The largest factor fold-over repair raises a vertex's stiffness by.
 const MAX_STIFFENING: f64 = 1e4;
-
-/// Weight of the pull towards the previous iterate that keeps the system positive definite where
-/// nothing else constrains a vertex (negligible against every other term).
-const ANCHOR: f64 = 1e-6;
 
 /// Parameters of the refined mode.
 #[derive(Clone, Debug, PartialEq)]
@@ -113,24 +116,109 @@ pub struct RefineControl<'a> {
     pub to: f32,
 }
 
-/// Refines the global adaptation `global` (aligned frame) onto `scan`. `bvh` is the scan's, in scan
-/// coordinates; `scan_from_aligned` is rigid. `local` (the paper's §3.3 result) is returned unchanged
-/// if the normal equations cannot be solved. Checks `control` before each iteration.
-#[allow(clippy::too_many_arguments)]
+/// What a refined fit did, kept so that a later fit of the same scan and generic can reuse it
+/// (`adapt::warm`): each closest-point pass's queries and answers and each solve's matrix and factor,
+/// in the order the schedule ran them.
+#[derive(Clone, Default)]
+pub struct RefineTrace {
+    passes: Vec<PassTrace>,
+    solves: Vec<SolveTrace>,
+}
+
+impl RefineTrace {
+    /// Closest-point passes recorded.
+    pub fn passes(&self) -> usize {
+        self.passes.len()
+    }
+
+    /// Solves recorded.
+    pub fn solves(&self) -> usize {
+        self.solves.len()
+    }
+}
+
+/// One closest-point pass: where each vertex asked (scan frame) and what it found within `max_distance`.
+#[derive(Clone)]
+struct PassTrace {
+    max_distance: f32,
+    queries: Vec<Vec3>,
+    hits: Vec<Option<Hit>>,
+}
+
+/// A closest scan point (scan frame).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Hit {
+    triangle: u32,
+    point: Vec3,
+    distance: f32,
+}
+
+/// The fit's inputs: the scan, the generic and the earlier stages' results.
+pub struct RefineInput<'a> {
+    /// The scan.
+    pub scan: &'a TriMesh,
+    /// The scan's BVH, scan coordinates.
+    pub bvh: &'a MeshBvh,
+    /// Rigid.
+    pub scan_from_aligned: &'a DAffine3,
+    /// The generic skin's triangles.
+    pub triangles: &'a [[u32; 3]],
+    /// Its vertex neighbours.
+    pub neighbours: &'a [Vec<u32>],
+    /// The global adaptation, aligned frame.
+    pub global: &'a [Vec3],
+    /// The paper's §3.3 result, aligned frame: returned if the normal equations cannot be solved.
+    pub local: &'a [Vec3],
+    /// The generic's regions (the eye and mouth loops are masked).
+    pub regions: &'a Regions,
+    /// The generic's six landmarks on its skin.
+    pub landmarks: &'a [SurfacePoint; 6],
+    /// Their targets, aligned frame.
+    pub targets: &'a [Vec3; 6],
+}
+
+/// What a fit may reuse and whether it records its own trace.
+pub struct RefineMemo<'a> {
+    /// The normal equations' pattern, analysed once per generic and its landmarks.
+    pub pattern: &'a PatternCache,
+    /// An earlier fit of the same scan and generic with the same options to replay, if any.
+    pub previous: Option<&'a RefineTrace>,
+    /// Record this fit's trace.
+    pub record: bool,
+}
+
+/// The refined skin (aligned frame) and, when asked for, its trace.
+pub struct Refined {
+    /// The skin.
+    pub skin: Vec<Vec3>,
+    /// What the fit did (`RefineMemo::record`); `None` also when it fell back to the local skin.
+    pub trace: Option<RefineTrace>,
+}
+
+/// Refines the global adaptation onto the scan (see the module's doc). The local skin is returned
+/// unchanged if the normal equations cannot be solved. Checks `control` before each iteration.
 pub fn refine(
     control: &RefineControl<'_>,
     options: &RefineOptions,
-    scan: &TriMesh,
-    bvh: &MeshBvh,
-    scan_from_aligned: &DAffine3,
-    triangles: &[[u32; 3]],
-    neighbours: &[Vec<u32>],
-    global: &[Vec3],
-    local: &[Vec3],
-    regions: &Regions,
-    landmarks: &[SurfacePoint; 6],
-    targets: &[Vec3; 6],
-) -> Result<Vec<Vec3>, Cancelled> {
+    input: &RefineInput<'_>,
+    memo: RefineMemo<'_>,
+) -> Result<Refined, Cancelled> {
+    let RefineInput {
+        scan,
+        bvh,
+        scan_from_aligned,
+        triangles,
+        neighbours,
+        global,
+        local,
+        regions,
+        landmarks,
+        targets,
+    } = *input;
+    let fallback = || Refined {
+        skin: local.to_vec(),
+        trace: None,
+    };
     let n = global.len();
     let iod = KeyPoints::from_landmarks(targets).iod();
     let mut matcher = Matcher {
@@ -158,6 +246,18 @@ pub fn refine(
         round += 1;
         Ok(())
     };
+    let mut trace = RefineTrace::default();
+    let previous = memo.previous;
+    // Each pass and solve is paired with the one at the same place in the previous fit's schedule.
+    let correspond = |matcher: &mut Matcher<'_>,
+                          trace: &mut RefineTrace,
+                          x: &[Vec3],
+                          weights: &mut [f32],
+                          closest: &mut [Vec3]| {
+        let kept = previous.and_then(|p| p.passes.get(trace.passes.len()));
+        let pass = matcher.correspond(x, weights, closest, kept);
+        trace.passes.push(pass);
+    };
 
     // 1. Amberg's infinite stiffness: one affine map of the whole template.
     let mut weights = vec![0.0f32; n];
@@ -165,7 +265,7 @@ pub fn refine(
     let mut x = global.to_vec();
     for _ in 0..options.affine_iterations {
         next(control)?;
-        matcher.correspond(&x, &mut weights, &mut closest);
+        correspond(&mut matcher, &mut trace, &x, &mut weights, &mut closest);
         if let Some(fit) = fit_affine(
             global,
             &weights,
@@ -181,8 +281,30 @@ pub fn refine(
     let reference = x.clone();
 
     // 2. The stiffness schedule over positions.
-    let Ok(mut system) = Normal::new(triangles, neighbours, landmarks, &reference) else {
-        return Ok(local.to_vec());
+    let Ok(pattern) = memo.pattern.get(triangles, neighbours, landmarks) else {
+        return Ok(fallback());
+    };
+    let Ok(mut system) = Normal::new(pattern, triangles, neighbours, &reference) else {
+        return Ok(fallback());
+    };
+    let solve = |system: &mut Normal<'_>,
+                     trace: &mut RefineTrace,
+                     x: &[Vec3],
+                     closest: &[Vec3],
+                     key: SolveKey|
+     -> Option<Vec<Vec3>> {
+        let kept = previous.and_then(|p| p.solves.get(trace.solves.len()));
+        let (solved, solve_trace) = system.solve(
+            x,
+            closest,
+            key,
+            landmark_weight,
+            targets,
+            kept,
+            memo.record,
+        )?;
+        trace.solves.extend(solve_trace);
+        Some(solved)
     };
     let mut stiffness = vec![1.0f64; n];
     let steps = options.steps.max(1);
@@ -196,18 +318,15 @@ pub fn refine(
     for _ in 0..steps {
         for _ in 0..options.iterations_per_step.max(1) {
             next(control)?;
-            matcher.correspond(&x, &mut weights, &mut closest);
-            match system.solve(
-                &x,
-                &weights,
-                &closest,
+            correspond(&mut matcher, &mut trace, &x, &mut weights, &mut closest);
+            let key = SolveKey {
                 alpha,
-                &stiffness,
-                landmark_weight,
-                targets,
-            ) {
+                stiffness: stiffness.clone(),
+                weights: weights.clone(),
+            };
+            match solve(&mut system, &mut trace, &x, &closest, key) {
                 Some(solved) => x = solved,
-                None => return Ok(local.to_vec()),
+                None => return Ok(fallback()),
             }
         }
         alpha *= ratio;
@@ -239,20 +358,20 @@ pub fn refine(
                 weights[i] = 0.0;
             }
         }
-        match system.solve(
-            &x,
-            &weights,
-            &closest,
+        let key = SolveKey {
             alpha,
-            &stiffness,
-            landmark_weight,
-            targets,
-        ) {
+            stiffness: stiffness.clone(),
+            weights: weights.clone(),
+        };
+        match solve(&mut system, &mut trace, &x, &closest, key) {
             Some(solved) => x = solved,
             None => break,
         }
     }
-    Ok(x)
+    Ok(Refined {
+        skin: x,
+        trace: memo.record.then_some(trace),
+    })
 }
 
 /// The vertices of the eye-opening and mouth loops.
@@ -290,30 +409,73 @@ struct Matcher<'a> {
 
 impl Matcher<'_> {
     /// Sets `weights[i]` to 1 and `closest[i]` to the scan point of each kept vertex, 0 and `x[i]` for
-    /// the rest.
-    fn correspond(&mut self, x: &[Vec3], weights: &mut [f32], closest: &mut [Vec3]) {
-        let mut normals = vec![Vec3::ZERO; x.len()];
+    /// the rest. `kept`: the same pass of an earlier fit of this scan, whose answers are taken for
+    /// queries at the same point and bound the search of the others. Returns this pass.
+    fn correspond(
+        &mut self,
+        x: &[Vec3],
+        weights: &mut [f32],
+        closest: &mut [Vec3],
+        kept: Option<&PassTrace>,
+    ) -> PassTrace {
+        let n = x.len();
+        let mut normals = vec![Vec3::ZERO; n];
         for t in self.triangles {
             let (a, b, c) = (x[t[0] as usize], x[t[1] as usize], x[t[2] as usize]);
-            let n = (b - a).cross(c - a);
+            let normal = (b - a).cross(c - a);
             for &v in t {
-                normals[v as usize] += n;
+                normals[v as usize] += normal;
             }
         }
         let queries: Vec<Vec3> = x.iter().map(|&p| self.scan_from_aligned.point(p)).collect();
+        let kept = kept.filter(|k| k.queries.len() == n && k.hits.len() == n);
+        // The earlier answer at the same point is the answer: it was the nearest surface point
+        // within that pass's bound, so within this one it is either still the nearest or there is none.
+        let mut hits: Vec<Option<Hit>> = vec![None; n];
+        let mut known = vec![false; n];
+        if let Some(kept) = kept {
+            for i in 0..n {
+                if self.masked[i] || queries[i] != kept.queries[i] {
+                    continue;
+                }
+                match kept.hits[i] {
+                    Some(h) => {
+                        hits[i] = (h.distance <= self.max_distance).then_some(h);
+                        known[i] = true;
+                    }
+                    None => known[i] = self.max_distance <= kept.max_distance,
+                }
+            }
+        }
+        // A hair over the distance to an earlier answer (a point on the surface), so that point itself
+        // is still found.
+        let reach = |q: Vec3, h: Vec3| q.distance(h) * (1.0 + 1e-4) + 1e-6;
         // One batch call for all vertices: it orders the queries so that neighbouring walks share the
-        // cache (`MeshBvh::closest_points_within`). Masked vertices get no search (a negative bound).
-        let hits = self.bvh.closest_points_within(&queries, |i| {
-            if self.masked[i] {
+        // cache (`MeshBvh::closest_points_within`). Masked and known vertices get no search (a
+        // negative bound).
+        let found = self.bvh.closest_points_within(&queries, |i| {
+            if self.masked[i] || known[i] {
                 return -1.0;
             }
-            self.last_hit[i].map_or(self.max_distance, |h| {
-                // A hair over the distance to the old point, so that point itself is still found.
-                self.max_distance
-                    .min(queries[i].distance(h) * (1.0 + 1e-4) + 1e-6)
-            })
+            let mut bound = self.max_distance;
+            if let Some(h) = self.last_hit[i] {
+                bound = bound.min(reach(queries[i], h));
+            }
+            if let Some(h) = kept.and_then(|k| k.hits[i]) {
+                bound = bound.min(reach(queries[i], h.point));
+            }
+            bound
         });
-        for (i, hit) in hits.into_iter().enumerate() {
+        for (i, hit) in found.into_iter().enumerate() {
+            if !known[i] {
+                hits[i] = hit.map(|c| Hit {
+                    triangle: c.triangle,
+                    point: c.point,
+                    distance: c.distance,
+                });
+            }
+        }
+        for (i, hit) in hits.iter().enumerate() {
             weights[i] = 0.0;
             closest[i] = x[i];
             if self.masked[i] {
@@ -341,6 +503,11 @@ impl Matcher<'_> {
             }
             weights[i] = 1.0;
             closest[i] = point;
+        }
+        PassTrace {
+            max_distance: self.max_distance,
+            queries,
+            hits,
         }
     }
 }
@@ -393,196 +560,4 @@ fn fit_affine(
         translation,
     };
     (linear.is_finite() && translation.is_finite() && linear.determinant() > 0.0).then_some(fit)
-}
-
-/// The normal equations of `E(x)` on the generic's fixed pattern.
-struct Normal<'a> {
-    system: SpdSystem,
-    neighbours: &'a [Vec<u32>],
-    triangles: &'a [[u32; 3]],
-    landmarks: &'a [SurfacePoint; 6],
-    /// `(L r)_i`.
-    lap_reference: Vec<DVec3>,
-    /// Row `i` of `Lᵀ L`'s contributions: `(slot, l_ip l_iq)` for `p ≥ q` in `i`'s closed ring.
-    lap_terms: Vec<(u32, f64)>,
-    lap_offsets: Vec<usize>,
-    diagonal: Vec<usize>,
-    /// The landmarks' `(slot, b_a b_b)`.
-    landmark_terms: Vec<(usize, f64)>,
-}
-
-impl<'a> Normal<'a> {
-    fn new(
-        triangles: &'a [[u32; 3]],
-        neighbours: &'a [Vec<u32>],
-        landmarks: &'a [SurfacePoint; 6],
-        reference: &[Vec3],
-    ) -> Result<Self, super::spd::SpdError> {
-        let n = neighbours.len();
-        // Row i of L: (i, 1) and (j, −1/deg) for its neighbours.
-        let row = |i: usize| -> Vec<(usize, f64)> {
-            let nb = &neighbours[i];
-            if nb.is_empty() {
-                return Vec::new();
-            }
-            let inv = 1.0 / nb.len() as f64;
-            std::iter::once((i, 1.0))
-                .chain(nb.iter().map(|&j| (j as usize, -inv)))
-                .collect()
-        };
-        let landmark_triangles: Vec<[u32; 3]> = landmarks
-            .iter()
-            .filter_map(|sp| triangles.get(sp.triangle as usize).copied())
-            .collect();
-        let mut entries = Vec::new();
-        for i in 0..n {
-            let r = row(i);
-            for &(p, _) in &r {
-                for &(q, _) in &r {
-                    if p > q {
-                        entries.push((p, q));
-                    }
-                }
-            }
-        }
-        for t in &landmark_triangles {
-            for &a in t {
-                for &b in t {
-                    entries.push((a as usize, b as usize));
-                }
-            }
-        }
-        let system = SpdSystem::new(n, entries, 3)?;
-        let slot = |p: usize, q: usize| system.slot(p, q).unwrap_or(usize::MAX);
-        let mut lap_terms = Vec::new();
-        let mut lap_offsets = Vec::with_capacity(n + 1);
-        lap_offsets.push(0);
-        for i in 0..n {
-            let r = row(i);
-            for &(p, lp) in &r {
-                for &(q, lq) in &r {
-                    if p >= q {
-                        lap_terms.push((slot(p, q) as u32, lp * lq));
-                    }
-                }
-            }
-            lap_offsets.push(lap_terms.len());
-        }
-        let mut landmark_terms = Vec::new();
-        for sp in landmarks {
-            let Some(t) = triangles.get(sp.triangle as usize) else {
-                continue;
-            };
-            for a in 0..3 {
-                for b in 0..=a {
-                    let (va, vb) = (t[a] as usize, t[b] as usize);
-                    // Unordered pairs of distinct corners count twice in the full matrix, once in its
-                    // lower triangle; the diagonal once.
-                    let coef = sp.bary[a] as f64 * sp.bary[b] as f64;
-                    let coef = if a != b && va == vb { 2.0 * coef } else { coef };
-                    landmark_terms.push((slot(va, vb), coef));
-                }
-            }
-        }
-        let diagonal = (0..n).map(|i| slot(i, i)).collect();
-        let lap_reference = laplacian(neighbours, reference);
-        Ok(Self {
-            system,
-            neighbours,
-            triangles,
-            landmarks,
-            lap_reference,
-            lap_terms,
-            lap_offsets,
-            diagonal,
-            landmark_terms,
-        })
-    }
-
-    /// Minimises `E(x)` for the given correspondences; `None` if the system is not positive definite.
-    #[allow(clippy::too_many_arguments)]
-    fn solve(
-        &mut self,
-        previous: &[Vec3],
-        w: &[f32],
-        c: &[Vec3],
-        alpha: f64,
-        stiffness: &[f64],
-        beta: f64,
-        targets: &[Vec3; 6],
-    ) -> Option<Vec<Vec3>> {
-        let n = self.system.n();
-        let values = self.system.values_mut();
-        values.fill(0.0);
-        for (i, &stiff) in stiffness.iter().enumerate().take(n) {
-            let s = alpha * stiff;
-            for &(slot, coef) in &self.lap_terms[self.lap_offsets[i]..self.lap_offsets[i + 1]] {
-                if let Some(v) = values.get_mut(slot as usize) {
-                    *v += s * coef;
-                }
-            }
-        }
-        for (i, &d) in self.diagonal.iter().enumerate() {
-            if let Some(v) = values.get_mut(d) {
-                *v += w[i] as f64 + ANCHOR;
-            }
-        }
-        for &(slot, coef) in &self.landmark_terms {
-            if let Some(v) = values.get_mut(slot) {
-                *v += beta * coef;
-            }
-        }
-        // Right-hand side: W c + α Lᵀ S L r + β Bᵀ t + ANCHOR x_prev, one column per coordinate.
-        let mut rhs = vec![0.0f64; 3 * n];
-        let mut add = |i: usize, v: DVec3| {
-            rhs[i] += v.x;
-            rhs[n + i] += v.y;
-            rhs[2 * n + i] += v.z;
-        };
-        for i in 0..n {
-            add(
-                i,
-                c[i].as_dvec3() * w[i] as f64 + previous[i].as_dvec3() * ANCHOR,
-            );
-            let nb = &self.neighbours[i];
-            if nb.is_empty() {
-                continue;
-            }
-            let y = self.lap_reference[i] * (alpha * stiffness[i]);
-            add(i, y);
-            let inv = 1.0 / nb.len() as f64;
-            for &j in nb {
-                add(j as usize, -y * inv);
-            }
-        }
-        for (sp, &t) in self.landmarks.iter().zip(targets) {
-            let Some(tri) = self.triangles.get(sp.triangle as usize) else {
-                continue;
-            };
-            for (k, &v) in tri.iter().enumerate() {
-                add(v as usize, t.as_dvec3() * (beta * sp.bary[k] as f64));
-            }
-        }
-        self.system.solve(&mut rhs).ok()?;
-        let x: Vec<Vec3> = (0..n)
-            .map(|i| DVec3::new(rhs[i], rhs[n + i], rhs[2 * n + i]).as_vec3())
-            .collect();
-        x.iter().all(|p| p.is_finite()).then_some(x)
-    }
-}
-
-/// `(L x)_i = x_i − mean of its neighbours`.
-fn laplacian(neighbours: &[Vec<u32>], x: &[Vec3]) -> Vec<DVec3> {
-    neighbours
-        .iter()
-        .enumerate()
-        .map(|(i, nb)| {
-            if nb.is_empty() {
-                return DVec3::ZERO;
-            }
-            let mean =
-                nb.iter().map(|&j| x[j as usize].as_dvec3()).sum::<DVec3>() / nb.len() as f64;
-            x[i].as_dvec3() - mean
-        })
-        .collect()
 }

@@ -1,11 +1,14 @@
 //! A symmetric positive definite sparse system whose pattern is fixed once and whose values change
 //! every solve (the refined mode's normal equations): the fill-reducing ordering and symbolic Cholesky
-//! factorisation are computed once, each solve only refactors the values numerically (faer's
-//! supernodal or simplicial `LLᵀ`, chosen by faer from the pattern).
+//! factorisation are computed once (`SpdPattern`, shared by every system on it), each solve only
+//! refactors the values numerically (faer's supernodal or simplicial `LLᵀ`, chosen by faer from the
+//! pattern), and a kept factor (`SpdFactor`) solves again without refactoring while its values hold.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
+use std::sync::Arc;
+
 use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, SymbolicCholesky, SymmetricOrdering,
+    factorize_symbolic_cholesky, LltRef, SymbolicCholesky, SymmetricOrdering,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Conj, MatMut, Par, Side};
@@ -29,25 +32,21 @@ pub enum SpdError {
     },
 }
 
-/// The lower triangle (diagonal included) of an `n × n` SPD matrix in compressed columns, with its
-/// symbolic factorisation.
-pub struct SpdSystem {
+/// The pattern of the lower triangle (diagonal included) of an `n × n` SPD matrix in compressed
+/// columns, with its fill-reducing ordering and symbolic factorisation: what depends only on where the
+/// non-zeros are, built once and shared (`Arc`) by every system of that pattern.
+pub struct SpdPattern {
     n: usize,
     pattern: SymbolicSparseColMat<usize>,
     symbolic: SymbolicCholesky<usize>,
-    values: Vec<f64>,
-    factor: Vec<f64>,
-    buffer: MemBuffer,
-    rhs_columns: usize,
 }
 
-impl SpdSystem {
-    /// The system with non-zeros at `entries` (`(row, col)` pairs, either order, duplicates allowed;
-    /// the diagonal is always included), solving for `rhs_columns` right-hand sides at once.
+impl SpdPattern {
+    /// The pattern with non-zeros at `entries` (`(row, col)` pairs, either order, duplicates allowed;
+    /// the diagonal is always included).
     pub fn new(
         n: usize,
         entries: impl IntoIterator<Item = (usize, usize)>,
-        rhs_columns: usize,
     ) -> Result<Self, SpdError> {
         let mut columns: Vec<Vec<usize>> = (0..n).map(|i| vec![i]).collect();
         for (r, c) in entries {
@@ -65,7 +64,6 @@ impl SpdSystem {
             row_idx.extend(rows);
             col_ptr.push(row_idx.len());
         }
-        let nnz = row_idx.len();
         let pattern = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
         let symbolic = factorize_symbolic_cholesky(
             pattern.as_ref(),
@@ -74,18 +72,10 @@ impl SpdSystem {
             Default::default(),
         )
         .map_err(|e| SpdError::Setup(format!("{e:?}")))?;
-        let scratch = symbolic
-            .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
-            .or(symbolic.solve_in_place_scratch::<f64>(rhs_columns, Par::Seq));
-        let buffer = MemBuffer::try_new(scratch).map_err(|e| SpdError::Setup(format!("{e:?}")))?;
         Ok(Self {
             n,
-            values: vec![0.0; nnz],
-            factor: vec![0.0; symbolic.len_val()],
             pattern,
             symbolic,
-            buffer,
-            rhs_columns,
         })
     }
 
@@ -94,7 +84,12 @@ impl SpdSystem {
         self.n
     }
 
-    /// Where entry `(row, col)` (either order) lives in `values_mut`, if it is in the pattern.
+    /// Stored entries of the lower triangle.
+    pub fn nnz(&self) -> usize {
+        self.pattern.row_idx().len()
+    }
+
+    /// Where entry `(row, col)` (either order) lives in a system's values, if it is in the pattern.
     pub fn slot(&self, row: usize, col: usize) -> Option<usize> {
         let (r, c) = (row.max(col), row.min(col));
         let col_ptr = self.pattern.col_ptr();
@@ -105,23 +100,123 @@ impl SpdSystem {
             .ok()
             .map(|k| start + k)
     }
+}
 
-    /// The lower triangle's values, in pattern order; set them before `solve`.
+/// A numeric Cholesky factor of some values on an `SpdPattern`, kept to solve with again while those
+/// values hold (`SpdSystem::factor_copy`, `SpdSystem::solve_with`).
+#[derive(Clone)]
+pub struct SpdFactor(Vec<f64>);
+
+/// An SPD system on a shared `SpdPattern`: its values, their numeric factor and the workspace.
+pub struct SpdSystem {
+    pattern: Arc<SpdPattern>,
+    values: Vec<f64>,
+    factor: Vec<f64>,
+    /// Whether `factor` holds the factor of `values` as they were last factored.
+    factored: bool,
+    buffer: MemBuffer,
+    rhs_columns: usize,
+}
+
+impl SpdSystem {
+    /// The system with non-zeros at `entries` (as `SpdPattern::new`), solving for `rhs_columns`
+    /// right-hand sides at once.
+    pub fn new(
+        n: usize,
+        entries: impl IntoIterator<Item = (usize, usize)>,
+        rhs_columns: usize,
+    ) -> Result<Self, SpdError> {
+        Self::with_pattern(Arc::new(SpdPattern::new(n, entries)?), rhs_columns)
+    }
+
+    /// A system on an analysed pattern (no symbolic work), for up to `rhs_columns` right-hand sides
+    /// at once (more are solved in batches of that many).
+    pub fn with_pattern(pattern: Arc<SpdPattern>, rhs_columns: usize) -> Result<Self, SpdError> {
+        let symbolic = &pattern.symbolic;
+        let rhs_columns = rhs_columns.max(1);
+        let scratch = symbolic
+            .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
+            .or(symbolic.solve_in_place_scratch::<f64>(rhs_columns, Par::Seq));
+        let buffer = MemBuffer::try_new(scratch).map_err(|e| SpdError::Setup(format!("{e:?}")))?;
+        Ok(Self {
+            values: vec![0.0; pattern.nnz()],
+            factor: vec![0.0; symbolic.len_val()],
+            factored: false,
+            pattern,
+            buffer,
+            rhs_columns,
+        })
+    }
+
+    /// The matrix size.
+    pub fn n(&self) -> usize {
+        self.pattern.n
+    }
+
+    /// The shared pattern.
+    pub fn pattern(&self) -> &Arc<SpdPattern> {
+        &self.pattern
+    }
+
+    /// Where entry `(row, col)` (either order) lives in `values_mut`, if it is in the pattern.
+    pub fn slot(&self, row: usize, col: usize) -> Option<usize> {
+        self.pattern.slot(row, col)
+    }
+
+    /// The lower triangle's values, in pattern order; set them before `solve` (this drops the
+    /// current factor).
     pub fn values_mut(&mut self) -> &mut [f64] {
+        self.factored = false;
         &mut self.values
     }
 
     /// Factors the current values and solves in place for `rhs` (`n × rhs_columns`, column-major).
     pub fn solve(&mut self, rhs: &mut [f64]) -> Result<(), SpdError> {
-        let expected = self.n * self.rhs_columns;
-        if rhs.len() != expected {
+        let columns = self.rhs_columns;
+        self.check_rhs(rhs, columns)?;
+        self.factor()?;
+        let Self {
+            pattern,
+            factor,
+            buffer,
+            ..
+        } = self;
+        solve_in_place(&pattern.symbolic, factor, buffer, rhs, columns);
+        Ok(())
+    }
+
+    /// The numeric factor of the values last solved with (`None` before a successful `solve`).
+    pub fn factor_copy(&self) -> Option<SpdFactor> {
+        self.factored.then(|| SpdFactor(self.factor.clone()))
+    }
+
+    /// Solves in place with a factor kept from a system on the same pattern, for `rhs` of `n × k`
+    /// entries, column-major (any `k ≥ 1`, solved `rhs_columns` at a time). The system's own values
+    /// and factor are not touched.
+    pub fn solve_with(&mut self, factor: &SpdFactor, rhs: &mut [f64]) -> Result<(), SpdError> {
+        let n = self.n();
+        if factor.0.len() != self.factor.len() {
+            return Err(SpdError::Setup(
+                "the factor belongs to another pattern".into(),
+            ));
+        }
+        if n == 0 || rhs.len() % n != 0 || rhs.is_empty() {
             return Err(SpdError::RhsSize {
                 got: rhs.len(),
-                expected,
+                expected: n * self.rhs_columns,
             });
         }
-        let matrix = SparseColMatRef::new(self.pattern.as_ref(), &self.values);
-        let llt = self
+        for chunk in rhs.chunks_mut(n * self.rhs_columns) {
+            let k = chunk.len() / n;
+            solve_in_place(&self.pattern.symbolic, &factor.0, &mut self.buffer, chunk, k);
+        }
+        Ok(())
+    }
+
+    fn factor(&mut self) -> Result<(), SpdError> {
+        let matrix = SparseColMatRef::new(self.pattern.pattern.as_ref(), &self.values);
+        self.factored = false;
+        self.pattern
             .symbolic
             .factorize_numeric_llt::<f64>(
                 &mut self.factor,
@@ -133,10 +228,34 @@ impl SpdSystem {
                 Default::default(),
             )
             .map_err(|_| SpdError::NotPositiveDefinite)?;
-        let rhs = MatMut::from_column_major_slice_mut(rhs, self.n, self.rhs_columns);
-        llt.solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(&mut self.buffer));
+        self.factored = true;
         Ok(())
     }
+
+    fn check_rhs(&self, rhs: &[f64], columns: usize) -> Result<(), SpdError> {
+        let expected = self.n() * columns;
+        if rhs.len() != expected {
+            return Err(SpdError::RhsSize {
+                got: rhs.len(),
+                expected,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Solves `L Lᵀ x = rhs` in place for `columns` column-major right-hand sides.
+fn solve_in_place(
+    symbolic: &SymbolicCholesky<usize>,
+    factor: &[f64],
+    buffer: &mut MemBuffer,
+    rhs: &mut [f64],
+    columns: usize,
+) {
+    let n = symbolic.nrows();
+    let llt = LltRef::<'_, usize, f64>::new(symbolic, factor);
+    let rhs = MatMut::from_column_major_slice_mut(rhs, n, columns);
+    llt.solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(buffer));
 }
 
 #[cfg(test)]
@@ -182,6 +301,39 @@ mod tests {
         system.solve(&mut rhs).unwrap();
         assert_eq!(rhs, x);
         assert_eq!(system.slot(0, 2), None);
+    }
+
+    #[test]
+    fn a_kept_factor_solves_again_after_the_values_changed_and_for_more_columns() {
+        let n = 3;
+        let mut system = SpdSystem::new(n, [(0, 1), (2, 1)], 1).unwrap();
+        let set = |s: &mut SpdSystem, d: f64| {
+            for i in 0..n {
+                let k = s.slot(i, i).unwrap();
+                s.values_mut()[k] = d;
+            }
+            for i in 0..n - 1 {
+                let k = s.slot(i + 1, i).unwrap();
+                s.values_mut()[k] = -1.0;
+            }
+        };
+        set(&mut system, 3.0);
+        assert!(system.factor_copy().is_none());
+        let mut rhs = [2.0, 1.0, 2.0];
+        system.solve(&mut rhs).unwrap();
+        let kept = system.factor_copy().unwrap();
+        // New values: the kept factor still solves the old matrix, for two columns at once.
+        set(&mut system, 5.0);
+        assert!(system.factor_copy().is_none());
+        let mut two = [2.0, 1.0, 2.0, 4.0, 2.0, 4.0];
+        system.solve_with(&kept, &mut two).unwrap();
+        for (a, b) in two.iter().zip([1.0, 1.0, 1.0, 2.0, 2.0, 2.0]) {
+            assert!((a - b).abs() < 1e-12, "{two:?}");
+        }
+        assert!(system.solve_with(&kept, &mut [1.0, 2.0]).is_err());
+        let other = SpdSystem::new(2, [(0, 1)], 1).unwrap();
+        let mut other = other;
+        assert!(other.solve_with(&kept, &mut [1.0, 2.0]).is_err());
     }
 
     #[test]
