@@ -4,6 +4,10 @@
 //! simulation frame; medians of repeated runs; peak memory), at 15k, 60k, 120k, 480k and 1.9M triangles.
 //! Pass sizes to measure fewer: `cargo bench --no-default-features --bench adapt -- 15000 120000`.
 //!
+//! `-- --warm 120000 [--repeats N]`: the editor's live modes on one prepared scan, alternating: a paper
+//! fit, a cold refined fit and the warm refined re-fit after a 1 mm landmark drag (`adapt::warm`), with
+//! medians, minima and CPU times, for an A/B comparison on a shared machine.
+//!
 //! `-- --paper 120000 [--repeats N]`: the paper mode alone, `adapt::run` called the way `facefit adapt`
 //! calls it (prepare included) on the loaded scan, many times, with per-stage medians and minima.
 //! The machine this runs on is usually shared, so the wall-clock minimum and the `cpu` column (this
@@ -29,6 +33,15 @@ fn main() -> anyhow::Result<()> {
         .filter(|(i, _)| *i == 0 || args[i - 1] != "--repeats")
         .filter_map(|(_, a)| a.parse().ok())
         .collect();
+    if args.iter().any(|a| a == "--warm") {
+        let repeats = value_of("--repeats").unwrap_or(21).max(1);
+        let sizes = if sizes.is_empty() {
+            vec![120_000]
+        } else {
+            sizes
+        };
+        return warm_and_cold(&sizes, repeats);
+    }
     if args.iter().any(|a| a == "--paper") {
         let repeats = value_of("--repeats").unwrap_or(41).max(1);
         let sizes = if sizes.is_empty() {
@@ -106,6 +119,100 @@ fn paper_only(sizes: &[usize], repeats: usize) -> anyhow::Result<()> {
         println!("{:>10} {}", scan.triangles.len(), cells.join(" "));
     }
     println!("(milliseconds: median (minimum) of {repeats} runs, one thread; total = the wall time of adapt::run, cpu its CPU time)");
+    Ok(())
+}
+
+/// Paper, cold refined and warm refined fits of the same scan (seed 1), taken in turn on one `Prepared`
+/// with 3D target landmarks, as the editor runs them.
+fn warm_and_cold(sizes: &[usize], repeats: usize) -> anyhow::Result<()> {
+    use facefit::adapt::pipeline::run_prepared;
+    use facefit::adapt::warm::run_prepared_warm;
+    use facefit::adapt::{Method, Prepared, TargetLandmarks};
+    let generic = facefit::model::folder::load_model(&facefit::cli::adapt::default_generic())?;
+    generic.skin_bindings();
+    let charts = facefit::synth::GenericCharts::of_bundled_generic();
+    println!(
+        "{:>10} {:>17} {:>17} {:>17} {:>17} {:>17} {:>17}",
+        "triangles", "paper", "paper cpu", "refined", "refined cpu", "warm", "warm cpu"
+    );
+    for &triangles in sizes {
+        let synth = bench_scan(&charts, triangles);
+        let dir = std::env::temp_dir().join(format!("facefit-bench-warm-{}", std::process::id()));
+        std::fs::create_dir_all(&dir)?;
+        facefit::synth::write_scan(&dir, &synth)?;
+        let scan = facefit::io::mesh::load_mesh(&dir.join("scan.obj"))?.mesh;
+        let pixels =
+            facefit::cli::adapt::target_landmarks(&synth.landmarks, &dir.join("landmarks.json"))?;
+        let _ = std::fs::remove_dir_all(&dir);
+        let prepared = Prepared::new(&generic, &scan, true);
+        let refined = AdaptOptions {
+            method: Method::Refined,
+            ..Default::default()
+        };
+        let none = Control::none();
+        let located = run_prepared(&prepared, &generic, &scan, &pixels, None, &refined, &none)?;
+        let points = located.stages.target_points;
+        let bvh = prepared
+            .scan_bvh
+            .as_ref()
+            .expect("built for the refined mode");
+        let dragged = TargetLandmarks::Points3d(facefit::cli::bench::drag_landmark(
+            bvh, &scan, points, 4, 5, 1.0,
+        ));
+        let (_, start) = run_prepared_warm(
+            &prepared,
+            &generic,
+            &scan,
+            &TargetLandmarks::Points3d(points),
+            None,
+            &refined,
+            &none,
+            None,
+        )?;
+        let mut samples: [Vec<f64>; 6] = Default::default();
+        let mut time =
+            |k: usize, f: &mut dyn FnMut() -> anyhow::Result<()>| -> anyhow::Result<()> {
+                let cpu = thread_cpu_ms();
+                let t = Instant::now();
+                f()?;
+                samples[k].push(t.elapsed().as_secs_f64() * 1e3);
+                samples[k + 1].push(thread_cpu_ms() - cpu);
+                Ok(())
+            };
+        for _ in 0..repeats {
+            let paper = AdaptOptions::default();
+            time(0, &mut || {
+                run_prepared(&prepared, &generic, &scan, &dragged, None, &paper, &none)?;
+                Ok(())
+            })?;
+            time(2, &mut || {
+                run_prepared(&prepared, &generic, &scan, &dragged, None, &refined, &none)?;
+                Ok(())
+            })?;
+            time(4, &mut || {
+                run_prepared_warm(
+                    &prepared,
+                    &generic,
+                    &scan,
+                    &dragged,
+                    None,
+                    &refined,
+                    &none,
+                    start.as_ref(),
+                )?;
+                Ok(())
+            })?;
+        }
+        let cells: Vec<String> = samples
+            .into_iter()
+            .map(|mut v| {
+                v.sort_by(f64::total_cmp);
+                format!("{:>8.2} ({:>6.2})", v[v.len() / 2], v[0])
+            })
+            .collect();
+        println!("{:>10} {}", scan.triangles.len(), cells.join(" "));
+    }
+    println!("(milliseconds: median (minimum) of {repeats} runs, one thread, wall and CPU time; the refined fits on a kept Prepared, so the cold one reuses the normal equations' symbolic factorisation; warm = the re-fit after the right mouth corner moved 1 mm, from the fit before the move)");
     Ok(())
 }
 

@@ -139,13 +139,26 @@ fn a_warm_refit_after_a_1_mm_drag_is_the_cold_fit_of_the_dragged_landmarks() {
     let iod = KeyPoints::from_landmarks(&cold_dragged.stages.target_points).iod();
     let moved = largest_vertex_distance(&cold_dragged, &first);
     assert!(moved > 0.005 * iod, "the drag moved the skin by {moved}");
-    // ... and the warm re-fit is the cold fit of the dragged landmarks.
-    eprintln!(
-        "skin moved by up to {:.4} IOD; warm vs cold {:.2e} IOD",
-        moved / iod,
-        largest_vertex_distance(&warm, &cold_dragged) / iod
+    // ... and the warm re-fit is the cold fit of the dragged landmarks: the same decisions (matches,
+    // warnings) and, up to the rounding of the factor updates, the same skin.
+    let apart = largest_vertex_distance(&warm, &cold_dragged);
+    assert!(
+        apart <= 1e-3 * iod,
+        "warm and cold differ by {apart} ({iod} IOD)"
     );
-    assert_same_fit(&warm, &cold_dragged, "1 mm drag");
+    assert_eq!(warm.stages.matched, cold_dragged.stages.matched);
+    assert_eq!(warm.warnings, cold_dragged.warnings);
+    // The layers that ride on the skin (bones, eyes, teeth) follow it.
+    let layers = |a: &Adapted| -> Vec<Vec3> {
+        let m = &a.model;
+        [&m.skull, &m.jaw, &m.eyes, &m.teeth_upper, &m.teeth_lower]
+            .iter()
+            .flat_map(|mesh| mesh.positions.iter().copied())
+            .collect()
+    };
+    for (p, q) in layers(&warm).iter().zip(&layers(&cold_dragged)) {
+        assert!(p.distance(*q) <= 1e-3 * iod, "{p} against {q}");
+    }
 }
 
 #[test]

@@ -151,6 +151,9 @@ struct Hit {
     triangle: u32,
     point: Vec3,
     distance: f32,
+    /// The triangle's scaled normal (`TriMesh::triangle_normal_scaled`), kept with the hit because
+    /// reading the scan's corners again is a cache miss per vertex.
+    normal: Vec3,
 }
 
 /// The fit's inputs: the scan, the generic and the earlier stages' results.
@@ -250,10 +253,10 @@ pub fn refine(
     let previous = memo.previous;
     // Each pass and solve is paired with the one at the same place in the previous fit's schedule.
     let correspond = |matcher: &mut Matcher<'_>,
-                          trace: &mut RefineTrace,
-                          x: &[Vec3],
-                          weights: &mut [f32],
-                          closest: &mut [Vec3]| {
+                      trace: &mut RefineTrace,
+                      x: &[Vec3],
+                      weights: &mut [f32],
+                      closest: &mut [Vec3]| {
         let kept = previous.and_then(|p| p.passes.get(trace.passes.len()));
         let pass = matcher.correspond(x, weights, closest, kept);
         trace.passes.push(pass);
@@ -288,21 +291,14 @@ pub fn refine(
         return Ok(fallback());
     };
     let solve = |system: &mut Normal<'_>,
-                     trace: &mut RefineTrace,
-                     x: &[Vec3],
-                     closest: &[Vec3],
-                     key: SolveKey|
+                 trace: &mut RefineTrace,
+                 x: &[Vec3],
+                 closest: &[Vec3],
+                 key: SolveKey|
      -> Option<Vec<Vec3>> {
         let kept = previous.and_then(|p| p.solves.get(trace.solves.len()));
-        let (solved, solve_trace) = system.solve(
-            x,
-            closest,
-            key,
-            landmark_weight,
-            targets,
-            kept,
-            memo.record,
-        )?;
+        let (solved, solve_trace) =
+            system.solve(x, closest, key, landmark_weight, targets, kept, memo.record)?;
         trace.solves.extend(solve_trace);
         Some(solved)
     };
@@ -429,13 +425,17 @@ impl Matcher<'_> {
         }
         let queries: Vec<Vec3> = x.iter().map(|&p| self.scan_from_aligned.point(p)).collect();
         let kept = kept.filter(|k| k.queries.len() == n && k.hits.len() == n);
+
         // The earlier answer at the same point is the answer: it was the nearest surface point
         // within that pass's bound, so within this one it is either still the nearest or there is none.
         let mut hits: Vec<Option<Hit>> = vec![None; n];
         let mut known = vec![false; n];
         if let Some(kept) = kept {
             for i in 0..n {
-                if self.masked[i] || queries[i] != kept.queries[i] {
+                if self.masked[i] {
+                    continue;
+                }
+                if queries[i] != kept.queries[i] {
                     continue;
                 }
                 match kept.hits[i] {
@@ -468,10 +468,19 @@ impl Matcher<'_> {
         });
         for (i, hit) in found.into_iter().enumerate() {
             if !known[i] {
-                hits[i] = hit.map(|c| Hit {
-                    triangle: c.triangle,
-                    point: c.point,
-                    distance: c.distance,
+                hits[i] = hit.map(|c| {
+                    let kept_normal = kept
+                        .and_then(|k| k.hits[i])
+                        .filter(|h| h.triangle == c.triangle)
+                        .map(|h| h.normal);
+                    Hit {
+                        triangle: c.triangle,
+                        point: c.point,
+                        distance: c.distance,
+                        normal: kept_normal.unwrap_or_else(|| {
+                            self.scan.triangle_normal_scaled(c.triangle as usize)
+                        }),
+                    }
                 });
             }
         }
@@ -488,7 +497,7 @@ impl Matcher<'_> {
             self.last_hit[i] = Some(hit.point);
             let scan_normal = self
                 .aligned_from_scan
-                .vector(self.scan.triangle_normal_scaled(hit.triangle as usize))
+                .vector(hit.normal)
                 .normalize_or_zero();
             if scan_normal.dot(normals[i].normalize_or_zero()) < self.normal_cos_min {
                 continue;

@@ -18,6 +18,11 @@ use crate::geom::SurfacePoint;
 /// nothing else constrains a vertex (negligible against every other term).
 const ANCHOR: f64 = 1e-6;
 
+/// The most rank-one changes (a vertex whose correspondence weight or stiffening changed) by which a
+/// kept factor is updated (Sherman–Morrison–Woodbury) instead of refactoring the matrix: each costs one
+/// more column in the solve with the kept factor, and about twenty cost a refactorisation.
+const MAX_UPDATE_RANK: usize = 24;
+
 /// The pattern of the normal equations and where each term lands in it: fixed by the generic's
 /// triangles and neighbours and its six landmarks.
 pub struct NormalPattern {
@@ -187,7 +192,7 @@ impl<'a> Normal<'a> {
         neighbours: &'a [Vec<u32>],
         reference: &[Vec3],
     ) -> Result<Self, SpdError> {
-        let system = SpdSystem::with_pattern(pattern.spd.clone(), 3)?;
+        let system = SpdSystem::with_pattern(pattern.spd.clone(), 3, 3 + MAX_UPDATE_RANK)?;
         Ok(Self {
             pattern,
             system,
@@ -217,11 +222,17 @@ impl<'a> Normal<'a> {
             return None;
         }
         let mut rhs = self.rhs(previous, c, &key, beta, targets);
-        let trace = match kept.filter(|k| k.key == key) {
-            Some(kept) => {
+        let reused = kept.and_then(|kept| {
+            if kept.key == key {
                 self.system.solve_with(&kept.factor, &mut rhs).ok()?;
-                record.then(|| kept.clone())
+            } else {
+                let update = self.update(&kept.key, &key)?;
+                rhs = self.solve_updated(&kept.factor, &update, &rhs)?;
             }
+            Some(kept.clone())
+        });
+        let trace = match reused {
+            Some(kept) => record.then_some(kept),
             None => {
                 self.assemble(&key, beta);
                 self.system.solve(&mut rhs).ok()?;
@@ -240,6 +251,89 @@ impl<'a> Normal<'a> {
         x.iter().all(|p| p.is_finite()).then_some((x, trace))
     }
 
+    /// The change from the matrix of `from` to that of `to` as `U D Uᵀ` (columns `e_i` for a changed
+    /// weight, `l_i` for a changed stiffening), if both have the same `α` and it has at most
+    /// `MAX_UPDATE_RANK` columns.
+    fn update(&self, from: &SolveKey, to: &SolveKey) -> Option<Update> {
+        let n = self.system.n();
+        if from.alpha != to.alpha || from.weights.len() != n || from.stiffness.len() != n {
+            return None;
+        }
+        let mut update = Update::default();
+        for i in 0..n {
+            let dw = to.weights[i] as f64 - from.weights[i] as f64;
+            if dw != 0.0 {
+                update.push(vec![(i, 1.0)], dw)?;
+            }
+        }
+        for i in 0..n {
+            let ds = to.stiffness[i] - from.stiffness[i];
+            let nb = &self.neighbours[i];
+            if ds == 0.0 || nb.is_empty() {
+                continue;
+            }
+            let inv = 1.0 / nb.len() as f64;
+            let row = std::iter::once((i, 1.0))
+                .chain(nb.iter().map(|&j| (j as usize, -inv)))
+                .collect();
+            update.push(row, to.alpha * ds)?;
+        }
+        Some(update)
+    }
+
+    /// Solves `(A + U D Uᵀ) x = rhs` with the factor of `A` (Woodbury: `x = y − Z C⁻¹ Uᵀ y` with
+    /// `y = A⁻¹ rhs`, `Z = A⁻¹ U`, `C = D⁻¹ + Uᵀ Z`); `None` if `C` is singular.
+    fn solve_updated(
+        &mut self,
+        factor: &SpdFactor,
+        update: &Update,
+        rhs: &[f64],
+    ) -> Option<Vec<f64>> {
+        let n = self.system.n();
+        let k = update.scale.len();
+        let mut wide = Vec::with_capacity(n * (3 + k));
+        wide.extend_from_slice(rhs);
+        for column in &update.columns {
+            let start = wide.len();
+            wide.resize(start + n, 0.0);
+            for &(i, u) in column {
+                wide[start + i] += u;
+            }
+        }
+        self.system.solve_with(factor, &mut wide).ok()?;
+        let (y, z) = wide.split_at(3 * n);
+        let dot = |column: &[(usize, f64)], v: &[f64]| -> f64 {
+            column.iter().map(|&(i, u)| u * v[i]).sum()
+        };
+        let mut c = vec![0.0; k * k];
+        for (a, column) in update.columns.iter().enumerate() {
+            for b in 0..k {
+                c[a * k + b] = dot(column, &z[b * n..(b + 1) * n]);
+            }
+            c[a * k + a] += 1.0 / update.scale[a];
+        }
+        let mut r = vec![0.0; k * 3];
+        for (a, column) in update.columns.iter().enumerate() {
+            for d in 0..3 {
+                r[a * 3 + d] = dot(column, &y[d * n..(d + 1) * n]);
+            }
+        }
+        if !solve_dense(&mut c, k, &mut r, 3) {
+            return None;
+        }
+        let mut x = y.to_vec();
+        for b in 0..k {
+            let zb = &z[b * n..(b + 1) * n];
+            for d in 0..3 {
+                let s = r[b * 3 + d];
+                for (xi, zi) in x[d * n..(d + 1) * n].iter_mut().zip(zb) {
+                    *xi -= zi * s;
+                }
+            }
+        }
+        x.iter().all(|v| v.is_finite()).then_some(x)
+    }
+
     /// The matrix `W + α Lᵀ S L + β BᵀB` (+ the anchor) into the system's values.
     fn assemble(&mut self, key: &SolveKey, beta: f64) {
         let pattern = &*self.pattern;
@@ -247,7 +341,8 @@ impl<'a> Normal<'a> {
         values.fill(0.0);
         for (i, &stiff) in key.stiffness.iter().enumerate() {
             let s = key.alpha * stiff;
-            for &(slot, coef) in &pattern.lap_terms[pattern.lap_offsets[i]..pattern.lap_offsets[i + 1]]
+            for &(slot, coef) in
+                &pattern.lap_terms[pattern.lap_offsets[i]..pattern.lap_offsets[i + 1]]
             {
                 if let Some(v) = values.get_mut(slot as usize) {
                     *v += s * coef;
@@ -309,6 +404,71 @@ impl<'a> Normal<'a> {
         }
         rhs
     }
+}
+
+/// A low-rank change `U D Uᵀ` of the matrix: sparse columns of `U` and the diagonal of `D`.
+#[derive(Default)]
+struct Update {
+    columns: Vec<Vec<(usize, f64)>>,
+    scale: Vec<f64>,
+}
+
+impl Update {
+    /// Adds a column; `None` once there are more than `MAX_UPDATE_RANK`.
+    fn push(&mut self, column: Vec<(usize, f64)>, scale: f64) -> Option<()> {
+        if self.scale.len() >= MAX_UPDATE_RANK {
+            return None;
+        }
+        self.columns.push(column);
+        self.scale.push(scale);
+        Some(())
+    }
+}
+
+/// Solves the dense `k × k` system `a` (row-major) for the `m` right-hand sides `b` (`k × m`,
+/// row-major) in place, by Gaussian elimination with partial pivoting; false if `a` is singular.
+fn solve_dense(a: &mut [f64], k: usize, b: &mut [f64], m: usize) -> bool {
+    for col in 0..k {
+        let Some(pivot) =
+            (col..k).max_by(|&p, &q| a[p * k + col].abs().total_cmp(&a[q * k + col].abs()))
+        else {
+            return false;
+        };
+        let p = a[pivot * k + col];
+        if !(p.abs() > 0.0 && p.is_finite()) {
+            return false;
+        }
+        if pivot != col {
+            for j in 0..k {
+                a.swap(pivot * k + j, col * k + j);
+            }
+            for j in 0..m {
+                b.swap(pivot * m + j, col * m + j);
+            }
+        }
+        for row in col + 1..k {
+            let f = a[row * k + col] / p;
+            if f == 0.0 {
+                continue;
+            }
+            for j in col..k {
+                a[row * k + j] -= f * a[col * k + j];
+            }
+            for j in 0..m {
+                b[row * m + j] -= f * b[col * m + j];
+            }
+        }
+    }
+    for col in (0..k).rev() {
+        for j in 0..m {
+            let mut v = b[col * m + j];
+            for q in col + 1..k {
+                v -= a[col * k + q] * b[q * m + j];
+            }
+            b[col * m + j] = v / a[col * k + col];
+        }
+    }
+    true
 }
 
 /// `(L x)_i = x_i − mean of its neighbours`.

@@ -116,6 +116,8 @@ pub struct SpdSystem {
     factored: bool,
     buffer: MemBuffer,
     rhs_columns: usize,
+    /// The most columns `solve_with` solves in one pass over the factor.
+    wide_columns: usize,
 }
 
 impl SpdSystem {
@@ -126,17 +128,27 @@ impl SpdSystem {
         entries: impl IntoIterator<Item = (usize, usize)>,
         rhs_columns: usize,
     ) -> Result<Self, SpdError> {
-        Self::with_pattern(Arc::new(SpdPattern::new(n, entries)?), rhs_columns)
+        Self::with_pattern(
+            Arc::new(SpdPattern::new(n, entries)?),
+            rhs_columns,
+            rhs_columns,
+        )
     }
 
-    /// A system on an analysed pattern (no symbolic work), for up to `rhs_columns` right-hand sides
-    /// at once (more are solved in batches of that many).
-    pub fn with_pattern(pattern: Arc<SpdPattern>, rhs_columns: usize) -> Result<Self, SpdError> {
+    /// A system on an analysed pattern (no symbolic work) whose `solve` takes `rhs_columns`
+    /// right-hand sides and whose `solve_with` takes any number, up to `wide_columns` in one pass over
+    /// the factor.
+    pub fn with_pattern(
+        pattern: Arc<SpdPattern>,
+        rhs_columns: usize,
+        wide_columns: usize,
+    ) -> Result<Self, SpdError> {
         let symbolic = &pattern.symbolic;
         let rhs_columns = rhs_columns.max(1);
+        let wide_columns = wide_columns.max(rhs_columns);
         let scratch = symbolic
             .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
-            .or(symbolic.solve_in_place_scratch::<f64>(rhs_columns, Par::Seq));
+            .or(symbolic.solve_in_place_scratch::<f64>(wide_columns, Par::Seq));
         let buffer = MemBuffer::try_new(scratch).map_err(|e| SpdError::Setup(format!("{e:?}")))?;
         Ok(Self {
             values: vec![0.0; pattern.nnz()],
@@ -145,6 +157,7 @@ impl SpdSystem {
             pattern,
             buffer,
             rhs_columns,
+            wide_columns,
         })
     }
 
@@ -191,7 +204,7 @@ impl SpdSystem {
     }
 
     /// Solves in place with a factor kept from a system on the same pattern, for `rhs` of `n × k`
-    /// entries, column-major (any `k ≥ 1`, solved `rhs_columns` at a time). The system's own values
+    /// entries, column-major (any `k ≥ 1`, solved `wide_columns` at a time). The system's own values
     /// and factor are not touched.
     pub fn solve_with(&mut self, factor: &SpdFactor, rhs: &mut [f64]) -> Result<(), SpdError> {
         let n = self.n();
@@ -200,15 +213,21 @@ impl SpdSystem {
                 "the factor belongs to another pattern".into(),
             ));
         }
-        if n == 0 || rhs.len() % n != 0 || rhs.is_empty() {
+        if n == 0 || !rhs.len().is_multiple_of(n) || rhs.is_empty() {
             return Err(SpdError::RhsSize {
                 got: rhs.len(),
                 expected: n * self.rhs_columns,
             });
         }
-        for chunk in rhs.chunks_mut(n * self.rhs_columns) {
+        for chunk in rhs.chunks_mut(n * self.wide_columns) {
             let k = chunk.len() / n;
-            solve_in_place(&self.pattern.symbolic, &factor.0, &mut self.buffer, chunk, k);
+            solve_in_place(
+                &self.pattern.symbolic,
+                &factor.0,
+                &mut self.buffer,
+                chunk,
+                k,
+            );
         }
         Ok(())
     }

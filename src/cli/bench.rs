@@ -6,7 +6,8 @@ use std::time::Instant;
 use anyhow::Context as _;
 use serde::Serialize;
 
-use crate::adapt::{AdaptOptions, Method, Prepared};
+use crate::adapt::warm::{run_prepared_warm, WarmStart};
+use crate::adapt::{AdaptOptions, Method, Prepared, TargetLandmarks};
 use crate::synth::{GenericCharts, Pose, SynthOptions, SynthScan, Units};
 
 /// Arguments of `facefit bench`.
@@ -53,6 +54,10 @@ pub struct SizeTimings {
     pub refine: f64,
     /// Refined mode, everything.
     pub refined_total: f64,
+    /// The editor's live refined mode: a re-fit after one landmark moves by 1 mm, with the scan's
+    /// structures kept and the previous fit's warm start (`adapt::warm`), everything from the
+    /// landmarks to the adapted model.
+    pub refine_warm: f64,
     /// The texture bake of the refined fit, `DEFAULT_TEXTURE_SIZE`² (PNG encoding excluded; all cores).
     pub bake: f64,
     /// One playback frame (1/60 s of substeps) of the generic, the mean over the first second of
@@ -146,6 +151,9 @@ pub fn run(args: &BenchArgs, quiet: bool) -> anyhow::Result<()> {
                         s.prepare_refined.push(prepare);
                         s.refine.push(tm.refine);
                         s.refined_total.push(prepare + tm.total);
+                        s.refine_warm.push(warm_refit_ms(
+                            &prepared, &generic, &scan, &adapted, &options,
+                        )?);
                         if let (Some(bvh), Some(colour)) = (
                             &prepared.scan_bvh,
                             crate::adapt::texture::ScanColour::of(&scan, texture.as_ref()),
@@ -180,7 +188,7 @@ pub fn run(args: &BenchArgs, quiet: bool) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
         println!(
-            "{:>10} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8}",
+            "{:>10} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8}",
             "triangles",
             "load",
             "prep",
@@ -192,6 +200,7 @@ pub fn run(args: &BenchArgs, quiet: bool) -> anyhow::Result<()> {
             "prep-ref",
             "refine",
             "refined",
+            "ref-warm",
             "bake",
             "sim",
             "sim-adp",
@@ -199,9 +208,9 @@ pub fn run(args: &BenchArgs, quiet: bool) -> anyhow::Result<()> {
         );
         for r in &rows {
             println!(
-                "{:>10} {:>9.2} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>8.1} {:>8.3} {:>8.3} {:>8.0}",
+                "{:>10} {:>9.2} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>8.1} {:>8.3} {:>8.3} {:>8.0}",
                 r.triangles, r.scan_load, r.prepare_paper, r.landmarks, r.global, r.local, r.muscles,
-                r.paper_total, r.prepare_refined, r.refine, r.refined_total, r.bake, r.sim_frame,
+                r.paper_total, r.prepare_refined, r.refine, r.refined_total, r.refine_warm, r.bake, r.sim_frame,
                 r.sim_frame_adapted, r.peak_rss_mib
             );
         }
@@ -223,6 +232,7 @@ struct Samples {
     paper_total: Vec<f64>,
     refine: Vec<f64>,
     refined_total: Vec<f64>,
+    refine_warm: Vec<f64>,
     bake: Vec<f64>,
     sim_frame: Vec<f64>,
     sim_frame_adapted: Vec<f64>,
@@ -243,6 +253,7 @@ impl Samples {
             paper_total: median(self.paper_total),
             refine: median(self.refine),
             refined_total: median(self.refined_total),
+            refine_warm: median(self.refine_warm),
             bake: median(self.bake),
             sim_frame: median(self.sim_frame),
             sim_frame_adapted: median(self.sim_frame_adapted),
@@ -266,6 +277,63 @@ pub fn bench_scan(charts: &GenericCharts, triangles: usize) -> SynthScan {
             ..Default::default()
         },
     )
+}
+
+/// Milliseconds of the editor's re-fit in refined mode after a landmark drag: the fit of `cold`'s
+/// located landmarks as 3D points (as the editor holds them) records a warm start on `prepared`, then
+/// the right mouth corner moves 1 mm along the scan and the warm re-fit is timed.
+fn warm_refit_ms(
+    prepared: &Prepared,
+    generic: &crate::model::FaceModel,
+    scan: &crate::geom::TriMesh,
+    cold: &crate::adapt::Adapted,
+    options: &AdaptOptions,
+) -> anyhow::Result<f64> {
+    let bvh = prepared
+        .scan_bvh
+        .as_ref()
+        .context("the refined mode's prepare builds the scan's BVH")?;
+    let points = cold.stages.target_points;
+    let fit = |targets: [glam::Vec3; 6], warm: Option<&WarmStart>| {
+        run_prepared_warm(
+            prepared,
+            generic,
+            scan,
+            &TargetLandmarks::Points3d(targets),
+            None,
+            options,
+            &crate::adapt::Control::none(),
+            warm,
+        )
+    };
+    let (_, start) = fit(points, None)?;
+    let dragged = drag_landmark(bvh, scan, points, 4, 5, 1.0);
+    let t = Instant::now();
+    fit(dragged, start.as_ref())?;
+    Ok(ms(t))
+}
+
+/// `points` with landmark `moved` dragged `distance` along the scan's surface, away from landmark
+/// `from` (unchanged where the scan has no surface near it).
+pub fn drag_landmark(
+    bvh: &crate::geom::bvh::MeshBvh,
+    scan: &crate::geom::TriMesh,
+    points: [glam::Vec3; 6],
+    moved: usize,
+    from: usize,
+    distance: f32,
+) -> [glam::Vec3; 6] {
+    let Some(hit) = bvh.closest_point(points[moved]) else {
+        return points;
+    };
+    let normal = scan
+        .triangle_normal_scaled(hit.triangle as usize)
+        .normalize_or_zero();
+    let away = points[moved] - points[from];
+    let along = (away - normal * away.dot(normal)).normalize_or_zero();
+    let mut dragged = points;
+    dragged[moved] += along * distance;
+    dragged
 }
 
 /// Playback frames per timing: the first second of happiness from rest, where the skin moves most.
