@@ -10,11 +10,16 @@
 //!   any other query's search starts bounded by the distance to the previous answer (a point on the
 //!   scan, so the bound never cuts the true answer off);
 //! - a solve whose matrix is the one the previous fit factored at that step (the same stiffness,
-//!   stiffening and correspondence weights) solves with the kept factor instead of refactoring.
+//!   stiffening and correspondence weights) solves with the kept factor instead of refactoring; one
+//!   whose matrix differs in a few vertices' weights or stiffenings solves with the kept factor through
+//!   a low-rank (Sherman–Morrison–Woodbury) update.
 //!
-//! Each reuse returns exactly what the work it skips would have, so the warm fit *is* the cold fit of
-//! the same landmarks, not an approximation of it: only the time differs. `tests/adapt_warm.rs`
-//! checks both cases the editor meets, an unchanged landmark set and a landmark moved by 1 mm.
+//! Each reuse returns what the work it skips would have (the low-rank update up to rounding), so the
+//! warm fit is the cold fit of the same landmarks, not an approximation of it. Approximate reuse (the
+//! previous closest point for a vertex that moved little, a shortened schedule) was not taken: the
+//! refinement's threshold decisions make the fit jump where a correspondence changes slightly.
+//! `tests/adapt_warm.rs` checks both cases the editor meets, an unchanged landmark set and a landmark
+//! moved by 1 mm.
 
 use super::control::Control;
 use super::pipeline::{run_stages, AdaptError, AdaptOptions, Adapted, Prepared, TargetLandmarks};
@@ -70,7 +75,10 @@ impl WarmStart {
 /// `warm` is the `WarmStart` of an earlier refined fit on the same `prepared` with the same options and
 /// generic landmarks (any other `warm` is ignored and the fit runs cold). Returns the next fit's
 /// `WarmStart` in refined mode (`None` in paper mode, or when the refinement fell back to the local
-/// skin). The result differs from a cold fit only in `timings`.
+/// skin). The result is the cold fit's: with the previous fit's landmarks bit for bit (its `timings`
+/// aside), after a move up to the rounding of the low-rank factor updates (far below 1e-3 IOD per
+/// vertex; a rounding difference could in principle tip one of the refinement's threshold decisions,
+/// as any change of summation order could).
 ///
 /// The editor keeps one `Prepared` per scan and, on each landmark move, passes the `WarmStart` the
 /// previous fit returned; a cancelled fit returns none, so the caller keeps the one it had.
