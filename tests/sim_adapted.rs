@@ -8,7 +8,7 @@ use facefit::geom::TriMesh;
 use facefit::io::landmarks::LANDMARK_NAMES;
 use facefit::model::shape::FaceParams;
 use facefit::model::FaceModel;
-use facefit::sim::compare::relative_l2;
+use facefit::sim::compare::expression_transfer;
 use facefit::sim::expression::require;
 use facefit::sim::Animator;
 use glam::Vec3;
@@ -62,18 +62,14 @@ fn clicked_pixels(scan: &facefit::synth::SynthScan) -> TargetLandmarks {
     }
 }
 
-/// Relative L2 (DESIGN §7) between `expression` on the generic and on `model`, whose displacements
-/// `to_generic` turns into the generic's orientation.
-fn expression_gap(
-    generic: &FaceModel,
-    model: &FaceModel,
-    expression: &str,
-    to_generic: impl Fn(Vec3) -> Vec3,
-) -> f32 {
-    let (dg, iod_g) = displacement(generic, expression);
-    let (dm, iod_m) = displacement(model, expression);
-    let dm: Vec<Vec3> = dm.into_iter().map(to_generic).collect();
-    relative_l2(&dg, iod_g, &dm, iod_m).unwrap()
+/// `expression_transfer` (DESIGN §5) of `model` against the generic: each built-in expression's
+/// relative L2 difference, the adapted displacement turned and scaled into the generic's frame.
+fn transfer(generic: &FaceModel, model: &FaceModel) -> Vec<(String, f32)> {
+    expression_transfer(generic, model)
+        .unwrap()
+        .into_iter()
+        .map(|(k, v)| (k, v as f32))
+        .collect()
 }
 
 /// The generic adapted to a midpoint subdivision of its own skin (every generic vertex lies on it,
@@ -115,8 +111,7 @@ fn the_generic_adapted_to_itself_animates_as_the_generic() {
         err.contains("rig.json") && err.contains("tissue anchor 7") && err.contains("skull.obj"),
         "{err}"
     );
-    for expression in facefit::sim::expression::EXPRESSION_NAMES.iter().skip(1) {
-        let r = expression_gap(&g, &reloaded, expression, |d| d);
+    for (expression, r) in transfer(&g, &reloaded) {
         println!("{expression}: relative L2 {r:.4}");
         assert!(
             r <= 0.01,
@@ -148,10 +143,9 @@ fn a_turned_scan_in_metres_animates_as_the_generic() {
     let target = landmarks_3d(&g, to_scan);
     for method in [adapt::Method::Paper, adapt::Method::Refined] {
         let m = adapt_with(&g, &scan, &target, method);
-        for expression in facefit::sim::expression::EXPRESSION_NAMES.iter().skip(1) {
-            let r = expression_gap(&g, &m, expression, |d| turn.transpose() * d);
+        for (expression, r) in transfer(&g, &m) {
             println!("{method:?} {expression}: relative L2 {r:.4}");
-            let bound = if *expression == "anger" { 0.1 } else { 0.02 };
+            let bound = if expression == "anger" { 0.1 } else { 0.02 };
             assert!(
                 r <= bound,
                 "{method:?} {expression}: the turned metre-scale face moves {:.1} % differently",
@@ -184,20 +178,6 @@ fn adapted(generic: &FaceModel, params: FaceParams) -> FaceModel {
     )
 }
 
-fn displacement(model: &FaceModel, expression: &str) -> (Vec<Vec3>, f32) {
-    let mut a = Animator::new(model).unwrap();
-    a.set_expression(&require(expression).unwrap()).unwrap();
-    let report = a.solve_equilibrium();
-    assert!(report.converged, "{expression}: {report:?}");
-    let d = a
-        .skin_positions()
-        .iter()
-        .zip(&model.skin.positions)
-        .map(|(p, q)| *p - *q)
-        .collect();
-    (d, a.iod())
-}
-
 /// The person of seed 5 (a ±20 % person, as issue 1 defines a synthetic scan). The same person
 /// taken half way from the generic is printed beside it: the gap halves with the distance, and
 /// changing the skin's elastic parameters (bending ×3.3, tissue sliding ×2, compression ÷3) moved
@@ -211,10 +191,8 @@ fn an_expression_moves_the_adapted_face_like_the_generic_in_iod_units() {
     let person = FaceParams::person(5);
     let m = adapted(&g, person.clone());
     let half = adapted(&g, FaceParams::generic().toward(&person, 0.5));
-    let mut worst = (0.0f32, "");
-    for expression in facefit::sim::expression::EXPRESSION_NAMES.iter().skip(1) {
-        let r = expression_gap(&g, &m, expression, |d| d);
-        let r_half = expression_gap(&g, &half, expression, |d| d);
+    let mut worst = (0.0f32, String::new());
+    for ((expression, r), (_, r_half)) in transfer(&g, &m).into_iter().zip(transfer(&g, &half)) {
         println!("{expression}: relative L2 {r:.3} (half way from the generic: {r_half:.3})");
         if r > worst.0 {
             worst = (r, expression);

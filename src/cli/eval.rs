@@ -1,5 +1,6 @@
 //! `facefit eval`: figures of an adapted model folder as one JSON document on stdout: accuracy against a
-//! synthetic scan's `truth.json` when given, and `texture_fidelity` against the scan when given.
+//! synthetic scan's `truth.json` when given, `texture_fidelity` against the scan when given, and
+//! `expression_transfer` against the generic always.
 
 use std::path::{Path, PathBuf};
 
@@ -23,13 +24,14 @@ pub struct EvalArgs {
     /// The scan's texture (default: the one the scan file names).
     #[arg(long, requires = "scan")]
     pub texture: Option<PathBuf>,
+    /// The generic the model was adapted from, for `expression_transfer` ("bundled": the one built
+    /// into facefit).
+    #[arg(long, env = "FACEFIT_GENERIC", default_value = "bundled", value_parser = super::adapt::parse_generic)]
+    pub generic: PathBuf,
 }
 
 /// Runs `facefit eval`.
 pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
-    if args.truth.is_none() && args.scan.is_none() {
-        anyhow::bail!("nothing to evaluate against: give --truth truth.json, --scan F, or both");
-    }
     let model = crate::model::folder::load_model(&args.adapted)
         .with_context(|| format!("cannot load the adapted model {}", args.adapted.display()))?;
     let scan_path = args.scan.clone().or_else(|| {
@@ -56,6 +58,15 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
         let fidelity = scan_texture_fidelity(&model, path, loaded, args.texture.as_deref())?;
         figures.insert("texture_fidelity".into(), serde_json::to_value(fidelity)?);
     }
+    let generic = crate::model::folder::load_model(&args.generic)
+        .with_context(|| format!("cannot load the generic model {}", args.generic.display()))?;
+    let transfer = crate::sim::compare::expression_transfer(&generic, &model).with_context(|| {
+        format!(
+            "cannot compare the expressions of {} with the generic's",
+            args.adapted.display()
+        )
+    })?;
+    figures.insert("expression_transfer".into(), serde_json::to_value(transfer)?);
     println!("{}", serde_json::to_string_pretty(&figures)?);
     Ok(())
 }

@@ -47,7 +47,8 @@ pub enum Command {
     Render(render::RenderArgs),
     /// The adaptation pipeline, headless: writes the adapted model folder with report.json.
     Adapt(adapt::AdaptArgs),
-    /// Accuracy of an adapted model against a synthetic scan's truth.json (JSON on stdout).
+    /// Figures of an adapted model (JSON on stdout): how its expressions follow the generic's, and its
+    /// accuracy against a synthetic scan's truth.json.
     Eval(eval::EvalArgs),
     /// Per-stage timings on synthetic scans of several sizes.
     Bench(bench::BenchArgs),
