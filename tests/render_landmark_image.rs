@@ -109,6 +109,7 @@ fn model() -> FaceModel {
         regions: Regions::default(),
         mirror_pairs: Vec::new(),
         tissue_anchors: None,
+        reference: None,
     };
     FaceModel {
         skin,

@@ -50,6 +50,22 @@ pub struct Rig {
     /// adapts with the skull (`sim::anchor`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tissue_anchors: Option<Vec<SurfacePoint>>,
+    /// The generic an adapted model was adapted from, as the simulation needs it (`sim::muscle`,
+    /// `sim::skin`): the muscles' zones and the skin's stiffness are taken on it, vertex for vertex,
+    /// so the generic's muscle parameters move the adapted face as they move the generic. Filled
+    /// from a generic's own skin and muscles when it is loaded, carried by adaptation, never
+    /// written for a generic.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference: Option<RigReference>,
+}
+
+/// See `Rig::reference`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RigReference {
+    /// The generic's rest skin, one position per skin vertex, in its own coordinates.
+    pub skin: Vec<[f32; 3]>,
+    /// The generic's muscles, in its own coordinates, in the rig's order.
+    pub muscles: Vec<Muscle>,
 }
 
 /// What is wrong with `anchors` as the tissue anchors (`Rig::tissue_anchors`) of a skin of

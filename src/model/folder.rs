@@ -119,7 +119,18 @@ pub fn save_model(
         None,
     )?);
     let rig_path = dir.join("rig.json");
-    let mut json = serde_json::to_string_pretty(&model.rig)
+    // A generic is its own reference (`Rig::reference`): filled on load, never written.
+    let generic_rig;
+    let rig = if model.rig.tissue_anchors.is_none() && model.rig.reference.is_some() {
+        generic_rig = crate::io::rig::Rig {
+            reference: None,
+            ..model.rig.clone()
+        };
+        &generic_rig
+    } else {
+        &model.rig
+    };
+    let mut json = serde_json::to_string_pretty(rig)
         .map_err(|e| FileError::new(&rig_path, format!("cannot serialise the rig: {e}")))?;
     json.push('\n');
     crate::io::atomic::write_atomic_bytes(&rig_path, json.as_bytes())
@@ -145,9 +156,16 @@ pub fn load_model(dir: &Path) -> Result<FaceModel, ModelError> {
         }
     }
     let rig_path = dir.join("rig.json");
-    let rig = load_rig(&rig_path)?;
+    let mut rig = load_rig(&rig_path)?;
     let skin_path = dir.join("skin.obj");
     let skin = load_in_file_order(&skin_path)?;
+    if rig.tissue_anchors.is_none() && rig.reference.is_none() {
+        // A generic: what its adapted models are simulated against (`Rig::reference`).
+        rig.reference = Some(crate::io::rig::RigReference {
+            skin: skin.positions.iter().map(|p| p.to_array()).collect(),
+            muscles: rig.muscles.clone(),
+        });
+    }
     if skin.vertex_count() != rig.skin_vertices as usize
         || skin.triangle_count() != rig.skin_triangles as usize
     {

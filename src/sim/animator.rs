@@ -97,10 +97,22 @@ impl Animator {
             origin: ((re + le) * 0.5).as_dvec3(),
             length: f64::from(iod),
         };
+        // An adapted model is simulated against its generic (`Rig::reference`); a generic, whose
+        // reference is itself, and a model without one, against its own rest shape.
+        let reference = model.rig.reference.as_ref().filter(|r| {
+            r.skin.len() == model.skin.positions.len()
+                && r.skin
+                    .iter()
+                    .zip(&model.skin.positions)
+                    .any(|(a, b)| Vec3::from(*a) != *b)
+        });
+        let reference_skin: Option<Vec<Vec3>> =
+            reference.map(|r| r.skin.iter().map(|p| Vec3::from(*p)).collect());
         let mut skin = Skin::new(
             &model.skin,
             &model.skull,
             model.rig.tissue_anchors.as_deref(),
+            reference_skin.as_deref(),
             frame,
             params,
         )?;
@@ -116,6 +128,7 @@ impl Animator {
             &model.skull,
             &model.jaw,
             muscle_force,
+            reference,
         )?;
         let pose = PoseRig::new(&model.rig, &model.skin.positions)?;
         let controls = Controls {

@@ -6,12 +6,14 @@
 //! - [`muscle`]: linear and sphincter muscle force fields; [`pose`]: jaw and eyelids;
 //! - [`expression`]: expressions and blending; [`script`]: keyframed animation scripts;
 //! - [`animator`]: a model wired up and driven by all of the above;
-//! - [`compare`]: comparing displacement fields across faces (DESIGN §7);
+//! - [`align`]: the similarity between two faces' skins; [`compare`]: comparing displacement fields
+//!   across faces (`expression_transfer`, DESIGN §5 and §7);
 //! - [`gltf_export`]: a model with its shapes baked, as glTF 2.0 (`facefit export`, the editor's Export).
 //!
 //! Imports only `geom`, `io`'s plain rig types and its glTF writer, and `model`; no GPU, no UI, no global state; every
 //! result is deterministic.
 
+pub mod align;
 pub mod anchor;
 pub mod animator;
 pub mod arkit;

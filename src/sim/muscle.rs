@@ -25,13 +25,14 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-use glam::DVec3;
+use glam::{DMat3, DVec3};
 
+use super::align::{similarity, Similarity};
 use super::error::SimError;
 use super::pose::JawPose;
 use super::skin::{Pull, SimFrame, Skin};
 use crate::geom::TriMesh;
-use crate::io::rig::{Muscle, Rig};
+use crate::io::rig::{Muscle, Rig, RigReference, SphincterMuscle};
 
 /// Where a muscle pulls toward.
 #[derive(Clone, Debug, PartialEq)]
@@ -68,6 +69,15 @@ impl MuscleField {
     /// Builds the zones of `rig`'s muscles on `skin`'s rest shape. `jaw` and `skull` decide which
     /// attachments ride on the mandible (the nearer bone); `force_scale` is the force of a muscle
     /// of strength 1 at full contraction on a vertex of mean area (edge-stiffness units).
+    ///
+    /// With `reference` (an adapted model's generic, `Rig::reference`) each zone is the generic's,
+    /// vertex for vertex: taken with the generic's muscle on the generic's skin, laid onto this one
+    /// by the similarity of the two rest skins. Eqs. 21–28 carry the muscle points with the skin,
+    /// but a zone taken afresh on the adapted skin gains and loses vertices at its rim wherever the
+    /// fit moved the skin against the muscle (depressor anguli oris took the skin under a
+    /// synthetic person's mouth corner at half weight where the generic's zone gave it none), and
+    /// the same contraction then moved the two faces differently. The poles (attachments,
+    /// epicentres) stay the adapted ones, so the pulls point as the adapted anatomy says.
     pub fn new(
         rig: &Rig,
         skin_mesh: &TriMesh,
@@ -75,24 +85,33 @@ impl MuscleField {
         skull: &TriMesh,
         jaw: &TriMesh,
         force_scale: f64,
+        reference: Option<&RigReference>,
     ) -> Result<Self, SimError> {
         let frame = skin.frame();
         let rest = skin.rest_sim();
+        let space = ZoneSpace::new(rig, skin_mesh, rest, frame, reference);
         let mut zones = Vec::with_capacity(rig.muscles.len());
-        for muscle in &rig.muscles {
-            let zone = match muscle {
-                Muscle::Linear(m) => {
-                    let insertion = surface_point(skin_mesh, &m.insertion, frame, &m.name)?;
+        for (k, muscle) in rig.muscles.iter().enumerate() {
+            let zone_muscle = space.muscles.map_or(muscle, |m| &m[k]);
+            let zone = match (muscle, zone_muscle) {
+                (Muscle::Linear(m), Muscle::Linear(z)) => {
+                    // The insertion must lie on this skin even when the zone is the reference's.
+                    surface_point(skin_mesh, &m.insertion, frame, &m.name)?;
+                    let insertion = space.point(
+                        z.insertion
+                            .position(&space.skin, &skin_mesh.triangles)
+                            .to_array(),
+                    );
                     let attachment = frame.to_sim(glam::Vec3::from(m.attachment));
                     let on_jaw =
                         nearest_distance(jaw, m.attachment) < nearest_distance(skull, m.attachment);
                     let weights = linear_weights(
-                        rest,
-                        attachment,
+                        &space.rest,
+                        space.point(z.attachment),
                         insertion,
-                        f64::from(m.influence_angle_deg).to_radians(),
-                        f64::from(m.falloff_start),
-                        f64::from(m.falloff_end),
+                        f64::from(z.influence_angle_deg).to_radians(),
+                        f64::from(z.falloff_start),
+                        f64::from(z.falloff_end),
                     );
                     Zone {
                         name: m.name.clone(),
@@ -104,39 +123,12 @@ impl MuscleField {
                         vertices: weights,
                     }
                 }
-                Muscle::Sphincter(m) => {
-                    let o = frame.to_sim(glam::Vec3::from(m.centre));
-                    let pa = frame.to_sim(glam::Vec3::from(m.axis_point_a));
-                    let pb = frame.to_sim(glam::Vec3::from(m.axis_point_b));
-                    let a = f64::from(m.semi_axis_a) / frame.length;
-                    let b = f64::from(m.semi_axis_b) / frame.length;
-                    if !(a > 0.0 && b > 0.0) {
-                        return Err(SimError::BadSkin(format!(
-                            "sphincter {} has semi-axes {} and {}; both must be positive",
-                            m.name, m.semi_axis_a, m.semi_axis_b
-                        )));
-                    }
-                    let (e_a, e_b) = if m.mirror.is_none() {
-                        // Its own mirror image (the mouth's): `m^a` lies back on the curved skin,
-                        // and a plane through it would lean to that side. The plane faces along the
-                        // skin's mean normal around the epicentre instead, `e_b` in it, then `e_a`.
-                        let reach = a.max(b);
-                        let facing = rest
-                            .iter()
-                            .enumerate()
-                            .filter(|(_, p)| p.distance(o) <= reach)
-                            .map(|(v, _)| skin.tissue_normal(v))
-                            .sum::<DVec3>()
-                            .normalize_or(DVec3::Z);
-                        let reject = |v: DVec3, n: DVec3| v - n * v.dot(n);
-                        let e_b = reject(pb - o, facing).normalize_or(DVec3::Y);
-                        let e_a = reject(reject(pa - o, facing), e_b).normalize_or(DVec3::X);
-                        (e_a, e_b)
-                    } else {
-                        let e_a = (pa - o).normalize_or(DVec3::X);
-                        let e_b = ((pb - o) - e_a * (pb - o).dot(e_a)).normalize_or(DVec3::Y);
-                        (e_a, e_b)
-                    };
+                (Muscle::Sphincter(m), Muscle::Sphincter(z)) => {
+                    let (o, e_a, e_b) = sphincter_frame(m, skin, rest, |p| {
+                        frame.to_sim(glam::Vec3::from(p))
+                    }, 1.0 / frame.length)?;
+                    let (zo, ze_a, ze_b) =
+                        sphincter_frame(z, skin, &space.rest, |p| space.point(p), space.length)?;
                     Zone {
                         name: m.name.clone(),
                         strength: f64::from(m.strength),
@@ -145,9 +137,17 @@ impl MuscleField {
                             normal: e_a.cross(e_b),
                             follows_jaw: m.region == "mouth",
                         },
-                        vertices: sphincter_weights(rest, o, e_a, e_b, a, b),
+                        vertices: sphincter_weights(
+                            &space.rest,
+                            zo,
+                            ze_a,
+                            ze_b,
+                            f64::from(z.semi_axis_a) * space.length,
+                            f64::from(z.semi_axis_b) * space.length,
+                        ),
                     }
                 }
+                _ => unreachable!("ZoneSpace keeps a reference only when its muscles' kinds match"),
             };
             let vertices = zone
                 .vertices
@@ -237,6 +237,118 @@ impl MuscleField {
             }
         }
         pulls
+    }
+}
+
+/// Where the zones are taken: this skin with its own muscles, or its reference's skin and muscles
+/// laid onto it (simulation coordinates either way).
+struct ZoneSpace<'a> {
+    /// The zones' rest skin, simulation coordinates.
+    rest: Vec<DVec3>,
+    /// The zones' skin in the muscles' coordinates (for their surface points).
+    skin: Vec<glam::Vec3>,
+    /// The reference's muscles, or `None` for the rig's own.
+    muscles: Option<&'a [Muscle]>,
+    /// From the muscles' coordinates to simulation coordinates.
+    map: Similarity,
+    /// The simulation length of one unit of the muscles' coordinates.
+    length: f64,
+}
+
+impl<'a> ZoneSpace<'a> {
+    fn new(
+        rig: &Rig,
+        skin_mesh: &TriMesh,
+        rest: &[DVec3],
+        frame: SimFrame,
+        reference: Option<&'a RigReference>,
+    ) -> Self {
+        let own = || Self {
+            rest: rest.to_vec(),
+            skin: skin_mesh.positions.clone(),
+            muscles: None,
+            map: Similarity {
+                rotation: DMat3::IDENTITY,
+                scale: 1.0 / frame.length,
+                translation: -frame.origin / frame.length,
+            },
+            length: 1.0 / frame.length,
+        };
+        let Some(reference) = reference else {
+            return own();
+        };
+        let kinds_match = reference.muscles.len() == rig.muscles.len()
+            && reference.muscles.iter().zip(&rig.muscles).all(|(a, b)| {
+                a.name() == b.name()
+                    && matches!(
+                        (a, b),
+                        (Muscle::Linear(_), Muscle::Linear(_))
+                            | (Muscle::Sphincter(_), Muscle::Sphincter(_))
+                    )
+            });
+        let skin: Vec<glam::Vec3> = reference.skin.iter().map(|p| glam::Vec3::from(*p)).collect();
+        if !kinds_match || skin.len() != rest.len() {
+            return own();
+        }
+        let rest_f: Vec<glam::Vec3> = rest.iter().map(|p| p.as_vec3()).collect();
+        let Some(map) = similarity(&skin, &rest_f) else {
+            return own();
+        };
+        Self {
+            rest: skin.iter().map(|p| map.point(p.as_dvec3())).collect(),
+            skin,
+            muscles: Some(&reference.muscles),
+            map,
+            length: map.scale,
+        }
+    }
+
+    /// A point in the muscles' coordinates, in simulation coordinates.
+    fn point(&self, p: [f32; 3]) -> DVec3 {
+        self.map.point(glam::Vec3::from(p).as_dvec3())
+    }
+}
+
+/// A sphincter's epicentre and ellipse axes `(o, e_a, e_b)` on the rest skin `rest`, its points
+/// taken there by `to_sim` and its semi-axes scaled by `length`.
+fn sphincter_frame(
+    m: &SphincterMuscle,
+    skin: &Skin,
+    rest: &[DVec3],
+    to_sim: impl Fn([f32; 3]) -> DVec3,
+    length: f64,
+) -> Result<(DVec3, DVec3, DVec3), SimError> {
+    let o = to_sim(m.centre);
+    let pa = to_sim(m.axis_point_a);
+    let pb = to_sim(m.axis_point_b);
+    let a = f64::from(m.semi_axis_a) * length;
+    let b = f64::from(m.semi_axis_b) * length;
+    if !(a > 0.0 && b > 0.0) {
+        return Err(SimError::BadSkin(format!(
+            "sphincter {} has semi-axes {} and {}; both must be positive",
+            m.name, m.semi_axis_a, m.semi_axis_b
+        )));
+    }
+    if m.mirror.is_none() {
+        // Its own mirror image (the mouth's): `m^a` lies back on the curved skin, and a plane
+        // through it would lean to that side. The plane faces along the skin's mean normal around
+        // the epicentre instead, `e_b` in it, then `e_a`.
+        let reach = a.max(b);
+        let facing = rest
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| p.distance(o) <= reach)
+            .map(|(v, _)| skin.tissue_normal(v))
+            .sum::<DVec3>()
+            .normalize_or(DVec3::Z);
+        let reject = |v: DVec3, n: DVec3| v - n * v.dot(n);
+        let e_b = reject(pb - o, facing).normalize_or(DVec3::Y);
+        let e_a = reject(reject(pa - o, facing), e_b).normalize_or(DVec3::X);
+        Ok((o, e_a, e_b))
+    } else {
+        let e_a = (pa - o).normalize_or(DVec3::X);
+        let e_b = ((pb - o) - e_a * (pb - o).dot(e_a)).normalize_or(DVec3::Y);
+        Ok((o, e_a, e_b))
     }
 }
 

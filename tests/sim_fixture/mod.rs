@@ -248,6 +248,7 @@ pub fn face_n(n: usize) -> FaceModel {
         regions,
         mirror_pairs,
         tissue_anchors: None,
+        reference: None,
     };
     let jaw = tri(-60.0);
     FaceModel {

@@ -135,6 +135,7 @@ pub fn build_generic() -> GenericBuild {
         regions: regions::build_regions(&layout),
         mirror_pairs,
         tissue_anchors: None,
+        reference: None,
     };
     let albedo = albedo::paint_albedo(&shape);
     GenericBuild {

@@ -1,7 +1,7 @@
 //! Building a `Skin` from a skin mesh and its skull: lumped masses, edge and cross springs, tissue
 //! anchors and stiffness, the barrier's rest shapes, and the substep from the stability limit.
 
-use glam::DVec3;
+use glam::{DVec3, Vec3};
 
 use super::params::{SimFrame, SkinParams, SLIVER_QUALITY};
 use super::state::{Skin, Spring, StepTerms, TriangleRest};
@@ -13,11 +13,14 @@ use crate::sim::error::SimError;
 impl Skin {
     /// Sets up the skin on `skin`'s rest shape, anchored to `skull`, in `frame`: vertex `i` to the
     /// skull point `anchors[i]` when given (an adapted model's rig), otherwise to its closest skull
-    /// point.
+    /// point. `reference` is the rest skin of the generic this one was adapted from (vertex for
+    /// vertex, any frame and unit): the stiffness and the force density follow it (see
+    /// `Reference`); without it the skin is its own reference.
     pub fn new(
         skin: &TriMesh,
         skull: &TriMesh,
         anchors: Option<&[SurfacePoint]>,
+        reference: Option<&[Vec3]>,
         frame: SimFrame,
         params: SkinParams,
     ) -> Result<Self, SimError> {
@@ -34,11 +37,22 @@ impl Skin {
         }
         let n = skin.positions.len();
         let rest: Vec<DVec3> = skin.positions.iter().map(|&p| frame.to_sim(p)).collect();
+        let reference: Vec<DVec3> = match reference {
+            Some(r) if r.len() == n && r.iter().all(|p| p.is_finite()) => {
+                r.iter().map(|p| p.as_dvec3()).collect()
+            }
+            _ => rest.clone(),
+        };
 
-        // Lumped masses: a third of each adjacent triangle's area.
+        // Lumped masses: a third of each adjacent triangle's area (the reference's: see
+        // `reference_scale`).
         let mut area = vec![0.0f64; n];
         for &[a, b, c] in &skin.triangles {
-            let (pa, pb, pc) = (rest[a as usize], rest[b as usize], rest[c as usize]);
+            let (pa, pb, pc) = (
+                reference[a as usize],
+                reference[b as usize],
+                reference[c as usize],
+            );
             let third = (pb - pa).cross(pc - pa).length() / 6.0;
             for k in [a, b, c] {
                 area[k as usize] += third;
@@ -60,19 +74,21 @@ impl Skin {
             .map(|w| w.max(params.min_mass_fraction) * params.vertex_mass)
             .collect();
 
-        let mut springs: Vec<Spring> = skin
-            .edges()
-            .into_iter()
-            .filter(|(a, b)| a != b)
-            .map(|(i, j)| Spring::new(i, j, &rest))
-            .filter(|s| s.rest > 1e-12)
+        let edges: Vec<(u32, u32)> = skin.edges().into_iter().filter(|(a, b)| a != b).collect();
+        let scale = reference_scale(&edges, &rest, &reference);
+        let spring = |(i, j)| Spring::new(i, j, &rest, &reference, scale);
+        let mut springs: Vec<Spring> = edges
+            .iter()
+            .copied()
+            .map(spring)
+            .filter(|s| s.rest > 1e-12 && s.inv_rest > 0.0)
             .collect();
         let edge_springs = springs.len();
         springs.extend(
             cross_springs(&skin.triangles)
                 .into_iter()
-                .map(|(i, j)| Spring::new(i, j, &rest))
-                .filter(|s| s.rest > 1e-12),
+                .map(spring)
+                .filter(|s| s.rest > 1e-12 && s.inv_rest > 0.0),
         );
 
         let anchors = match anchors {
@@ -176,6 +192,28 @@ impl Skin {
         };
         skin_state.substep_s = skin_state.stability_limit_s() * params.step_safety;
         Ok(skin_state)
+    }
+}
+
+/// The reference's length unit in this skin's: `Σ l / Σ l_ref` over the mesh edges (1 when the
+/// skin is its own reference). An adapted skin keeps its generic's stiffness and force density
+/// vertex by vertex: each spring's strain is measured against the generic's rest length (times this
+/// scale), not its own, and each vertex's lumped area is the generic's. Then a stretch of 20 % in
+/// one region of the fit neither stiffens nor softens that region (springs with tension per unit
+/// strain are a sheet whose modulus goes as 1 / edge length, so the same pull moved a stretched
+/// region by the cube of its stretch), and the same contractions move the adapted face as they move
+/// the generic, vertex for vertex, in proportion to its size.
+fn reference_scale(edges: &[(u32, u32)], rest: &[DVec3], reference: &[DVec3]) -> f64 {
+    let (mut own, mut theirs) = (0.0, 0.0);
+    for &(i, j) in edges {
+        let (i, j) = (i as usize, j as usize);
+        own += rest[i].distance(rest[j]);
+        theirs += reference[i].distance(reference[j]);
+    }
+    if own > 0.0 && theirs > 0.0 && (own / theirs).is_finite() {
+        own / theirs
+    } else {
+        1.0
     }
 }
 

@@ -36,5 +36,5 @@ pub(super) fn skin() -> Skin {
         origin: DVec3::ZERO,
         length: 1.0,
     };
-    Skin::new(&s, &k, None, frame, SkinParams::default()).unwrap()
+    Skin::new(&s, &k, None, None, frame, SkinParams::default()).unwrap()
 }

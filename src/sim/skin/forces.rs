@@ -208,7 +208,8 @@ impl Skin {
         let mut e = 0.0;
         for (n, s) in self.springs.iter().enumerate() {
             let l = (x[s.j as usize] - x[s.i as usize]).length();
-            e += s.rest * self.spring_law(n).energy_density((l - s.rest) * s.inv_rest);
+            // Per unit of the strain's length (`1 / inv_rest`), so that −∇E is the force.
+            e += self.spring_law(n).energy_density((l - s.rest) * s.inv_rest) / s.inv_rest;
         }
         for (k, x) in x.iter().enumerate() {
             let (kn, kt) = self.tissue_k[k];

@@ -48,18 +48,23 @@ pub(super) struct Spring {
     pub(super) i: u32,
     pub(super) j: u32,
     pub(super) rest: f64,
-    /// `1 / rest`, so the step loop multiplies instead of dividing.
+    /// `1 / l_ref`: strain is `(l − rest) / l_ref`, `l_ref` the reference's rest length in this
+    /// skin's units (`rest` itself on a generic; see `build::reference_scale`). Stored inverted so
+    /// the step loop multiplies instead of dividing.
     pub(super) inv_rest: f64,
 }
 
 impl Spring {
-    pub(super) fn new(i: u32, j: u32, rest: &[DVec3]) -> Self {
+    /// The spring between `i` and `j`, at rest in `rest`, its strain measured against `reference`
+    /// (whose lengths times `scale` are this skin's units).
+    pub(super) fn new(i: u32, j: u32, rest: &[DVec3], reference: &[DVec3], scale: f64) -> Self {
         let l = (rest[i as usize] - rest[j as usize]).length();
+        let l_ref = (reference[i as usize] - reference[j as usize]).length() * scale;
         Self {
             i,
             j,
             rest: l,
-            inv_rest: if l > 0.0 { 1.0 / l } else { 0.0 },
+            inv_rest: if l_ref > 0.0 { 1.0 / l_ref } else { 0.0 },
         }
     }
 }
