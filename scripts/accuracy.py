@@ -8,6 +8,11 @@ scores the generic skin placed exactly on its truth.json correspondences: the fl
 generic's resolution allows (its chordal error against the dense truth surface), which no fit of this skin reaches.
 
     cargo build --release && python3 scripts/accuracy.py [--seeds 1 2 3 4 5] [--out docs/ACCURACY.md]
+
+A second table, `expression_transfer` (DESIGN §5: each built-in expression on the adapted model against the generic,
+relative L2 after the similarity of the rest skins), covers the real scan (Lee Perry-Smith, when ../shared/data holds
+it) and synthetic seeds 1-3 with `facefit synth`'s default options, both modes, plus each seed's generic placed on its
+truth (the perfect fit: what the person's proportions alone leave). `--transfer-only` writes just that table.
 """
 import argparse
 import os
@@ -24,7 +29,14 @@ def main():
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5])
     ap.add_argument("--triangles", type=int, default=120000)
     ap.add_argument("--out", default=None)
+    ap.add_argument("--transfer-only", action="store_true")
     a = ap.parse_args()
+    transfer = transfer_table()
+    if a.out:
+        replace_between(a.out, "<!-- transfer -->", "<!-- /transfer -->", transfer)
+    print(transfer)
+    if a.transfer_only:
+        return 0
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for seed in a.seeds:
@@ -72,11 +84,54 @@ def main():
     text = "\n".join(lines) + "\n\nSummary:\n" + "\n".join(summary) + "\n"
     print(text)
     if a.out:
-        old = open(a.out).read() if os.path.exists(a.out) else ""
-        header = old.split("<!-- table -->")[0]
-        footer = old.split("<!-- /table -->")[1] if "<!-- /table -->" in old else "\n"
-        with open(a.out, "w") as f:
-            f.write(header + "<!-- table -->\n" + text + "<!-- /table -->" + footer)
+        replace_between(a.out, "<!-- table -->", "<!-- /table -->", text)
+
+
+def replace_between(path, start, end, text):
+    """Puts TEXT between the markers START and END of the file PATH (appending them when absent)."""
+    old = open(path).read() if os.path.exists(path) else ""
+    if start in old and end in old:
+        header, rest = old.split(start, 1)
+        footer = rest.split(end, 1)[1]
+    else:
+        header, footer = old.rstrip("\n") + "\n\n", "\n"
+    with open(path, "w") as f:
+        f.write(header + start + "\n" + text + end + footer)
+
+
+EXPRESSIONS = ("happiness", "anger", "surprise", "sadness", "disgust", "shouting", "fear")
+REAL_SCAN = os.path.join(facefit_cli.ROOT, "..", "shared", "data", "lee-perry-smith", "head.obj")
+REAL_LANDMARKS = os.path.join(facefit_cli.ROOT, "assets", "real", "lee-perry-smith.landmarks.json")
+
+
+def transfer_table():
+    """The `expression_transfer` table: one row per scan and mode, one column per expression."""
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        if os.path.exists(REAL_SCAN):
+            for method in ("paper", "refined"):
+                out = os.path.join(tmp, f"lps-{method}")
+                facefit_cli.run("adapt", "--scan", REAL_SCAN, "--landmarks", REAL_LANDMARKS, "--method", method,
+                                "--out", out)
+                rows.append(("Lee Perry-Smith", method, facefit_cli.transfer(out)))
+        for seed in (1, 2, 3):
+            scan = os.path.join(tmp, f"scan{seed}")
+            facefit_cli.run("synth", "--out", scan, "--seed", seed)
+            for method in ("paper", "refined"):
+                out = os.path.join(tmp, f"fit{seed}-{method}")
+                facefit_cli.adapt(scan, method, out)
+                rows.append((f"synthetic {seed}", method, facefit_cli.transfer(out)))
+            floor = os.path.join(tmp, f"fit{seed}-truth")
+            place_on_truth(os.path.join(tmp, f"fit{seed}-paper"), os.path.join(scan, "truth.json"), floor)
+            rows.append((f"synthetic {seed}", "truth (perfect fit)", facefit_cli.transfer(floor)))
+    lines = ["| scan | mode | " + " | ".join(EXPRESSIONS) + " | worst |",
+             "| --- | --- | " + " | ".join("---:" for _ in EXPRESSIONS) + " | ---: |"]
+    for scan, method, t in rows:
+        lines.append(f"| {scan} | {method} | " + " | ".join(f"{t[e]:.3f}" for e in EXPRESSIONS) +
+                     f" | {max(t.values()):.3f} |")
+    fits = [t for _, method, t in rows if not method.startswith("truth")]
+    worst = ", ".join(f"{e} {max(t[e] for t in fits):.3f}" for e in EXPRESSIONS)
+    return "\n".join(lines) + f"\n\nWorst over the fits, per expression: {worst}.\n"
 
 
 def place_on_truth(fit_dir, truth_json, out):

@@ -44,3 +44,8 @@ def adapt(scan_dir, method, out):
 def evaluate(adapted, scan_dir):
     """`facefit eval` of the model folder ADAPTED against SCAN_DIR's truth.json, as a dict."""
     return json.loads(run("eval", "--adapted", adapted, "--truth", os.path.join(scan_dir, "truth.json")))
+
+
+def transfer(adapted):
+    """`expression_transfer` of `facefit eval` for the model folder ADAPTED, as {expression: relative L2}."""
+    return json.loads(run("eval", "--adapted", adapted))["expression_transfer"]
