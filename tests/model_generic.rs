@@ -227,7 +227,21 @@ fn the_bundled_folder_reloads_and_rebuilds_byte_for_byte() {
         );
     }
     let loaded = load_model(&assets()).unwrap();
-    assert_eq!(loaded.rig, g.model.rig);
+    // A loaded generic is its own reference (`Rig::reference`), which is never written.
+    let reference = loaded
+        .rig
+        .reference
+        .clone()
+        .expect("a loaded generic refers to itself");
+    assert_eq!(reference.muscles, loaded.rig.muscles);
+    assert_eq!(reference.skin.len(), loaded.skin.positions.len());
+    assert_eq!(
+        facefit::io::rig::Rig {
+            reference: None,
+            ..loaded.rig.clone()
+        },
+        g.model.rig
+    );
     assert_eq!(loaded.skin.triangles, g.model.skin.triangles);
     assert_eq!(loaded.right_eye_vertices, g.model.right_eye_vertices);
     assert_eq!(loaded.teeth_lower.triangles, g.model.teeth_lower.triangles);

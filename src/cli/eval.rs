@@ -60,13 +60,17 @@ pub fn run(args: &EvalArgs) -> anyhow::Result<()> {
     }
     let generic = crate::model::folder::load_model(&args.generic)
         .with_context(|| format!("cannot load the generic model {}", args.generic.display()))?;
-    let transfer = crate::sim::compare::expression_transfer(&generic, &model).with_context(|| {
-        format!(
-            "cannot compare the expressions of {} with the generic's",
-            args.adapted.display()
-        )
-    })?;
-    figures.insert("expression_transfer".into(), serde_json::to_value(transfer)?);
+    let transfer =
+        crate::sim::compare::expression_transfer(&generic, &model).with_context(|| {
+            format!(
+                "cannot compare the expressions of {} with the generic's",
+                args.adapted.display()
+            )
+        })?;
+    figures.insert(
+        "expression_transfer".into(),
+        serde_json::to_value(transfer)?,
+    );
     println!("{}", serde_json::to_string_pretty(&figures)?);
     Ok(())
 }

@@ -66,7 +66,11 @@ fn nearest_rotation(m: DMat3) -> Option<DMat3> {
     let mut r = m * (1.0 / norm);
     for _ in 0..100 {
         let next = (r + r.inverse().transpose()) * 0.5;
-        let change = (next - r).to_cols_array().iter().map(|x| x.abs()).sum::<f64>();
+        let change = (next - r)
+            .to_cols_array()
+            .iter()
+            .map(|x| x.abs())
+            .sum::<f64>();
         r = next;
         if change < 1e-13 {
             break;
@@ -84,7 +88,11 @@ mod tests {
         let pts: Vec<Vec3> = (0..40)
             .map(|i| {
                 let t = i as f32 * 0.7;
-                Vec3::new(t.sin() * 30.0, (t * 1.3).cos() * 20.0, t.cos() * 10.0 + i as f32)
+                Vec3::new(
+                    t.sin() * 30.0,
+                    (t * 1.3).cos() * 20.0,
+                    t.cos() * 10.0 + i as f32,
+                )
             })
             .collect();
         let turn = glam::Mat3::from_rotation_y(0.5) * glam::Mat3::from_rotation_x(-0.3);

@@ -2,7 +2,7 @@
 //! after Waters 1987 and Zhang et al. 2003).
 //!
 //! Each muscle's *zone of influence* is computed once, on the rest skin, as a weight in [0, 1] per
-//! vertex. A contraction `c ∈ [0, 1]` then pulls every vertex of the zone with the force
+//! vertex (on an adapted model: its generic's zone, vertex for vertex; see `MuscleField::new`). A contraction `c ∈ [0, 1]` then pulls every vertex of the zone with the force
 //! `c · strength · muscle_force · weight · area_weight`, in units of the edge stiffness (so the same
 //! contraction moves a face by the same fraction of its IOD whatever its size), toward
 //! - the attachment point, for a linear muscle (the attachment follows the mandible when it lies on
@@ -95,8 +95,9 @@ impl MuscleField {
             let zone_muscle = space.muscles.map_or(muscle, |m| &m[k]);
             let zone = match (muscle, zone_muscle) {
                 (Muscle::Linear(m), Muscle::Linear(z)) => {
-                    // The insertion must lie on this skin even when the zone is the reference's.
+                    // Both insertions index this skin's triangles (the reference shares them).
                     surface_point(skin_mesh, &m.insertion, frame, &m.name)?;
+                    surface_point(skin_mesh, &z.insertion, frame, &z.name)?;
                     let insertion = space.point(
                         z.insertion
                             .position(&space.skin, &skin_mesh.triangles)
@@ -124,9 +125,13 @@ impl MuscleField {
                     }
                 }
                 (Muscle::Sphincter(m), Muscle::Sphincter(z)) => {
-                    let (o, e_a, e_b) = sphincter_frame(m, skin, rest, |p| {
-                        frame.to_sim(glam::Vec3::from(p))
-                    }, 1.0 / frame.length)?;
+                    let (o, e_a, e_b) = sphincter_frame(
+                        m,
+                        skin,
+                        rest,
+                        |p| frame.to_sim(glam::Vec3::from(p)),
+                        1.0 / frame.length,
+                    )?;
                     let (zo, ze_a, ze_b) =
                         sphincter_frame(z, skin, &space.rest, |p| space.point(p), space.length)?;
                     Zone {
@@ -286,7 +291,11 @@ impl<'a> ZoneSpace<'a> {
                             | (Muscle::Sphincter(_), Muscle::Sphincter(_))
                     )
             });
-        let skin: Vec<glam::Vec3> = reference.skin.iter().map(|p| glam::Vec3::from(*p)).collect();
+        let skin: Vec<glam::Vec3> = reference
+            .skin
+            .iter()
+            .map(|p| glam::Vec3::from(*p))
+            .collect();
         if !kinds_match || skin.len() != rest.len() {
             return own();
         }

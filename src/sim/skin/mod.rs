@@ -24,6 +24,11 @@
 //! skin that rests on the mandible follows it by its weights and the rest of the sheet is dragged
 //! along elastically.
 //!
+//! **Adapted skins.** Strain is measured against the rest lengths of a reference skin, and the
+//! lumped areas are its: the generic an adapted model came from (`Rig::reference`), the skin itself
+//! otherwise. An adapted face then has its generic's stiffness and force density vertex for vertex,
+//! wherever the fit stretched it (see `build::reference_scale`).
+//!
 //! **Units.** Internally every position is divided by the model's inter-ocular distance (IOD) about
 //! the eye midpoint ([`SimFrame`]): a model in metres and the same model in millimetres run the
 //! identical computation. Tension is per unit strain, muscle force per unit of the edge stiffness, so
