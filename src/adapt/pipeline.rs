@@ -324,27 +324,36 @@ pub(super) fn run_stages(
     let global = adapt_global(generic, &landmarks, options.axis_depth_iod)?;
     timings.global = ms(t);
 
-    // §3.3: local adaptation (Eqs. 17–20), then the fill of unmatched vertices.
+    // §3.3: local adaptation (Eqs. 17–20), then the fill of unmatched vertices. In refined mode the
+    // refinement starts from the global stage, not from this, so the two run side by side; the local
+    // skin is the refined mode's answer only where its normal equations cannot be solved.
     control.check()?;
     control.report(0.05, "local");
-    let t = Instant::now();
-    let local = adapt_local(
-        prepared,
-        generic,
-        scan,
-        &landmarks,
-        &global,
-        options,
-        &mut warnings,
-    );
-    timings.local = ms(t);
-
-    // Refined mode (beyond the paper).
-    control.check()?;
-    let t = Instant::now();
+    let local_stage = || {
+        let t = Instant::now();
+        let mut local_warnings = Vec::new();
+        let local = adapt_local(
+            prepared,
+            generic,
+            scan,
+            &landmarks,
+            &global,
+            options,
+            &mut local_warnings,
+        );
+        (local, local_warnings, ms(t))
+    };
     let mut next_warm = None;
-    let refined_aligned = match (options.method, prepared.scan_bvh.as_ref()) {
-        (Method::Refined, Some(bvh)) => {
+    let t = Instant::now();
+    let (local, refined_aligned) = match (options.method, prepared.scan_bvh.as_ref()) {
+        (Method::Paper, _) => (local_stage(), None),
+        (Method::Refined, None) => {
+            return Err(AdaptError::Internal(
+                "the refined mode needs the scan's BVH".into(),
+            ))
+        }
+        (Method::Refined, Some(bvh)) => std::thread::scope(|threads| {
+            let local = threads.spawn(local_stage);
             let source_landmarks = &landmarks.source_landmarks;
             let targets = landmarks
                 .target_points
@@ -363,7 +372,6 @@ pub(super) fn run_stages(
                     triangles: &generic.skin.triangles,
                     neighbours: &prepared.bindings.neighbours,
                     global: &global.skin,
-                    local: &local.skin,
                     regions: &generic.rig.regions,
                     landmarks: source_landmarks,
                     targets: &targets,
@@ -373,20 +381,25 @@ pub(super) fn run_stages(
                     previous: warm.and_then(|w| w.trace_for(prepared, options, source_landmarks)),
                     record,
                 },
-            )?;
+            );
+            let local = local
+                .join()
+                .map_err(|_| AdaptError::Internal("the local stage's thread panicked".into()))?;
+            let refined = refined?;
             next_warm = refined
                 .trace
                 .map(|trace| WarmStart::new(prepared, options, source_landmarks, trace));
-            Some(refined.skin)
-        }
-        (Method::Refined, None) => {
-            return Err(AdaptError::Scan(
-                "internal: the refined mode needs the scan's BVH".into(),
-            ))
-        }
-        (Method::Paper, _) => None,
+            Ok::<_, AdaptError>((local, refined.skin))
+        })?,
     };
-    timings.refine = ms(t);
+    let (local, local_warnings, local_ms) = local;
+    warnings.extend(local_warnings);
+    timings.local = local_ms;
+    // In refined mode the refinement's wall time, which covers the local stage run beside it.
+    timings.refine = match options.method {
+        Method::Paper => 0.0,
+        Method::Refined => ms(t) - timings.local,
+    };
     let final_aligned = refined_aligned.as_ref().unwrap_or(&local.skin);
 
     // §3.4: muscle layer adaptation (Eqs. 21–30), then the parts that ride along.

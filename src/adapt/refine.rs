@@ -45,7 +45,7 @@ use glam::{DAffine3, DMat4, DVec3, DVec4, Vec3};
 use super::control::{Cancelled, Control};
 use super::global::{try_inverse, TransformF32 as _};
 use super::refine_normal::{Normal, PatternCache, SolveKey, SolveTrace};
-use crate::geom::bvh::MeshBvh;
+use crate::geom::bvh::{ClosestPoint, MeshBvh};
 use crate::geom::quality::flipped_triangle_ids;
 use crate::geom::{SurfacePoint, TriMesh};
 use crate::io::rig::Regions;
@@ -170,8 +170,6 @@ pub struct RefineInput<'a> {
     pub neighbours: &'a [Vec<u32>],
     /// The global adaptation, aligned frame.
     pub global: &'a [Vec3],
-    /// The paper's §3.3 result, aligned frame: returned if the normal equations cannot be solved.
-    pub local: &'a [Vec3],
     /// The generic's regions (the eye and mouth loops are masked).
     pub regions: &'a Regions,
     /// The generic's six landmarks on its skin.
@@ -192,14 +190,15 @@ pub struct RefineMemo<'a> {
 
 /// The refined skin (aligned frame) and, when asked for, its trace.
 pub struct Refined {
-    /// The skin.
-    pub skin: Vec<Vec3>,
-    /// What the fit did (`RefineMemo::record`); `None` also when it fell back to the local skin.
+    /// The skin; `None` when the normal equations cannot be solved (the caller keeps the paper's
+    /// §3.3 result).
+    pub skin: Option<Vec<Vec3>>,
+    /// What the fit did (`RefineMemo::record`); `None` also when it could not solve.
     pub trace: Option<RefineTrace>,
 }
 
-/// Refines the global adaptation onto the scan (see the module's doc). The local skin is returned
-/// unchanged if the normal equations cannot be solved. Checks `control` before each iteration.
+/// Refines the global adaptation onto the scan (see the module's doc). Checks `control` before each
+/// iteration.
 pub fn refine(
     control: &RefineControl<'_>,
     options: &RefineOptions,
@@ -213,13 +212,12 @@ pub fn refine(
         triangles,
         neighbours,
         global,
-        local,
         regions,
         landmarks,
         targets,
     } = *input;
     let fallback = || Refined {
-        skin: local.to_vec(),
+        skin: None,
         trace: None,
     };
     let n = global.len();
@@ -365,7 +363,7 @@ pub fn refine(
         }
     }
     Ok(Refined {
-        skin: x,
+        skin: Some(x),
         trace: memo.record.then_some(trace),
     })
 }
@@ -453,7 +451,7 @@ impl Matcher<'_> {
         // One batch call for all vertices: it orders the queries so that neighbouring walks share the
         // cache (`MeshBvh::closest_points_within`). Masked and known vertices get no search (a
         // negative bound).
-        let found = self.bvh.closest_points_within(&queries, |i| {
+        let bound = |i: usize| {
             if self.masked[i] || known[i] {
                 return -1.0;
             }
@@ -465,7 +463,8 @@ impl Matcher<'_> {
                 bound = bound.min(reach(queries[i], h.point));
             }
             bound
-        });
+        };
+        let found = closest_points_in_halves(self.bvh, &queries, &bound);
         for (i, hit) in found.into_iter().enumerate() {
             if !known[i] {
                 hits[i] = hit.map(|c| {
@@ -569,4 +568,42 @@ fn fit_affine(
         translation,
     };
     (linear.is_finite() && translation.is_finite() && linear.determinant() > 0.0).then_some(fit)
+}
+
+/// `MeshBvh::closest_points_within` on two threads, each taking the points on one side of their
+/// median x (so each half's walks stay together in the tree, as the batch call's ordering wants).
+/// The answers are the one-thread call's, in the caller's order.
+fn closest_points_in_halves(
+    bvh: &MeshBvh,
+    points: &[Vec3],
+    bound: &(dyn Fn(usize) -> f32 + Sync),
+) -> Vec<Option<ClosestPoint>> {
+    // Below this many points a second thread costs more than it saves.
+    const SPLIT_AT: usize = 1024;
+    if points.len() < SPLIT_AT {
+        return bvh.closest_points_within(points, bound);
+    }
+    let mut order: Vec<u32> = (0..points.len() as u32).collect();
+    let mid = points.len() / 2;
+    order.select_nth_unstable_by(mid, |&a, &b| {
+        points[a as usize].x.total_cmp(&points[b as usize].x)
+    });
+    let (left, right) = order.split_at(mid);
+    let half = |ids: &[u32]| {
+        let pts: Vec<Vec3> = ids.iter().map(|&i| points[i as usize]).collect();
+        bvh.closest_points_within(&pts, |j| bound(ids[j] as usize))
+    };
+    let (a, b) = std::thread::scope(|threads| {
+        let other = threads.spawn(|| half(right));
+        let a = half(left);
+        // As the one-thread call would: a panic of the walk (none is known) goes on up.
+        (a, other.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+    });
+    let mut out = vec![None; points.len()];
+    for (ids, found) in [(left, a), (right, b)] {
+        for (&i, hit) in ids.iter().zip(found) {
+            out[i as usize] = hit;
+        }
+    }
+    out
 }

@@ -1,10 +1,11 @@
 //! The editor's pipeline seam (`session::Pipeline`) implemented with the real `adapt` layer.
 
 use std::sync::atomic::AtomicBool;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use super::session::{Fit, Pipeline, PipelineOutput, ProgressFn};
 use crate::adapt::landmarks::Located;
+use crate::adapt::warm::{run_prepared_warm, WarmStart};
 use crate::adapt::{AdaptError, AdaptOptions, Control, Prepared, TargetLandmarks};
 use crate::geom::TriMesh;
 use crate::model::FaceModel;
@@ -15,6 +16,8 @@ pub struct AdaptPipeline {
     generic: Arc<FaceModel>,
     scan: Arc<TriMesh>,
     prepared: Prepared,
+    /// What the last refined fit leaves for a warm re-fit (`adapt::warm`).
+    warm: Mutex<Option<Arc<WarmStart>>>,
 }
 
 impl AdaptPipeline {
@@ -25,6 +28,7 @@ impl AdaptPipeline {
             generic,
             scan,
             prepared,
+            warm: Mutex::new(None),
         }
     }
 }
@@ -42,7 +46,13 @@ impl Pipeline for AdaptPipeline {
             method: fit.method(),
             ..AdaptOptions::default()
         };
-        let adapted = crate::adapt::pipeline::run_prepared(
+        // A warm re-fit replays the last refined fit; the cold one that confirms a drag does not, but
+        // leaves its record for the next drag.
+        let start = match fit {
+            Fit::RefinedWarm => self.warm.lock().unwrap_or_else(|e| e.into_inner()).clone(),
+            _ => None,
+        };
+        let (adapted, next) = run_prepared_warm(
             &self.prepared,
             &self.generic,
             &self.scan,
@@ -50,7 +60,11 @@ impl Pipeline for AdaptPipeline {
             Some(generic.map(|l| l.surface)),
             &options,
             &Control::new(cancel, progress),
+            start.as_deref(),
         )?;
+        if let Some(next) = next {
+            *self.warm.lock().unwrap_or_else(|e| e.into_inner()) = Some(Arc::new(next));
+        }
         let t = &adapted.timings;
         let local = adapted
             .stages
