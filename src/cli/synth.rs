@@ -1,4 +1,4 @@
-//! `facefit synth --out DIR [--seed N] [--triangles N] [--noise MM] [--holes] [--pose frontal|random]
+//! `facefit synth --out DIR [--seed N] [--family realistic|uniform] [--triangles N] [--noise MM] [--holes] [--pose frontal|random]
 //! [--units mm|m] [--atlas single|two-view]` (DESIGN §5): a synthetic scan with ground truth.
 
 use std::path::PathBuf;
@@ -9,13 +9,14 @@ use clap::{Args, ValueEnum};
 
 use crate::synth::options::{MAX_TRIANGLES, MIN_TRIANGLES};
 use crate::synth::write::{write_scan_with_progress, SCAN_FILES};
-use crate::synth::{generate, Atlas, Pose, SynthOptions, Units};
+use crate::synth::{generate, Atlas, Family, Pose, SynthOptions, Units};
 
 /// Arguments of `facefit synth`.
 #[derive(Debug, Args)]
 #[command(after_help = "\
 Examples:
   facefit synth --out person --seed 2
+  facefit synth --out old-figure --seed 2 --family uniform
   facefit synth --out stereo --seed 4 --atlas two-view --noise 0.1 --holes
   facefit synth --out turned --pose random --units m --triangles 480000")]
 pub struct SynthArgs {
@@ -29,6 +30,11 @@ pub struct SynthArgs {
     /// Seeds the person, the sampling, the noise, the holes and the pose.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// The family of faces: realistic (correlated proportions, asymmetry, tissue thickness, a smooth
+    /// warp off the generic's chart) or uniform (each parameter ±20 % alone, mirror-symmetric: the
+    /// family of earlier figures, reproduced exactly).
+    #[arg(long, value_enum, default_value_t = FamilyArg::Realistic)]
+    pub family: FamilyArg,
     /// Triangles in the scan (10,000 to 2,000,000; met within ±5 %).
     #[arg(long, default_value_t = crate::synth::options::DEFAULT_TRIANGLES,
           value_parser = parse_triangles)]
@@ -49,6 +55,15 @@ pub struct SynthArgs {
     /// on the left, the left half on the right) with a UV seam at the midline, as stereo rigs deliver.
     #[arg(long, value_enum, default_value_t = AtlasArg::Single)]
     pub atlas: AtlasArg,
+}
+
+/// `--family`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum FamilyArg {
+    /// Correlated Farkas-style proportions with asymmetry, tissue thickness and a smooth space warp.
+    Realistic,
+    /// Every parameter scaled by its own 0.8–1.2, mirror-symmetric.
+    Uniform,
 }
 
 /// `--atlas`.
@@ -105,6 +120,10 @@ impl SynthArgs {
     /// The generator's options.
     pub fn options(&self) -> SynthOptions {
         SynthOptions {
+            family: match self.family {
+                FamilyArg::Realistic => Family::Realistic,
+                FamilyArg::Uniform => Family::Uniform,
+            },
             seed: self.seed,
             triangles: self.triangles,
             noise_mm: self.noise,
@@ -155,7 +174,8 @@ pub fn run(args: &SynthArgs, quiet: bool) -> anyhow::Result<()> {
     bar.finish_and_clear();
     if !quiet {
         eprintln!(
-            "synth: seed {} → {} ({} triangles, {} vertices, noise {} mm, {}, pose {}, units {}, atlas {}) in {:.2} s",
+            "synth: {} seed {} → {} ({} triangles, {} vertices, noise {} mm, {}, pose {}, units {}, atlas {}) in {:.2} s",
+            options.family.name(),
             options.seed,
             args.out.display(),
             scan.scan.triangle_count(),

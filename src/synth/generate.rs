@@ -69,13 +69,18 @@ pub fn generate(options: &SynthOptions) -> SynthScan {
     generate_with(&GenericCharts::of_bundled_generic(), options)
 }
 
-/// A synthetic scan of the person of `options.seed` with ground truth at `generic`'s chart coordinates
-/// (build them once with `GenericCharts::of_model` to generate many scans).
+/// A synthetic scan of the person of `options.seed` in `options.family` with ground truth at
+/// `generic`'s chart coordinates (build them once with `GenericCharts::of_model` to generate many scans).
 pub fn generate_with(generic: &GenericCharts, options: &SynthOptions) -> SynthScan {
-    generate_from(&Person::new(options.seed), generic, options)
+    generate_from(
+        &Person::of_family(options.seed, options.family),
+        generic,
+        options,
+    )
 }
 
-/// Scans `surface` as `options` asks; `generic` supplies the chart coordinates the truth is given at.
+/// Scans `surface` as `options` asks (its `family` is not used: `surface` is the person);
+/// `generic` supplies the chart coordinates the truth is given at.
 /// Deterministic: the same inputs give the same scan, bit for bit.
 pub fn generate_from(
     surface: &Person,

@@ -1,4 +1,4 @@
-//! What a synthetic scan should look like: the person (seed), the sampling density, the scanner
+//! What a synthetic scan should look like: the person (family and seed), the sampling density, the scanner
 //! artefacts, the pose and the units (DESIGN §5, `facefit synth`).
 
 /// Fewest triangles `generate` samples; smaller requests are raised to this.
@@ -68,10 +68,35 @@ impl Atlas {
     }
 }
 
+/// Which family of faces the person is drawn from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Family {
+    /// Correlated Farkas-style proportions (`FaceParams::realistic_person`), mild left/right asymmetry,
+    /// soft-tissue thickness and a smooth warp of space (`synth::warp`), so that the truth's chart is
+    /// not the generic's cylinder.
+    #[default]
+    Realistic,
+    /// Every parameter scaled independently by 0.8–1.2 (`FaceParams::person`), mirror-symmetric, over
+    /// the generic's cylindrical chart: the family of earlier figures, reproduced bit for bit.
+    Uniform,
+}
+
+impl Family {
+    /// The name `--family` takes: `realistic` or `uniform`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Family::Realistic => "realistic",
+            Family::Uniform => "uniform",
+        }
+    }
+}
+
 /// Everything that determines a synthetic scan; `generate` is a pure function of it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SynthOptions {
-    /// Seeds the person (`FaceParams::person`), the triangulation's jitter, the noise, the holes and the
+    /// The family the person is drawn from.
+    pub family: Family,
+    /// Seeds the person (of `family`), the triangulation's jitter, the noise, the holes and the
     /// pose.
     pub seed: u64,
     /// Requested triangle count of the scan, `MIN_TRIANGLES..=MAX_TRIANGLES`; met within ±5 % (also with
@@ -96,6 +121,7 @@ pub struct SynthOptions {
 impl Default for SynthOptions {
     fn default() -> Self {
         Self {
+            family: Family::Realistic,
             seed: 0,
             triangles: DEFAULT_TRIANGLES,
             noise_mm: 0.0,

@@ -5,7 +5,9 @@ use glam::{Vec2, Vec3};
 
 use crate::model::shape::{FaceParams, FaceShape, Features};
 
+use super::options::Family;
 use super::rng::Rng;
+use super::warp::PersonWarp;
 
 /// Reflectances (sRGB in [0, 1]) of the parts the reflectance image shows.
 const BROW: Vec3 = Vec3::new(0.26, 0.19, 0.15);
@@ -18,20 +20,35 @@ const IRIS: Vec3 = Vec3::new(0.11, 0.08, 0.07);
 /// A person of the face family with a skin tone.
 #[derive(Clone, Debug)]
 pub struct Person {
-    /// The face.
+    /// The parametric face.
     pub shape: FaceShape,
+    /// The realistic family's tissue thickness, asymmetry and space warp on top of `shape` (`None`: the
+    /// surface is `shape`'s own).
+    pub warp: Option<PersonWarp>,
     /// Skin reflectance, sRGB in [0, 1].
     pub skin_tone: Vec3,
 }
 
 impl Person {
-    /// The person of `seed`: `FaceParams::person(seed)` and a seeded skin tone (lighter or darker, warmer
-    /// or cooler than an average light skin).
+    /// The person of `seed` in the uniform family: `FaceParams::person(seed)` and a seeded skin tone
+    /// (lighter or darker, warmer or cooler than an average light skin).
     pub fn new(seed: u64) -> Self {
         Self::with_params(FaceParams::person(seed), seed)
     }
 
-    /// A person with given face parameters and the skin tone of `seed`.
+    /// The person of `seed` in `family`: for the realistic family `FaceParams::realistic_person(seed)`
+    /// under the warp `PersonWarp::new(seed)`; the skin tone of `seed` in either.
+    pub fn of_family(seed: u64, family: Family) -> Self {
+        match family {
+            Family::Uniform => Self::new(seed),
+            Family::Realistic => Self {
+                warp: Some(PersonWarp::new(seed)),
+                ..Self::with_params(FaceParams::realistic_person(seed), seed)
+            },
+        }
+    }
+
+    /// A person with given face parameters, no warp, and the skin tone of `seed`.
     pub fn with_params(params: FaceParams, seed: u64) -> Self {
         let mut rng = Rng::new(seed, 0x736b_696e);
         let lightness = rng.range(0.72, 1.04);
@@ -39,6 +56,7 @@ impl Person {
         let base = Vec3::new(0.86, 0.66, 0.54);
         Self {
             shape: FaceShape::new(params),
+            warp: None,
             skin_tone: (base * lightness + Vec3::new(warmth, 0.0, -warmth))
                 .clamp(Vec3::ZERO, Vec3::ONE),
         }
@@ -66,7 +84,10 @@ impl Person {
 
     /// The surface point (mm, generic frame) at chart coordinate `c`.
     pub fn point(&self, c: Vec2) -> Vec3 {
-        self.shape.point(c)
+        match &self.warp {
+            Some(warp) => warp.apply(&self.shape, c),
+            None => self.shape.point(c),
+        }
     }
 
     /// The reflectance at `c`, sRGB in [0, 1].

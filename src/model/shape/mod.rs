@@ -30,7 +30,7 @@ mod curves;
 mod eyes;
 mod features;
 mod head;
-mod params;
+pub mod params;
 mod relief;
 mod surface;
 

@@ -97,6 +97,43 @@ impl FaceParams {
         g.zip_with(&g, |v, _| v * (0.8 + 0.4 * rng.unit()))
     }
 
+    /// A person of the realistic family: each parameter the generic's times `1 + δ`, where δ is a
+    /// Gaussian whose standard deviation is the parameter's `SPREAD` (5.5–7.5 %, Farkas-style) and which
+    /// is correlated with the others through the four principal modes of `MODE_LOADINGS` (overall size,
+    /// face height against width, nose with midface, jaw) plus an independent part. Every draw is a
+    /// standard normal truncated at ±`TRUNCATION_SD` and rescaled to unit variance, and every factor is
+    /// clamped into the uniform family's [0.8, 1.2] box, so a realistic person is always a face the
+    /// uniform family could have drawn. Deterministic per seed, a different stream from `person`.
+    pub fn realistic_person(seed: u64) -> Self {
+        let mut rng = Rng::from_state(seed ^ 0xBB67_AE85_84CA_A73B);
+        let modes: [f32; MODE_COUNT] = std::array::from_fn(|_| truncated_normal(&mut rng));
+        let factors: [f32; PARAM_COUNT] = std::array::from_fn(|i| {
+            let shared: f32 = (0..MODE_COUNT)
+                .map(|k| MODE_LOADINGS[i][k] * modes[k])
+                .sum();
+            let own = independent_spread(i) * truncated_normal(&mut rng);
+            (1.0 + shared + own).clamp(0.8, 1.2)
+        });
+        let mut i = 0;
+        let g = Self::generic();
+        g.zip_with(&g, |v, _| {
+            i += 1;
+            v * factors[i - 1]
+        })
+    }
+
+    /// The parameters in field order (the order of `PARAM_NAMES`, `SPREAD` and `MODE_LOADINGS`).
+    pub fn values(&self) -> [f32; PARAM_COUNT] {
+        let mut out = [0.0; PARAM_COUNT];
+        let mut i = 0;
+        self.zip_with(self, |v, _| {
+            out[i] = v;
+            i += 1;
+            v
+        });
+        out
+    }
+
     /// The face a fraction `t` of the way from `self` to `other`, parameter by parameter: with
     /// `t` = 0.5, a person half as far from the generic (tests/sim_adapted.rs compares how an
     /// expression's transfer degrades with that distance).
@@ -130,6 +167,120 @@ impl FaceParams {
             head_width_mm: f(self.head_width_mm, other.head_width_mm),
             head_depth_mm: f(self.head_depth_mm, other.head_depth_mm),
             forehead_slope_deg: f(self.forehead_slope_deg, other.forehead_slope_deg),
+        }
+    }
+}
+
+/// Number of `FaceParams` fields.
+pub const PARAM_COUNT: usize = 22;
+
+/// The fields' names in field order.
+pub const PARAM_NAMES: [&str; PARAM_COUNT] = [
+    "intercanthal_width_mm",
+    "biocular_width_mm",
+    "eye_fissure_height_mm",
+    "nasion_height_mm",
+    "nose_height_mm",
+    "nose_width_mm",
+    "nose_protrusion_mm",
+    "upper_lip_height_mm",
+    "mouth_width_mm",
+    "upper_vermilion_mm",
+    "lower_vermilion_mm",
+    "lip_fullness_mm",
+    "lower_face_height_mm",
+    "chin_projection_mm",
+    "cheekbone_prominence_mm",
+    "brow_ridge_mm",
+    "eye_recess_mm",
+    "face_width_mm",
+    "jaw_width_mm",
+    "head_width_mm",
+    "head_depth_mm",
+    "forehead_slope_deg",
+];
+
+/// Standard deviation of each parameter in the realistic family, as a fraction of the generic's value,
+/// in field order. Farkas 1994 reports coefficients of variation of about 4–5 % for the large widths
+/// (zy–zy, eu–eu, ex–ex), 6–8 % for the nose, mouth and lower-face measures and more for small
+/// soft-tissue measures; the family keeps every one inside the 5–8 % band (5.5 % for the large widths,
+/// 7.5 % for the shape amplitudes).
+pub const SPREAD: [f32; PARAM_COUNT] = [
+    0.070, 0.055, 0.070, 0.075, 0.065, 0.070, 0.075, 0.070, 0.065, 0.075, 0.075, //
+    0.075, 0.070, 0.075, 0.075, 0.075, 0.075, 0.055, 0.065, 0.055, 0.055, 0.075,
+];
+
+/// Number of principal modes of the realistic family.
+pub const MODE_COUNT: usize = 4;
+
+/// The modes' names, in column order of `MODE_LOADINGS`.
+pub const MODE_NAMES: [&str; MODE_COUNT] =
+    ["size", "height_vs_width", "nose_with_midface", "jaw"];
+
+/// Fractional change of each parameter (row, field order) per standard deviation of each mode (column):
+/// size scales every length alike; height-against-width lengthens the face's vertical measures and
+/// narrows its widths (the facial index); nose-with-midface enlarges the nose together with the midface
+/// height and projection (nasion, upper lip, cheekbones); jaw widens and lengthens the mandible and
+/// projects the chin. The rest of each parameter's `SPREAD` is its own.
+pub const MODE_LOADINGS: [[f32; MODE_COUNT]; PARAM_COUNT] = [
+    [0.035, -0.015, 0.020, 0.0],   // intercanthal width
+    [0.035, -0.015, 0.0, 0.0],     // biocular width
+    [0.035, 0.0, 0.0, 0.0],        // eye fissure height
+    [0.035, 0.015, 0.030, 0.0],    // nasion height
+    [0.035, 0.025, 0.030, 0.0],    // nose height
+    [0.035, -0.015, 0.035, 0.0],   // nose width
+    [0.035, 0.0, 0.045, 0.0],      // nose protrusion
+    [0.035, 0.025, 0.025, 0.0],    // upper lip height
+    [0.035, -0.015, 0.0, 0.010],   // mouth width
+    [0.035, 0.0, 0.0, 0.0],        // upper vermilion
+    [0.035, 0.0, 0.0, 0.0],        // lower vermilion
+    [0.035, 0.0, 0.0, 0.0],        // lip fullness
+    [0.035, 0.030, 0.0, 0.035],    // lower face height
+    [0.035, 0.0, 0.0, 0.050],      // chin projection
+    [0.035, 0.0, 0.030, 0.0],      // cheekbone prominence
+    [0.035, 0.0, 0.015, 0.0],      // brow ridge
+    [0.035, 0.0, 0.0, 0.0],        // eye recess
+    [0.035, -0.025, 0.0, 0.015],   // face width
+    [0.035, -0.020, 0.0, 0.040],   // jaw width
+    [0.035, -0.020, 0.0, 0.0],     // head width
+    [0.035, 0.0, 0.0, 0.0],        // head depth
+    [0.0, 0.0, 0.0, 0.0],          // forehead slope
+];
+
+/// Where the realistic family truncates its standard normal draws, in standard deviations.
+pub const TRUNCATION_SD: f32 = 2.5;
+
+/// Standard deviation of a standard normal truncated at ±`TRUNCATION_SD`: 1 − 2aφ(a)/(2Φ(a) − 1) is its
+/// variance for a = 2.5.
+const TRUNCATED_SD: f32 = 0.954_5;
+
+/// The part of parameter `i`'s spread its modes leave over: √(SPREAD² − Σ loading²).
+fn independent_spread(i: usize) -> f32 {
+    let shared: f32 = MODE_LOADINGS[i].iter().map(|l| l * l).sum();
+    (SPREAD[i] * SPREAD[i] - shared).max(0.0).sqrt()
+}
+
+/// The realistic family's designed correlation of parameters `i` and `j` (before truncation and the
+/// clamp, which change it by well under 0.01): the modes' shared covariance over the two spreads.
+pub fn designed_correlation(i: usize, j: usize) -> f32 {
+    if i == j {
+        return 1.0;
+    }
+    let shared: f32 = (0..MODE_COUNT)
+        .map(|k| MODE_LOADINGS[i][k] * MODE_LOADINGS[j][k])
+        .sum();
+    shared / (SPREAD[i] * SPREAD[j])
+}
+
+/// A standard normal draw truncated at ±`TRUNCATION_SD` (redrawn outside) and rescaled to unit variance:
+/// Box–Muller on two uniforms.
+fn truncated_normal(rng: &mut Rng) -> f32 {
+    loop {
+        let (u1, u2) = (rng.unit(), rng.unit());
+        // 1 − u1 lies in (0, 1], so the logarithm is finite.
+        let z = (-2.0 * (1.0 - u1).ln()).sqrt() * (std::f32::consts::TAU * u2).cos();
+        if z.abs() <= TRUNCATION_SD {
+            return z / TRUNCATED_SD;
         }
     }
 }
