@@ -89,7 +89,11 @@ fn fit(method: Method, scan: &facefit::synth::SynthScan, g: &facefit::model::Fac
 #[test]
 fn refined_mode_puts_vertices_closer_to_where_they_belong_than_the_paper_even_over_holes() {
     let g = generic();
+    // The uniform family's person 1, where the paper's cylinder sends the sides of the head off the
+    // scan's border (docs/ACCURACY.md); on the realistic family's person 1 refined mode still wins,
+    // by less (correspondence 0.059 against 0.066 at 40k triangles).
     let scan = facefit::synth::generate(&facefit::synth::SynthOptions {
+        family: facefit::synth::Family::Uniform,
         seed: 1,
         triangles: 40_000,
         noise_mm: 0.05,

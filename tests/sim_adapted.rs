@@ -232,7 +232,10 @@ fn an_expression_moves_the_adapted_face_like_the_generic_in_iod_units() {
 /// the chin the cylindrical projection leaves sliver triangles (shape quality down to 0.02, the
 /// generic's are all ≥ 0.39).
 fn adapted_paper(generic: &FaceModel) -> FaceModel {
+    // The uniform family's person 1: the figures below (its slivers, the slack valley under its jaw)
+    // are that person's.
     let scan = facefit::synth::generate(&facefit::synth::SynthOptions {
+        family: facefit::synth::Family::Uniform,
         seed: 1,
         triangles: 60_000,
         ..Default::default()

@@ -78,7 +78,10 @@ fn the_modes_correlate_the_parameters_as_designed() {
         let r = correlation(&col(a), &col(b));
         let designed = designed_correlation(index(a), index(b));
         assert!(designed > 0.3, "{a} ~ {b}: designed {designed}");
-        assert!((r - designed).abs() < 0.08, "{a} ~ {b}: {r}, designed {designed}");
+        assert!(
+            (r - designed).abs() < 0.08,
+            "{a} ~ {b}: {r}, designed {designed}"
+        );
     }
     // Height against width: the facial index (n–gn / zy–zy) rises with the face's height and falls
     // with its width beyond what overall size explains.
@@ -100,8 +103,9 @@ fn the_modes_correlate_the_parameters_as_designed() {
     let mut worst = (0.0f32, 0, 0);
     for i in 0..PARAM_COUNT {
         for j in 0..i {
-            let d = (correlation(&column(&rows, i), &column(&rows, j)) - designed_correlation(i, j))
-                .abs();
+            let d = (correlation(&column(&rows, i), &column(&rows, j))
+                - designed_correlation(i, j))
+            .abs();
             if d > worst.0 {
                 worst = (d, i, j);
             }
@@ -126,6 +130,7 @@ fn at(person: &Person, name: &str) -> Vec3 {
 
 #[test]
 fn left_and_right_differ_by_one_to_three_percent() {
+    let mut range = (f32::MAX, 0.0f32);
     for seed in 0..200 {
         let person = Person::of_family(seed, Family::Realistic);
         for (left, right) in [
@@ -135,6 +140,7 @@ fn left_and_right_differ_by_one_to_three_percent() {
             let (l, r) = (at(&person, left).x, -at(&person, right).x);
             assert!(l > 0.0 && r > 0.0);
             let asymmetry = (l - r).abs() / (0.5 * (l + r));
+            range = (range.0.min(asymmetry), range.1.max(asymmetry));
             assert!(
                 (0.0095..=0.0305).contains(&asymmetry),
                 "seed {seed} {left}: {asymmetry}"
@@ -152,6 +158,7 @@ fn left_and_right_differ_by_one_to_three_percent() {
         );
         assert!((l.x + r.x).abs() < 1e-4 && (l.y - r.y).abs() < 1e-4);
     }
+    println!("left/right asymmetry of the eye and mouth corners: {range:?}");
 }
 
 /// A chart grid of `n × m` points over the family's chart, and its triangles.
@@ -199,7 +206,13 @@ fn persons_are_valid_faces_with_their_features_in_order() {
             }
             // Across the face, eye corners and mouth corners in order; the nose tip foremost.
             for side in [1.0f32, -1.0] {
-                let name = |l: &str, r: &str| if side > 0.0 { l.to_owned() } else { r.to_owned() };
+                let name = |l: &str, r: &str| {
+                    if side > 0.0 {
+                        l.to_owned()
+                    } else {
+                        r.to_owned()
+                    }
+                };
                 let en = at(&person, &name("left_eye_inner", "right_eye_inner")).x * side;
                 let ex = at(&person, &name("left_eye_outer", "right_eye_outer")).x * side;
                 let ch = at(&person, &name("mouth_left", "mouth_right")).x * side;
@@ -246,7 +259,9 @@ fn the_truth_chart_is_not_the_generic_cylinder() {
     // height to height alone, and angle to angle): the cylinder paper mode projects along. On the
     // realistic family the same row rises and falls by millimetres, and each anatomical point slides
     // along the surface off the parametric face's position.
-    let row: Vec<Vec2> = (-30..=30).map(|i| Vec2::new(i as f32 * 2.0, -20.0)).collect();
+    let row: Vec<Vec2> = (-30..=30)
+        .map(|i| Vec2::new(i as f32 * 2.0, -20.0))
+        .collect();
     let spread = |person: &Person| {
         let ys: Vec<f32> = row.iter().map(|&c| person.point(c).y).collect();
         ys.iter().cloned().fold(f32::MIN, f32::max) - ys.iter().cloned().fold(f32::MAX, f32::min)
@@ -264,6 +279,7 @@ fn the_truth_chart_is_not_the_generic_cylinder() {
         }
     }
     let rms = (slides.iter().map(|s| s * s).sum::<f32>() / slides.len() as f32).sqrt();
+    println!("tangential slide of the evaluation points: RMS {rms} mm");
     assert!((0.7..4.0).contains(&rms), "tangential slide RMS {rms} mm");
 }
 
@@ -274,7 +290,13 @@ fn the_uniform_family_is_the_one_of_earlier_figures() {
         assert_eq!(person.shape.params, FaceParams::person(seed));
         assert!(person.warp.is_none());
         let c = Vec2::new(12.0, -30.0);
-        assert_eq!(person.point(c), FaceShape::new(FaceParams::person(seed)).point(c));
+        assert_eq!(
+            person.point(c),
+            FaceShape::new(FaceParams::person(seed)).point(c)
+        );
     }
-    assert_eq!(facefit::synth::SynthOptions::default().family, Family::Realistic);
+    assert_eq!(
+        facefit::synth::SynthOptions::default().family,
+        Family::Realistic
+    );
 }

@@ -217,7 +217,10 @@ pub fn generate_from(
                     .collect(),
             );
         }
-        Projection::TwoView(two) => assign_island_uvs(&mut scan, two, &true_position),
+        Projection::TwoView(two) => {
+            let chart_u = |v: usize| chart[scan_source[v] as usize].x;
+            assign_island_uvs(&mut scan, two, &true_position, &chart_u)
+        }
     }
     let truth_surface = TriMesh::new(
         person.positions.iter().map(|&p| to_scan(p)).collect(),
@@ -289,22 +292,24 @@ impl Projection {
     }
 }
 
-/// Gives every scan triangle the UVs of its island's camera (the island of its true centroid), per
-/// corner: a vertex used by triangles of both islands is split, the copy appended after the scan's
+/// Gives every scan triangle the UVs of its island's camera, per corner. A triangle's island is its
+/// side of the chart's midline (`chart_u`: the anatomical midline, where a deviated nose may stray a
+/// little from x = 0; on a mirror-symmetric face the side of its true centroid): a vertex used by triangles of both islands is split, the copy appended after the scan's
 /// vertices with `source_vertex` pointing back, as the OBJ loader splits `f v/vt` seams.
-fn assign_island_uvs(scan: &mut TriMesh, two: &TwoView, true_position: &impl Fn(usize) -> Vec3) {
+fn assign_island_uvs(
+    scan: &mut TriMesh,
+    two: &TwoView,
+    true_position: &impl Fn(usize) -> Vec3,
+    chart_u: &impl Fn(usize) -> f32,
+) {
     let vertices = scan.positions.len();
     let mut island_of: Vec<Option<Island>> = vec![None; vertices];
     let mut copy_of = vec![u32::MAX; vertices];
     let mut uvs = vec![Vec2::ZERO; vertices];
     let mut source: Vec<u32> = (0..vertices as u32).collect();
     for tri in &mut scan.triangles {
-        let x = tri
-            .iter()
-            .map(|&v| true_position(v as usize).x)
-            .sum::<f32>()
-            / 3.0;
-        let island = Island::of_x(x);
+        let u = tri.iter().map(|&v| chart_u(v as usize)).sum::<f32>() / 3.0;
+        let island = Island::of_x(u);
         for slot in tri.iter_mut() {
             let v = *slot as usize;
             match island_of[v] {

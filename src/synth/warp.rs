@@ -30,7 +30,7 @@ pub const LATERAL_ASYMMETRY: (f32, f32) = (0.01, 0.03);
 /// Range of the height difference of the left and right eye (and, independently, mouth) corners, mm.
 const LIFT_MM: (f32, f32) = (0.3, 1.2);
 /// Width of the midline transition of the asymmetry, mm: both sides differ fully from about 2× this.
-const SIDE_WIDTH_MM: f32 = 10.0;
+const SIDE_WIDTH_MM: f32 = 8.0;
 /// Range of the sideways deviation of the nose tip, mm.
 const NOSE_DEVIATION_MM: (f32, f32) = (0.0, 1.5);
 /// Standard deviation of each component of a flow's displacement, mm.
@@ -58,12 +58,12 @@ const FLOW_CENTRES_MM: [[f32; 2]; 6] = [
 /// Soft-tissue pads over the chart: (u, v) centre and radius, chart units (about mm). Each lies where
 /// the skin is smooth and well away from the eyes, the nose and the lips.
 const TISSUE_PADS: [[f32; 3]; 6] = [
-    [0.0, 42.0, 24.0],     // forehead
-    [50.0, -40.0, 26.0],   // left cheek
-    [-50.0, -40.0, 26.0],  // right cheek
-    [55.0, -92.0, 24.0],   // left jowl
-    [-55.0, -92.0, 24.0],  // right jowl
-    [0.0, -135.0, 28.0],   // under the chin
+    [0.0, 42.0, 24.0],    // forehead
+    [50.0, -40.0, 26.0],  // left cheek
+    [-50.0, -40.0, 26.0], // right cheek
+    [55.0, -92.0, 24.0],  // left jowl
+    [-55.0, -92.0, 24.0], // right jowl
+    [0.0, -135.0, 28.0],  // under the chin
 ];
 
 /// One Gaussian flow of the space warp: on the midline (no sideways part), or a left one and its
@@ -146,8 +146,13 @@ impl PersonWarp {
         // Keep the warp a contraction-plus-identity whatever the draw (a rare draw of many large flows).
         let bound = warp.lipschitz_bound();
         if bound > MAX_LIPSCHITZ {
+            // The first stage may keep L₁ with L₁ + L₂ (1 + L₁) = MAX_LIPSCHITZ.
+            let lateral = (bound - warp.first_stage_lipschitz_bound())
+                / (1.0 + warp.first_stage_lipschitz_bound());
+            let allowed = (MAX_LIPSCHITZ - lateral) / (1.0 + lateral);
             let flows_bound = warp.flows_lipschitz_bound();
-            let scale = ((MAX_LIPSCHITZ - (bound - flows_bound)) / flows_bound).clamp(0.0, 1.0);
+            let others = warp.first_stage_lipschitz_bound() - flows_bound;
+            let scale = ((allowed - others) / flows_bound).clamp(0.0, 1.0);
             for f in &mut warp.flows {
                 f.displacement *= scale;
             }
@@ -160,12 +165,17 @@ impl PersonWarp {
     pub fn apply(&self, shape: &FaceShape, c: Vec2) -> Vec3 {
         let p = shape.point(c);
         let t = self.tissue_at(c);
-        let p = if t != 0.0 {
-            p + shape.normal(c) * t
-        } else {
-            p
-        };
-        p + self.displacement(p)
+        let p = if t != 0.0 { p + shape.normal(c) * t } else { p };
+        self.warp_point(p)
+    }
+
+    /// The space warp: the flows, lifts and nose deviation (`displacement`), then the lateral
+    /// asymmetry, scaling each side's distance from the midsagittal plane by `1 ± a/2` (applied last,
+    /// so that the left and right distances differ by exactly `a` far from the midline).
+    pub fn warp_point(&self, p: Vec3) -> Vec3 {
+        let q = p + self.displacement(p);
+        let side = (q.x / SIDE_WIDTH_MM).tanh();
+        Vec3::new(q.x * (1.0 + 0.5 * self.lateral_asymmetry * side), q.y, q.z)
     }
 
     /// The tissue thickness change at chart point `c`, mm: each pad's value times the C2 bump
@@ -185,12 +195,13 @@ impl PersonWarp {
             .sum()
     }
 
-    /// The space warp's displacement `d(p)` at a point of the person's frame.
-    pub fn displacement(&self, p: Vec3) -> Vec3 {
+    /// The warp's first stage, `d(p)` at a point of the person's frame: the lifts, the nose deviation
+    /// and the flows.
+    fn displacement(&self, p: Vec3) -> Vec3 {
         let side = (p.x / SIDE_WIDTH_MM).tanh();
         let band = |y: f32, at: f32, width: f32| (-((y - at) / width).powi(2)).exp();
         let mut d = Vec3::new(
-            p.x * 0.5 * self.lateral_asymmetry * side,
+            0.0,
             side * (self.eye_lift_mm * band(p.y, self.eye_y_mm, EYE_BAND_MM)
                 + self.mouth_lift_mm * band(p.y, self.mouth_y_mm, MOUTH_BAND_MM)),
             0.0,
@@ -211,18 +222,23 @@ impl PersonWarp {
         d
     }
 
-    /// An upper bound of the Lipschitz constant of `displacement` (the sum of its terms' bounds); below
-    /// 1, `p + d(p)` is injective, so the warp cannot make the surface cross itself.
+    /// An upper bound of the Lipschitz constant of the warp's displacement `warp_point(p) − p`: with
+    /// `L₁` the first stage's (the sum of its terms' bounds) and `L₂` the lateral scaling's,
+    /// `L₁ + L₂ (1 + L₁)`. Below 1, the warp is injective, so it cannot make the surface cross itself.
     pub fn lipschitz_bound(&self) -> f32 {
-        // max |u sech² u| = 0.4483; a Gaussian exp(−(y/w)²) has slope at most √2·e^−½ / w.
-        let gauss_slope = std::f32::consts::SQRT_2 * (-0.5f32).exp();
+        // max |u sech² u| = 0.4483.
         let lateral = 0.5 * self.lateral_asymmetry.abs() * (1.0 + 0.4483);
-        let lift = |lift: f32, width: f32| {
-            lift.abs() * (1.0 / SIDE_WIDTH_MM + gauss_slope / width)
-        };
+        let first = self.first_stage_lipschitz_bound();
+        first + lateral * (1.0 + first)
+    }
+
+    /// The first stage's share of `lipschitz_bound`.
+    fn first_stage_lipschitz_bound(&self) -> f32 {
+        // A Gaussian exp(−(y/w)²) has slope at most √2·e^−½ / w.
+        let gauss_slope = std::f32::consts::SQRT_2 * (-0.5f32).exp();
+        let lift = |lift: f32, width: f32| lift.abs() * (1.0 / SIDE_WIDTH_MM + gauss_slope / width);
         let nose = self.nose_deviation_mm.abs() * 2.0 * gauss_slope / NOSE_BAND_MM;
-        lateral
-            + lift(self.eye_lift_mm, EYE_BAND_MM)
+        lift(self.eye_lift_mm, EYE_BAND_MM)
             + lift(self.mouth_lift_mm, MOUTH_BAND_MM)
             + nose
             + self.flows_lipschitz_bound()
@@ -244,7 +260,7 @@ const EYE_BAND_MM: f32 = 22.0;
 /// Half-height of the band the mouth-corner lift acts in, mm.
 const MOUTH_BAND_MM: f32 = 16.0;
 /// Size of the region the nose deviation moves, mm.
-const NOSE_BAND_MM: f32 = 20.0;
+const NOSE_BAND_MM: f32 = 15.0;
 
 /// A standard normal draw (Box–Muller on two uniforms).
 fn normal(rng: &mut Rng) -> f32 {
@@ -272,9 +288,13 @@ mod tests {
                 Vec3::new(-33.0, -62.0, -4.0),
                 Vec3::new(-14.0, 3.0, 0.0),
             ] {
+                let d = |p: Vec3| w.warp_point(p) - p;
                 for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
-                    let slope = (w.displacement(p + axis * h) - w.displacement(p)).length() / h;
-                    assert!(slope <= w.lipschitz_bound() + 1e-2, "seed {seed} {p} {slope}");
+                    let slope = (d(p + axis * h) - d(p)).length() / h;
+                    assert!(
+                        slope <= w.lipschitz_bound() + 1e-2,
+                        "seed {seed} {p} {slope}"
+                    );
                 }
             }
         }

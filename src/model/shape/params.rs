@@ -214,8 +214,7 @@ pub const SPREAD: [f32; PARAM_COUNT] = [
 pub const MODE_COUNT: usize = 4;
 
 /// The modes' names, in column order of `MODE_LOADINGS`.
-pub const MODE_NAMES: [&str; MODE_COUNT] =
-    ["size", "height_vs_width", "nose_with_midface", "jaw"];
+pub const MODE_NAMES: [&str; MODE_COUNT] = ["size", "height_vs_width", "nose_with_midface", "jaw"];
 
 /// Fractional change of each parameter (row, field order) per standard deviation of each mode (column):
 /// size scales every length alike; height-against-width lengthens the face's vertical measures and
@@ -223,28 +222,28 @@ pub const MODE_NAMES: [&str; MODE_COUNT] =
 /// height and projection (nasion, upper lip, cheekbones); jaw widens and lengthens the mandible and
 /// projects the chin. The rest of each parameter's `SPREAD` is its own.
 pub const MODE_LOADINGS: [[f32; MODE_COUNT]; PARAM_COUNT] = [
-    [0.035, -0.015, 0.020, 0.0],   // intercanthal width
-    [0.035, -0.015, 0.0, 0.0],     // biocular width
-    [0.035, 0.0, 0.0, 0.0],        // eye fissure height
-    [0.035, 0.015, 0.030, 0.0],    // nasion height
-    [0.035, 0.025, 0.030, 0.0],    // nose height
-    [0.035, -0.015, 0.035, 0.0],   // nose width
-    [0.035, 0.0, 0.045, 0.0],      // nose protrusion
-    [0.035, 0.025, 0.025, 0.0],    // upper lip height
-    [0.035, -0.015, 0.0, 0.010],   // mouth width
-    [0.035, 0.0, 0.0, 0.0],        // upper vermilion
-    [0.035, 0.0, 0.0, 0.0],        // lower vermilion
-    [0.035, 0.0, 0.0, 0.0],        // lip fullness
-    [0.035, 0.030, 0.0, 0.035],    // lower face height
-    [0.035, 0.0, 0.0, 0.050],      // chin projection
-    [0.035, 0.0, 0.030, 0.0],      // cheekbone prominence
-    [0.035, 0.0, 0.015, 0.0],      // brow ridge
-    [0.035, 0.0, 0.0, 0.0],        // eye recess
-    [0.035, -0.025, 0.0, 0.015],   // face width
-    [0.035, -0.020, 0.0, 0.040],   // jaw width
-    [0.035, -0.020, 0.0, 0.0],     // head width
-    [0.035, 0.0, 0.0, 0.0],        // head depth
-    [0.0, 0.0, 0.0, 0.0],          // forehead slope
+    [0.035, -0.015, 0.020, 0.0], // intercanthal width
+    [0.035, -0.015, 0.0, 0.0],   // biocular width
+    [0.035, 0.0, 0.0, 0.0],      // eye fissure height
+    [0.035, 0.015, 0.030, 0.0],  // nasion height
+    [0.035, 0.025, 0.030, 0.0],  // nose height
+    [0.035, -0.015, 0.035, 0.0], // nose width
+    [0.035, 0.0, 0.045, 0.0],    // nose protrusion
+    [0.035, 0.025, 0.025, 0.0],  // upper lip height
+    [0.035, -0.015, 0.0, 0.010], // mouth width
+    [0.035, 0.0, 0.0, 0.0],      // upper vermilion
+    [0.035, 0.0, 0.0, 0.0],      // lower vermilion
+    [0.035, 0.0, 0.0, 0.0],      // lip fullness
+    [0.035, 0.030, 0.0, 0.035],  // lower face height
+    [0.035, 0.0, 0.0, 0.050],    // chin projection
+    [0.035, 0.0, 0.030, 0.0],    // cheekbone prominence
+    [0.035, 0.0, 0.015, 0.0],    // brow ridge
+    [0.035, 0.0, 0.0, 0.0],      // eye recess
+    [0.035, -0.025, 0.0, 0.015], // face width
+    [0.035, -0.020, 0.0, 0.040], // jaw width
+    [0.035, -0.020, 0.0, 0.0],   // head width
+    [0.035, 0.0, 0.0, 0.0],      // head depth
+    [0.0, 0.0, 0.0, 0.0],        // forehead slope
 ];
 
 /// Where the realistic family truncates its standard normal draws, in standard deviations.
