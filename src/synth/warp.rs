@@ -56,13 +56,14 @@ const FLOW_CENTRES_MM: [[f32; 2]; 6] = [
 ];
 
 /// Soft-tissue pads over the chart: (u, v) centre and radius, chart units (about mm). Each lies where
-/// the skin is smooth and well away from the eyes, the nose and the lips.
+/// the skin is smooth and well away from the eyes, the nose and the lips, and off the turn under the
+/// jaw at the sides (a thinner skin there would sharpen its 10 mm radius).
 const TISSUE_PADS: [[f32; 3]; 6] = [
     [0.0, 42.0, 24.0],    // forehead
     [50.0, -40.0, 26.0],  // left cheek
     [-50.0, -40.0, 26.0], // right cheek
-    [55.0, -92.0, 24.0],  // left jowl
-    [-55.0, -92.0, 24.0], // right jowl
+    [55.0, -66.0, 15.0],  // left jowl
+    [-55.0, -66.0, 15.0], // right jowl
     [0.0, -135.0, 28.0],  // under the chin
 ];
 
