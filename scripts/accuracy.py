@@ -1,13 +1,15 @@
 #!/usr/bin/env python3
 """Accuracy table of facefit's adaptation (docs/ACCURACY.md).
 
-For seeds 1-5: `facefit synth --seed S --triangles 120000 --noise 0.05 --holes --pose random`, then `facefit adapt`
+For seeds 1-5 of each family (`--families`, realistic and uniform): `facefit synth --seed S --triangles 120000
+--noise 0.05 --holes --pose random --family F`, then `facefit adapt`
 in paper and refined mode with the exact target landmarks of landmarks.json, then `facefit eval` against truth.json.
 Prints a Markdown table (seed x mode x eval figures and timings) and a summary. A third row per seed, "truth",
 scores the generic skin placed exactly on its truth.json correspondences: the floor of surface_rms_iod that the
 generic's resolution allows (its chordal error against the dense truth surface), which no fit of this skin reaches.
 
-    cargo build --release && python3 scripts/accuracy.py [--seeds 1 2 3 4 5] [--out docs/ACCURACY.md]
+    cargo build --release && python3 scripts/accuracy.py [--seeds 1 2 3 4 5] [--families realistic uniform] \
+        [--out docs/ACCURACY.md]
 
 A second table, `expression_transfer` (DESIGN §5: each built-in expression on the adapted model against the generic,
 relative L2 after the similarity of the rest skins), covers the real scan (Lee Perry-Smith, when ../shared/data holds
@@ -30,6 +32,9 @@ def main():
     ap.add_argument("--triangles", type=int, default=120000)
     ap.add_argument("--out", default=None)
     ap.add_argument("--transfer-only", action="store_true")
+    ap.add_argument("--families", nargs="+", default=["realistic", "uniform"],
+                    help="synthetic families, each its own table (realistic between <!-- table -->, the others "
+                         "between <!-- table FAMILY -->)")
     a = ap.parse_args()
     transfer = transfer_table()
     if a.out:
@@ -37,11 +42,22 @@ def main():
     print(transfer)
     if a.transfer_only:
         return 0
+    for family in a.families:
+        text = family_table(a, family)
+        print(f"{family}:\n{text}")
+        if a.out:
+            marker = "table" if family == "realistic" else f"table {family}"
+            replace_between(a.out, f"<!-- {marker} -->", f"<!-- /{marker} -->", text)
+    return 0
+
+
+def family_table(a, family):
+    """The table and summary of seeds A.seeds of FAMILY, both modes and the floor."""
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for seed in a.seeds:
             scan = os.path.join(tmp, f"scan{seed}")
-            facefit_cli.synth(scan, seed, a.triangles)
+            facefit_cli.synth(scan, seed, a.triangles, family=family)
             for method in ("paper", "refined"):
                 out = os.path.join(tmp, f"fit{seed}-{method}")
                 report, _ = facefit_cli.adapt(scan, method, out)
@@ -81,10 +97,7 @@ def main():
             f"{statistics.median(r['report']['timings_ms']['total'] for r in sel):.1f} ms")
     floors = [r["eval"]["surface_rms_iod"] for r in rows if r["method"] == "truth"]
     summary.append(f"- truth (floor): surface_rms_iod mean {statistics.mean(floors):.5f} (min {min(floors):.5f})")
-    text = "\n".join(lines) + "\n\nSummary:\n" + "\n".join(summary) + "\n"
-    print(text)
-    if a.out:
-        replace_between(a.out, "<!-- table -->", "<!-- /table -->", text)
+    return "\n".join(lines) + "\n\nSummary:\n" + "\n".join(summary) + "\n"
 
 
 def replace_between(path, start, end, text):

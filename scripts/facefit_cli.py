@@ -20,9 +20,11 @@ def run(*args):
     return out.stdout
 
 
-def synth(out, seed, triangles, noise=0.05, holes=True, pose="random"):
-    """`facefit synth` into folder OUT (the issue 4 benchmark scan by default); returns OUT."""
-    args = ["synth", "--out", out, "--seed", seed, "--triangles", triangles, "--noise", noise, "--pose", pose]
+def synth(out, seed, triangles, noise=0.05, holes=True, pose="random", family="realistic"):
+    """`facefit synth` into folder OUT (the benchmark scan by default) with a person of FAMILY
+    (realistic|uniform); returns OUT."""
+    args = ["synth", "--out", out, "--seed", seed, "--triangles", triangles, "--noise", noise, "--pose", pose,
+            "--family", family]
     if holes:
         args.append("--holes")
     run(*args)

@@ -254,6 +254,9 @@ fn facefit_adapt_fits_a_two_view_scan_as_well_as_a_single_view_one() {
                 "20000",
                 "--atlas",
                 atlas,
+                // The person the mean bound was measured on (below).
+                "--family",
+                "uniform",
                 "--out",
             ],
             &[&folder],
@@ -286,7 +289,9 @@ fn facefit_adapt_fits_a_two_view_scan_as_well_as_a_single_view_one() {
     // Baked into the generic's seam-free layout, the two atlases give the same texture.
     assert_eq!(albedo[0].dimensions(), albedo[1].dimensions());
     // The photos disagree only where a camera sees the surface at a grazing angle (the sides of
-    // the head), so most texels match and the mean stays small (6.0 of 255 on this seed).
+    // the head), so most texels match and the mean stays small (6.0 of 255 on this seed of the
+    // uniform family; the realistic person 6 shows more of its sides at a graze: median 0.3, mean
+    // 13.9).
     let mut differences: Vec<f64> = albedo[0]
         .pixels()
         .zip(albedo[1].pixels())

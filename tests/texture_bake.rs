@@ -115,11 +115,20 @@ fn the_bake_shows_the_real_scans_own_colour_in_both_modes() {
 
 /// A small synthetic scan with its six true landmarks as 3D points.
 fn synthetic(seed: u64) -> (facefit::synth::SynthScan, TargetLandmarks) {
+    synthetic_of(seed, facefit::synth::Family::default())
+}
+
+/// `synthetic` with the person drawn from `family`.
+fn synthetic_of(
+    seed: u64,
+    family: facefit::synth::Family,
+) -> (facefit::synth::SynthScan, TargetLandmarks) {
     let synth = facefit::synth::generate(&facefit::synth::SynthOptions {
         seed,
         triangles: 30_000,
         noise_mm: 0.05,
         holes: true,
+        family,
         ..Default::default()
     });
     let points = LANDMARK_NAMES.map(|n| Vec3::from_array(synth.truth.landmarks3d[n]));
@@ -225,7 +234,10 @@ fn a_scan_without_colour_keeps_the_generics_albedo_not_black() {
 
 #[test]
 fn holes_are_filled_and_reported() {
-    let (synth, target) = synthetic(3);
+    // The uniform family's person 3, on which the dark-texel bound was measured: on the realistic
+    // person 3 the frontal photo grazes more of the sides of the head, and 569 texels there read its
+    // dark silhouette (not the fill, which this checks).
+    let (synth, target) = synthetic_of(3, facefit::synth::Family::Uniform);
     let texture = image::DynamicImage::ImageRgb8(synth.reflectance.clone()).to_rgba8();
     let generic = generic();
     let adapted = fit(&generic, &synth.scan, &target, Method::Paper);

@@ -597,7 +597,12 @@ fn closest_points_in_halves(
         let other = threads.spawn(|| half(right));
         let a = half(left);
         // As the one-thread call would: a panic of the walk (none is known) goes on up.
-        (a, other.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+        (
+            a,
+            other
+                .join()
+                .unwrap_or_else(|e| std::panic::resume_unwind(e)),
+        )
     });
     let mut out = vec![None; points.len()];
     for (ids, found) in [(left, a), (right, b)] {

@@ -21,7 +21,7 @@ use crate::io::mesh::TextureSource;
 use crate::model::FaceModel;
 use crate::render::landmark_image::render_landmark_image;
 use crate::render::GpuContext;
-use crate::synth::{GenericCharts, SynthOptions};
+use crate::synth::{Family, GenericCharts, SynthOptions};
 
 /// Triangles of the sample scan: dense enough to look like a scan, small enough to open in well under
 /// two seconds.
@@ -134,9 +134,11 @@ pub fn sample_session_seeded(
     seed: u64,
     triangles: usize,
 ) -> Result<Session, String> {
+    // The sample person of the uniform family, as projects that name the sample were made on.
     let options = SynthOptions {
         seed,
         triangles,
+        family: Family::Uniform,
         ..SynthOptions::default()
     };
     let (generic, synth) = std::thread::scope(|s| {
