@@ -358,6 +358,7 @@ pub(super) fn run_stages(
             let targets = landmarks
                 .target_points
                 .map(|p| global.fit.aligned_from_scan.point(p));
+            let started = Instant::now();
             let refined = refine(
                 &RefineControl {
                     control,
@@ -382,6 +383,7 @@ pub(super) fn run_stages(
                     record,
                 },
             );
+            let refine_ms = ms(started);
             let local = local
                 .join()
                 .map_err(|_| AdaptError::Internal("the local stage's thread panicked".into()))?;
@@ -389,17 +391,19 @@ pub(super) fn run_stages(
             next_warm = refined
                 .trace
                 .map(|trace| WarmStart::new(prepared, options, source_landmarks, trace));
-            Ok::<_, AdaptError>((local, refined.skin))
+            Ok::<_, AdaptError>((local, Some((refined.skin, refine_ms))))
         })?,
     };
     let (local, local_warnings, local_ms) = local;
     warnings.extend(local_warnings);
     timings.local = local_ms;
-    // In refined mode the refinement's wall time, which covers the local stage run beside it.
-    timings.refine = match options.method {
-        Method::Paper => 0.0,
-        Method::Refined => ms(t) - timings.local,
-    };
+    // The local stage and the refinement side by side: together they took this long.
+    let side_by_side_ms = ms(t);
+    let refined_aligned = refined_aligned.map(|(skin, refine_ms)| {
+        timings.refine = refine_ms;
+        skin
+    });
+    let refined_aligned = refined_aligned.flatten();
     let final_aligned = refined_aligned.as_ref().unwrap_or(&local.skin);
 
     // §3.4: muscle layer adaptation (Eqs. 21–30), then the parts that ride along.
@@ -408,8 +412,8 @@ pub(super) fn run_stages(
     let t = Instant::now();
     let model = adapt_layers(prepared, generic, &global, final_aligned, &mut warnings);
     timings.muscles = ms(t);
-    timings.total =
-        timings.landmarks + timings.global + timings.local + timings.refine + timings.muscles;
+    // Wall time: in refined mode the local stage and the refinement overlap, and count once.
+    timings.total = timings.landmarks + timings.global + side_by_side_ms + timings.muscles;
 
     let to_scan = |skin: &[Vec3]| -> Vec<Vec3> {
         skin.iter()

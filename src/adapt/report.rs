@@ -8,8 +8,10 @@ use super::bake::{bake_albedo, BAKE_REACH_IOD};
 use super::fidelity::{texture_fidelity, TextureFidelity};
 use super::texture::{ScanColour, Texels};
 
-/// Per-stage wall-clock times, milliseconds. `total` = prepare + landmarks + global + local (+ refine)
-/// + muscles; file I/O and the quality metrics below are outside it.
+/// Per-stage wall-clock times, milliseconds. `total` = prepare + landmarks + global + local + muscles
+/// in paper mode; in refined mode the local stage runs beside the refinement, so `total` counts the
+/// longer of the two (their wall time together) instead of both. File I/O and the quality metrics
+/// below are outside it.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Timings {
     /// Acceleration structures for this scan (the generic's own bindings are cached with the model).
@@ -24,7 +26,7 @@ pub struct Timings {
     pub refine: f64,
     /// §3.4, plus the skull, jaw, eyes and teeth.
     pub muscles: f64,
-    /// The sum of the above.
+    /// The wall time of all of the above.
     pub total: f64,
 }
 
