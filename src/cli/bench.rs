@@ -214,7 +214,7 @@ pub fn run(args: &BenchArgs, quiet: bool) -> anyhow::Result<()> {
                 r.sim_frame_adapted, r.peak_rss_mib
             );
         }
-        println!("(milliseconds, medians of {repeats} runs; one thread but the bake, which uses every core)");
+        println!("(milliseconds, medians of {repeats} runs; paper mode on one thread, refined mode on two, the bake on every core)");
     }
     Ok(())
 }
