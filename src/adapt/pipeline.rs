@@ -399,11 +399,10 @@ pub(super) fn run_stages(
     timings.local = local_ms;
     // The local stage and the refinement side by side: together they took this long.
     let side_by_side_ms = ms(t);
-    let refined_aligned = refined_aligned.map(|(skin, refine_ms)| {
+    let refined_aligned = refined_aligned.and_then(|(skin, refine_ms)| {
         timings.refine = refine_ms;
         skin
     });
-    let refined_aligned = refined_aligned.flatten();
     let final_aligned = refined_aligned.as_ref().unwrap_or(&local.skin);
 
     // §3.4: muscle layer adaptation (Eqs. 21–30), then the parts that ride along.

@@ -488,12 +488,9 @@ impl Editor {
 fn relocator(
     session: &Session,
 ) -> impl Fn(Side, usize, &PickRecord) -> Result<Located, String> + '_ {
-    let bvhs = session.meshes.as_ref().map(|m| {
-        (
-            MeshBvh::from_mesh(&m.generic.skin),
-            MeshBvh::from_mesh(&m.scan),
-        )
-    });
+    // Built only for a landmark that must be snapped (an older project, a changed mesh): a project saved
+    // by this version restores every landmark from its record without one.
+    let (generic_bvh, scan_bvh) = (std::cell::OnceCell::new(), std::cell::OnceCell::new());
     move |side, index, record| {
         let name = landmark_label(index);
         let point = Vec3::from_array(record.point);
@@ -530,10 +527,11 @@ fn relocator(
                 }
             }
         }
-        let bvh = bvhs
-            .as_ref()
-            .map(|(g, s)| if side == Side::Generic { g } else { s });
-        bvh.and_then(|bvh| snap_point(bvh, point))
-            .ok_or_else(|| format!("landmark {name}: its point is not finite"))
+        let bvh = match side {
+            Side::Generic => &generic_bvh,
+            Side::Scan => &scan_bvh,
+        }
+        .get_or_init(|| MeshBvh::from_mesh(mesh));
+        snap_point(bvh, point).ok_or_else(|| format!("landmark {name}: its point is not finite"))
     }
 }
